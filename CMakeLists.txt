@@ -1,0 +1,28 @@
+# casevac: reward-collecting UAV games, Q-learning, DQN, online optimization and the exact optimum.
+# One portable C++20 core (core/), built natively (native/: the casevac CLI) and to WebAssembly
+# (web/: the browser demonstrator); tests/ run the same doctest sources both ways.
+cmake_minimum_required(VERSION 3.25)
+project(casevac VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(CASEVAC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(CASEVAC_NATIVE_ARCH "Compile native code for the build machine's widest SIMD (-march=native)" OFF)
+set(CASEVAC_GLPK_SOURCE_DIR "${CMAKE_SOURCE_DIR}/build/_deps/glpk-5.0" CACHE PATH
+    "GLPK 5.0 sources (Debian source package) compiled with emcc for WebAssembly")
+
+include(cmake/dependencies.cmake)
+include(cmake/warnings.cmake)
+
+add_subdirectory(core)
+if(EMSCRIPTEN)
+  add_subdirectory(web web-build)  # the page itself is assembled in build/<preset>/web/
+else()
+  add_subdirectory(native)
+endif()
+
+enable_testing()
+add_subdirectory(tests)

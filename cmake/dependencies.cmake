@@ -1,0 +1,44 @@
+# Third-party dependencies, all from Debian's packages (scripts/setup.sh installs them).
+# Native builds use the system packages directly. Emscripten's sysroot does not see /usr/include,
+# so the header-only libraries are exposed to it through a directory of symlinks, and GLPK is
+# compiled from its Debian source package with emcc (a normal target: rebuilds reuse it).
+
+find_package(Threads)
+
+if(EMSCRIPTEN)
+  set(_sysinc "${CMAKE_BINARY_DIR}/sysinclude")
+  file(MAKE_DIRECTORY "${_sysinc}")
+  foreach(_dir nlohmann doctest)
+    if(NOT EXISTS "/usr/include/${_dir}")
+      message(FATAL_ERROR "/usr/include/${_dir} is missing: run scripts/setup.sh")
+    endif()
+    file(CREATE_LINK "/usr/include/${_dir}" "${_sysinc}/${_dir}" SYMBOLIC)
+  endforeach()
+  add_library(casevac_headers INTERFACE)
+  target_include_directories(casevac_headers SYSTEM INTERFACE "${_sysinc}" /usr/include/eigen3)
+
+  if(NOT EXISTS "${CASEVAC_GLPK_SOURCE_DIR}/src/glpk.h")
+    message(FATAL_ERROR "GLPK sources not found in ${CASEVAC_GLPK_SOURCE_DIR}: run scripts/setup.sh")
+  endif()
+  file(GLOB_RECURSE _glpk_sources CONFIGURE_DEPENDS "${CASEVAC_GLPK_SOURCE_DIR}/src/*.c")
+  add_library(glpk STATIC ${_glpk_sources})
+  file(GLOB _glpk_dirs LIST_DIRECTORIES true "${CASEVAC_GLPK_SOURCE_DIR}/src/*")
+  list(FILTER _glpk_dirs EXCLUDE REGEX "\\.[a-zA-Z]+$")
+  target_include_directories(glpk PRIVATE ${_glpk_dirs})
+  target_include_directories(glpk SYSTEM PUBLIC "${CASEVAC_GLPK_SOURCE_DIR}/src")
+  target_compile_options(glpk PRIVATE -O2 -w)
+  add_library(GLPK::glpk ALIAS glpk)
+else()
+  find_package(nlohmann_json 3.10 REQUIRED)
+  find_package(doctest REQUIRED)
+  find_package(CLI11 REQUIRED)
+  find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+  add_library(casevac_headers INTERFACE)
+  target_link_libraries(casevac_headers INTERFACE nlohmann_json::nlohmann_json Eigen3::Eigen)
+
+  find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
+  find_library(GLPK_LIBRARY glpk REQUIRED)
+  add_library(GLPK::glpk UNKNOWN IMPORTED)
+  set_target_properties(GLPK::glpk PROPERTIES
+    IMPORTED_LOCATION "${GLPK_LIBRARY}" INTERFACE_INCLUDE_DIRECTORIES "${GLPK_INCLUDE_DIR}")
+endif()

@@ -1,0 +1,14 @@
+# Compiler flags shared by every casevac target.
+# -ffp-contract=off keeps floating point identical natively and in WebAssembly (no fused
+# multiply-add on one side only); fast-math is never used.
+add_library(casevac_flags INTERFACE)
+target_compile_options(casevac_flags INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -ffp-contract=off)
+if(CASEVAC_SANITIZE)
+  target_compile_options(casevac_flags INTERFACE
+    -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(casevac_flags INTERFACE -fsanitize=address,undefined)
+endif()
+if(CASEVAC_NATIVE_ARCH AND NOT EMSCRIPTEN)
+  target_compile_options(casevac_flags INTERFACE -march=native)
+endif()

@@ -1,0 +1,17 @@
+# casevac_core: the portable library (standard library, Eigen and GLPK only; nlohmann-json
+# privately, header-only, to read scenario files). No I/O by path, no clock, no printing.
+add_library(casevac_core STATIC
+  casevac/check.cpp
+  casevac/exact.cpp
+  casevac/game.cpp
+  casevac/grid.cpp
+  casevac/method.cpp
+  casevac/optimal_method.cpp
+  casevac/rng.cpp
+  casevac/scenario.cpp
+  casevac/scenario_json.cpp
+  casevac/session.cpp
+)
+target_include_directories(casevac_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_definitions(casevac_core PRIVATE JSON_NOEXCEPTION)
+target_link_libraries(casevac_core PUBLIC casevac_flags PRIVATE casevac_headers)

@@ -1,0 +1,182 @@
+#include "casevac/game.h"
+
+#include <array>
+
+namespace casevac {
+namespace {
+
+constexpr std::array<std::string_view, 5> kStatusNames{"ongoing", "success", "captured", "failed",
+                                                       "truncated"};
+
+bool on_adversary(const Scenario& scenario, const AdversaryCells& adversaries, int cell) {
+  for (int k = 0; k < scenario.adversary_count(); ++k) {
+    if (adversaries[k] == cell) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+std::string_view status_name(Status status) { return kStatusNames[static_cast<int>(status)]; }
+
+Rules default_rules(const Scenario& scenario) {
+  Rules rules;
+  rules.step_cap = scenario.step_cap();
+  return rules;
+}
+
+Result<Ok> check_rules(const Scenario& scenario, const Rules& rules) {
+  if (rules.step_cap && *rules.step_cap < 1) {
+    return invalid_input("rules.step_cap: must be at least 1 (got " +
+                         std::to_string(*rules.step_cap) + ")");
+  }
+  if (rules.shared_random_coin) {
+    for (int k = 0; k < scenario.adversary_count(); ++k) {
+      if (!scenario.patrol(k).is_loop()) {
+        return invalid_input("rules.shared_random_coin: adversaries[" + std::to_string(k) +
+                             "] does not patrol a simple loop, so it has no clockwise and "
+                             "counterclockwise move to share a coin for");
+      }
+    }
+  }
+  return Ok{};
+}
+
+uint64_t hash_state(const State& state, uint64_t seed) {
+  uint64_t h = seed;
+  auto mix = [&h](uint64_t value, int bytes) {
+    for (int i = 0; i < bytes; ++i) {
+      h ^= (value >> (8 * i)) & 0xff;
+      h *= 0x100000001b3ULL;
+    }
+  };
+  mix(static_cast<uint16_t>(state.agent), 2);
+  for (int16_t cell : state.adversaries) mix(static_cast<uint16_t>(cell), 2);
+  mix(state.collected, 4);
+  mix(static_cast<uint32_t>(state.t), 4);
+  mix(static_cast<uint32_t>(state.score), 4);
+  mix(static_cast<uint8_t>(state.status), 1);
+  return h;
+}
+
+State initial_state(const Scenario& scenario) {
+  State state;
+  state.agent = static_cast<int16_t>(scenario.start());
+  for (int k = 0; k < scenario.adversary_count(); ++k) {
+    state.adversaries[k] = static_cast<int16_t>(scenario.patrol(k).start());
+  }
+  return state;
+}
+
+uint8_t legal_action_mask(const Scenario& scenario, const State& state) {
+  return scenario.grid().legal_action_mask(state.agent);
+}
+
+AdversaryMoves adversary_moves(const Patrol& patrol, int cell) {
+  AdversaryMoves moves;
+  switch (patrol.movement()) {
+    case Movement::kClockwise:
+      moves.cells[0] = static_cast<int16_t>(patrol.clockwise_next(cell));
+      moves.probabilities[0] = 1.0;
+      moves.count = 1;
+      break;
+    case Movement::kCounterclockwise:
+      moves.cells[0] = static_cast<int16_t>(patrol.counterclockwise_next(cell));
+      moves.probabilities[0] = 1.0;
+      moves.count = 1;
+      break;
+    case Movement::kRandom: {
+      const auto neighbours = patrol.neighbours(cell);
+      moves.count = static_cast<int>(neighbours.size());
+      for (int i = 0; i < moves.count; ++i) {
+        moves.cells[i] = static_cast<int16_t>(neighbours[i]);
+        moves.probabilities[i] = 1.0 / moves.count;
+      }
+      break;
+    }
+  }
+  CASEVAC_ASSERT(moves.count > 0 && moves.cells[0] >= 0);
+  return moves;
+}
+
+StepResult resolve_step(const Scenario& scenario, const Rules& rules, const State& state,
+                        int agent_cell, const AdversaryCells& adversaries) {
+  const RewardScheme& scheme = scenario.scheme();
+  StepResult result;
+  State& next = result.next;
+  next = state;
+  next.agent = static_cast<int16_t>(agent_cell);
+  next.adversaries = adversaries;
+  next.t = state.t + 1;
+  const int reward_index = scenario.reward_at(agent_cell);
+  if (on_adversary(scenario, adversaries, agent_cell)) {
+    result.reward = scheme.capture;
+    next.status = Status::kCaptured;
+    result.events |= kEventCaptured;
+  } else if (reward_index >= 0 && !(state.collected & (1u << reward_index))) {
+    result.reward = scenario.reward_value(reward_index);
+    next.collected |= 1u << reward_index;
+    result.events |= kEventCollected;
+  } else if (scenario.is_exit(agent_cell) && state.collected == scenario.all_rewards()) {
+    result.reward = scheme.exit;
+    next.status = Status::kSuccess;
+    result.events |= kEventExited;
+  } else if (scenario.is_exit(agent_cell)) {
+    result.events |= kEventEarlyExit;
+    result.reward = scheme.step;
+    if (rules.early_exit != EarlyExit::kContinue) {
+      next.status = rules.early_exit == EarlyExit::kEndAsLoss ? Status::kFailed : Status::kSuccess;
+      result.events |= kEventExited;
+      if (rules.early_exit_pays_exit) result.reward = scheme.exit;
+    }
+  } else {
+    result.reward = scheme.step;
+  }
+  next.score = state.score + result.reward;
+  if (next.status == Status::kOngoing && rules.lose_below_score &&
+      next.score < *rules.lose_below_score) {
+    next.status = Status::kFailed;
+  }
+  result.terminated = next.status != Status::kOngoing;
+  if (!result.terminated && rules.step_cap && next.t >= *rules.step_cap) {
+    next.status = Status::kTruncated;
+    result.truncated = true;
+  }
+  return result;
+}
+
+std::vector<Outcome> next_state_distribution(const Scenario& scenario, const Rules& rules,
+                                             const State& state, Action action) {
+  CASEVAC_ASSERT(state.status == Status::kOngoing);
+  const int agent_cell = scenario.grid().move(state.agent, action);
+  CASEVAC_ASSERT(agent_cell >= 0);
+  std::vector<Outcome> outcomes;
+  for_each_adversary_outcome(scenario, rules, state.adversaries,
+                             [&](const AdversaryCells& next, double probability) {
+                               outcomes.push_back(
+                                   {probability,
+                                    resolve_step(scenario, rules, state, agent_cell, next)});
+                             });
+  return outcomes;
+}
+
+StepResult step(const Scenario& scenario, const Rules& rules, const State& state, Action action,
+                Rng& adversary_rng) {
+  CASEVAC_ASSERT(state.status == Status::kOngoing);
+  const int agent_cell = scenario.grid().move(state.agent, action);
+  CASEVAC_ASSERT(agent_cell >= 0);
+  const double u = scenario.is_stochastic() ? adversary_rng.uniform01() : 0.0;
+  double cumulative = 0.0;
+  bool chosen = false;
+  AdversaryCells sampled{};
+  for_each_adversary_outcome(scenario, rules, state.adversaries,
+                             [&](const AdversaryCells& next, double probability) {
+                               if (chosen) return;
+                               sampled = next;  // the last outcome absorbs rounding
+                               cumulative += probability;
+                               chosen = u < cumulative;
+                             });
+  return resolve_step(scenario, rules, state, agent_cell, sampled);
+}
+
+}  // namespace casevac

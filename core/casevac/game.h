@@ -1,0 +1,174 @@
+// The game rules: one step of the UAV and the adversaries.
+//
+// A step: the UAV moves to a neighbouring cell (it may not stay or leave the grid), then every
+// adversary moves within its territory. Then, in this order:
+//   capture   the UAV ends the step on an adversary's cell (swaps are not captures; the UAV may
+//             enter an adversary's current cell if it moves away): capture reward, game over;
+//   reward    first entry into a reward cell: its value (instead of the step reward);
+//   exit      entering an exit with every reward collected: exit reward, game won; before all
+//             rewards, the `Rules::early_exit` variant applies (default: an ordinary step);
+//   step      otherwise the step reward.
+// The game is `terminated` when won, captured or lost; `truncated` when a step cap cuts it off.
+//
+// The adversary model is explicit: `for_each_adversary_outcome` lists the exact joint
+// distribution of the adversaries' next cells. The simulator (`step`) samples from it and the
+// exact model (`next_state_distribution`, value iteration, policy evaluation, the planner's
+// forecast) enumerates it, so they cannot disagree.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "casevac/rng.h"
+#include "casevac/scenario.h"
+
+namespace casevac {
+
+enum class Status : uint8_t {
+  kOngoing,
+  kSuccess,    ///< exited with every reward (or an early exit that counts as success)
+  kCaptured,   ///< ended a step on an adversary's cell
+  kFailed,     ///< lost without capture (early exit as loss, score cutoff)
+  kTruncated,  ///< cut off by the step cap
+};
+
+/// "ongoing", "success", "captured", "failed" or "truncated".
+std::string_view status_name(Status status);
+
+/// What entering an exit before every reward is collected does.
+enum class EarlyExit : uint8_t {
+  kContinue,      ///< an ordinary step; the game goes on (the paper's rule)
+  kEndAsLoss,     ///< the game ends as a loss (DQN random files, spec D5)
+  kEndAsSuccess,  ///< the game ends as a success (online-optimization code, spec O10)
+};
+
+/// Rule variants; the defaults are the paper's game. Methods' profiles set the switches their
+/// reference code needs.
+struct Rules {
+  EarlyExit early_exit = EarlyExit::kContinue;
+  /// An early exit that ends the game pays the exit reward instead of the step reward (D5).
+  bool early_exit_pays_exit = false;
+  /// Games are truncated after this many steps.
+  std::optional<int> step_cap;
+  /// The game is lost as soon as the score drops below this value (DQN `min_reward`, spec 4.1).
+  std::optional<int> lose_below_score;
+  /// Random adversaries on loops share one coin per step: all clockwise or all counterclockwise
+  /// (tabular code, spec E3).
+  bool shared_random_coin = false;
+};
+
+/// The paper's rules with the scenario's own step cap.
+Rules default_rules(const Scenario& scenario);
+
+/// Checks that `rules` can be applied to `scenario`.
+Result<Ok> check_rules(const Scenario& scenario, const Rules& rules);
+
+/// Adversary cells; entries past Scenario::adversary_count() are -1.
+using AdversaryCells = std::array<int16_t, kMaxAdversaries>;
+
+struct State {
+  int16_t agent = 0;
+  AdversaryCells adversaries{-1, -1, -1, -1};
+  uint32_t collected = 0;  ///< bit r set when reward r was collected
+  int32_t t = 0;           ///< steps taken
+  int32_t score = 0;       ///< undiscounted total reward so far
+  Status status = Status::kOngoing;
+  friend bool operator==(const State&, const State&) = default;
+};
+
+/// A hash of every field of a state (FNV-1a; the same natively and in WebAssembly).
+uint64_t hash_state(const State& state, uint64_t seed = 0xcbf29ce484222325ULL);
+
+/// The start of a game: UAV and adversaries on their start cells, nothing collected.
+State initial_state(const Scenario& scenario);
+
+/// Bit a set when action a keeps the UAV on the grid.
+uint8_t legal_action_mask(const Scenario& scenario, const State& state);
+
+inline constexpr uint8_t kEventCollected = 1;  ///< a reward was collected
+inline constexpr uint8_t kEventCaptured = 2;
+inline constexpr uint8_t kEventExited = 4;     ///< entered an exit that ended the game
+inline constexpr uint8_t kEventEarlyExit = 8;  ///< entered an exit with rewards left
+
+struct StepResult {
+  State next;
+  int reward = 0;
+  bool terminated = false;
+  bool truncated = false;
+  uint8_t events = 0;
+};
+
+struct Outcome {
+  double probability = 1.0;
+  StepResult result;
+};
+
+/// One adversary's possible next cells from `cell` under its own movement (probabilities sum
+/// to 1), ignoring the shared coin.
+struct AdversaryMoves {
+  std::array<int16_t, 4> cells{};
+  std::array<double, 4> probabilities{};
+  int count = 0;
+};
+AdversaryMoves adversary_moves(const Patrol& patrol, int cell);
+
+/// Calls visit(next_cells, probability) for every joint outcome of the adversaries' next move
+/// from `now`, in a fixed order. Probabilities sum to 1.
+template <class Visit>
+void for_each_adversary_outcome(const Scenario& scenario, const Rules& rules,
+                                const AdversaryCells& now, Visit&& visit);
+
+/// The exact distribution of the step's outcomes (the state must be ongoing, the action legal).
+std::vector<Outcome> next_state_distribution(const Scenario& scenario, const Rules& rules,
+                                             const State& state, Action action);
+
+/// One simulated step, sampling the adversaries from `adversary_rng` (one draw per step when any
+/// adversary is random, none otherwise). The state must be ongoing, the action legal.
+StepResult step(const Scenario& scenario, const Rules& rules, const State& state, Action action,
+                Rng& adversary_rng);
+
+/// The step's result once the UAV has entered `agent_cell` and the adversaries `adversaries`.
+StepResult resolve_step(const Scenario& scenario, const Rules& rules, const State& state,
+                        int agent_cell, const AdversaryCells& adversaries);
+
+// ---------------------------------------------------------------------------------------------
+
+template <class Visit>
+void for_each_adversary_outcome(const Scenario& scenario, const Rules& rules,
+                                const AdversaryCells& now, Visit&& visit) {
+  const int count = std::min(scenario.adversary_count(), kMaxAdversaries);  // bound for the optimiser
+  AdversaryCells next{-1, -1, -1, -1};
+  if (rules.shared_random_coin && scenario.is_stochastic()) {
+    for (int coin = 0; coin < 2; ++coin) {  // clockwise first, as the tabular code's coin
+      for (int k = 0; k < count; ++k) {
+        const Patrol& patrol = scenario.patrol(k);
+        const bool clockwise = patrol.movement() == Movement::kRandom
+                                   ? coin == 0
+                                   : patrol.movement() == Movement::kClockwise;
+        next[k] = static_cast<int16_t>(clockwise ? patrol.clockwise_next(now[k])
+                                                 : patrol.counterclockwise_next(now[k]));
+      }
+      visit(static_cast<const AdversaryCells&>(next), 0.5);
+    }
+    return;
+  }
+  std::array<AdversaryMoves, kMaxAdversaries> moves;
+  for (int k = 0; k < count; ++k) moves[k] = adversary_moves(scenario.patrol(k), now[k]);
+  std::array<int, kMaxAdversaries> choice{};  // mixed-radix counter, adversary 0 fastest
+  while (true) {
+    double probability = 1.0;
+    for (int k = 0; k < count; ++k) {
+      next[k] = moves[k].cells[choice[k]];
+      probability *= moves[k].probabilities[choice[k]];
+    }
+    visit(static_cast<const AdversaryCells&>(next), probability);
+    int k = 0;
+    while (k < count && ++choice[k] == moves[k].count) choice[k++] = 0;
+    if (k == count) return;
+  }
+}
+
+}  // namespace casevac

@@ -1,0 +1,57 @@
+#include "casevac/rng.h"
+
+#include "casevac/check.h"
+
+namespace casevac {
+namespace {
+
+uint64_t splitmix64(uint64_t& x) {
+  uint64_t z = (x += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+
+}  // namespace
+
+uint64_t derive_seed(uint64_t root, std::string_view name) {
+  uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a over the name
+  for (char c : name) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ULL;
+  }
+  uint64_t x = root ^ rotl(h, 17);
+  splitmix64(x);
+  return splitmix64(x);
+}
+
+Rng::Rng(uint64_t seed) {
+  for (uint64_t& word : s_) word = splitmix64(seed);
+}
+
+uint64_t Rng::next_u64() {
+  const uint64_t result = rotl(s_[1] * 5, 7) * 9;
+  const uint64_t t = s_[1] << 17;
+  s_[2] ^= s_[0];
+  s_[3] ^= s_[1];
+  s_[1] ^= s_[2];
+  s_[0] ^= s_[3];
+  s_[2] ^= t;
+  s_[3] = rotl(s_[3], 45);
+  return result;
+}
+
+uint64_t Rng::uniform_int(uint64_t n) {
+  CASEVAC_ASSERT(n > 0);
+  const uint64_t threshold = (0 - n) % n;  // 2^64 mod n: reject the short top bucket
+  while (true) {
+    const uint64_t r = next_u64();
+    if (r >= threshold) return r % n;
+  }
+}
+
+double Rng::uniform01() { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
+
+}  // namespace casevac

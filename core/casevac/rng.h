@@ -1,0 +1,43 @@
+// Deterministic random numbers, identical natively and in WebAssembly.
+//
+// The engine is xoshiro256** (Blackman and Vigna), seeded through splitmix64. The distributions
+// are our own, because std:: distributions differ between libstdc++ and libc++. Every consumer of
+// randomness (adversary moves, exploration, replay sampling, weight initialisation...) draws from
+// its own stream, derived from one root seed and the consumer's name, so changing how one consumer
+// draws never shifts another: two methods given the same seed face the same adversary moves.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+
+namespace casevac {
+
+/// A 64-bit seed derived from `root` and a name (e.g. "adversary", "trial/3"); stable forever.
+uint64_t derive_seed(uint64_t root, std::string_view name);
+
+class Rng {
+ public:
+  /// An engine whose state is expanded from `seed` with splitmix64.
+  explicit Rng(uint64_t seed = 0);
+
+  /// The stream of consumer `name` under root seed `root`.
+  static Rng stream(uint64_t root, std::string_view name) { return Rng(derive_seed(root, name)); }
+
+  /// The next raw 64-bit output.
+  uint64_t next_u64();
+
+  /// Uniform integer in [0, n), unbiased (rejection); n must be > 0.
+  uint64_t uniform_int(uint64_t n);
+
+  /// Uniform double in [0, 1) with 53 random bits.
+  double uniform01();
+
+  /// True with probability p.
+  bool bernoulli(double p) { return uniform01() < p; }
+
+ private:
+  std::array<uint64_t, 4> s_{};
+};
+
+}  // namespace casevac

@@ -1,0 +1,22 @@
+# The casevac command line (CLI11) and its benchmark.
+find_package(Git QUIET)
+set(CASEVAC_GIT_REVISION "unknown")
+if(GIT_FOUND)
+  execute_process(COMMAND "${GIT_EXECUTABLE}" rev-parse --short HEAD
+                  WORKING_DIRECTORY "${CMAKE_SOURCE_DIR}" OUTPUT_VARIABLE _rev
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE _rev_status)
+  if(_rev_status EQUAL 0 AND _rev)
+    set(CASEVAC_GIT_REVISION "${_rev}")
+  endif()
+endif()
+configure_file(build_info.h.in "${CMAKE_CURRENT_BINARY_DIR}/build_info.h" @ONLY)
+
+add_library(casevac_cli STATIC
+  cli_support.cpp
+  optimum_command.cpp
+)
+target_include_directories(casevac_cli PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}")
+target_link_libraries(casevac_cli PUBLIC casevac_core casevac_headers CLI11::CLI11 Threads::Threads)
+
+add_executable(casevac main.cpp)
+target_link_libraries(casevac PRIVATE casevac_cli)

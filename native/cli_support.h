@@ -1,0 +1,40 @@
+// Shared pieces of the casevac command line: exit codes, reading scenario files, writing result
+// files atomically, and number formatting that every subcommand prints the same way.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include <CLI/CLI.hpp>
+
+#include "casevac/scenario.h"
+
+namespace casevac::cli {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitInternal = 1;
+inline constexpr int kExitBadInput = 2;
+
+/// A failure that ends the command with an exit code and a one-line message on stderr.
+struct CommandError {
+  int exit_code = kExitBadInput;
+  std::string message;
+};
+
+/// The file's whole content, or an error naming the path.
+Result<std::string> read_file(const std::filesystem::path& path);
+
+/// Writes `content` to a temporary file beside `path` and renames it into place.
+Result<Ok> write_file_atomically(const std::filesystem::path& path, std::string_view content);
+
+/// A scenario file, parsed and validated; errors are prefixed with the path.
+Result<Scenario> load_scenario_file(const std::filesystem::path& path);
+
+/// x with `decimals` digits after the point ("-inf" for -infinity).
+std::string fixed(double x, int decimals = 6);
+
+/// The build's one-line identity: version, git revision, compiler, build type.
+std::string version_line();
+
+}  // namespace casevac::cli

@@ -1,0 +1,13 @@
+// The casevac subcommands. Each registers its options on the app and, when selected, sets `run`
+// to its action (which returns the exit code).
+#pragma once
+
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace casevac::cli {
+
+void add_optimum_command(CLI::App& app, std::function<int()>& run);
+
+}  // namespace casevac::cli

@@ -1,0 +1,164 @@
+// `casevac optimum`: the exact optimum (value iteration over the whole game) of scenarios.
+#include <chrono>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "casevac/exact.h"
+#include "cli_support.h"
+#include "commands.h"
+
+namespace casevac::cli {
+namespace {
+
+struct OptimumOptions {
+  std::vector<std::string> scenarios;
+  std::string adversary = "scenario";
+  bool shared_coin = false;
+  bool json = false;
+};
+
+// One requested movement: the scenario's own (nullopt) or an override.
+using MovementChoice = std::optional<Movement>;
+
+Result<std::vector<MovementChoice>> parse_choices(const std::string& text, bool& skip_invalid) {
+  std::vector<MovementChoice> choices;
+  skip_invalid = false;
+  std::stringstream stream(text);
+  std::string item;
+  while (std::getline(stream, item, ',')) {
+    if (item == "scenario") {
+      choices.push_back(std::nullopt);
+    } else if (item == "all") {
+      skip_invalid = true;
+      for (Movement m : {Movement::kClockwise, Movement::kCounterclockwise, Movement::kRandom}) {
+        choices.push_back(m);
+      }
+    } else if (auto movement = parse_movement(item)) {
+      choices.push_back(*movement);
+    } else {
+      return invalid_input("--adversary: unknown movement '" + item +
+                           "' (expected scenario, clockwise, counterclockwise, random or all)");
+    }
+  }
+  if (choices.empty()) return invalid_input("--adversary: must not be empty");
+  return choices;
+}
+
+struct Row {
+  std::string file;
+  std::string adversary;
+  Scenario scenario;
+  Rules rules;
+};
+
+nlohmann::json row_json(const Row& row, const ExactModel& model, const ExactSolution& solution,
+                        double seconds) {
+  return {{"scenario", row.scenario.name()},
+          {"scenario_file", row.file},
+          {"adversary", row.adversary},
+          {"shared_random_coin", row.rules.shared_random_coin},
+          {"step_cap", row.rules.step_cap ? nlohmann::json(*row.rules.step_cap) : nlohmann::json()},
+          {"expected_return", solution.expected_return},
+          {"success_probability", solution.success_probability},
+          {"states", model.state_count()},
+          {"transitions", model.transition_count()},
+          {"sweeps", solution.sweeps},
+          {"seconds", seconds}};
+}
+
+std::string adversary_label(const Scenario& scenario) {
+  std::string label;
+  for (int k = 0; k < scenario.adversary_count(); ++k) {
+    const std::string name(movement_name(scenario.patrol(k).movement()));
+    if (label.find(name) == std::string::npos) label += (label.empty() ? "" : "+") + name;
+  }
+  return label.empty() ? "none" : label;
+}
+
+// Builds the (file, movement) rows; invalid combinations are errors unless `skip_invalid`.
+Result<std::vector<Row>> build_rows(const OptimumOptions& options,
+                                    std::vector<std::string>& notes) {
+  bool skip_invalid = false;
+  CASEVAC_TRY(const auto choices, parse_choices(options.adversary, skip_invalid));
+  std::vector<Row> rows;
+  for (const std::string& file : options.scenarios) {
+    CASEVAC_TRY(const Scenario base, load_scenario_file(file));
+    for (const MovementChoice& choice : choices) {
+      auto scenario = choice ? with_movement(base, *choice) : Result<Scenario>(base);
+      Rules rules = scenario ? default_rules(*scenario) : Rules{};
+      rules.shared_random_coin = options.shared_coin;
+      auto valid = scenario ? check_rules(*scenario, rules) : Result<Ok>(scenario.error());
+      if (!valid) {
+        const std::string message = file + " with --adversary " +
+                                    std::string(choice ? movement_name(*choice) : "scenario") +
+                                    ": " + valid.error().message;
+        if (!skip_invalid) return invalid_input(message);
+        notes.push_back("skipped " + message);
+        continue;
+      }
+      rows.push_back({file, adversary_label(*scenario), *scenario, rules});
+    }
+  }
+  return rows;
+}
+
+int run_optimum(const OptimumOptions& options) {
+  std::vector<std::string> notes;
+  auto rows = build_rows(options, notes);
+  if (!rows) {
+    std::cerr << "casevac optimum: " << rows.error().message << "\n";
+    return kExitBadInput;
+  }
+  if (!options.json) {
+    std::cout << "Exact optimum: value iteration over the whole game (expected undiscounted total "
+                 "reward of the optimal policy, and that policy's success probability)\n\n";
+    std::printf("%-16s %-26s %10s %17s %20s %9s\n", "scenario", "adversary", "states",
+                "expected return", "success probability", "seconds");
+  }
+  for (const Row& row : *rows) {
+    const auto started = std::chrono::steady_clock::now();
+    auto model = ExactModel::build(row.scenario, row.rules);
+    auto solution = model ? solve_optimum(*model) : Result<ExactSolution>(model.error());
+    if (!solution) {
+      std::cerr << "casevac optimum: " << row.file << ": " << solution.error().message << "\n";
+      return solution.error().code == ErrorCode::kInvalidInput ? kExitBadInput : kExitInternal;
+    }
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (options.json) {
+      std::cout << row_json(row, *model, *solution, seconds).dump() << "\n";
+    } else {
+      std::printf("%-16s %-26s %10d %17s %20s %9.3f\n", row.scenario.name().c_str(),
+                  (row.adversary + (row.rules.shared_random_coin ? " (shared coin)" : "")).c_str(),
+                  model->state_count(), fixed(solution->expected_return).c_str(),
+                  fixed(solution->success_probability).c_str(), seconds);
+    }
+  }
+  for (const std::string& note : notes) std::cerr << "casevac optimum: " << note << "\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_optimum_command(CLI::App& app, std::function<int()>& run) {
+  auto options = std::make_shared<OptimumOptions>();
+  CLI::App* command = app.add_subcommand(
+      "optimum", "Exact optimum of scenarios: optimal expected return and success probability");
+  command->add_option("--scenario", options->scenarios, "Scenario file(s) (JSON)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  command->add_option("--adversary", options->adversary,
+                      "Adversary movement: scenario (each file's own), clockwise, "
+                      "counterclockwise, random, a comma list, or all (skips invalid ones)")
+      ->capture_default_str();
+  command->add_flag("--shared-coin", options->shared_coin,
+                    "Random adversaries share one coin per step (the tabular code's rule, E3)");
+  command->add_flag("--json", options->json,
+                    "One JSON object per (scenario, adversary) line instead of a table");
+  command->callback([options, &run] { run = [options] { return run_optimum(*options); }; });
+}
+
+}  // namespace casevac::cli

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Installs everything casevac needs on Debian/Ubuntu (run as root or with sudo available):
+# Debian packages, GLPK's C sources (for the WebAssembly build) and the npm packages of the web
+# tests. Idempotent and quiet when everything is present. Used by scripts/run.sh and test.sh.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+as_root() {
+  if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi
+}
+
+packages=(cmake g++ make git python3 dpkg-dev
+          libeigen3-dev libglpk-dev doctest-dev libcli11-dev nlohmann-json3-dev
+          emscripten node-acorn)
+missing=()
+for package in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" ||
+    missing+=("$package")
+done
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then missing+=(nodejs npm); fi
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  as_root apt-get update -qq
+  as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+    "${missing[@]}" >/dev/null
+fi
+
+# GLPK 5.0's C sources from Debian's source package, compiled with emcc by our CMake.
+glpk_dir=build/_deps/glpk-5.0
+if [ ! -f "$glpk_dir/src/glpk.h" ]; then
+  if ! grep -rqs "^Types:.*deb-src" /etc/apt/sources.list.d/ &&
+     ! grep -qs "^deb-src" /etc/apt/sources.list; then
+    echo "setup: adding a deb-src entry for Debian's source packages"
+    suites=$(. /etc/os-release && echo "$VERSION_CODENAME")
+    as_root tee /etc/apt/sources.list.d/casevac-deb-src.sources >/dev/null <<SOURCES
+Types: deb-src
+URIs: http://deb.debian.org/debian
+Suites: $suites
+Components: main
+Signed-By: /usr/share/keyrings/debian-archive-keyring.gpg
+SOURCES
+    as_root apt-get update -qq
+  fi
+  echo "setup: fetching GLPK's sources (apt-get source glpk)"
+  work=$(mktemp -d)
+  (cd "$work" && apt-get source -qq glpk >/dev/null 2>&1) ||
+    { echo "setup: 'apt-get source glpk' failed" >&2; exit 1; }
+  mkdir -p build/_deps
+  rm -rf "$glpk_dir"
+  mv "$work"/glpk-5.0 "$glpk_dir"
+  rm -rf "$work"
+fi

@@ -1,0 +1,28 @@
+# Test suites. The doctest sources run natively under ctest and, compiled with emcc, under node;
+# node:test covers the JavaScript surface of the WebAssembly module.
+add_executable(casevac_tests
+  main.cpp
+  core/test_conformance.cpp
+  core/test_exact.cpp
+  core/test_game.cpp
+  core/test_golden.cpp
+  core/test_rng.cpp
+  core/test_scenario.cpp
+  core/test_session.cpp
+)
+target_include_directories(casevac_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(casevac_tests PRIVATE casevac_core casevac_headers)
+target_compile_definitions(casevac_tests PRIVATE CASEVAC_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
+
+if(EMSCRIPTEN)
+  target_compile_options(casevac_tests PRIVATE -fexceptions)
+  target_link_options(casevac_tests PRIVATE -fexceptions -sSINGLE_FILE=1 -sNODERAWFS=1
+                      -sALLOW_MEMORY_GROWTH=1 -sEXIT_RUNTIME=1 -sENVIRONMENT=node)
+  add_test(NAME core_tests_node COMMAND node "$<TARGET_FILE:casevac_tests>")
+  add_test(NAME js_tests COMMAND node --test "${CMAKE_CURRENT_SOURCE_DIR}/js/")
+  set_tests_properties(js_tests PROPERTIES ENVIRONMENT
+    "CASEVAC_WEB_DIR=${CMAKE_BINARY_DIR}/web;CASEVAC_NATIVE_CLI=${CMAKE_SOURCE_DIR}/build/native-release/native/casevac;CASEVAC_ASSETS_DIR=${CMAKE_SOURCE_DIR}/assets")
+else()
+  add_test(NAME core_tests COMMAND casevac_tests)
+  add_subdirectory(cli)
+endif()

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Usage: cli_test.sh CASEVAC_BINARY ASSETS_DIR. Each check runs the CLI and asserts the exit
+# code and the output; the script reports every failure and exits 1 if there was any.
+set -uo pipefail
+casevac=$1
+assets=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+
+# expect CODE PATTERN -- ARGS...: exit code CODE and PATTERN (grep -E) in stdout+stderr.
+expect() {
+  local code=$1 pattern=$2
+  shift 3
+  local output status
+  output=$("$casevac" "$@" 2>&1)
+  status=$?
+  if [ "$status" -ne "$code" ] || ! grep -Eq -- "$pattern" <<<"$output"; then
+    echo "FAIL: casevac $* -> exit $status (want $code), output:"
+    echo "$output" | sed 's/^/    /'
+    echo "  expected pattern: $pattern"
+    failures=$((failures + 1))
+  fi
+}
+
+bad() { printf '%s' "$2" >"$work/$1.json"; echo "$work/$1.json"; }
+
+expect 0 '^casevac 0\.[0-9]+\.[0-9]+ \(git ' -- --version
+expect 0 'optimum' -- --help
+expect 0 '--adversary' -- optimum --help
+expect 2 'A subcommand is required|requires at least 1' -- 
+expect 2 "unknown command 'frobnicate'" -- frobnicate
+expect 2 'arguments were not expected: red --colour' -- optimum --scenario "$assets/scenarios/paper-5x5.json" --colour red
+expect 2 'does not exist|File does not exist' -- optimum --scenario /nonexistent.json
+expect 2 "unknown movement 'sideways'" -- optimum --scenario "$assets/scenarios/paper-5x5.json" --adversary sideways
+
+# The published optima, as a table and as JSON.
+expect 0 'paper-5x5 +clockwise +400 +294\.000000 +1\.000000' -- optimum --scenario "$assets/scenarios/paper-5x5.json"
+expect 0 'paper-9x9 +counterclockwise +20736 +475\.000000' -- optimum --scenario "$assets/scenarios/paper-9x9.json" --adversary counterclockwise
+expect 0 '"expected_return":294\.0.*"success_probability":1\.0|"adversary":"clockwise".*"expected_return":294' -- optimum --scenario "$assets/scenarios/paper-5x5.json" --json
+json=$("$casevac" optimum --scenario "$assets/scenarios/paper-5x5.json" --adversary clockwise,random --json)
+[ "$(wc -l <<<"$json")" -eq 2 ] || { echo "FAIL: --json with two movements should print two lines"; failures=$((failures + 1)); }
+for key in scenario scenario_file adversary expected_return success_probability states; do
+  grep -q "\"$key\"" <<<"$json" || { echo "FAIL: --json lacks key $key"; failures=$((failures + 1)); }
+done
+expect 0 'random \(shared coin\)' -- optimum --scenario "$assets/scenarios/paper-9x9.json" --adversary random --shared-coin
+expect 2 'shared_random_coin' -- optimum --scenario "$assets/scenarios/ace.json" --shared-coin
+
+# Bad scenario files: one line naming the file, the field and the problem; exit 2.
+expect 2 "clockwise needs a territory that is a simple loop" -- optimum --scenario "$assets/scenarios/ace.json" --adversary clockwise
+expect 2 "bad1.json: malformed JSON" -- optimum --scenario "$(bad bad1 '{"name": ')"
+expect 2 "bad2.json: size: must be between 2 and 32 \(got 1\)" -- optimum --scenario "$(bad bad2 '{"name":"x","size":1,"start":[0,0],"exits":[[0,1]],"rewards":[],"adversaries":[]}')"
+expect 2 "bad3.json: rewards\[0\]\.cell: \(1, 1\) is an exit" -- optimum --scenario "$(bad bad3 '{"name":"x","size":3,"start":[0,0],"exits":[[1,1]],"rewards":[{"cell":[1,1]}],"adversaries":[]}')"
+expect 2 "directory" -- optimum --scenario "$work"
+lines=$("$casevac" optimum --scenario "$(bad bad4 '{"name":"x"}')" 2>&1 | wc -l)
+[ "$lines" -eq 1 ] || { echo "FAIL: a bad scenario should give a one-line error (got $lines lines)"; failures=$((failures + 1)); }
+
+if [ "$failures" -gt 0 ]; then
+  echo "$failures CLI check(s) failed"
+  exit 1
+fi
+echo "all CLI checks passed"

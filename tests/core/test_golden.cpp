@@ -1,0 +1,34 @@
+// Golden trace hash (Box2D-style determinism test): random play on fixed scenarios and seeds must
+// hash to the same constant natively and in WebAssembly under node. A change of this constant is
+// a change of the game's behaviour or of the random streams: never update it casually.
+#include "casevac/method.h"
+#include "support.h"
+
+using namespace casevac;
+
+namespace {
+
+uint64_t trace_hash(const Scenario& s, uint64_t seed, int games) {
+  Rules rules = default_rules(s);
+  rules.step_cap = 300;
+  RandomMethod random(s);
+  Rng adversary = Rng::stream(seed, "adversary");
+  Rng own = Rng::stream(seed, "method");
+  uint64_t hash = 0;
+  for (int g = 0; g < games; ++g) {
+    play_episode(s, rules, random, adversary, own, [&](const State&, Action a, const StepResult& r) {
+      hash = hash_state(r.next, hash ^ static_cast<uint64_t>(a));
+    });
+  }
+  return hash;
+}
+
+}  // namespace
+
+TEST_CASE("golden trace hash") {
+  const uint64_t nine = trace_hash(casevac::testing::load_scenario("paper-9x9", Movement::kRandom),
+                                   2026, 200);
+  const uint64_t ace = trace_hash(casevac::testing::load_scenario("ace"), 2026, 100);
+  CHECK(nine == 0x2e0da56845f9c339ULL);
+  CHECK(ace == 0x17bfabbc7b8c49e4ULL);
+}

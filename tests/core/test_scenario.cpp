@@ -1,0 +1,224 @@
+// Scenario files: the shipped layouts, the derived patrol cycles, and one test per class of bad
+// input (each error must name the field and the problem).
+#include <nlohmann/json.hpp>
+
+#include "casevac/scenario.h"
+#include "support.h"
+
+using namespace casevac;
+using casevac::testing::error_of;
+using casevac::testing::load_scenario;
+using Json = nlohmann::json;
+
+namespace {
+
+// The paper's 5x5 game as JSON, to be broken one field at a time.
+Json paper_5x5() {
+  return Json::parse(R"({
+    "name": "t", "size": 5, "start": [0, 0], "exits": [[4, 4]],
+    "rewards": [{"cell": [2, 2], "value": 200}],
+    "adversaries": [{"start": [1, 1], "territory": {"ring": {"center": [2, 2]}},
+                     "movement": "clockwise"}]
+  })");
+}
+
+std::string error_with(const std::function<void(Json&)>& edit) {
+  Json json = paper_5x5();
+  edit(json);
+  return error_of(json.dump());
+}
+
+std::vector<Cell> follow(const Scenario& scenario, int adversary, bool clockwise) {
+  const Patrol& patrol = scenario.patrol(adversary);
+  std::vector<Cell> cycle;
+  int cell = patrol.start();
+  for (int i = 0; i <= 8; ++i) {
+    cycle.push_back(scenario.grid().cell(cell));
+    cell = clockwise ? patrol.clockwise_next(cell) : patrol.counterclockwise_next(cell);
+  }
+  return cycle;
+}
+
+}  // namespace
+
+TEST_CASE("the paper's layouts load as spec section 2.1 describes") {
+  const Scenario five = load_scenario("paper-5x5");
+  CHECK(five.size() == 5);
+  CHECK(five.start() == 0);
+  CHECK(five.exits() == std::vector<int>{24});
+  CHECK(five.reward_count() == 1);
+  CHECK(five.reward_cell(0) == 12);
+  CHECK(five.patrol(0).territory().size() == 8);
+  CHECK(five.patrol(0).start() == five.grid().index({1, 1}));
+  const Scenario nine = load_scenario("paper-9x9");
+  CHECK(nine.reward_cell(0) == nine.grid().index({1, 7}));  // top-right first
+  CHECK(nine.reward_cell(1) == nine.grid().index({7, 1}));
+  CHECK(nine.patrol(0).start() == nine.grid().index({0, 6}));
+  CHECK(nine.patrol(1).start() == nine.grid().index({6, 0}));
+  CHECK(nine.all_rewards() == 3u);
+}
+
+TEST_CASE("patrol cycles are exactly those of spec section 2.2") {
+  using C = std::vector<Cell>;
+  const Scenario five = load_scenario("paper-5x5");
+  CHECK(follow(five, 0, true) ==
+        C{{1, 1}, {1, 2}, {1, 3}, {2, 3}, {3, 3}, {3, 2}, {3, 1}, {2, 1}, {1, 1}});
+  CHECK(follow(five, 0, false) ==
+        C{{1, 1}, {2, 1}, {3, 1}, {3, 2}, {3, 3}, {2, 3}, {1, 3}, {1, 2}, {1, 1}});
+  const Scenario nine = load_scenario("paper-9x9");
+  CHECK(follow(nine, 0, true) ==
+        C{{0, 6}, {0, 7}, {0, 8}, {1, 8}, {2, 8}, {2, 7}, {2, 6}, {1, 6}, {0, 6}});
+  CHECK(follow(nine, 0, false) ==
+        C{{0, 6}, {1, 6}, {2, 6}, {2, 7}, {2, 8}, {1, 8}, {0, 8}, {0, 7}, {0, 6}});
+  CHECK(follow(nine, 1, true) ==
+        C{{6, 0}, {6, 1}, {6, 2}, {7, 2}, {8, 2}, {8, 1}, {8, 0}, {7, 0}, {6, 0}});
+  CHECK(follow(nine, 1, false) ==
+        C{{6, 0}, {7, 0}, {8, 0}, {8, 1}, {8, 2}, {7, 2}, {6, 2}, {6, 1}, {6, 0}});
+}
+
+TEST_CASE("the evacuation scenario has a random band and periphery exits") {
+  const Scenario ace = load_scenario("ace");
+  CHECK(ace.size() == 13);
+  CHECK(ace.exits().size() == 48);
+  CHECK(ace.patrol(0).territory().size() == 40);
+  CHECK_FALSE(ace.patrol(0).is_loop());
+  CHECK(ace.is_stochastic());
+  CHECK(with_movement(ace, Movement::kClockwise).error().message.find(
+            "adversaries[0].movement: clockwise needs a territory that is a simple loop") == 0);
+}
+
+TEST_CASE("a spec written back to JSON reads back identically") {
+  for (const char* name : {"paper-5x5", "paper-9x9", "ace"}) {
+    const Scenario original = load_scenario(name);
+    const Scenario again = casevac::testing::scenario_from(scenario_to_json(original.spec()));
+    CHECK(scenario_to_json(again.spec()) == scenario_to_json(original.spec()));
+    CHECK(again.patrol(0).territory() == original.patrol(0).territory());
+  }
+}
+
+TEST_CASE("bad input: malformed JSON reports where") {
+  const std::string message = error_of("{\"name\": \"t\",\n \"size\": }");
+  CHECK(message.find("malformed JSON: parse error at line 2") == 0);
+}
+
+TEST_CASE("bad input: a missing field") {
+  CHECK(error_with([](Json& j) { j.erase("size"); }) == "size: missing field");
+  CHECK(error_with([](Json& j) { j["adversaries"][0].erase("movement"); }) ==
+        "adversaries[0].movement: missing field");
+}
+
+TEST_CASE("bad input: an unknown field") {
+  CHECK(error_with([](Json& j) { j["colour"] = "red"; }) == "colour: unknown field");
+  CHECK(error_with([](Json& j) { j["adversaries"][0]["speed"] = 2; }) ==
+        "adversaries[0].speed: unknown field");
+}
+
+TEST_CASE("bad input: wrong types") {
+  CHECK(error_with([](Json& j) { j["size"] = "five"; }) ==
+        "size: must be an integer (got string)");
+  CHECK(error_with([](Json& j) { j["size"] = 5.5; }) == "size: must be an integer (got number)");
+  CHECK(error_with([](Json& j) { j["start"] = {0}; }) == "start: must be a cell [row, col]");
+  CHECK(error_with([](Json& j) { j["rewards"] = 3; }) == "rewards: must be an array (got number)");
+  CHECK(error_with([](Json& j) { j["adversaries"][0]["movement"] = "zigzag"; }) ==
+        "adversaries[0].movement: must be \"clockwise\", \"counterclockwise\" or \"random\" "
+        "(got \"zigzag\")");
+}
+
+TEST_CASE("bad input: size out of range") {
+  CHECK(error_with([](Json& j) { j["size"] = 1; }) == "size: must be between 2 and 32 (got 1)");
+  CHECK(error_with([](Json& j) { j["size"] = 33; }) == "size: must be between 2 and 32 (got 33)");
+}
+
+TEST_CASE("bad input: cells off the grid") {
+  CHECK(error_with([](Json& j) { j["exits"] = {{5, 4}}; }) ==
+        "exits[0]: (5, 4) is off the 5x5 grid");
+  CHECK(error_with([](Json& j) { j["start"] = {-1, 0}; }) == "start: (-1, 0) is off the 5x5 grid");
+  CHECK(error_with([](Json& j) { j["rewards"][0]["cell"] = {2, 9}; }) ==
+        "rewards[0].cell: (2, 9) is off the 5x5 grid");
+  CHECK(error_with([](Json& j) { j["adversaries"][0]["territory"]["ring"]["center"] = {0, 0}; })
+            .find("adversaries[0].territory: (-1, -1) is off the 5x5 grid") == 0);
+}
+
+TEST_CASE("bad input: the UAV starts on an adversary's cell") {
+  CHECK(error_with([](Json& j) {
+          j["adversaries"][0] = {{"start", {0, 0}},
+                                 {"territory", {{"cells", {{0, 0}, {0, 1}}}}},
+                                 {"movement", "random"}};
+        }) == "adversaries[0].start: (0, 0) is the UAV's start");
+}
+
+TEST_CASE("bad input: a reward on an exit or on the start") {
+  CHECK(error_with([](Json& j) { j["rewards"][0]["cell"] = {4, 4}; }) ==
+        "rewards[0].cell: (4, 4) is an exit");
+  CHECK(error_with([](Json& j) { j["rewards"][0]["cell"] = {0, 0}; }) ==
+        "rewards[0].cell: (0, 0) is the UAV's start");
+  CHECK(error_with([](Json& j) { j["rewards"][0]["value"] = 0; }) ==
+        "rewards[0].value: must be positive (got 0)");
+}
+
+TEST_CASE("bad input: a territory that is not connected") {
+  CHECK(error_with([](Json& j) {
+          j["adversaries"][0]["territory"] = {{"cells", {{1, 1}, {1, 2}, {3, 3}}}};
+          j["adversaries"][0]["movement"] = "random";
+        }) == "adversaries[0].territory: cells are not connected: (1, 1) cannot reach (3, 3)");
+}
+
+TEST_CASE("bad input: a territory holding a reward or an exit") {
+  CHECK(error_with([](Json& j) {
+          j["adversaries"][0]["territory"]["ring"]["width"] = 2;
+          j["adversaries"][0]["territory"]["ring"]["radius"] = 0;
+        }) == "adversaries[0].territory.ring.radius: must be between 1 and 32");
+  CHECK(error_with([](Json& j) {
+          j["adversaries"][0]["territory"] = {{"cells", {{1, 1}, {1, 2}, {2, 2}}}};
+        }) == "adversaries[0].territory: (2, 2) holds a reward");
+  CHECK(error_with([](Json& j) {
+          j["adversaries"][0]["territory"] = {{"cells", {{3, 4}, {4, 4}}}};
+          j["adversaries"][0]["start"] = {3, 4};
+        }) == "adversaries[0].territory: (4, 4) is an exit");
+}
+
+TEST_CASE("bad input: an exit that cannot be reached within the step cap") {
+  CHECK(error_with([](Json& j) { j["step_cap"] = 7; }) ==
+        "step_cap: the exit is unreachable: collecting every reward and exiting takes at least 8 "
+        "steps, the cap is 7");
+  CHECK(error_with([](Json& j) { j["exits"] = Json::array(); }) ==
+        "exits: must list at least one cell");
+}
+
+TEST_CASE("bad input: duplicate cells") {
+  CHECK(error_with([](Json& j) { j["exits"] = {{4, 4}, {4, 3}, {4, 4}}; }) ==
+        "exits[2]: (4, 4) is listed twice");
+  CHECK(error_with([](Json& j) { j["rewards"].push_back({{"cell", {2, 2}}}); }) ==
+        "rewards[1].cell: (2, 2) is listed twice");
+  CHECK(error_with([](Json& j) {
+          j["adversaries"][0]["territory"] = {{"cells", {{1, 1}, {1, 2}, {1, 1}}}};
+        }) == "adversaries[0].territory: (1, 1) is listed twice");
+}
+
+TEST_CASE("bad input: clockwise on a territory that is not a simple loop") {
+  CHECK(error_with([](Json& j) {
+          j["adversaries"][0]["territory"] = {{"cells", {{1, 1}, {1, 2}, {1, 3}}}};
+        }) == "adversaries[0].movement: clockwise needs a territory that is a simple loop, but "
+              "(1, 1) touches 1 other territory cells, not 2");
+}
+
+TEST_CASE("bad input: an adversary starting outside its territory") {
+  CHECK(error_with([](Json& j) { j["adversaries"][0]["start"] = {0, 4}; }) ==
+        "adversaries[0].start: (0, 4) is not in its territory");
+}
+
+TEST_CASE("bad input: beyond the documented limits") {
+  CHECK(error_with([](Json& j) {
+          j["size"] = 32;
+          j["rewards"] = Json::array();
+          for (int i = 0; i < 17; ++i) j["rewards"].push_back({{"cell", {10, i}}});
+        }) == "rewards: at most 16 rewards are supported (got 17)");
+  CHECK(error_with([](Json& j) {
+          for (int i = 0; i < 4; ++i) j["adversaries"].push_back(j["adversaries"][0]);
+        }) == "adversaries: at most 4 adversaries are supported (got 5)");
+}
+
+TEST_CASE("bad input: a non-negative step reward") {
+  CHECK(error_with([](Json& j) { j["scheme"] = {{"step", 0}}; }) ==
+        "scheme.step: must be negative (got 0): otherwise endless wandering pays");
+}

@@ -1,0 +1,22 @@
+// Loads the web build's ES-module embind bundle (casevac.mjs + casevac.wasm) in node 20.
+// Emscripten 3.1.6's ES6 output expects CommonJS globals under node and would fetch() the wasm
+// from a file path, so the globals are provided and the wasm bytes handed over directly.
+import { createRequire } from 'node:module';
+import { readFileSync } from 'node:fs';
+import path from 'node:path';
+import { pathToFileURL } from 'node:url';
+
+export const webDir = process.env.CASEVAC_WEB_DIR;
+export const assetsDir = process.env.CASEVAC_ASSETS_DIR;
+
+export async function loadCasevac() {
+  if (!webDir) throw new Error('CASEVAC_WEB_DIR is not set (run through ctest)');
+  globalThis.require = createRequire(import.meta.url);
+  globalThis.__dirname = webDir;
+  const { default: createCasevac } = await import(pathToFileURL(path.join(webDir, 'casevac.mjs')));
+  return createCasevac({ wasmBinary: readFileSync(path.join(webDir, 'casevac.wasm')) });
+}
+
+export function scenarioText(name) {
+  return readFileSync(path.join(assetsDir, 'scenarios', `${name}.json`), 'utf8');
+}

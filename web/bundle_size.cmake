@@ -1,0 +1,9 @@
+# Prints the page's bundle size: every .html, .js, .mjs, .css and .wasm file in SITE.
+file(GLOB _files "${SITE}/*.html" "${SITE}/*.js" "${SITE}/*.mjs" "${SITE}/*.css" "${SITE}/*.wasm")
+set(_total 0)
+foreach(_file ${_files})
+  file(SIZE "${_file}" _size)
+  math(EXPR _total "${_total} + ${_size}")
+endforeach()
+math(EXPR _kib "${_total} / 1024")
+message(STATUS "casevac web bundle (HTML + JS + CSS + wasm): ${_total} bytes (${_kib} KiB)")
