@@ -11,6 +11,7 @@ add_library(casevac_core STATIC
   casevac/scenario.cpp
   casevac/scenario_json.cpp
   casevac/session.cpp
+  casevac/tabular.cpp
 )
 target_include_directories(casevac_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(casevac_core PRIVATE JSON_NOEXCEPTION)

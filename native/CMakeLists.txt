@@ -13,14 +13,24 @@ configure_file(build_info.h.in "${CMAKE_CURRENT_BINARY_DIR}/build_info.h" @ONLY)
 
 add_library(casevac_cli STATIC
   cli_support.cpp
+  method_json.cpp
   optimum_command.cpp
+  replicate/published.cpp
+  replicate/render.cpp
+  replicate/runner.cpp
+  replicate/summary.cpp
+  replicate/table_tabular.cpp
+  replicate/tables.cpp
+  replicate_command.cpp
+  run_command.cpp
 )
 target_include_directories(casevac_cli PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}")
+target_compile_definitions(casevac_cli PRIVATE CASEVAC_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
 target_link_libraries(casevac_cli PUBLIC casevac_core casevac_headers CLI11::CLI11 Threads::Threads)
 
 add_executable(casevac main.cpp)
 target_link_libraries(casevac PRIVATE casevac_cli)
 
-add_executable(casevac-bench bench/bench_main.cpp bench/bench_exact.cpp)
+add_executable(casevac-bench bench/bench_main.cpp bench/bench_exact.cpp bench/bench_tabular.cpp)
 target_compile_definitions(casevac-bench PRIVATE CASEVAC_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
 target_link_libraries(casevac-bench PRIVATE casevac_cli)

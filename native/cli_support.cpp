@@ -1,6 +1,7 @@
 #include "cli_support.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -47,11 +48,31 @@ Result<Scenario> load_scenario_file(const std::filesystem::path& path) {
   return scenario;
 }
 
+Result<Scenario> with_adversary(const Scenario& scenario, const std::string& adversary) {
+  if (adversary == "scenario") return scenario;
+  const auto movement = parse_movement(adversary);
+  if (!movement) {
+    return invalid_input("--adversary: unknown movement '" + adversary +
+                         "' (expected scenario, clockwise, counterclockwise or random)");
+  }
+  return with_movement(scenario, *movement);
+}
+
+std::string assets_dir() {
+  const char* overridden = std::getenv("CASEVAC_ASSETS");
+  return overridden != nullptr && *overridden != '\0' ? overridden : CASEVAC_ASSETS_DIR;
+}
+
 std::string fixed(double x, int decimals) {
   if (std::isinf(x)) return x < 0 ? "-inf" : "inf";
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%.*f", decimals, x);
   return buffer;
+}
+
+std::string& invocation() {
+  static std::string command_line;
+  return command_line;
 }
 
 std::string version_line() {

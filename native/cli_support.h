@@ -16,12 +16,6 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitInternal = 1;
 inline constexpr int kExitBadInput = 2;
 
-/// A failure that ends the command with an exit code and a one-line message on stderr.
-struct CommandError {
-  int exit_code = kExitBadInput;
-  std::string message;
-};
-
 /// The file's whole content, or an error naming the path.
 Result<std::string> read_file(const std::filesystem::path& path);
 
@@ -31,8 +25,17 @@ Result<Ok> write_file_atomically(const std::filesystem::path& path, std::string_
 /// A scenario file, parsed and validated; errors are prefixed with the path.
 Result<Scenario> load_scenario_file(const std::filesystem::path& path);
 
+/// `scenario` with every adversary's movement set to `adversary` ("scenario" keeps its own).
+Result<Scenario> with_adversary(const Scenario& scenario, const std::string& adversary);
+
+/// The assets directory: $CASEVAC_ASSETS if set, else the source tree's assets/.
+std::string assets_dir();
+
 /// x with `decimals` digits after the point ("-inf" for -infinity).
 std::string fixed(double x, int decimals = 6);
+
+/// The command line of this process (set by main), for manifests and reports.
+std::string& invocation();
 
 /// The build's one-line identity: version, git revision, compiler, build type.
 std::string version_line();

@@ -13,8 +13,11 @@ int main(int argc, char** argv) {
                "optimization and Q-learning' and runs any scenario."};
   app.set_version_flag("--version", version_line());
   app.require_subcommand(1);
+  for (int i = 0; i < argc; ++i) invocation() += (i > 0 ? " " : "") + std::string(argv[i]);
   std::function<int()> run;
   add_optimum_command(app, run);
+  add_run_command(app, run);
+  add_replicate_command(app, run);
   std::string known;
   bool is_known = false;
   for (const CLI::App* command : app.get_subcommands({})) {

@@ -11,14 +11,33 @@ constexpr double kMinusInfinity = -std::numeric_limits<double>::infinity();
 // A value within this relative distance of the best counts as a tie (lowest action id wins).
 constexpr double kTieTolerance = 1e-9;
 
-// Expected one-step value of `action`: reward plus `values` of the next state.
-double action_value(const ExactModel& model, int state, Action action,
-                    const std::vector<double>& values) {
-  double q = 0;
-  for (const auto& t : model.transitions(state, action)) {
-    q += t.probability * (t.reward + (t.next >= 0 ? values[t.next] : 0.0));
+// What a policy evaluation accumulates along a transition: an immediate term, and whether the
+// value of the next state is added (a quantity that stops counting at some event does not).
+struct Term {
+  double now;
+  bool continues;
+};
+
+Term success_term(const ExactModel::Transition& t) {
+  return {t.next < 0 && t.status == Status::kSuccess ? 1.0 : 0.0, true};
+}
+Term end_term(const ExactModel::Transition& t) { return {t.next < 0 ? 1.0 : 0.0, true}; }
+Term reward_term(const ExactModel::Transition& t) {
+  const bool collected = (t.events & kEventCollected) != 0;
+  return {collected ? 1.0 : 0.0, !collected};
+}
+Term return_term(const ExactModel::Transition& t) { return {double(t.reward), true}; }
+
+// sum over the policy's transitions from s of p * (term.now + [continues] values[next]).
+template <class TermOf>
+double expectation(const ExactModel& model, Action action, int s, const std::vector<double>& values,
+                   TermOf&& term_of) {
+  double sum = 0;
+  for (const auto& tr : model.transitions(s, action)) {
+    const Term term = term_of(tr);
+    sum += tr.probability * (term.now + (term.continues && tr.next >= 0 ? values[tr.next] : 0.0));
   }
-  return q;
+  return sum;
 }
 
 // The best legal action (lowest id among near-ties) and its value.
@@ -28,7 +47,7 @@ std::pair<Action, double> best_action(const ExactModel& model, int state,
   double best = kMinusInfinity;
   for (Action a : kActions) {
     if (!model.legal(state, a)) continue;
-    q[static_cast<int>(a)] = action_value(model, state, a, values);
+    q[static_cast<int>(a)] = expectation(model, a, state, values, return_term);
     best = std::max(best, q[static_cast<int>(a)]);
   }
   for (Action a : kActions) {
@@ -41,17 +60,16 @@ std::pair<Action, double> best_action(const ExactModel& model, int state,
   return {Action::kUp, best};
 }
 
-// Gauss-Seidel sweeps of `update` (returning a state's new value) until no value moves more
+// Gauss-Seidel sweeps of `update` (a state's new value) over `states` until no value moves more
 // than the tolerance; returns the number of sweeps or an error.
 template <class Update>
-Result<int> sweep_to_convergence(int state_count, std::vector<double>& values,
+Result<int> sweep_to_convergence(std::span<const int> states, std::vector<double>& values,
                                  const ExactOptions& options, const char* what, Update&& update) {
   for (int sweep = 1; sweep <= options.max_sweeps; ++sweep) {
     double delta = 0;
     double scale = 1;
-    for (int s = 0; s < state_count; ++s) {
+    for (int s : states) {
       const double v = update(s);
-      if (v == kMinusInfinity) continue;
       delta = std::max(delta, std::abs(v - values[s]));
       scale = std::max(scale, std::abs(v));
       values[s] = v;
@@ -62,13 +80,41 @@ Result<int> sweep_to_convergence(int state_count, std::vector<double>& values,
                                              std::to_string(options.max_sweeps) + " sweeps"};
 }
 
-// States from which the policy may play forever: those that can reach a state from which no
-// game end is reachable.
-std::vector<bool> may_run_forever(const ExactModel& model, const ExactPolicy& policy) {
+std::vector<int> all_states(int count) {
+  std::vector<int> states(count);
+  for (int s = 0; s < count; ++s) states[s] = s;
+  return states;
+}
+
+// The states a stationary policy reaches from the start with positive probability, ascending.
+std::vector<int> reachable_states(const ExactModel& model, const ExactPolicy& policy) {
+  std::vector<bool> seen(model.state_count(), false);
+  std::vector<int> frontier{model.start()};
+  seen[model.start()] = true;
+  std::vector<int> reached;
+  while (!frontier.empty()) {
+    const int s = frontier.back();
+    frontier.pop_back();
+    reached.push_back(s);
+    for (const auto& t : model.transitions(s, policy.at(s, 0, model.state_count()))) {
+      if (t.next >= 0 && t.probability > 0 && !seen[t.next]) {
+        seen[t.next] = true;
+        frontier.push_back(t.next);
+      }
+    }
+  }
+  std::sort(reached.begin(), reached.end());
+  return reached;
+}
+
+// Among `states` (closed under the policy), those from which the game may go on forever: those
+// that can reach a state from which no end of the game is reachable.
+std::vector<bool> may_run_forever(const ExactModel& model, const ExactPolicy& policy,
+                                  std::span<const int> states) {
   const int n = model.state_count();
   std::vector<std::vector<int>> predecessors(n);
   std::vector<bool> reaches_end(n, false);
-  for (int s = 0; s < n; ++s) {
+  for (int s : states) {
     for (const auto& t : model.transitions(s, policy.at(s, 0, n))) {
       if (t.probability <= 0) continue;
       if (t.next < 0) {
@@ -80,7 +126,7 @@ std::vector<bool> may_run_forever(const ExactModel& model, const ExactPolicy& po
   }
   auto spread = [&](std::vector<bool>& marked) {
     std::vector<int> frontier;
-    for (int s = 0; s < n; ++s) {
+    for (int s : states) {
       if (marked[s]) frontier.push_back(s);
     }
     while (!frontier.empty()) {
@@ -95,8 +141,8 @@ std::vector<bool> may_run_forever(const ExactModel& model, const ExactPolicy& po
     }
   };
   spread(reaches_end);
-  std::vector<bool> forever(n);
-  for (int s = 0; s < n; ++s) forever[s] = !reaches_end[s];
+  std::vector<bool> forever(n, false);
+  for (int s : states) forever[s] = !reaches_end[s];
   spread(forever);
   return forever;
 }
@@ -113,65 +159,52 @@ std::vector<double> backward_induction(int state_count, int horizon, Value&& val
   return next;
 }
 
-// 1 for a transition that ends the game (in success, when `success_only`), else 0.
-double end_term(const ExactModel::Transition& t, bool success_only) {
-  if (t.next >= 0) return 0.0;
-  return !success_only || t.status == Status::kSuccess ? 1.0 : 0.0;
+PolicyEvaluation evaluate_with_horizon(const ExactModel& model, const ExactPolicy& policy) {
+  const int n = model.state_count();
+  const int horizon = *model.horizon();
+  auto value_of = [&](auto&& term_of) {
+    return backward_induction(n, horizon, [&](int t, int s, const std::vector<double>& next) {
+      return expectation(model, policy.at(s, t, n), s, next, term_of);
+    })[model.start()];
+  };
+  PolicyEvaluation result;
+  result.expected_return = value_of(return_term);
+  result.success_probability = value_of(success_term);
+  result.reward_probability = model.scenario().reward_count() > 0 ? value_of(reward_term) : 0.0;
+  result.termination_probability = 1.0;  // the cap ends every game
+  result.always_terminates = true;
+  return result;
 }
 
 Result<PolicyEvaluation> evaluate(const ExactModel& model, const ExactPolicy& policy,
                                   const ExactOptions& options) {
+  if (model.horizon()) return evaluate_with_horizon(model, policy);
   const int n = model.state_count();
-  const int start = model.start();
-  PolicyEvaluation result;
-  if (model.horizon()) {
-    const int horizon = *model.horizon();
-    auto expectation = [&](auto&& per_transition) {
-      return backward_induction(n, horizon, [&](int t, int s, const std::vector<double>& next) {
-        double sum = 0;
-        for (const auto& tr : model.transitions(s, policy.at(s, t, n))) {
-          sum += tr.probability * (per_transition(tr) + (tr.next >= 0 ? next[tr.next] : 0.0));
-        }
-        return sum;
-      });
-    };
-    result.expected_return = expectation([](const auto& tr) { return double(tr.reward); })[start];
-    result.success_probability =
-        expectation([](const auto& tr) { return end_term(tr, true); })[start];
-    result.termination_probability = 1.0;  // the cap ends every game
-    result.always_terminates = true;
-    return result;
-  }
-  const std::vector<bool> forever = may_run_forever(model, policy);
-  auto fixed_point = [&](auto&& per_transition, const char* what,
-                         bool skip_forever) -> Result<std::vector<double>> {
+  const std::vector<int> states = reachable_states(model, policy);
+  const std::vector<bool> forever = may_run_forever(model, policy, states);
+  auto fixed_point = [&](auto&& term_of, std::span<const int> over,
+                         const char* what) -> Result<double> {
     std::vector<double> values(n, 0.0);
-    CASEVAC_CHECK_OK(sweep_to_convergence(n, values, options, what, [&](int s) {
-      if (skip_forever && forever[s]) return kMinusInfinity;
-      double sum = 0;
-      for (const auto& tr : model.transitions(s, policy.at(s, 0, n))) {
-        sum += tr.probability * (per_transition(tr) + (tr.next >= 0 ? values[tr.next] : 0.0));
-      }
-      return sum;
+    CASEVAC_CHECK_OK(sweep_to_convergence(over, values, options, what, [&](int s) {
+      return expectation(model, policy.at(s, 0, n), s, values, term_of);
     }));
-    return values;
+    return values[model.start()];
   };
-  CASEVAC_TRY(const auto success,
-              fixed_point([](const auto& tr) { return end_term(tr, true); },
-                          "success-probability evaluation", false));
-  CASEVAC_TRY(const auto end, fixed_point([](const auto& tr) { return end_term(tr, false); },
-                                          "termination-probability evaluation", false));
-  result.success_probability = success[start];
-  result.termination_probability = end[start];
-  result.always_terminates = !forever[start];
+  PolicyEvaluation result;
+  CASEVAC_TRY(result.success_probability,
+              fixed_point(success_term, states, "success-probability evaluation"));
+  CASEVAC_TRY(result.termination_probability,
+              fixed_point(end_term, states, "termination-probability evaluation"));
+  if (model.scenario().reward_count() > 0) {
+    CASEVAC_TRY(result.reward_probability,
+                fixed_point(reward_term, states, "reward-probability evaluation"));
+  }
+  result.always_terminates = !forever[model.start()];
   if (!result.always_terminates) {
     result.expected_return = kMinusInfinity;
     return result;
   }
-  CASEVAC_TRY(const auto values,
-              fixed_point([](const auto& tr) { return double(tr.reward); }, "policy evaluation",
-                          true));
-  result.expected_return = values[start];
+  CASEVAC_TRY(result.expected_return, fixed_point(return_term, states, "policy evaluation"));
   return result;
 }
 
@@ -201,10 +234,6 @@ Result<ExactModel> ExactModel::build(const Scenario& scenario, const Rules& rule
   }
   model.joint_positions_ = static_cast<int>(joint);
   model.state_count_ = static_cast<int>(states);
-  model.legal_mask_.resize(model.cells_);
-  for (int cell = 0; cell < model.cells_; ++cell) {
-    model.legal_mask_[cell] = scenario.grid().legal_action_mask(cell);
-  }
   Rules uncapped = rules;  // truncation is handled by backward induction over t
   uncapped.step_cap.reset();
   model.offsets_.reserve(static_cast<std::size_t>(states) * kActionCount + 1);
@@ -216,7 +245,7 @@ Result<ExactModel> ExactModel::build(const Scenario& scenario, const Rules& rule
         for (const Outcome& o : next_state_distribution(scenario, uncapped, state, a)) {
           const bool ends = o.result.terminated;
           model.transitions_.push_back({ends ? -1 : model.index_of(o.result.next), o.result.reward,
-                                        o.probability, o.result.next.status});
+                                        o.probability, o.result.next.status, o.result.events});
         }
         if (static_cast<int64_t>(model.transitions_.size()) > options.max_transitions) {
           return Error{ErrorCode::kLimitExceeded,
@@ -273,7 +302,8 @@ Result<ExactSolution> solve_optimum(const ExactModel& model, const ExactOptions&
   } else {
     solution.values.assign(n, 0.0);
     CASEVAC_TRY(solution.sweeps,
-                sweep_to_convergence(n, solution.values, options, "value iteration", [&](int s) {
+                sweep_to_convergence(all_states(n), solution.values, options, "value iteration",
+                                     [&](int s) {
                   return best_action(model, s, solution.values).second;
                 }));
     solution.policy.actions.resize(n);

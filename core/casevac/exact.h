@@ -37,7 +37,8 @@ class ExactModel {
     int32_t next;  ///< next model state, or -1 when the game ends
     int32_t reward;
     double probability;
-    Status status;  ///< of the next state
+    Status status;   ///< of the next state
+    uint8_t events;  ///< StepResult::events of the step (kEventCollected...)
   };
 
   /// Enumerates every state and transition. Fails for rules the model cannot represent (a score
@@ -59,7 +60,7 @@ class ExactModel {
   State state_at(int index) const;
 
   bool legal(int state, Action action) const {
-    return (legal_mask_[state % cells_] >> static_cast<int>(action)) & 1;
+    return has_action(scenario_.legal_actions(state % cells_), action);
   }
   /// Outcomes of `action` in `state` (empty when the action is illegal).
   std::span<const Transition> transitions(int state, Action action) const {
@@ -77,7 +78,6 @@ class ExactModel {
   int joint_positions_ = 0;
   int state_count_ = 0;
   int start_ = 0;
-  std::vector<uint8_t> legal_mask_;  // per UAV cell
   std::vector<std::size_t> offsets_;
   std::vector<Transition> transitions_;
 };
@@ -107,12 +107,15 @@ struct PolicyEvaluation {
   /// Expected total reward from the start; -infinity when the game can go on forever.
   double expected_return = 0;
   double success_probability = 0;
+  /// Probability that at least one reward is collected.
+  double reward_probability = 0;
   /// Probability that the game ends (always 1 with a step cap, counting truncation as an end).
   double termination_probability = 0;
   bool always_terminates = false;  ///< the game ends with probability 1 from the start
 };
 
-/// Exact value of a stationary policy (one action per model state; each must be legal).
+/// Exact value of a stationary policy (one action per model state; each must be legal). Only
+/// the states the policy can reach from the start are evaluated.
 Result<PolicyEvaluation> evaluate_policy(const ExactModel& model, std::span<const Action> policy,
                                          const ExactOptions& options = {});
 

@@ -69,34 +69,7 @@ State initial_state(const Scenario& scenario) {
 }
 
 uint8_t legal_action_mask(const Scenario& scenario, const State& state) {
-  return scenario.grid().legal_action_mask(state.agent);
-}
-
-AdversaryMoves adversary_moves(const Patrol& patrol, int cell) {
-  AdversaryMoves moves;
-  switch (patrol.movement()) {
-    case Movement::kClockwise:
-      moves.cells[0] = static_cast<int16_t>(patrol.clockwise_next(cell));
-      moves.probabilities[0] = 1.0;
-      moves.count = 1;
-      break;
-    case Movement::kCounterclockwise:
-      moves.cells[0] = static_cast<int16_t>(patrol.counterclockwise_next(cell));
-      moves.probabilities[0] = 1.0;
-      moves.count = 1;
-      break;
-    case Movement::kRandom: {
-      const auto neighbours = patrol.neighbours(cell);
-      moves.count = static_cast<int>(neighbours.size());
-      for (int i = 0; i < moves.count; ++i) {
-        moves.cells[i] = static_cast<int16_t>(neighbours[i]);
-        moves.probabilities[i] = 1.0 / moves.count;
-      }
-      break;
-    }
-  }
-  CASEVAC_ASSERT(moves.count > 0 && moves.cells[0] >= 0);
-  return moves;
+  return scenario.legal_actions(state.agent);
 }
 
 StepResult resolve_step(const Scenario& scenario, const Rules& rules, const State& state,
@@ -148,7 +121,7 @@ StepResult resolve_step(const Scenario& scenario, const Rules& rules, const Stat
 std::vector<Outcome> next_state_distribution(const Scenario& scenario, const Rules& rules,
                                              const State& state, Action action) {
   CASEVAC_ASSERT(state.status == Status::kOngoing);
-  const int agent_cell = scenario.grid().move(state.agent, action);
+  const int agent_cell = scenario.move(state.agent, action);
   CASEVAC_ASSERT(agent_cell >= 0);
   std::vector<Outcome> outcomes;
   for_each_adversary_outcome(scenario, rules, state.adversaries,
@@ -163,7 +136,7 @@ std::vector<Outcome> next_state_distribution(const Scenario& scenario, const Rul
 StepResult step(const Scenario& scenario, const Rules& rules, const State& state, Action action,
                 Rng& adversary_rng) {
   CASEVAC_ASSERT(state.status == Status::kOngoing);
-  const int agent_cell = scenario.grid().move(state.agent, action);
+  const int agent_cell = scenario.move(state.agent, action);
   CASEVAC_ASSERT(agent_cell >= 0);
   const double u = scenario.is_stochastic() ? adversary_rng.uniform01() : 0.0;
   double cumulative = 0.0;

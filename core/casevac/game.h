@@ -108,12 +108,9 @@ struct Outcome {
 
 /// One adversary's possible next cells from `cell` under its own movement (probabilities sum
 /// to 1), ignoring the shared coin.
-struct AdversaryMoves {
-  std::array<int16_t, 4> cells{};
-  std::array<double, 4> probabilities{};
-  int count = 0;
-};
-AdversaryMoves adversary_moves(const Patrol& patrol, int cell);
+inline const AdversaryMoves& adversary_moves(const Patrol& patrol, int cell) {
+  return patrol.moves(cell);
+}
 
 /// Calls visit(next_cells, probability) for every joint outcome of the adversaries' next move
 /// from `now`, in a fixed order. Probabilities sum to 1.
@@ -155,18 +152,18 @@ void for_each_adversary_outcome(const Scenario& scenario, const Rules& rules,
     }
     return;
   }
-  std::array<AdversaryMoves, kMaxAdversaries> moves;
-  for (int k = 0; k < count; ++k) moves[k] = adversary_moves(scenario.patrol(k), now[k]);
+  std::array<const AdversaryMoves*, kMaxAdversaries> moves{};
+  for (int k = 0; k < count; ++k) moves[k] = &adversary_moves(scenario.patrol(k), now[k]);
   std::array<int, kMaxAdversaries> choice{};  // mixed-radix counter, adversary 0 fastest
   while (true) {
     double probability = 1.0;
     for (int k = 0; k < count; ++k) {
-      next[k] = moves[k].cells[choice[k]];
-      probability *= moves[k].probabilities[choice[k]];
+      next[k] = moves[k]->cells[choice[k]];
+      probability *= moves[k]->probabilities[choice[k]];
     }
     visit(static_cast<const AdversaryCells&>(next), probability);
     int k = 0;
-    while (k < count && ++choice[k] == moves[k].count) choice[k++] = 0;
+    while (k < count && ++choice[k] == moves[k]->count) choice[k++] = 0;
     if (k == count) return;
   }
 }

@@ -12,7 +12,12 @@ constexpr std::array<std::string_view, kActionCount> kActionNames{"up", "right",
 }  // namespace
 
 std::string to_string(Cell cell) {
-  return "(" + std::to_string(cell.row) + ", " + std::to_string(cell.col) + ")";
+  std::string text = "(";  // appended piece by piece: GCC 12 warns falsely on "(" + string
+  text += std::to_string(cell.row);
+  text += ", ";
+  text += std::to_string(cell.col);
+  text += ")";
+  return text;
 }
 
 std::string_view action_name(Action action) { return kActionNames[static_cast<int>(action)]; }
@@ -22,6 +27,13 @@ std::optional<Action> parse_action(std::string_view name) {
     if (action_name(a) == name) return a;
   }
   return std::nullopt;
+}
+
+Action nth_action(uint8_t mask, int i) {
+  for (Action a : kActions) {
+    if (has_action(mask, a) && i-- == 0) return a;
+  }
+  return Action::kUp;  // unreachable for a valid (mask, i)
 }
 
 int Grid::move(int index, Action action) const {

@@ -37,6 +37,20 @@ std::string_view action_name(Action action);
 /// The action named `name` ("up", "right", "down", "left"), if any.
 std::optional<Action> parse_action(std::string_view name);
 
+/// Number of actions in a 4-bit action mask.
+constexpr int action_count(uint8_t mask) {
+  constexpr std::array<int, 16> kCounts{0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
+  return kCounts[mask & 15];
+}
+
+/// True when `action`'s bit is set in `mask`.
+constexpr bool has_action(uint8_t mask, Action action) {
+  return (mask >> static_cast<int>(action)) & 1;
+}
+
+/// The i-th action (0-based, in id order) of a mask with more than i actions.
+Action nth_action(uint8_t mask, int i);
+
 class Grid {
  public:
   explicit Grid(int size = 2) : size_(size) {}

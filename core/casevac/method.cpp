@@ -1,13 +1,11 @@
 #include "casevac/method.h"
 
-#include <bit>
-
 namespace casevac {
 
 PlayedStep play_step(const Scenario& scenario, const Rules& rules, const State& state,
                      Method& method, Rng& adversary_rng, Rng& method_rng) {
   const Action action = method.act(state, method_rng);
-  CASEVAC_ASSERT((legal_action_mask(scenario, state) >> static_cast<int>(action)) & 1);
+  CASEVAC_ASSERT(has_action(legal_action_mask(scenario, state), action));
   PlayedStep played{action, step(scenario, rules, state, action, adversary_rng)};
   method.observe(state, action, played.result);
   return played;
@@ -27,12 +25,7 @@ EpisodeSummary play_episode(const Scenario& scenario, const Rules& rules, Method
 
 Action RandomMethod::act(const State& state, Rng& rng) {
   const uint8_t mask = legal_action_mask(*scenario_, state);
-  uint64_t pick = rng.uniform_int(static_cast<uint64_t>(std::popcount(mask)));
-  for (Action a : kActions) {
-    if (((mask >> static_cast<int>(a)) & 1) && pick-- == 0) return a;
-  }
-  CASEVAC_ASSERT(false);
-  return Action::kUp;
+  return nth_action(mask, static_cast<int>(rng.uniform_int(action_count(mask))));
 }
 
 }  // namespace casevac

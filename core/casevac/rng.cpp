@@ -14,6 +14,8 @@ uint64_t splitmix64(uint64_t& x) {
 
 uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
 
+__extension__ typedef unsigned __int128 Uint128;  // GCC and Clang, natively and in wasm32
+
 }  // namespace
 
 uint64_t derive_seed(uint64_t root, std::string_view name) {
@@ -44,12 +46,18 @@ uint64_t Rng::next_u64() {
 }
 
 uint64_t Rng::uniform_int(uint64_t n) {
+  // Lemire's multiply-and-reject: unbiased, and a division only on the rare rejection path.
   CASEVAC_ASSERT(n > 0);
-  const uint64_t threshold = (0 - n) % n;  // 2^64 mod n: reject the short top bucket
-  while (true) {
-    const uint64_t r = next_u64();
-    if (r >= threshold) return r % n;
+  Uint128 product = static_cast<Uint128>(next_u64()) * n;
+  auto low = static_cast<uint64_t>(product);
+  if (low < n) {
+    const uint64_t threshold = (0 - n) % n;  // 2^64 mod n
+    while (low < threshold) {
+      product = static_cast<Uint128>(next_u64()) * n;
+      low = static_cast<uint64_t>(product);
+    }
   }
+  return static_cast<uint64_t>(product >> 64);
 }
 
 double Rng::uniform01() { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }

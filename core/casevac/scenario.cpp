@@ -46,7 +46,8 @@ long long shoelace(const Grid& grid, const std::vector<int>& cycle) {
   return sum;
 }
 
-// Shortest number of moves that collects every reward (any order) and then enters an exit.
+}  // namespace
+
 int shortest_route(const Scenario& scenario) {
   const Grid& grid = scenario.grid();
   const int n = scenario.reward_count();
@@ -85,8 +86,6 @@ int shortest_route(const Scenario& scenario) {
   return route;
 }
 
-}  // namespace
-
 std::string_view movement_name(Movement movement) {
   return kMovementNames[static_cast<int>(movement)];
 }
@@ -96,11 +95,6 @@ std::optional<Movement> parse_movement(std::string_view name) {
     if (kMovementNames[i] == name) return static_cast<Movement>(i);
   }
   return std::nullopt;
-}
-
-bool Scenario::is_stochastic() const {
-  return std::any_of(patrols_.begin(), patrols_.end(),
-                     [](const Patrol& p) { return p.movement() == Movement::kRandom; });
 }
 
 // Validates a spec step by step and fills in a Scenario's derived tables.
@@ -124,6 +118,7 @@ class ScenarioBuilder {
       scenario_.patrols_.push_back(std::move(patrol));
     }
     CASEVAC_CHECK_OK(check_step_cap());
+    fill_tables();
     return std::move(scenario_);
   }
 
@@ -155,10 +150,10 @@ class ScenarioBuilder {
   Result<Ok> check_exits() {
     if (spec().exits.empty()) return field_error("exits", "must list at least one cell");
     CASEVAC_CHECK_OK(check_cells(spec().exits, "exits", grid(), true));
-    scenario_.is_exit_.assign(grid().cell_count(), false);
+    scenario_.is_exit_.assign(grid().cell_count(), 0);
     for (Cell cell : spec().exits) {
       scenario_.exits_.push_back(grid().index(cell));
-      scenario_.is_exit_[grid().index(cell)] = true;
+      scenario_.is_exit_[grid().index(cell)] = 1;
     }
     return Ok{};
   }
@@ -229,6 +224,7 @@ class ScenarioBuilder {
       return field_error(path + ".start", to_string(adversary.start) + " is the UAV's start");
     }
     CASEVAC_CHECK_OK(fill_loop(patrol, path + ".movement"));
+    fill_moves(patrol);
     return patrol;
   }
 
@@ -240,6 +236,26 @@ class ScenarioBuilder {
         if (next >= 0 && patrol.position_[next] >= 0) patrol.neighbours_[cell].push_back(next);
       }
       std::sort(patrol.neighbours_[cell].begin(), patrol.neighbours_[cell].end());
+    }
+  }
+
+  void fill_moves(Patrol& patrol) const {
+    patrol.moves_.assign(grid().cell_count(), {});
+    for (int cell : patrol.territory_) {
+      AdversaryMoves& moves = patrol.moves_[cell];
+      if (patrol.movement_ == Movement::kRandom) {
+        moves.count = static_cast<int>(patrol.neighbours_[cell].size());
+        for (int i = 0; i < moves.count; ++i) {
+          moves.cells[i] = static_cast<int16_t>(patrol.neighbours_[cell][i]);
+          moves.probabilities[i] = 1.0 / moves.count;
+        }
+      } else {
+        const bool clockwise = patrol.movement_ == Movement::kClockwise;
+        moves.cells[0] = static_cast<int16_t>(clockwise ? patrol.clockwise_next_[cell]
+                                                        : patrol.counterclockwise_next_[cell]);
+        moves.probabilities[0] = 1.0;
+        moves.count = 1;
+      }
     }
   }
 
@@ -299,6 +315,22 @@ class ScenarioBuilder {
       patrol.counterclockwise_next_[next] = cycle[i];
     }
     return Ok{};
+  }
+
+  // Tables the game's inner loop reads instead of recomputing.
+  void fill_tables() {
+    Scenario& s = scenario_;
+    s.stochastic_ = std::any_of(s.patrols_.begin(), s.patrols_.end(),
+                                [](const Patrol& p) { return p.movement() == Movement::kRandom; });
+    s.moves_.resize(static_cast<std::size_t>(grid().cell_count()) * kActionCount);
+    s.legal_.resize(grid().cell_count());
+    for (int cell = 0; cell < grid().cell_count(); ++cell) {
+      for (Action a : kActions) {
+        s.moves_[static_cast<std::size_t>(cell) * kActionCount + static_cast<int>(a)] =
+            grid().move(cell, a);
+      }
+      s.legal_[cell] = grid().legal_action_mask(cell);
+    }
   }
 
   Result<Ok> check_step_cap() const {

@@ -12,6 +12,7 @@
 //                                 current one (never staying): on a ring, each neighbour with 1/2.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -68,6 +69,13 @@ struct ScenarioSpec {
   std::optional<int> step_cap;  ///< games are truncated after this many steps
 };
 
+/// One adversary's possible next cells and their probabilities (summing to 1).
+struct AdversaryMoves {
+  std::array<int16_t, 4> cells{};
+  std::array<double, 4> probabilities{};
+  int count = 0;
+};
+
 /// One adversary's patrol with its derived move tables (cells are grid indices).
 class Patrol {
  public:
@@ -83,6 +91,9 @@ class Patrol {
   int counterclockwise_next(int cell) const { return counterclockwise_next_[cell]; }
   /// Territory cells adjacent to `cell`, ascending.
   std::span<const int> neighbours(int cell) const { return neighbours_[cell]; }
+  /// The exact distribution of the next cell from territory cell `cell` under the patrol's own
+  /// movement: the one adversary model every simulation and forecast uses.
+  const AdversaryMoves& moves(int cell) const { return moves_[cell]; }
 
  private:
   friend class ScenarioBuilder;
@@ -93,6 +104,7 @@ class Patrol {
   std::vector<int> clockwise_next_;
   std::vector<int> counterclockwise_next_;
   std::vector<std::vector<int>> neighbours_;
+  std::vector<AdversaryMoves> moves_;
 };
 
 class Scenario {
@@ -103,7 +115,7 @@ class Scenario {
   int size() const { return grid_.size(); }
   int start() const { return start_; }
   const std::vector<int>& exits() const { return exits_; }
-  bool is_exit(int cell) const { return is_exit_[cell]; }
+  bool is_exit(int cell) const { return is_exit_[cell] != 0; }
   int reward_count() const { return static_cast<int>(reward_cells_.size()); }
   int reward_cell(int reward) const { return reward_cells_[reward]; }
   int reward_value(int reward) const { return spec_.rewards[reward].value; }
@@ -116,7 +128,13 @@ class Scenario {
   const RewardScheme& scheme() const { return spec_.scheme; }
   std::optional<int> step_cap() const { return spec_.step_cap; }
   /// True when some adversary moves at random.
-  bool is_stochastic() const;
+  bool is_stochastic() const { return stochastic_; }
+  /// The cell `action` leads to from `cell`, or -1 off the grid (a table lookup).
+  int move(int cell, Action action) const {
+    return moves_[static_cast<std::size_t>(cell) * kActionCount + static_cast<int>(action)];
+  }
+  /// The actions that stay on the grid from `cell` (a table lookup).
+  uint8_t legal_actions(int cell) const { return legal_[cell]; }
 
  private:
   friend class ScenarioBuilder;
@@ -124,10 +142,13 @@ class Scenario {
   Grid grid_;
   int start_ = 0;
   std::vector<int> exits_;
-  std::vector<bool> is_exit_;
+  std::vector<uint8_t> is_exit_;  // bytes, not vector<bool>: read on every step
   std::vector<int> reward_cells_;
   std::vector<int> reward_at_;
   std::vector<Patrol> patrols_;
+  bool stochastic_ = false;
+  std::vector<int> moves_;
+  std::vector<uint8_t> legal_;
 };
 
 /// Reads a scenario file's JSON into a spec (syntax, fields and types; no semantic checks).
@@ -141,6 +162,10 @@ Result<Scenario> parse_scenario(std::string_view json);
 
 /// The spec as scenario-file JSON (territories as explicit cells), which parse_scenario reads back.
 std::string scenario_to_json(const ScenarioSpec& spec);
+
+/// Fewest moves that collect every reward (in any order) and then enter an exit, ignoring the
+/// adversaries: the length of an optimal game when they never get in the way.
+int shortest_route(const Scenario& scenario);
 
 /// The same scenario with every adversary's movement replaced by `movement`.
 Result<Scenario> with_movement(const Scenario& scenario, Movement movement);

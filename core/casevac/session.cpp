@@ -27,7 +27,7 @@ Result<StepResult> Session::step(std::optional<Action> action) {
   if (!action) {
     CASEVAC_TRY(action, optimal_action());
   }
-  if (!((legal_action_mask(*scenario_, state_) >> static_cast<int>(*action)) & 1)) {
+  if (!has_action(legal_action_mask(*scenario_, state_), *action)) {
     return invalid_input("action '" + std::string(action_name(*action)) + "' leaves the grid at " +
                          to_string(scenario_->grid().cell(state_.agent)));
   }

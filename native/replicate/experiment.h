@@ -1,0 +1,110 @@
+// The replication of the paper's tables as independent units.
+//
+// A table has columns (one game setting each, e.g. "5x5, clockwise, reference profile"); a column
+// has units (trials or replications) that run independently, each with its own seed derived from
+// the root seed and the unit's name, so results do not depend on --jobs or on the order. A table
+// definition says how to build its columns, how to run one unit (-> a JSON outcome) and how to
+// summarise the outcomes into the paper's rows beside the published figures.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "casevac/profile.h"
+#include "casevac/result.h"
+
+namespace casevac::cli {
+
+/// What the user asked of `casevac replicate`.
+struct ReplicateSettings {
+  Profile profile = Profile::kReference;
+  uint64_t seed = 1;
+  std::optional<int> trials;        ///< overrides the tabular tables' trials per column
+  std::optional<int> replications;  ///< overrides the DQN / online tables' replications
+  bool quick = false;               ///< reduced sizes, stated in the output
+  std::vector<int> observations;    ///< overrides Tables 4 and 8's observation counts
+  std::string estimate = "per-run"; ///< online planner estimate sharing
+};
+
+/// One game setting of a table.
+struct Column {
+  std::string key;           ///< stable id within the table, e.g. "2500/clockwise"
+  std::string label;         ///< column header
+  std::string block;         ///< the block of rows it belongs to ("" for single-block tables)
+  int units = 0;             ///< trials or replications
+  nlohmann::json inputs;     ///< echoed into every unit record
+  /// Runs unit `index` with `seed`; must be thread-safe. Returns the unit's outcome.
+  std::function<Result<nlohmann::json>(int index, uint64_t seed)> run;
+};
+
+/// A finished unit.
+struct UnitRecord {
+  std::string name;  ///< "table1/reference/clockwise/3"
+  int table = 0;
+  std::string column;
+  int index = 0;
+  uint64_t seed = 0;
+  nlohmann::json outcome;
+  double seconds = 0;
+};
+
+/// One printed row: ours and the published figure per column.
+struct Line {
+  std::string label;
+  std::vector<std::optional<double>> ours;
+  std::vector<std::optional<double>> paper;  ///< empty: the paper has no such row
+  int decimals = 2;
+};
+
+struct Block {
+  std::string heading;  ///< e.g. "Total number of training epochs: 2,500"
+  std::vector<std::string> columns;
+  std::vector<Line> lines;
+};
+
+struct TableSummary {
+  int number = 0;
+  std::string title;
+  std::string profile;
+  std::vector<std::string> setup;        ///< how ours was run (sizes, scoring), one line each
+  std::vector<Block> blocks;
+  std::vector<std::string> differences;  ///< where and why ours differ from the paper
+};
+
+/// Published figures (assets/paper-results.json).
+class Published {
+ public:
+  static Result<Published> load(const std::string& path);
+  /// Table `table`, row `row` (in block `block` when the table has blocks), column `column`.
+  std::optional<double> value(int table, const std::string& block, const std::string& row,
+                              int column) const;
+  const nlohmann::json& table(int table) const;
+
+ private:
+  nlohmann::json root_;
+};
+
+struct TableDefinition {
+  int number = 0;
+  std::string method;  ///< "tabular", "dqn", "online"
+  std::function<Result<std::vector<Column>>(const ReplicateSettings&)> columns;
+  std::function<TableSummary(const ReplicateSettings&, const std::vector<Column>&,
+                             const std::vector<std::vector<UnitRecord>>&, const Published&)>
+      summarize;
+};
+
+/// Every table casevac can replicate, in table order.
+const std::vector<TableDefinition>& table_definitions();
+
+/// The definitions of the tabular tables (1 and 5).
+std::vector<TableDefinition> tabular_tables();
+
+/// The unit's name, from which its seed is derived.
+std::string unit_name(int table, Profile profile, const std::string& column, int index);
+
+}  // namespace casevac::cli

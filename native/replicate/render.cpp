@@ -1,0 +1,97 @@
+#include "render.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <initializer_list>
+#include <string_view>
+
+namespace casevac::cli {
+namespace {
+
+std::string pad_right(const std::string& text, std::size_t width) {
+  return text.size() >= width ? text : text + std::string(width - text.size(), ' ');
+}
+
+std::string pad_left(const std::string& text, std::size_t width) {
+  return text.size() >= width ? text : std::string(width - text.size(), ' ') + text;
+}
+
+nlohmann::json values_json(const std::vector<std::optional<double>>& values) {
+  nlohmann::json array = nlohmann::json::array();
+  for (const auto& v : values) array.push_back(v ? nlohmann::json(*v) : nlohmann::json(nullptr));
+  return array;
+}
+
+// A published figure as printed in the paper: up to two decimals, no trailing zeros.
+std::string format_published(const std::optional<double>& value) {
+  std::string text = format_value(value, 2);
+  if (text.find('.') == std::string::npos) return text;
+  while (text.back() == '0') text.pop_back();
+  if (text.back() == '.') text.pop_back();
+  return text;
+}
+
+}  // namespace
+
+std::string format_value(const std::optional<double>& value, int decimals) {
+  if (!value) return "-";
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, *value);
+  return buffer;
+}
+
+std::string render_text(const TableSummary& summary) {
+  std::string out;
+  // Appended piece by piece: GCC 12 warns falsely on "literal" + std::string.
+  auto add = [&out](std::initializer_list<std::string_view> pieces) {
+    for (std::string_view piece : pieces) out += piece;
+  };
+  add({"Table ", std::to_string(summary.number), ". ", summary.title, "  [profile: ",
+       summary.profile, "]\n"});
+  for (const std::string& line : summary.setup) add({"  ", line, "\n"});
+  for (const Block& block : summary.blocks) {
+    std::size_t label_width = 0;
+    for (const Line& line : block.lines) label_width = std::max(label_width, line.label.size());
+    constexpr std::size_t kCell = 11;
+    add({"\n"});
+    if (!block.heading.empty()) add({block.heading, "\n"});
+    add({pad_right("", label_width)});
+    for (const std::string& column : block.columns) add({"  ", pad_left(column, 2 * kCell + 1)});
+    add({"\n", pad_right("", label_width)});
+    for (std::size_t c = 0; c < block.columns.size(); ++c) {
+      add({"  ", pad_left("ours", kCell), " ", pad_left("paper", kCell)});
+    }
+    add({"\n"});
+    for (const Line& line : block.lines) {
+      add({pad_right(line.label, label_width)});
+      for (std::size_t c = 0; c < line.ours.size(); ++c) {
+        const std::string paper = line.paper.empty() ? "" : format_published(line.paper[c]);
+        add({"  ", pad_left(format_value(line.ours[c], line.decimals), kCell), " ",
+             pad_left(paper, kCell)});
+      }
+      add({"\n"});
+    }
+  }
+  add({"\nWhere and why ours differ:\n"});
+  for (const std::string& line : summary.differences) add({"  - ", line, "\n"});
+  return out;
+}
+
+nlohmann::json to_json(const TableSummary& summary) {
+  nlohmann::json blocks = nlohmann::json::array();
+  for (const Block& block : summary.blocks) {
+    nlohmann::json lines = nlohmann::json::array();
+    for (const Line& line : block.lines) {
+      lines.push_back({{"label", line.label},
+                       {"ours", values_json(line.ours)},
+                       {"paper", line.paper.empty() ? nlohmann::json(nullptr) : values_json(line.paper)},
+                       {"decimals", line.decimals}});
+    }
+    blocks.push_back({{"heading", block.heading}, {"columns", block.columns}, {"lines", lines}});
+  }
+  return {{"table", summary.number},    {"title", summary.title},
+          {"profile", summary.profile}, {"setup", summary.setup},
+          {"blocks", blocks},           {"differences", summary.differences}};
+}
+
+}  // namespace casevac::cli

@@ -1,0 +1,252 @@
+// Tables 1 and 5: epsilon-greedy tabular Q-learning on the 5x5 and 9x9 games.
+//
+// A unit is a trial: one whole training run, after which the final greedy policy is scored
+// exactly on the game (the paper scored its printouts by hand, spec 3.4).
+#include <cmath>
+#include <memory>
+
+#include "casevac/tabular.h"
+#include "cli_support.h"
+#include "experiment.h"
+#include "method_json.h"
+#include "summary.h"
+
+namespace casevac::cli {
+namespace {
+
+using nlohmann::json;
+
+struct Setting {
+  Scenario scenario;
+  TabularConfig config;
+  ExactModel model;
+  double optimum = 0;
+};
+
+const std::pair<const char*, const char*> kMovements[] = {
+    {"clockwise", "Clockwise"}, {"counterclockwise", "Counter-clockwise"}, {"random", "Random"}};
+
+Result<std::shared_ptr<const Setting>> make_setting(const std::string& scenario_name,
+                                                    const std::string& movement, Profile profile,
+                                                    int epochs) {
+  CASEVAC_TRY(const Scenario base,
+              load_scenario_file(assets_dir() + "/scenarios/" + scenario_name + ".json"));
+  CASEVAC_TRY(Scenario scenario, with_adversary(base, movement));
+  const TabularConfig config = tabular_config(profile, scenario, epochs);
+  Rules rules = tabular_rules(scenario, config);
+  rules.step_cap.reset();  // greedy policies are scored on the uncapped game
+  CASEVAC_TRY(ExactModel model, ExactModel::build(scenario, rules));
+  CASEVAC_TRY(const ExactSolution solution, solve_optimum(model));
+  return std::make_shared<const Setting>(
+      Setting{std::move(scenario), config, std::move(model), solution.expected_return});
+}
+
+Column make_column(std::shared_ptr<const Setting> setting, std::string key, std::string label,
+                   std::string block, int trials) {
+  Column column;
+  column.key = std::move(key);
+  column.label = std::move(label);
+  column.block = std::move(block);
+  column.units = trials;
+  column.inputs = {{"scenario", setting->scenario.name()},
+                   {"adversary", movement_name(setting->scenario.patrol(0).movement())},
+                   {"config", to_json(setting->config)},
+                   {"exact_optimum", setting->optimum}};
+  column.run = [setting](int /*index*/, uint64_t seed) -> Result<json> {
+    CASEVAC_TRY(const TabularTrial trial, run_tabular_trial(setting->scenario, setting->config, seed,
+                                                             setting->model, setting->optimum));
+    return to_json(trial);
+  };
+  return column;
+}
+
+bool greedy(const UnitRecord& u, const char* property) {
+  return u.outcome["greedy"][property].get<bool>();
+}
+
+double number(const UnitRecord& u, const char* field) { return u.outcome[field].get<double>(); }
+
+std::vector<std::string> setup_lines(const ReplicateSettings& settings,
+                                     const std::vector<Column>& columns) {
+  const json& first = columns.front().inputs;
+  std::vector<std::string> lines{
+      "profile " + std::string(profile_name(settings.profile)) + ", root seed " +
+          std::to_string(settings.seed) + ", " + std::to_string(columns.front().units) +
+          " trials per column",
+      "scored exactly: the final greedy policy (argmax over legal actions, ties to the lowest "
+      "action id) is evaluated on the whole game; successful = success probability >= 0.99, "
+      "optimal = expected return equals the exact optimum, one Q-value away = some single "
+      "(flag level, cell) change gives the property",
+      "rules: " + std::string(first["config"]["shared_random_coin"].get<bool>()
+                                  ? "random adversaries share one coin (E3)"
+                                  : "random adversaries move independently") +
+          (first["config"]["step_cap"].is_null()
+               ? ", no step cap (T1)"
+               : ", training truncated at " + first["config"]["step_cap"].dump() + " steps")};
+  if (settings.quick) lines.push_back("quick run: reduced sizes, not the paper's");
+  return lines;
+}
+
+// ---- Table 1 ---------------------------------------------------------------------------------
+
+Result<std::vector<Column>> table1_columns(const ReplicateSettings& settings) {
+  const int trials = settings.trials.value_or(10);
+  std::vector<Column> columns;
+  for (const auto& [movement, label] : kMovements) {
+    CASEVAC_TRY(auto setting, make_setting("paper-5x5", movement, settings.profile, 1000));
+    columns.push_back(make_column(std::move(setting), movement, label, "", trials));
+  }
+  return columns;
+}
+
+TableSummary table1_summary(const ReplicateSettings& settings, const std::vector<Column>& columns,
+                            const std::vector<std::vector<UnitRecord>>& units,
+                            const Published& published) {
+  TableSummary summary;
+  summary.number = 1;
+  summary.title = "5x5 Environment, epsilon-Greedy Tabular Method (trials x 1000 epochs per column)";
+  summary.profile = std::string(profile_name(settings.profile));
+  summary.setup = setup_lines(settings, columns);
+  SummaryBuilder b(1, "", columns, units, published);
+  auto successful = [](const UnitRecord& u) { return greedy(u, "successful"); };
+  auto optimal = [](const UnitRecord& u) { return greedy(u, "optimal"); };
+  auto unsuccessful = [](const UnitRecord& u) { return !greedy(u, "successful"); };
+  auto wins = [](const UnitRecord& u) { return number(u, "wins"); };
+  auto optimal_wins = [](const UnitRecord& u) { return number(u, "optimal_wins"); };
+  auto seconds = [](const UnitRecord& u) { return u.seconds; };
+  Block block = b.block("");
+  block.lines = {
+      b.count("# of Successes", "successes", successful),
+      b.mean("Avg. # of Wins if Successful", "avg_wins_if_successful", successful, wins, 1),
+      b.count("Optimal Successes", "optimal_successes", optimal),
+      b.mean("Avg. # of Optimal Wins if Optimal", "avg_optimal_wins_if_optimal", optimal,
+             optimal_wins, 1),
+      b.mean("Avg. # of Wins If Not Successful", "avg_wins_if_not_successful", unsuccessful, wins,
+             1),
+      b.mean("Avg. # of Optimal Wins If Not Successful", "avg_optimal_wins_if_not_successful",
+             unsuccessful, optimal_wins, 1),
+      b.mean("Time(secs.) If Successful", "seconds_if_successful", successful, seconds, 4),
+      b.mean("Time(secs.) If Not Successful", "seconds_if_not_successful", unsuccessful, seconds,
+             4),
+      b.count("One Q-value away from optimal (of the non-optimal)", "one_q_value_away_from_optimal",
+              [](const UnitRecord& u) {
+                return !greedy(u, "optimal") && greedy(u, "one_away_from_optimal");
+              }),
+      b.count("One Q-value away from successful (of the unsuccessful)", "",
+              [](const UnitRecord& u) {
+                return !greedy(u, "successful") && greedy(u, "one_away_from_successful");
+              }),
+      b.mean("Mean success probability of the greedy policy", "", every_unit,
+             [](const UnitRecord& u) {
+               return u.outcome["greedy"]["evaluation"]["success_probability"].get<double>();
+             }, 3),
+      b.mean("Mean environment steps per trial", "", every_unit,
+             [](const UnitRecord& u) { return number(u, "steps"); }, 0),
+      b.input("Exact optimum of the game", "exact_optimum", 2),
+  };
+  summary.blocks.push_back(std::move(block));
+  summary.differences = {
+      "Counts: ours are scored exactly; the paper judged printed policies by hand and its Python "
+      "runs were unseeded (spec 3.4, T7), so counts differ by criterion and by chance.",
+      "Random column: a policy that ignores the adversary (T8) cannot be safe against it, so there "
+      "are no successes in either; the long unsuccessful runs come from cycling (T1).",
+      "Times: C++ against the authors' Python; only the ratio between columns is comparable."};
+  if (settings.profile == Profile::kPaper) {
+    summary.differences.push_back(
+        "Profile paper: the method as the paper describes it (post-step flag level, max over legal "
+        "actions, terminal steps not bootstrapped, independent adversaries, training truncated at "
+        "10 n^2 steps); the published figures come from the reference code.");
+  }
+  return summary;
+}
+
+// ---- Table 5 ---------------------------------------------------------------------------------
+
+// The paper's epoch counts; a quick run uses a tenth of each.
+int table5_epochs(int published, bool quick) { return quick ? published / 10 : published; }
+
+Result<std::vector<Column>> table5_columns(const ReplicateSettings& settings) {
+  const int trials = settings.trials.value_or(settings.quick ? 3 : 10);
+  std::vector<Column> columns;
+  for (int published : {2500, 5000}) {
+    const int epochs = table5_epochs(published, settings.quick);
+    for (const auto& [movement, label] : kMovements) {
+      CASEVAC_TRY(auto setting, make_setting("paper-9x9", movement, settings.profile, epochs));
+      columns.push_back(make_column(std::move(setting),
+                                    std::to_string(published) + "/" + movement, label,
+                                    std::to_string(published), trials));
+    }
+  }
+  return columns;
+}
+
+TableSummary table5_summary(const ReplicateSettings& settings, const std::vector<Column>& columns,
+                            const std::vector<std::vector<UnitRecord>>& units,
+                            const Published& published) {
+  TableSummary summary;
+  summary.number = 5;
+  summary.title = "9x9 Environment, epsilon-Greedy Tabular Method (trials per column)";
+  summary.profile = std::string(profile_name(settings.profile));
+  summary.setup = setup_lines(settings, columns);
+  int full_successes = 0;
+  int trials = 0;
+  for (int published_epochs : {2500, 5000}) {
+    const std::string key = std::to_string(published_epochs);
+    SummaryBuilder b(5, key, columns, units, published);
+    const int epochs = table5_epochs(published_epochs, settings.quick);
+    Block block = b.block("Total number of training epochs: " + std::to_string(epochs));
+    auto award = [](const UnitRecord& u) { return greedy(u, "single_award"); };
+    block.lines = {
+        b.count("Number of successful single award policies", "single_award_successes", award),
+        b.count("One Q-value away from a successful single award policy",
+                "one_q_value_away_from_single_award",
+                [](const UnitRecord& u) {
+                  return !greedy(u, "single_award") && greedy(u, "one_away_from_single_award");
+                }),
+        b.mean("Avg. time(secs.)", "avg_seconds", every_unit,
+               [](const UnitRecord& u) { return u.seconds; }, 3),
+        b.count("Policies collecting both rewards and exiting (successful)", "",
+                [](const UnitRecord& u) { return greedy(u, "successful"); }),
+        b.mean("Mean probability of collecting a reward", "", every_unit,
+               [](const UnitRecord& u) {
+                 return u.outcome["greedy"]["evaluation"]["reward_probability"].get<double>();
+               }, 3),
+        b.mean("Mean training wins", "", every_unit,
+               [](const UnitRecord& u) { return number(u, "wins"); }, 1),
+        b.mean("Mean environment steps per trial", "", every_unit,
+               [](const UnitRecord& u) { return number(u, "steps"); }, 0),
+        b.input("Exact optimum of the game", "exact_optimum", 2),
+    };
+    for (const auto& column_units : b.units()) {
+      for (const UnitRecord& u : column_units) {
+        full_successes += greedy(u, "successful");
+        ++trials;
+      }
+    }
+    summary.blocks.push_back(std::move(block));
+  }
+  summary.differences = {
+      "Both rewards: " + std::to_string(full_successes) + " of " + std::to_string(trials) +
+          " of our trials end with a greedy policy that collects both rewards and exits; the "
+          "paper says none of its trials did. Our learner follows spec 3 step by step (T1-T4, "
+          "E3); the authors' hand scoring and unseeded runs are the unknowns (spec 3.4).",
+      "Single award: ours is exact (probability >= 0.99 of collecting a reward); the paper's was "
+      "judged by hand from printed policies.",
+      "Times: C++ against the authors' Python (7,537 s per 5,000-epoch trial); the long random "
+      "runs come from cycling without a step cap (T1)."};
+  if (settings.profile == Profile::kPaper) {
+    summary.differences.push_back(
+        "Profile paper: post-step flag level, max over legal actions, no bootstrap at terminal "
+        "steps, independent adversaries, training truncated at 10 n^2 steps.");
+  }
+  return summary;
+}
+
+}  // namespace
+
+std::vector<TableDefinition> tabular_tables() {
+  return {{1, "tabular", table1_columns, table1_summary},
+          {5, "tabular", table5_columns, table5_summary}};
+}
+
+}  // namespace casevac::cli

@@ -1,0 +1,22 @@
+#include <algorithm>
+
+#include "experiment.h"
+
+namespace casevac::cli {
+
+const std::vector<TableDefinition>& table_definitions() {
+  static const std::vector<TableDefinition> kTables = [] {
+    std::vector<TableDefinition> tables = tabular_tables();
+    std::sort(tables.begin(), tables.end(),
+              [](const TableDefinition& a, const TableDefinition& b) { return a.number < b.number; });
+    return tables;
+  }();
+  return kTables;
+}
+
+std::string unit_name(int table, Profile profile, const std::string& column, int index) {
+  return "table" + std::to_string(table) + "/" + std::string(profile_name(profile)) + "/" + column +
+         "/" + std::to_string(index);
+}
+
+}  // namespace casevac::cli
