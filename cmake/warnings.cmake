@@ -4,6 +4,10 @@
 add_library(casevac_flags INTERFACE)
 target_compile_options(casevac_flags INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -ffp-contract=off)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 warns falsely on "literal" + std::string (GCC bug 105651).
+  target_compile_options(casevac_flags INTERFACE -Wno-restrict)
+endif()
 if(CASEVAC_SANITIZE)
   target_compile_options(casevac_flags INTERFACE
     -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)

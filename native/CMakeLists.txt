@@ -15,13 +15,16 @@ add_library(casevac_cli STATIC
   cli_support.cpp
   method_json.cpp
   optimum_command.cpp
+  replicate/manifest.cpp
   replicate/published.cpp
+  replicate/report.cpp
   replicate/render.cpp
   replicate/runner.cpp
   replicate/summary.cpp
   replicate/table_tabular.cpp
   replicate/tables.cpp
   replicate_command.cpp
+  report_command.cpp
   run_command.cpp
 )
 target_include_directories(casevac_cli PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}")

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   add_optimum_command(app, run);
   add_run_command(app, run);
   add_replicate_command(app, run);
+  add_report_commands(app, run);
   std::string known;
   bool is_known = false;
   for (const CLI::App* command : app.get_subcommands({})) {

@@ -5,12 +5,12 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
-#include <thread>
 
-#include "build_info.h"
 #include "cli_support.h"
 #include "commands.h"
+#include "replicate/manifest.h"
 #include "replicate/render.h"
+#include "replicate/report.h"
 #include "replicate/runner.h"
 
 namespace casevac::cli {
@@ -75,33 +75,6 @@ Result<std::vector<int>> parse_observations(const std::string& text) {
   return values;
 }
 
-nlohmann::json make_manifest(const ReplicateOptions& options, const std::vector<int>& tables,
-                             const std::vector<Profile>& profiles,
-                             const ReplicateSettings& settings) {
-  char host[256] = "unknown";
-  gethostname(host, sizeof host - 1);
-  nlohmann::json profile_names = nlohmann::json::array();
-  for (Profile p : profiles) profile_names.push_back(profile_name(p));
-  return {{"casevac_version", CASEVAC_VERSION},
-          {"git_revision", CASEVAC_GIT_REVISION},
-          {"compiler", CASEVAC_COMPILER},
-          {"build_type", CASEVAC_BUILD_TYPE},
-          {"machine", {{"hostname", host}, {"hardware_threads", std::thread::hardware_concurrency()}}},
-          {"seed", std::to_string(settings.seed)},
-          {"profiles", profile_names},
-          {"tables", tables},
-          {"settings",
-           {{"trials", settings.trials ? nlohmann::json(*settings.trials) : nlohmann::json()},
-            {"replications",
-             settings.replications ? nlohmann::json(*settings.replications) : nlohmann::json()},
-            {"quick", settings.quick},
-            {"observations", settings.observations},
-            {"estimate", settings.estimate}}},
-          {"shard", options.shard},
-          {"jobs", options.jobs},
-          {"command_line", invocation()}};
-}
-
 void on_interrupt(int /*signal*/) {
   interrupt_flag().store(true);
   std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
@@ -125,14 +98,18 @@ int run_replicate(const ReplicateOptions& options) {
     return fail(invalid_input("--estimate: must be per-run or per-replication (got '" +
                               options.estimate + "')"));
   }
-  ReplicateSettings settings;
+  ReplicateRequest request;
+  request.tables = *tables;
+  request.profiles = *profiles;
+  request.shard = *shard;
+  ReplicateSettings& settings = request.settings;
   settings.seed = options.seed;
   settings.trials = options.trials;
   settings.replications = options.reps;
   settings.quick = options.quick;
   settings.observations = *observations;
   settings.estimate = options.estimate;
-  auto plan = make_plan(*tables, *profiles, settings);
+  auto plan = make_plan(request.tables, request.profiles, settings);
   if (!plan) return fail(plan.error());
   RunOptions run;
   run.jobs = options.jobs;
@@ -143,7 +120,7 @@ int run_replicate(const ReplicateOptions& options) {
   run.progress = options.quiet                  ? ProgressStyle::kNone
                  : isatty(STDERR_FILENO) != 0 ? ProgressStyle::kBar
                                                 : ProgressStyle::kLines;
-  run.manifest = make_manifest(options, *tables, *profiles, settings);
+  run.manifest = make_manifest(request, options.jobs);
   std::signal(SIGINT, on_interrupt);
   const auto outcome = run_plan(*plan, run);
   if (!outcome) return fail(outcome.error());
@@ -153,17 +130,16 @@ int run_replicate(const ReplicateOptions& options) {
               << " remain: rerun the same command with the same --out to resume\n";
     return 130;
   }
-  const auto grouped = records_by_column(*plan, outcome->records);
-  auto published = Published::load(assets_dir() + "/paper-results.json");
-  if (!published) return fail(published.error());
-  for (std::size_t t = 0; t < plan->tables.size(); ++t) {
-    const PlannedTable& table = plan->tables[t];
-    const TableSummary summary =
-        table.definition->summarize(table.settings, table.columns, grouped[t], *published);
-    if (options.json) {
-      std::cout << to_json(summary).dump() << "\n";
-    } else {
-      std::cout << render_text(summary) << "\n";
+  auto summaries = summarize_plan(*plan, outcome->records);
+  if (!summaries) return fail(summaries.error());
+  for (const TableSummary& summary : *summaries) {
+    std::cout << (options.json ? to_json(summary).dump() : render_text(summary)) << "\n";
+  }
+  if (!options.out.empty()) {
+    auto written = write_report(options.out, *summaries, run.manifest);
+    if (!written) return fail(written.error());
+    if (!options.quiet) {
+      std::cerr << "casevac replicate: wrote " << options.out << "/report.md and report.html\n";
     }
   }
   return kExitOk;

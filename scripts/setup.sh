@@ -11,7 +11,7 @@ as_root() {
 
 packages=(cmake g++ make git python3 dpkg-dev
           libeigen3-dev libglpk-dev doctest-dev libcli11-dev nlohmann-json3-dev
-          emscripten node-acorn)
+          emscripten node-acorn parallel)
 missing=()
 for package in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" ||

@@ -53,12 +53,35 @@ struct UnitRecord {
   double seconds = 0;
 };
 
+/// A 95% interval around one of our figures.
+struct Interval {
+  double low = 0;
+  double high = 0;
+};
+
 /// One printed row: ours and the published figure per column.
 struct Line {
   std::string label;
   std::vector<std::optional<double>> ours;
   std::vector<std::optional<double>> paper;  ///< empty: the paper has no such row
   int decimals = 2;
+  /// Per column, when computed: Wilson (counts) or bootstrap (means) 95% intervals.
+  std::vector<std::optional<Interval>> intervals;
+  std::string interval_kind;  ///< "wilson", "bootstrap" or ""
+};
+
+/// A chart of the report: points per series over x (a line chart), or values (a histogram).
+struct Chart {
+  std::string title;
+  std::string kind;  ///< "line" or "histogram"
+  std::string x_label;
+  std::string y_label;
+  struct Series {
+    std::string name;
+    std::vector<double> x;  ///< line charts only
+    std::vector<double> y;  ///< line: y per x; histogram: the sample
+  };
+  std::vector<Series> series;
 };
 
 struct Block {
@@ -74,6 +97,7 @@ struct TableSummary {
   std::vector<std::string> setup;        ///< how ours was run (sizes, scoring), one line each
   std::vector<Block> blocks;
   std::vector<std::string> differences;  ///< where and why ours differ from the paper
+  std::vector<Chart> charts;
 };
 
 /// Published figures (assets/paper-results.json).

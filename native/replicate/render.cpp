@@ -22,7 +22,8 @@ nlohmann::json values_json(const std::vector<std::optional<double>>& values) {
   return array;
 }
 
-// A published figure as printed in the paper: up to two decimals, no trailing zeros.
+}  // namespace
+
 std::string format_published(const std::optional<double>& value) {
   std::string text = format_value(value, 2);
   if (text.find('.') == std::string::npos) return text;
@@ -30,8 +31,6 @@ std::string format_published(const std::optional<double>& value) {
   if (text.back() == '.') text.pop_back();
   return text;
 }
-
-}  // namespace
 
 std::string format_value(const std::optional<double>& value, int decimals) {
   if (!value) return "-";

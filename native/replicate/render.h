@@ -16,6 +16,9 @@ std::string render_text(const TableSummary& summary);
 /// differences}.
 nlohmann::json to_json(const TableSummary& summary);
 
+/// A published figure as the paper prints it: up to two decimals, no trailing zeros; "-" absent.
+std::string format_published(const std::optional<double>& value);
+
 /// A value with `decimals` digits, "-" when absent.
 std::string format_value(const std::optional<double>& value, int decimals);
 

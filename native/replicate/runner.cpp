@@ -11,16 +11,13 @@
 
 #include "casevac/rng.h"
 #include "cli_support.h"
+#include "manifest.h"
 
 namespace casevac::cli {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-// The manifest fields that must match for a directory to be resumed or merged.
-const char* const kIdentityFields[] = {"casevac_version", "seed",   "profiles",     "tables",
-                                       "settings",        "shard"};
 
 Result<UnitRecord> record_from_json(const json& j) {
   if (!j.is_object() || !j.contains("unit") || !j["unit"].is_string() || !j.contains("seed") ||
@@ -101,10 +98,10 @@ Result<std::vector<UnitRecord>> prepare_out_dir(const RunOptions& options, std::
     }
     return std::vector<UnitRecord>{};
   }
-  CASEVAC_TRY(const std::string text, read_file(manifest_path));
-  const json previous = json::parse(text, nullptr, false);
-  if (previous.is_discarded()) return invalid_input(manifest_path.string() + ": malformed JSON");
-  for (const char* field : kIdentityFields) {
+  CASEVAC_TRY(const json previous, read_manifest(options.out_dir));
+  std::vector<std::string> fields = identity_fields();
+  fields.push_back("shard");
+  for (const std::string& field : fields) {
     if (previous.value(field, json()) != options.manifest.value(field, json())) {
       return invalid_input("--out " + options.out_dir + ": holds a run with a different " + field +
                            " (" + previous.value(field, json()).dump() + " there, " +

@@ -1,6 +1,36 @@
 #include "summary.h"
 
+#include <algorithm>
+#include <cmath>
+
+#include "casevac/rng.h"
+
 namespace casevac::cli {
+
+Interval wilson_interval(int successes, int n) {
+  if (n <= 0) return {0, 1};
+  constexpr double z = 1.959963984540054;
+  const double p = static_cast<double>(successes) / n;
+  const double denominator = 1 + z * z / n;
+  const double centre = (p + z * z / (2.0 * n)) / denominator;
+  const double half = z * std::sqrt(p * (1 - p) / n + z * z / (4.0 * n * n)) / denominator;
+  return {std::max(0.0, centre - half) * n, std::min(1.0, centre + half) * n};
+}
+
+Interval bootstrap_interval(const std::vector<double>& sample, uint64_t seed) {
+  constexpr int kResamples = 2000;
+  if (sample.empty()) return {0, 0};
+  Rng rng(seed);
+  std::vector<double> means(kResamples);
+  for (double& mean : means) {
+    double sum = 0;
+    for (std::size_t i = 0; i < sample.size(); ++i) sum += sample[rng.uniform_int(sample.size())];
+    mean = sum / static_cast<double>(sample.size());
+  }
+  std::sort(means.begin(), means.end());
+  return {means[static_cast<std::size_t>(0.025 * kResamples)],
+          means[static_cast<std::size_t>(0.975 * kResamples) - 1]};
+}
 
 SummaryBuilder::SummaryBuilder(int table, std::string block, const std::vector<Column>& columns,
                                const std::vector<std::vector<UnitRecord>>& units,
@@ -32,33 +62,51 @@ std::vector<std::optional<double>> SummaryBuilder::published_row(const std::stri
 
 Line SummaryBuilder::count(std::string label, const std::string& published_row,
                            const UnitFilter& filter) const {
-  Line line{std::move(label), {}, this->published_row(published_row), 0};
+  Line line{std::move(label), {}, this->published_row(published_row), 0, {}, "wilson"};
   for (const auto& units : units_) {
     int n = 0;
     for (const UnitRecord& u : units) n += filter(u) ? 1 : 0;
     line.ours.push_back(n);
+    line.intervals.push_back(wilson_interval(n, static_cast<int>(units.size())));
   }
   return line;
 }
 
 Line SummaryBuilder::mean(std::string label, const std::string& published_row,
-                          const UnitFilter& filter, const UnitValue& value, int decimals) const {
-  Line line{std::move(label), {}, this->published_row(published_row), decimals};
-  for (const auto& units : units_) {
+                          const UnitFilter& filter, const UnitValue& value, int decimals,
+                          bool with_interval) const {
+  Line line{std::move(label), {}, this->published_row(published_row), decimals, {},
+            with_interval ? "bootstrap" : ""};
+  const auto samples = values(filter, value);
+  for (std::size_t c = 0; c < samples.size(); ++c) {
+    const auto& sample = samples[c];
     double sum = 0;
-    int n = 0;
-    for (const UnitRecord& u : units) {
-      if (!filter(u)) continue;
-      sum += value(u);
-      ++n;
+    for (double v : sample) sum += v;
+    line.ours.push_back(sample.empty() ? std::nullopt
+                                       : std::optional<double>(sum / static_cast<double>(sample.size())));
+    if (with_interval) {
+      line.intervals.push_back(sample.empty() ? std::nullopt
+                                              : std::optional<Interval>(bootstrap_interval(
+                                                    sample, derive_seed(c, line.label))));
     }
-    line.ours.push_back(n > 0 ? std::optional<double>(sum / n) : std::nullopt);
   }
   return line;
 }
 
+std::vector<std::vector<double>> SummaryBuilder::values(const UnitFilter& filter,
+                                                        const UnitValue& value) const {
+  std::vector<std::vector<double>> samples;
+  for (const auto& units : units_) {
+    std::vector<double>& sample = samples.emplace_back();
+    for (const UnitRecord& u : units) {
+      if (filter(u)) sample.push_back(value(u));
+    }
+  }
+  return samples;
+}
+
 Line SummaryBuilder::input(std::string label, const std::string& key, int decimals) const {
-  Line line{std::move(label), {}, {}, decimals};
+  Line line{std::move(label), {}, {}, decimals, {}, ""};
   for (const Column* column : columns_) {
     const auto& value = column->inputs[key];
     line.ours.push_back(value.is_number() ? std::optional<double>(value.get<double>())

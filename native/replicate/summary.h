@@ -11,6 +11,12 @@ namespace casevac::cli {
 using UnitFilter = std::function<bool(const UnitRecord&)>;
 using UnitValue = std::function<double(const UnitRecord&)>;
 
+/// Wilson score interval (95%) of `successes` out of `n` trials, in counts (0 .. n).
+Interval wilson_interval(int successes, int n);
+
+/// Percentile bootstrap interval (95%) of the mean of `sample`, with a fixed seed.
+Interval bootstrap_interval(const std::vector<double>& sample, uint64_t seed);
+
 inline bool every_unit(const UnitRecord& /*unit*/) { return true; }
 
 class SummaryBuilder {
@@ -23,9 +29,12 @@ class SummaryBuilder {
   Block block(std::string heading) const;
   /// Units satisfying `filter`, per column; `published_row` "" when the paper has no such row.
   Line count(std::string label, const std::string& published_row, const UnitFilter& filter) const;
-  /// Mean of `value` over the units satisfying `filter` (none: no value).
+  /// Mean of `value` over the units satisfying `filter` (none: no value); with a bootstrap 95%
+  /// interval when `with_interval`.
   Line mean(std::string label, const std::string& published_row, const UnitFilter& filter,
-            const UnitValue& value, int decimals) const;
+            const UnitValue& value, int decimals, bool with_interval = false) const;
+  /// The values of the units satisfying `filter`, per column (for histograms).
+  std::vector<std::vector<double>> values(const UnitFilter& filter, const UnitValue& value) const;
   /// A column input (Column::inputs[key]) as a row, without a published figure.
   Line input(std::string label, const std::string& key, int decimals) const;
   /// The units of this block's columns.

@@ -66,6 +66,16 @@ bool greedy(const UnitRecord& u, const char* property) {
 
 double number(const UnitRecord& u, const char* field) { return u.outcome[field].get<double>(); }
 
+// Histogram of the training wins of every trial, one series per column of `b`.
+Chart wins_chart(const SummaryBuilder& b, const Block& block, const std::string& title) {
+  Chart chart{title, "histogram", "training wins per trial", "trials", {}};
+  const auto samples = b.values(every_unit, [](const UnitRecord& u) { return number(u, "wins"); });
+  for (std::size_t c = 0; c < samples.size(); ++c) {
+    chart.series.push_back({block.columns[c], {}, samples[c]});
+  }
+  return chart;
+}
+
 std::vector<std::string> setup_lines(const ReplicateSettings& settings,
                                      const std::vector<Column>& columns) {
   const json& first = columns.front().inputs;
@@ -144,6 +154,7 @@ TableSummary table1_summary(const ReplicateSettings& settings, const std::vector
              [](const UnitRecord& u) { return number(u, "steps"); }, 0),
       b.input("Exact optimum of the game", "exact_optimum", 2),
   };
+  summary.charts.push_back(wins_chart(b, block, "Table 1: training wins per trial"));
   summary.blocks.push_back(std::move(block));
   summary.differences = {
       "Counts: ours are scored exactly; the paper judged printed policies by hand and its Python "
@@ -223,6 +234,8 @@ TableSummary table5_summary(const ReplicateSettings& settings, const std::vector
         ++trials;
       }
     }
+    summary.charts.push_back(
+        wins_chart(b, block, "Table 5, " + std::to_string(epochs) + " epochs: training wins per trial"));
     summary.blocks.push_back(std::move(block));
   }
   summary.differences = {

@@ -1,3 +1,5 @@
 # Command-line behaviour: output formats, exit codes, and one-line errors for bad input.
 add_test(NAME cli_tests
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh" "$<TARGET_FILE:casevac>" "${CMAKE_SOURCE_DIR}/assets")
+add_test(NAME replicate_tests
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/replicate_test.sh" "$<TARGET_FILE:casevac>")

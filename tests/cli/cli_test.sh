@@ -55,6 +55,18 @@ expect 2 "directory" -- optimum --scenario "$work"
 lines=$("$casevac" optimum --scenario "$(bad bad4 '{"name":"x"}')" 2>&1 | wc -l)
 [ "$lines" -eq 1 ] || { echo "FAIL: a bad scenario should give a one-line error (got $lines lines)"; failures=$((failures + 1)); }
 
+# casevac run: one trial / game.
+expect 0 '"exact_optimum":294\.0.*"trial":\{.*"wins":' -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --seed 3 --json
+expect 0 'trial.greedy: ' -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --epochs 50
+expect 0 '"outcome":"success".*"reward":294' -- run --scenario "$assets/scenarios/paper-5x5.json" --method optimum --json
+"$casevac" run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --epochs 40 --trace "$work/trace.jsonl" >/dev/null
+[ "$(wc -l <"$work/trace.jsonl")" -eq 40 ] || { echo "FAIL: --trace should write one line per epoch"; failures=$((failures + 1)); }
+grep -q '"epoch":0,"epsilon":1.0' "$work/trace.jsonl" || { echo "FAIL: trace lacks epoch 0 with epsilon 1"; failures=$((failures + 1)); }
+expect 2 "--method: unknown method 'magic'" -- run --scenario "$assets/scenarios/paper-5x5.json" --method magic
+expect 2 "--epochs: applies to learning methods" -- run --scenario "$assets/scenarios/paper-5x5.json" --method optimum --epochs 5
+expect 2 "--profile: must be reference or paper" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --profile best
+expect 2 "ace.json: adversaries\[0\].movement: clockwise needs" -- run --scenario "$assets/scenarios/ace.json" --method tabular --adversary clockwise
+
 if [ "$failures" -gt 0 ]; then
   echo "$failures CLI check(s) failed"
   exit 1

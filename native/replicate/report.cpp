@@ -1,0 +1,299 @@
+#include "report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "cli_support.h"
+#include "manifest.h"
+#include "render.h"
+
+namespace casevac::cli {
+namespace {
+
+using nlohmann::json;
+
+std::string escape_html(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string number(double x, int decimals) { return format_value(x, decimals); }
+
+// "ours" cell text: the value and, when known, its 95% interval.
+std::string ours_text(const Line& line, std::size_t c) {
+  std::string text = format_value(line.ours[c], line.decimals);
+  if (c < line.intervals.size() && line.intervals[c] && line.ours[c]) {
+    const int d = line.interval_kind == "wilson" ? 1 : line.decimals;
+    text += " [" + number(line.intervals[c]->low, d) + ", " + number(line.intervals[c]->high, d) + "]";
+  }
+  return text;
+}
+
+std::string paper_text(const Line& line, std::size_t c) {
+  return line.paper.empty() ? "" : format_published(line.paper[c]);
+}
+
+std::vector<std::string> manifest_lines(const json& manifest) {
+  auto field = [&](const char* key) {
+    const json& v = manifest.value(key, json());
+    return v.is_string() ? v.get<std::string>() : v.dump();
+  };
+  std::vector<std::string> lines{
+      "casevac " + field("casevac_version") + " (git " + field("git_revision") + ", " +
+          field("compiler") + ", " + field("build_type") + ")",
+      "root seed " + field("seed") + "; profiles " + field("profiles") + "; tables " +
+          field("tables") + "; settings " + field("settings")};
+  if (manifest.contains("merged_from")) {
+    lines.push_back("merged from " + std::to_string(manifest["merged_from"].size()) + " shards");
+  }
+  if (manifest.contains("machine")) lines.push_back("machine " + manifest["machine"].dump());
+  if (manifest.contains("command_line")) lines.push_back("command: " + field("command_line"));
+  return lines;
+}
+
+const char* const kIntervalNote =
+    "Brackets: 95% intervals (Wilson score for counts, percentile bootstrap of 2000 resamples for "
+    "means).";
+
+}  // namespace
+
+Result<std::vector<TableSummary>> summarize_plan(const Plan& plan,
+                                                 const std::vector<UnitRecord>& records) {
+  CASEVAC_TRY(const Published published, Published::load(assets_dir() + "/paper-results.json"));
+  const auto grouped = records_by_column(plan, records);
+  std::vector<TableSummary> summaries;
+  for (std::size_t t = 0; t < plan.tables.size(); ++t) {
+    const PlannedTable& table = plan.tables[t];
+    TableSummary summary =
+        table.definition->summarize(table.settings, table.columns, grouped[t], published);
+    std::size_t planned = 0;
+    std::size_t found = 0;
+    for (std::size_t c = 0; c < table.columns.size(); ++c) {
+      planned += static_cast<std::size_t>(table.columns[c].units);
+      found += grouped[t][c].size();
+    }
+    if (found < planned) {
+      summary.setup.push_back("partial: " + std::to_string(found) + " of " +
+                              std::to_string(planned) + " units present");
+    }
+    summaries.push_back(std::move(summary));
+  }
+  return summaries;
+}
+
+std::string report_markdown(const std::vector<TableSummary>& summaries, const json& manifest) {
+  std::string md = "# casevac replication report\n\n";
+  for (const std::string& line : manifest_lines(manifest)) md += "- " + line + "\n";
+  md += "\n" + std::string(kIntervalNote) + " Charts are in report.html.\n";
+  for (const TableSummary& s : summaries) {
+    md += "\n## Table " + std::to_string(s.number) + ". " + s.title + " (profile " + s.profile + ")\n\n";
+    for (const std::string& line : s.setup) md += "- " + line + "\n";
+    for (const Block& block : s.blocks) {
+      md += "\n";
+      if (!block.heading.empty()) md += "**" + block.heading + "**\n\n";
+      md += "| |";
+      for (const std::string& column : block.columns) md += " " + column + " (ours) | paper |";
+      md += "\n|---|";
+      for (std::size_t c = 0; c < block.columns.size(); ++c) md += "---:|---:|";
+      md += "\n";
+      for (const Line& line : block.lines) {
+        md += "| " + line.label + " |";
+        for (std::size_t c = 0; c < line.ours.size(); ++c) {
+          md += " " + ours_text(line, c) + " | " + paper_text(line, c) + " |";
+        }
+        md += "\n";
+      }
+    }
+    md += "\nWhere and why ours differ:\n\n";
+    for (const std::string& line : s.differences) md += "- " + line + "\n";
+  }
+  return md;
+}
+
+std::string chart_svg(const Chart& chart) {
+  constexpr double kWidth = 560;
+  constexpr double kHeight = 300;
+  constexpr double kLeft = 56;
+  constexpr double kRight = 16;
+  constexpr double kTop = 28;
+  constexpr double kBottom = 44;
+  const char* const colours[] = {"#1f5fd1", "#c62828", "#2e7d32", "#8e24aa", "#ef6c00", "#00838f"};
+  struct Bar {
+    double x0, x1, y;
+  };
+  std::vector<std::vector<Bar>> bars(chart.series.size());
+  double x_min = INFINITY, x_max = -INFINITY, y_max = 0, y_min = 0;
+  if (chart.kind == "histogram") {
+    for (const auto& s : chart.series) {
+      for (double v : s.y) {
+        x_min = std::min(x_min, v);
+        x_max = std::max(x_max, v);
+      }
+    }
+    if (!std::isfinite(x_min)) x_min = 0, x_max = 1;
+    if (x_max == x_min) x_min -= 0.5, x_max += 0.5;
+    constexpr int kBins = 20;
+    const double width = (x_max - x_min) / kBins;
+    for (std::size_t i = 0; i < chart.series.size(); ++i) {
+      std::vector<int> counts(kBins, 0);
+      for (double v : chart.series[i].y) {
+        ++counts[std::min(kBins - 1, static_cast<int>((v - x_min) / width))];
+      }
+      for (int b = 0; b < kBins; ++b) {
+        bars[i].push_back({x_min + b * width, x_min + (b + 1) * width, double(counts[b])});
+        y_max = std::max(y_max, double(counts[b]));
+      }
+    }
+  } else {
+    for (const auto& s : chart.series) {
+      for (double x : s.x) x_min = std::min(x_min, x), x_max = std::max(x_max, x);
+      for (double y : s.y) y_max = std::max(y_max, y), y_min = std::min(y_min, y);
+    }
+    if (!std::isfinite(x_min)) x_min = 0, x_max = 1;
+    if (x_max == x_min) x_min -= 1, x_max += 1;
+  }
+  if (y_max <= y_min) y_max = y_min + 1;
+  auto sx = [&](double x) { return kLeft + (x - x_min) / (x_max - x_min) * (kWidth - kLeft - kRight); };
+  auto sy = [&](double y) { return kHeight - kBottom - (y - y_min) / (y_max - y_min) * (kHeight - kTop - kBottom); };
+  char buf[256];
+  std::string svg;
+  std::snprintf(buf, sizeof buf,
+                "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 %g %g\" width=\"%g\" "
+                "height=\"%g\" role=\"img\" aria-label=\"%s\">",
+                kWidth, kHeight, kWidth, kHeight, escape_html(chart.title).c_str());
+  svg += buf;
+  svg += "<style>text{font:11px sans-serif;fill:#333}.t{font-weight:bold;font-size:12px}</style>";
+  std::snprintf(buf, sizeof buf, "<text class=\"t\" x=\"%g\" y=\"16\">", kLeft);
+  svg += buf + escape_html(chart.title) + "</text>";
+  std::snprintf(buf, sizeof buf,
+                "<line x1=\"%g\" y1=\"%g\" x2=\"%g\" y2=\"%g\" stroke=\"#888\"/>"
+                "<line x1=\"%g\" y1=\"%g\" x2=\"%g\" y2=\"%g\" stroke=\"#888\"/>",
+                kLeft, kHeight - kBottom, kWidth - kRight, kHeight - kBottom, kLeft, kTop, kLeft,
+                kHeight - kBottom);
+  svg += buf;
+  for (int i = 0; i <= 4; ++i) {
+    const double y = y_min + (y_max - y_min) * i / 4;
+    const double x = x_min + (x_max - x_min) * i / 4;
+    std::snprintf(buf, sizeof buf,
+                  "<text x=\"%g\" y=\"%g\" text-anchor=\"end\">%.4g</text>"
+                  "<text x=\"%g\" y=\"%g\" text-anchor=\"middle\">%.4g</text>",
+                  kLeft - 4, sy(y) + 4, y, sx(x), kHeight - kBottom + 14, x);
+    svg += buf;
+  }
+  std::snprintf(buf, sizeof buf, "<text x=\"%g\" y=\"%g\" text-anchor=\"middle\">", (kLeft + kWidth) / 2,
+                kHeight - 8);
+  svg += buf + escape_html(chart.x_label) + "</text>";
+  std::snprintf(buf, sizeof buf, "<text x=\"12\" y=\"%g\" transform=\"rotate(-90 12 %g)\" "
+                "text-anchor=\"middle\">", (kTop + kHeight - kBottom) / 2, (kTop + kHeight - kBottom) / 2);
+  svg += buf + escape_html(chart.y_label) + "</text>";
+  for (std::size_t i = 0; i < chart.series.size(); ++i) {
+    const char* colour = colours[i % 6];
+    if (chart.kind == "histogram") {
+      for (const Bar& b : bars[i]) {
+        if (b.y <= 0) continue;
+        std::snprintf(buf, sizeof buf,
+                      "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"%s\" "
+                      "fill-opacity=\"0.45\"/>",
+                      sx(b.x0), sy(b.y), std::max(1.0, sx(b.x1) - sx(b.x0) - 1), sy(0) - sy(b.y), colour);
+        svg += buf;
+      }
+    } else {
+      std::string points;
+      const auto& s = chart.series[i];
+      for (std::size_t k = 0; k < s.x.size() && k < s.y.size(); ++k) {
+        std::snprintf(buf, sizeof buf, "%.1f,%.1f ", sx(s.x[k]), sy(s.y[k]));
+        points += buf;
+        std::snprintf(buf, sizeof buf, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"3\" fill=\"%s\"/>",
+                      sx(s.x[k]), sy(s.y[k]), colour);
+        svg += buf;
+      }
+      svg += "<polyline fill=\"none\" stroke-width=\"2\" stroke=\"" + std::string(colour) +
+             "\" points=\"" + points + "\"/>";
+    }
+    std::snprintf(buf, sizeof buf,
+                  "<rect x=\"%g\" y=\"%g\" width=\"10\" height=\"10\" fill=\"%s\"/><text x=\"%g\" "
+                  "y=\"%g\">",
+                  kWidth - 170, kTop + 14.0 * static_cast<double>(i), colour, kWidth - 156,
+                  kTop + 9 + 14.0 * static_cast<double>(i));
+    svg += buf + escape_html(chart.series[i].name) + "</text>";
+  }
+  return svg + "</svg>";
+}
+
+std::string report_html(const std::vector<TableSummary>& summaries, const json& manifest) {
+  std::string html =
+      "<!doctype html><html lang=\"en\"><head><meta charset=\"utf-8\"><meta name=\"viewport\" "
+      "content=\"width=device-width, initial-scale=1\"><title>casevac replication report</title>"
+      "<style>body{font-family:system-ui,sans-serif;max-width:70rem;margin:auto;padding:1rem;"
+      "color:#1d2430}table{border-collapse:collapse;margin:.5rem 0 1rem}td,th{border:1px solid "
+      "#ccd;padding:.2rem .45rem;font-variant-numeric:tabular-nums}td{text-align:right}"
+      "td:first-child{text-align:left}th{background:#eef1f6}.paper{color:#555;background:#fafafa}"
+      "ul{line-height:1.4}.charts{display:flex;flex-wrap:wrap;gap:1rem}</style></head><body>"
+      "<h1>casevac replication report</h1><ul>";
+  for (const std::string& line : manifest_lines(manifest)) html += "<li>" + escape_html(line) + "</li>";
+  html += "</ul><p>" + std::string(kIntervalNote) + "</p>";
+  for (const TableSummary& s : summaries) {
+    html += "<h2>Table " + std::to_string(s.number) + ". " + escape_html(s.title) + " (profile " +
+            escape_html(s.profile) + ")</h2><ul>";
+    for (const std::string& line : s.setup) html += "<li>" + escape_html(line) + "</li>";
+    html += "</ul>";
+    for (const Block& block : s.blocks) {
+      if (!block.heading.empty()) html += "<h3>" + escape_html(block.heading) + "</h3>";
+      html += "<table><tr><th></th>";
+      for (const std::string& column : block.columns) {
+        html += "<th>" + escape_html(column) + " (ours)</th><th>paper</th>";
+      }
+      html += "</tr>";
+      for (const Line& line : block.lines) {
+        html += "<tr><td>" + escape_html(line.label) + "</td>";
+        for (std::size_t c = 0; c < line.ours.size(); ++c) {
+          html += "<td>" + escape_html(ours_text(line, c)) + "</td><td class=\"paper\">" +
+                  escape_html(paper_text(line, c)) + "</td>";
+        }
+        html += "</tr>";
+      }
+      html += "</table>";
+    }
+    html += "<p>Where and why ours differ:</p><ul>";
+    for (const std::string& line : s.differences) html += "<li>" + escape_html(line) + "</li>";
+    html += "</ul>";
+    if (!s.charts.empty()) {
+      html += "<div class=\"charts\">";
+      for (const Chart& chart : s.charts) html += chart_svg(chart);
+      html += "</div>";
+    }
+  }
+  return html + "</body></html>\n";
+}
+
+Result<LoadedRun> load_run(const std::string& dir, bool strict) {
+  LoadedRun run;
+  CASEVAC_TRY(run.manifest, read_manifest(dir));
+  CASEVAC_TRY(const ReplicateRequest request, request_from_manifest(run.manifest));
+  CASEVAC_TRY(run.plan, make_plan(request.tables, request.profiles, request.settings));
+  const std::string units = (std::filesystem::path(dir) / "units.jsonl").string();
+  if (std::filesystem::exists(units)) {
+    CASEVAC_TRY(run.records, read_units(units, strict, run.skipped_lines));
+  }
+  return run;
+}
+
+Result<Ok> write_report(const std::string& dir, const std::vector<TableSummary>& summaries,
+                        const json& manifest) {
+  const std::filesystem::path base(dir);
+  CASEVAC_CHECK_OK(write_file_atomically(base / "report.md", report_markdown(summaries, manifest)));
+  return write_file_atomically(base / "report.html", report_html(summaries, manifest));
+}
+
+}  // namespace casevac::cli

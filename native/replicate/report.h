@@ -1,0 +1,43 @@
+// The report of a replication directory: DIR/report.md and a self-contained DIR/report.html
+// (inline CSS and SVG, no external files) with every table beside the published figures, 95%
+// intervals, the exact optimum of each game, the differences, and charts.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "experiment.h"
+#include "runner.h"
+
+namespace casevac::cli {
+
+/// Every planned table summarised from `records` beside assets/paper-results.json.
+Result<std::vector<TableSummary>> summarize_plan(const Plan& plan,
+                                                 const std::vector<UnitRecord>& records);
+
+std::string report_markdown(const std::vector<TableSummary>& summaries,
+                            const nlohmann::json& manifest);
+std::string report_html(const std::vector<TableSummary>& summaries,
+                        const nlohmann::json& manifest);
+
+/// An SVG drawing of `chart` (inline-able in HTML).
+std::string chart_svg(const Chart& chart);
+
+/// A replication directory: its manifest, the plan it describes and its finished units.
+struct LoadedRun {
+  nlohmann::json manifest;
+  Plan plan;
+  std::vector<UnitRecord> records;
+  std::size_t skipped_lines = 0;
+};
+
+/// Reads DIR/manifest.json and DIR/units.jsonl (corrupt lines skipped, or an error if strict).
+Result<LoadedRun> load_run(const std::string& dir, bool strict);
+
+/// Writes DIR/report.md and DIR/report.html atomically.
+Result<Ok> write_report(const std::string& dir, const std::vector<TableSummary>& summaries,
+                        const nlohmann::json& manifest);
+
+}  // namespace casevac::cli

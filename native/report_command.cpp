@@ -1,0 +1,143 @@
+// `casevac report DIR` and `casevac merge --out DIR SHARD_DIR...`.
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <memory>
+
+#include "cli_support.h"
+#include "commands.h"
+#include "replicate/manifest.h"
+#include "replicate/render.h"
+#include "replicate/report.h"
+
+namespace casevac::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+int fail(const char* command, const Error& error) {
+  std::cerr << "casevac " << command << ": " << error.message << "\n";
+  return error.code == ErrorCode::kInvalidInput ? kExitBadInput : kExitInternal;
+}
+
+// Summarises `records` of `plan`, writes DIR/report.{md,html} and prints the tables.
+int report_to(const char* command, const std::string& dir, const Plan& plan,
+              const std::vector<UnitRecord>& records, const json& manifest) {
+  auto summaries = summarize_plan(plan, records);
+  if (!summaries) return fail(command, summaries.error());
+  auto written = write_report(dir, *summaries, manifest);
+  if (!written) return fail(command, written.error());
+  for (const TableSummary& summary : *summaries) std::cout << render_text(summary) << "\n";
+  std::cerr << "casevac " << command << ": wrote " << dir << "/report.md and report.html\n";
+  return kExitOk;
+}
+
+int run_report(const std::string& dir, bool strict) {
+  auto run = load_run(dir, strict);
+  if (!run) return fail("report", run.error());
+  return report_to("report", dir, run->plan, run->records, run->manifest);
+}
+
+struct MergeOptions {
+  std::string out;
+  std::vector<std::string> shards;
+  bool strict = false;
+};
+
+// Checks that every shard belongs to the same run and no shard comes twice.
+Result<Ok> check_shards(const std::vector<LoadedRun>& runs, const std::vector<std::string>& dirs) {
+  std::map<int, std::string> seen;
+  int count = 0;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    for (const std::string& field : identity_fields()) {
+      if (runs[i].manifest.value(field, json()) != runs[0].manifest.value(field, json())) {
+        return invalid_input(dirs[i] + " and " + dirs[0] + " are different runs: their " + field +
+                             " differ (" + runs[i].manifest.value(field, json()).dump() + " vs " +
+                             runs[0].manifest.value(field, json()).dump() + ")");
+      }
+    }
+    CASEVAC_TRY(const Shard shard, parse_shard(runs[i].manifest.value("shard", std::string("0/1"))));
+    if (i == 0) count = shard.count;
+    if (shard.count != count) {
+      return invalid_input(dirs[i] + ": shard " + std::to_string(shard.index) + "/" +
+                           std::to_string(shard.count) + " does not match the shard count " +
+                           std::to_string(count) + " of " + dirs[0]);
+    }
+    if (!seen.emplace(shard.index, dirs[i]).second) {
+      return invalid_input(dirs[i] + " and " + seen[shard.index] + " are the same shard " +
+                           std::to_string(shard.index) + "/" + std::to_string(count));
+    }
+  }
+  for (int k = 0; k < count; ++k) {
+    if (seen.count(k) == 0) {
+      std::cerr << "casevac merge: shard " << k << "/" << count
+                << " is missing; the merged report is partial\n";
+    }
+  }
+  return Ok{};
+}
+
+int run_merge(const MergeOptions& options) {
+  std::vector<LoadedRun> runs;
+  for (const std::string& dir : options.shards) {
+    auto run = load_run(dir, options.strict);
+    if (!run) return fail("merge", run.error());
+    runs.push_back(std::move(run).value());
+  }
+  auto checked = check_shards(runs, options.shards);
+  if (!checked) return fail("merge", checked.error());
+  std::error_code ec;
+  if (fs::exists(options.out) && !fs::is_empty(options.out, ec)) {
+    return fail("merge", invalid_input("--out " + options.out + ": must be a new or empty directory"));
+  }
+  fs::create_directories(options.out, ec);
+  if (ec) return fail("merge", invalid_input("--out " + options.out + ": cannot create the directory"));
+  std::map<std::string, UnitRecord> units;
+  for (const LoadedRun& run : runs) {
+    for (const UnitRecord& r : run.records) {
+      const auto [it, inserted] = units.emplace(r.name, r);
+      if (!inserted && it->second.outcome != r.outcome) {
+        return fail("merge", invalid_input("unit " + r.name + " appears in two shards with different outcomes"));
+      }
+    }
+  }
+  std::vector<UnitRecord> merged;
+  std::string lines;
+  for (const PlannedUnit& unit : runs[0].plan.units) {
+    const auto it = units.find(unit.name);
+    if (it == units.end()) continue;
+    merged.push_back(it->second);
+    lines += to_json(it->second).dump() + "\n";
+  }
+  json manifest = runs[0].manifest;
+  manifest["shard"] = "0/1";
+  manifest["merged_from"] = options.shards;
+  manifest["command_line"] = invocation();
+  auto written = write_file_atomically(fs::path(options.out) / "units.jsonl", lines);
+  if (written) written = write_file_atomically(fs::path(options.out) / "manifest.json", manifest.dump(2) + "\n");
+  if (!written) return fail("merge", written.error());
+  return report_to("merge", options.out, runs[0].plan, merged, manifest);
+}
+
+}  // namespace
+
+void add_report_commands(CLI::App& app, std::function<int()>& run) {
+  auto dir = std::make_shared<std::string>();
+  auto strict = std::make_shared<bool>(false);
+  CLI::App* report = app.add_subcommand(
+      "report", "Write DIR/report.md and DIR/report.html from a replicate --out directory");
+  report->add_option("DIR", *dir, "The replicate --out directory")->required()->check(CLI::ExistingDirectory);
+  report->add_flag("--strict", *strict, "Stop at a corrupt units.jsonl line");
+  report->callback([dir, strict, &run] { run = [dir, strict] { return run_report(*dir, *strict); }; });
+
+  auto options = std::make_shared<MergeOptions>();
+  CLI::App* merge = app.add_subcommand(
+      "merge", "Combine the --out directories of shards (replicate --shard K/N) into one");
+  merge->add_option("--out", options->out, "New directory for the merged run")->required();
+  merge->add_option("SHARD_DIR", options->shards, "Shard directories")->required()->check(CLI::ExistingDirectory);
+  merge->add_flag("--strict", options->strict, "Stop at a corrupt units.jsonl line");
+  merge->callback([options, &run] { run = [options] { return run_merge(*options); }; });
+}
+
+}  // namespace casevac::cli
