@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The main job: installs what is missing, builds native and WebAssembly, prints the exact optimum
-# of every scenario in assets/, then serves the web page on http://127.0.0.1:8080 (Ctrl-C stops).
+# of every scenario in assets/, replicates every available table of the paper at reduced size
+# (beside the published figures, with build/replication/report.html), then serves the web page
+# on http://127.0.0.1:8080 (Ctrl-C stops).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -11,6 +13,12 @@ for preset in native-release wasm-release; do
 done
 
 build/native-release/native/casevac optimum --scenario assets/scenarios/*.json --adversary all
+
+echo
+echo "Replicating every available table of the paper at reduced size (--quick)..."
+rm -rf build/replication
+build/native-release/native/casevac replicate --tables all --quick --jobs 2 --out build/replication
+echo "Report: build/replication/report.html"
 
 port=${CASEVAC_PORT:-8080}
 echo

@@ -3,3 +3,6 @@ add_test(NAME cli_tests
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh" "$<TARGET_FILE:casevac>" "${CMAKE_SOURCE_DIR}/assets")
 add_test(NAME replicate_tests
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/replicate_test.sh" "$<TARGET_FILE:casevac>")
+if(CASEVAC_SANITIZE)
+  set_tests_properties(replicate_tests PROPERTIES ENVIRONMENT "CASEVAC_LIGHT_TESTS=1")
+endif()

@@ -42,41 +42,41 @@ expect 0 "Table 1\. 5x5 Environment.*profile: reference" -- replicate --tables 1
 expect 0 '"table":1' -- replicate --tables 1 --trials 2 --quiet --json
 
 # Same units for any --jobs.
-"$casevac" replicate --tables 1,5 --quick --trials 2 --seed 7 --jobs 1 --out "$work/one" --quiet >/dev/null || fail "jobs 1 run"
-"$casevac" replicate --tables 1,5 --quick --trials 2 --seed 7 --jobs 2 --out "$work/two" --quiet >/dev/null || fail "jobs 2 run"
+"$casevac" replicate --tables 1 --trials 3 --seed 7 --jobs 1 --out "$work/one" --quiet >/dev/null || fail "jobs 1 run"
+"$casevac" replicate --tables 1 --trials 3 --seed 7 --jobs 2 --out "$work/two" --quiet >/dev/null || fail "jobs 2 run"
 [ "$(units_without_time "$work/one/units.jsonl")" = "$(units_without_time "$work/two/units.jsonl")" ] ||
   fail "units differ between --jobs 1 and --jobs 2"
-[ "$(wc -l <"$work/one/units.jsonl")" -eq 18 ] || fail "expected 18 units (3 + 6 columns x 2 trials)"
-python3 -c 'import json,sys; m=json.load(open(sys.argv[1])); assert m["seed"]=="7" and m["tables"]==[1,5] and "git_revision" in m and "command_line" in m' \
+[ "$(wc -l <"$work/one/units.jsonl")" -eq 9 ] || fail "expected 9 units (3 columns x 3 trials)"
+python3 -c 'import json,sys; m=json.load(open(sys.argv[1])); assert m["seed"]=="7" and m["tables"]==[1] and "git_revision" in m and "command_line" in m' \
   "$work/one/manifest.json" || fail "manifest lacks fields"
 
 # Resume after a kill: keep half the units and a torn last line; the rerun completes the rest.
 mkdir "$work/killed" && cp "$work/one/manifest.json" "$work/killed/"
-head -n 9 "$work/one/units.jsonl" >"$work/killed/units.jsonl"
-printf '{"unit": "table5/refer' >>"$work/killed/units.jsonl"
-output=$("$casevac" replicate --tables 1,5 --quick --trials 2 --seed 7 --out "$work/killed" 2>&1 >/dev/null)
-grep -q "units.jsonl line 10: not valid JSON; skipped" <<<"$output" || fail "torn line not reported: $output"
-[ "$(grep -c '^\[' <<<"$output")" -eq 9 ] || fail "resume should run exactly the 9 missing units"
+head -n 4 "$work/one/units.jsonl" >"$work/killed/units.jsonl"
+printf '{"unit": "table1/refer' >>"$work/killed/units.jsonl"
+output=$("$casevac" replicate --tables 1 --trials 3 --seed 7 --out "$work/killed" 2>&1 >/dev/null)
+grep -q "units.jsonl line 5: not valid JSON; skipped" <<<"$output" || fail "torn line not reported: $output"
+[ "$(grep -c '^\[' <<<"$output")" -eq 5 ] || fail "resume should run exactly the 5 missing units"
 [ "$(units_without_time "$work/killed/units.jsonl")" = "$(units_without_time "$work/one/units.jsonl")" ] ||
   fail "resumed run differs from the uninterrupted one (or has duplicates)"
 
 # Refusals: a different seed, a foreign directory, a corrupt line under --strict.
-expect 2 "holds a run with a different seed" -- replicate --tables 1,5 --quick --trials 2 --seed 8 --out "$work/one"
+expect 2 "holds a run with a different seed" -- replicate --tables 1 --trials 3 --seed 8 --out "$work/one"
 mkdir "$work/foreign" && echo hello >"$work/foreign/notes.txt"
 expect 2 "is not empty and holds no casevac run" -- replicate --tables 1 --out "$work/foreign"
 mkdir "$work/strict" && cp "$work/one/manifest.json" "$work/strict/" && echo '{bad' >"$work/strict/units.jsonl"
-expect 2 "units.jsonl line 1: not valid JSON \(--strict\)" -- replicate --tables 1,5 --quick --trials 2 --seed 7 --out "$work/strict" --strict
+expect 2 "units.jsonl line 1: not valid JSON \(--strict\)" -- replicate --tables 1 --trials 3 --seed 7 --out "$work/strict" --strict
 
 # Shards: the two halves together are the whole run.
 for k in 0 1; do
-  "$casevac" replicate --tables 1,5 --quick --trials 2 --seed 7 --shard "$k/2" --out "$work/shard$k" --quiet >/dev/null || fail "shard $k"
+  "$casevac" replicate --tables 1 --trials 3 --seed 7 --shard "$k/2" --out "$work/shard$k" --quiet >/dev/null || fail "shard $k"
 done
 cat "$work/shard0/units.jsonl" "$work/shard1/units.jsonl" >"$work/shards.jsonl"
 [ "$(units_without_time "$work/shards.jsonl")" = "$(units_without_time "$work/one/units.jsonl")" ] ||
   fail "shards 0/2 + 1/2 differ from one run"
 
 # GNU parallel: four shards on two job slots, merged, equal the one-machine run unit for unit.
-parallel --will-cite -j 2 "$casevac" replicate --tables 1,5 --quick --trials 2 --seed 7 \
+parallel --will-cite -j 2 "$casevac" replicate --tables 1 --trials 3 --seed 7 \
   --shard {}/4 --out "$work/p{}" --quiet ::: 0 1 2 3 >/dev/null || fail "parallel shards"
 "$casevac" merge --out "$work/merged" "$work"/p0 "$work"/p1 "$work"/p2 "$work"/p3 >/dev/null 2>&1 ||
   fail "merge of four shards"
@@ -85,9 +85,14 @@ parallel --will-cite -j 2 "$casevac" replicate --tables 1,5 --quick --trials 2 -
 [ -s "$work/merged/report.html" ] && grep -q "merged from 4 shards" "$work/merged/report.md" ||
   fail "merge wrote no report"
 expect 2 "are the same shard 1/4" -- merge --out "$work/m2" "$work/p1" "$work/p1"
-"$casevac" replicate --tables 1,5 --quick --trials 2 --seed 8 --shard 1/4 --out "$work/seed8" --quiet >/dev/null
+"$casevac" replicate --tables 1 --trials 3 --seed 8 --shard 1/4 --out "$work/seed8" --quiet >/dev/null
 expect 2 "are different runs: their seed differ" -- merge --out "$work/m3" "$work/p0" "$work/seed8"
 expect 2 "must be a new or empty directory" -- merge --out "$work/one" "$work/p0"
+
+# Table 5 (9x9) once, small, in the release build only (training is slow under the sanitizers).
+if [ "${CASEVAC_LIGHT_TESTS:-0}" != 1 ]; then
+  expect 0 "Total number of training epochs: 500" -- replicate --tables 5 --quick --trials 1 --jobs 2 --quiet
+fi
 
 # Report generation from a fixed units file: the Markdown is golden.
 golden=$(dirname "$0")/golden
