@@ -2,8 +2,17 @@
 # Installs everything casevac needs on Debian/Ubuntu (run as root or with sudo available):
 # Debian packages, GLPK's C sources (for the WebAssembly build) and the npm packages of the web
 # tests. Idempotent and quiet when everything is present. Used by scripts/run.sh and test.sh.
+# With --slurm it also installs a single-node Slurm (slurmctld, slurmd, munge) for the opt-in
+# cluster test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+with_slurm=0
+for arg in "$@"; do
+  case "$arg" in
+    --slurm) with_slurm=1 ;;
+    *) echo "setup.sh: unknown option '$arg' (known: --slurm)" >&2; exit 2 ;;
+  esac
+done
 
 as_root() {
   if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi
@@ -12,6 +21,7 @@ as_root() {
 packages=(cmake g++ make git python3 dpkg-dev
           libeigen3-dev libglpk-dev doctest-dev libcli11-dev nlohmann-json3-dev
           emscripten node-acorn parallel)
+[ "$with_slurm" = 1 ] && packages+=(slurmctld slurmd slurm-client munge)
 missing=()
 for package in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" ||

@@ -2,9 +2,17 @@
 # The full test run (what CI runs): installs what is missing, builds every preset and runs every
 # suite: native doctest (release and ASan/UBSan debug) under ctest, the same doctest sources
 # under node, and node:test for the JavaScript surface of the WebAssembly module.
+#   --slurm  also start a single-node Slurm here and run the job-array script through it
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/setup.sh
+slurm=()
+for arg in "$@"; do
+  case "$arg" in
+    --slurm) slurm=(--slurm) ;;
+    *) echo "test.sh: unknown option '$arg' (known: --slurm)" >&2; exit 2 ;;
+  esac
+done
+scripts/setup.sh "${slurm[@]}"
 export NODE_PATH=/usr/share/nodejs
 
 for preset in native-release native-debug wasm-release; do
@@ -16,4 +24,8 @@ for preset in native-release native-debug wasm-release; do
   echo "== $preset: tests"
   ctest --preset "$preset"
 done
+if [ ${#slurm[@]} -gt 0 ]; then
+  echo "== Slurm: job array and dependent merge on a single-node cluster"
+  bash tests/slurm/slurm_test.sh build/native-release/native/casevac
+fi
 echo "== all tests passed"
