@@ -10,6 +10,8 @@
 
 #include <doctest/doctest.h>
 
+#include "casevac/exact.h"
+#include "casevac/method.h"
 #include "casevac/scenario.h"
 
 namespace casevac::testing {
@@ -57,6 +59,32 @@ inline std::string error_of(const std::string& json) {
   auto scenario = parse_scenario(json);
   REQUIRE_MESSAGE(!scenario.ok(), "expected an error for: " << json);
   return scenario.error().message;
+}
+
+/// A scenario's exact model and optimum under `rules`.
+struct SolvedGame {
+  ExactModel model;
+  ExactSolution solution;
+};
+
+inline SolvedGame solve_game(const Scenario& scenario, const Rules& rules) {
+  auto model = ExactModel::build(scenario, rules);
+  REQUIRE_MESSAGE(model.ok(), (model.ok() ? "" : model.error().message));
+  auto solution = solve_optimum(*model);
+  REQUIRE_MESSAGE(solution.ok(), (solution.ok() ? "" : solution.error().message));
+  return {std::move(model).value(), std::move(solution).value()};
+}
+
+/// Plays `games` games of uniformly random legal moves (streams "adversary" and "method" of
+/// `seed`, games truncated at `step_cap`), calling `on_step` after every step.
+inline void play_random_games(const Scenario& scenario, uint64_t seed, int games, int step_cap,
+                              const StepObserver& on_step) {
+  Rules rules = default_rules(scenario);
+  rules.step_cap = step_cap;
+  RandomMethod random(scenario);
+  Rng adversary = Rng::stream(seed, "adversary");
+  Rng own = Rng::stream(seed, "method");
+  for (int g = 0; g < games; ++g) play_episode(scenario, rules, random, adversary, own, on_step);
 }
 
 }  // namespace casevac::testing

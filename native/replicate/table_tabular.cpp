@@ -97,6 +97,16 @@ std::vector<std::string> setup_lines(const ReplicateSettings& settings,
   return lines;
 }
 
+TableSummary start_summary(int number, std::string title, const ReplicateSettings& settings,
+                           const std::vector<Column>& columns) {
+  TableSummary summary;
+  summary.number = number;
+  summary.title = std::move(title);
+  summary.profile = std::string(profile_name(settings.profile));
+  summary.setup = setup_lines(settings, columns);
+  return summary;
+}
+
 // ---- Table 1 ---------------------------------------------------------------------------------
 
 Result<std::vector<Column>> table1_columns(const ReplicateSettings& settings) {
@@ -112,11 +122,9 @@ Result<std::vector<Column>> table1_columns(const ReplicateSettings& settings) {
 TableSummary table1_summary(const ReplicateSettings& settings, const std::vector<Column>& columns,
                             const std::vector<std::vector<UnitRecord>>& units,
                             const Published& published) {
-  TableSummary summary;
-  summary.number = 1;
-  summary.title = "5x5 Environment, epsilon-Greedy Tabular Method (trials x 1000 epochs per column)";
-  summary.profile = std::string(profile_name(settings.profile));
-  summary.setup = setup_lines(settings, columns);
+  TableSummary summary = start_summary(
+      1, "5x5 Environment, epsilon-Greedy Tabular Method (trials x 1000 epochs per column)",
+      settings, columns);
   SummaryBuilder b(1, "", columns, units, published);
   auto successful = [](const UnitRecord& u) { return greedy(u, "successful"); };
   auto optimal = [](const UnitRecord& u) { return greedy(u, "optimal"); };
@@ -194,11 +202,8 @@ Result<std::vector<Column>> table5_columns(const ReplicateSettings& settings) {
 TableSummary table5_summary(const ReplicateSettings& settings, const std::vector<Column>& columns,
                             const std::vector<std::vector<UnitRecord>>& units,
                             const Published& published) {
-  TableSummary summary;
-  summary.number = 5;
-  summary.title = "9x9 Environment, epsilon-Greedy Tabular Method (trials per column)";
-  summary.profile = std::string(profile_name(settings.profile));
-  summary.setup = setup_lines(settings, columns);
+  TableSummary summary = start_summary(
+      5, "9x9 Environment, epsilon-Greedy Tabular Method (trials per column)", settings, columns);
   int full_successes = 0;
   int trials = 0;
   for (int published_epochs : {2500, 5000}) {

@@ -6,22 +6,7 @@ casevac=$1
 assets=$2
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-failures=0
-
-# expect CODE PATTERN -- ARGS...: exit code CODE and PATTERN (grep -E) in stdout+stderr.
-expect() {
-  local code=$1 pattern=$2
-  shift 3
-  local output status
-  output=$("$casevac" "$@" 2>&1)
-  status=$?
-  if [ "$status" -ne "$code" ] || ! grep -Eq -- "$pattern" <<<"$output"; then
-    echo "FAIL: casevac $* -> exit $status (want $code), output:"
-    echo "$output" | sed 's/^/    /'
-    echo "  expected pattern: $pattern"
-    failures=$((failures + 1))
-  fi
-}
+source "$(dirname "$0")/lib.sh"
 
 bad() { printf '%s' "$2" >"$work/$1.json"; echo "$work/$1.json"; }
 
@@ -39,9 +24,9 @@ expect 0 'paper-5x5 +clockwise +400 +294\.000000 +1\.000000' -- optimum --scenar
 expect 0 'paper-9x9 +counterclockwise +20736 +475\.000000' -- optimum --scenario "$assets/scenarios/paper-9x9.json" --adversary counterclockwise
 expect 0 '"expected_return":294\.0.*"success_probability":1\.0|"adversary":"clockwise".*"expected_return":294' -- optimum --scenario "$assets/scenarios/paper-5x5.json" --json
 json=$("$casevac" optimum --scenario "$assets/scenarios/paper-5x5.json" --adversary clockwise,random --json)
-[ "$(wc -l <<<"$json")" -eq 2 ] || { echo "FAIL: --json with two movements should print two lines"; failures=$((failures + 1)); }
+[ "$(wc -l <<<"$json")" -eq 2 ] || { fail "--json with two movements should print two lines"; }
 for key in scenario scenario_file adversary expected_return success_probability states; do
-  grep -q "\"$key\"" <<<"$json" || { echo "FAIL: --json lacks key $key"; failures=$((failures + 1)); }
+  grep -q "\"$key\"" <<<"$json" || { fail "--json lacks key $key"; }
 done
 expect 0 'random \(shared coin\)' -- optimum --scenario "$assets/scenarios/paper-9x9.json" --adversary random --shared-coin
 expect 2 'shared_random_coin' -- optimum --scenario "$assets/scenarios/ace.json" --shared-coin
@@ -53,15 +38,15 @@ expect 2 "bad2.json: size: must be between 2 and 32 \(got 1\)" -- optimum --scen
 expect 2 "bad3.json: rewards\[0\]\.cell: \(1, 1\) is an exit" -- optimum --scenario "$(bad bad3 '{"name":"x","size":3,"start":[0,0],"exits":[[1,1]],"rewards":[{"cell":[1,1]}],"adversaries":[]}')"
 expect 2 "directory" -- optimum --scenario "$work"
 lines=$("$casevac" optimum --scenario "$(bad bad4 '{"name":"x"}')" 2>&1 | wc -l)
-[ "$lines" -eq 1 ] || { echo "FAIL: a bad scenario should give a one-line error (got $lines lines)"; failures=$((failures + 1)); }
+[ "$lines" -eq 1 ] || { fail "a bad scenario should give a one-line error (got $lines lines)"; }
 
 # casevac run: one trial / game.
 expect 0 '"exact_optimum":294\.0.*"trial":\{.*"wins":' -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --seed 3 --json
 expect 0 'trial.greedy: ' -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --epochs 50
 expect 0 '"outcome":"success".*"reward":294' -- run --scenario "$assets/scenarios/paper-5x5.json" --method optimum --json
 "$casevac" run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --epochs 40 --trace "$work/trace.jsonl" >/dev/null
-[ "$(wc -l <"$work/trace.jsonl")" -eq 40 ] || { echo "FAIL: --trace should write one line per epoch"; failures=$((failures + 1)); }
-grep -q '"epoch":0,"epsilon":1.0' "$work/trace.jsonl" || { echo "FAIL: trace lacks epoch 0 with epsilon 1"; failures=$((failures + 1)); }
+[ "$(wc -l <"$work/trace.jsonl")" -eq 40 ] || { fail "--trace should write one line per epoch"; }
+grep -q '"epoch":0,"epsilon":1.0' "$work/trace.jsonl" || { fail "trace lacks epoch 0 with epsilon 1"; }
 expect 2 "--method: unknown method 'magic'" -- run --scenario "$assets/scenarios/paper-5x5.json" --method magic
 expect 2 "--epochs: applies to learning methods" -- run --scenario "$assets/scenarios/paper-5x5.json" --method optimum --epochs 5
 expect 2 "--profile: must be reference or paper" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --profile best

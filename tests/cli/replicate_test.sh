@@ -5,29 +5,7 @@ set -uo pipefail
 casevac=$1
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-
-# expect CODE PATTERN -- ARGS...
-expect() {
-  local code=$1 pattern=$2
-  shift 3
-  local output status
-  output=$("$casevac" "$@" 2>&1)
-  status=$?
-  if [ "$status" -ne "$code" ] || ! grep -Eq -- "$pattern" <<<"$output"; then
-    fail "casevac $* -> exit $status (want $code); output: $(head -c 600 <<<"$output")"
-  fi
-}
-
-# The units of a units.jsonl without their timings, sorted: what must not depend on --jobs.
-units_without_time() {
-  python3 -c '
-import json, sys
-rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
-for r in rows: r.pop("seconds")
-print("\n".join(sorted(json.dumps(r, sort_keys=True) for r in rows)))' "$1"
-}
+source "$(dirname "$0")/lib.sh"
 
 expect 2 "unknown table '9'" -- replicate --tables 9
 expect 2 "unknown table 'x'" -- replicate --tables 1,x

@@ -33,34 +33,24 @@ bool is_allowed_reward(const Scenario& s, int reward) {
 
 // Plays random games and checks every step; returns a hash of the whole trace.
 uint64_t check_random_play(const Scenario& s, uint64_t seed, int games) {
-  Rules rules = default_rules(s);
-  rules.step_cap = 400;
-  RandomMethod random(s);
-  Rng adversary = Rng::stream(seed, "adversary");
-  Rng own = Rng::stream(seed, "method");
   uint64_t trace = 0;
-  for (int g = 0; g < games; ++g) {
-    int score = 0;
-    play_episode(s, rules, random, adversary, own,
-                 [&](const State& before, Action, const StepResult& r) {
-                   const State& next = r.next;
-                   REQUIRE(s.grid().distance(before.agent, next.agent) == 1);
-                   for (int k = 0; k < s.adversary_count(); ++k) {
-                     const Patrol& p = s.patrol(k);
-                     REQUIRE(p.position(next.adversaries[k]) >= 0);
-                     REQUIRE(s.grid().distance(before.adversaries[k], next.adversaries[k]) == 1);
-                   }
-                   REQUIRE(is_allowed_reward(s, r.reward));
-                   REQUIRE((next.collected & ~s.all_rewards()) == 0u);
-                   REQUIRE((before.collected & ~next.collected) == 0u);  // never uncollected
-                   REQUIRE(r.terminated == (next.status != Status::kOngoing &&
-                                            next.status != Status::kTruncated));
-                   REQUIRE(next.t == before.t + 1);
-                   score += r.reward;
-                   REQUIRE(next.score == score);
-                   trace = hash_state(next, trace ^ 0x9e3779b97f4a7c15ULL);
-                 });
-  }
+  casevac::testing::play_random_games(
+      s, seed, games, 400, [&](const State& before, Action, const StepResult& r) {
+        const State& next = r.next;
+        REQUIRE(s.grid().distance(before.agent, next.agent) == 1);
+        for (int k = 0; k < s.adversary_count(); ++k) {
+          REQUIRE(s.patrol(k).position(next.adversaries[k]) >= 0);
+          REQUIRE(s.grid().distance(before.adversaries[k], next.adversaries[k]) == 1);
+        }
+        REQUIRE(is_allowed_reward(s, r.reward));
+        REQUIRE((next.collected & ~s.all_rewards()) == 0u);
+        REQUIRE((before.collected & ~next.collected) == 0u);  // never uncollected
+        REQUIRE(r.terminated ==
+                (next.status != Status::kOngoing && next.status != Status::kTruncated));
+        REQUIRE(next.t == before.t + 1);
+        REQUIRE(next.score == before.score + r.reward);
+        trace = hash_state(next, trace ^ 0x9e3779b97f4a7c15ULL);
+      });
   return trace;
 }
 

@@ -10,17 +10,10 @@ using casevac::testing::load_scenario;
 
 namespace {
 
-struct Solved {
-  ExactModel model;
-  ExactSolution solution;
-};
+using Solved = casevac::testing::SolvedGame;
 
 Solved solve(const Scenario& scenario, const Rules& rules) {
-  auto model = ExactModel::build(scenario, rules);
-  REQUIRE_MESSAGE(model.ok(), (model.ok() ? "" : model.error().message));
-  auto solution = solve_optimum(*model);
-  REQUIRE_MESSAGE(solution.ok(), (solution.ok() ? "" : solution.error().message));
-  return {std::move(model).value(), std::move(solution).value()};
+  return casevac::testing::solve_game(scenario, rules);
 }
 
 Solved solve(const Scenario& scenario) { return solve(scenario, default_rules(scenario)); }

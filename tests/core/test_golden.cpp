@@ -9,17 +9,11 @@ using namespace casevac;
 namespace {
 
 uint64_t trace_hash(const Scenario& s, uint64_t seed, int games) {
-  Rules rules = default_rules(s);
-  rules.step_cap = 300;
-  RandomMethod random(s);
-  Rng adversary = Rng::stream(seed, "adversary");
-  Rng own = Rng::stream(seed, "method");
   uint64_t hash = 0;
-  for (int g = 0; g < games; ++g) {
-    play_episode(s, rules, random, adversary, own, [&](const State&, Action a, const StepResult& r) {
-      hash = hash_state(r.next, hash ^ static_cast<uint64_t>(a));
-    });
-  }
+  casevac::testing::play_random_games(s, seed, games, 300,
+                                      [&](const State&, Action a, const StepResult& r) {
+                                        hash = hash_state(r.next, hash ^ static_cast<uint64_t>(a));
+                                      });
   return hash;
 }
 

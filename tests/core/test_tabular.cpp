@@ -18,10 +18,8 @@ struct Exact {
 Exact exact_for(const Scenario& scenario, const TabularConfig& config) {
   Rules rules = tabular_rules(scenario, config);
   rules.step_cap.reset();
-  auto model = ExactModel::build(scenario, rules);
-  REQUIRE(model.ok());
-  const double optimum = solve_optimum(*model)->expected_return;
-  return {std::move(model).value(), optimum};
+  auto solved = casevac::testing::solve_game(scenario, rules);
+  return {std::move(solved.model), solved.solution.expected_return};
 }
 
 // Epsilon used by 1-based episode k.

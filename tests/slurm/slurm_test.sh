@@ -80,14 +80,8 @@ fi
 
 # shellcheck disable=SC2086
 "$casevac" replicate $args --out "$work/single" --quiet >/dev/null
-strip() {
-  python3 -c '
-import json, sys
-rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
-for r in rows: r.pop("seconds")
-print("\n".join(sorted(json.dumps(r, sort_keys=True) for r in rows)))' "$1"
-}
-[ "$(strip "$work/run/merged/units.jsonl")" = "$(strip "$work/single/units.jsonl")" ] ||
+source "$repo/tests/cli/lib.sh"
+[ "$(units_without_time "$work/run/merged/units.jsonl")" = "$(units_without_time "$work/single/units.jsonl")" ] ||
   { echo "FAIL: the Slurm-merged units differ from a one-machine run"; exit 1; }
 grep -q "merged from 3 shards" "$work/run/merged/report.md" || { echo "FAIL: report lacks the merge"; exit 1; }
 echo "slurm test passed: 3 array tasks and the dependent merge equal one run"

@@ -1,0 +1,24 @@
+# Shared by the CLI test scripts: `expect CODE PATTERN -- ARGS...` runs "$casevac" ARGS and checks
+# the exit code and that PATTERN (grep -E) appears in stdout+stderr; failures are counted.
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+expect() {
+  local code=$1 pattern=$2
+  shift 3
+  local output status
+  output=$("$casevac" "$@" 2>&1)
+  status=$?
+  if [ "$status" -ne "$code" ] || ! grep -Eq -- "$pattern" <<<"$output"; then
+    fail "casevac $* -> exit $status (want $code); output: $(head -c 800 <<<"$output"); expected: $pattern"
+  fi
+}
+
+# The units of a units.jsonl without their timings, sorted: what must not depend on --jobs,
+# shards or the machine.
+units_without_time() {
+  python3 -c '
+import json, sys
+rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
+for r in rows: r.pop("seconds")
+print("\n".join(sorted(json.dumps(r, sort_keys=True) for r in rows)))' "$1"
+}
