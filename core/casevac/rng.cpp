@@ -33,20 +33,8 @@ Rng::Rng(uint64_t seed) {
   for (uint64_t& word : s_) word = splitmix64(seed);
 }
 
-uint64_t Rng::next_u64() {
-  const uint64_t result = rotl(s_[1] * 5, 7) * 9;
-  const uint64_t t = s_[1] << 17;
-  s_[2] ^= s_[0];
-  s_[3] ^= s_[1];
-  s_[1] ^= s_[2];
-  s_[0] ^= s_[3];
-  s_[2] ^= t;
-  s_[3] = rotl(s_[3], 45);
-  return result;
-}
-
 uint64_t Rng::uniform_int(uint64_t n) {
-  // Lemire's multiply-and-reject: unbiased, and a division only on the rare rejection path.
+  // A division only on the rare rejection path.
   CASEVAC_ASSERT(n > 0);
   Uint128 product = static_cast<Uint128>(next_u64()) * n;
   auto low = static_cast<uint64_t>(product);
@@ -60,6 +48,5 @@ uint64_t Rng::uniform_int(uint64_t n) {
   return static_cast<uint64_t>(product >> 64);
 }
 
-double Rng::uniform01() { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
 
 }  // namespace casevac

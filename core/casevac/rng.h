@@ -25,18 +25,30 @@ class Rng {
   static Rng stream(uint64_t root, std::string_view name) { return Rng(derive_seed(root, name)); }
 
   /// The next raw 64-bit output.
-  uint64_t next_u64();
+  uint64_t next_u64() {
+    const uint64_t result = rotl(s_[1] * 5, 7) * 9;
+    const uint64_t t = s_[1] << 17;
+    s_[2] ^= s_[0];
+    s_[3] ^= s_[1];
+    s_[1] ^= s_[2];
+    s_[0] ^= s_[3];
+    s_[2] ^= t;
+    s_[3] = rotl(s_[3], 45);
+    return result;
+  }
 
-  /// Uniform integer in [0, n), unbiased (rejection); n must be > 0.
+  /// Uniform integer in [0, n), unbiased (Lemire's multiply-and-reject); n must be > 0.
   uint64_t uniform_int(uint64_t n);
 
   /// Uniform double in [0, 1) with 53 random bits.
-  double uniform01();
+  double uniform01() { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
 
   /// True with probability p.
   bool bernoulli(double p) { return uniform01() < p; }
 
  private:
+  static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+
   std::array<uint64_t, 4> s_{};
 };
 
