@@ -27,6 +27,9 @@ if(EMSCRIPTEN)
   target_include_directories(glpk PRIVATE ${_glpk_dirs})
   target_include_directories(glpk SYSTEM PUBLIC "${CASEVAC_GLPK_SOURCE_DIR}/src")
   target_compile_options(glpk PRIVATE -O2 -w)
+  # Without config.h GLPK's clock falls back to time(), whole seconds; gettimeofday gives the
+  # millisecond clock its time limits and our solve timings need.
+  target_compile_definitions(glpk PRIVATE HAVE_SYS_TIME_H HAVE_GETTIMEOFDAY)
   add_library(GLPK::glpk ALIAS glpk)
 else()
   find_package(nlohmann_json 3.10 REQUIRED)

@@ -4,8 +4,10 @@ add_library(casevac_core STATIC
   casevac/check.cpp
   casevac/exact.cpp
   casevac/game.cpp
+  casevac/glpk_solver.cpp
   casevac/grid.cpp
   casevac/method.cpp
+  casevac/mip.cpp
   casevac/optimal_method.cpp
   casevac/rng.cpp
   casevac/scenario.cpp
@@ -14,4 +16,4 @@ add_library(casevac_core STATIC
 )
 target_include_directories(casevac_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(casevac_core PRIVATE JSON_NOEXCEPTION)
-target_link_libraries(casevac_core PUBLIC casevac_flags PRIVATE casevac_headers)
+target_link_libraries(casevac_core PUBLIC casevac_flags PRIVATE casevac_headers GLPK::glpk)

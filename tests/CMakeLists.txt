@@ -6,6 +6,7 @@ add_executable(casevac_tests
   core/test_exact.cpp
   core/test_game.cpp
   core/test_golden.cpp
+  core/test_mip.cpp
   core/test_rng.cpp
   core/test_scenario.cpp
   core/test_session.cpp
@@ -23,6 +24,7 @@ if(EMSCRIPTEN)
   set_tests_properties(js_tests PROPERTIES ENVIRONMENT
     "CASEVAC_WEB_DIR=${CMAKE_BINARY_DIR}/web;CASEVAC_NATIVE_CLI=${CMAKE_SOURCE_DIR}/build/native-release/native/casevac;CASEVAC_ASSETS_DIR=${CMAKE_SOURCE_DIR}/assets")
 else()
+  target_link_libraries(casevac_tests PRIVATE Threads::Threads)
   add_test(NAME core_tests COMMAND casevac_tests)
   add_subdirectory(cli)
 endif()

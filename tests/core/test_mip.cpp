@@ -1,0 +1,185 @@
+// The solver layer: tiny MIPs with known optima, infeasibility, a forced time limit, GLPK fatal
+// errors caught as kError (the process, or the WebAssembly module, lives on), the log sink, the
+// CPLEX LP writer and, natively, concurrent solves on two threads.
+#include <cstdio>
+#include <filesystem>
+
+#include "casevac/mip.h"
+#include "support.h"
+
+#ifndef __EMSCRIPTEN__
+#include <thread>
+#endif
+
+using namespace casevac;
+
+namespace {
+
+// max 8a + 11b + 6c + 4d  s.t.  5a + 7b + 4c + 3d <= 14, binary: optimum 21 at (0, 1, 1, 1);
+// the LP relaxation is fractional (22), so branch-and-bound has work to do.
+MipModel knapsack() {
+  MipModel m;
+  for (double value : {8.0, 11.0, 6.0, 4.0}) m.add_binary(-value);
+  m.add_row(-kInfinity, 14.0, {0, 1, 2, 3}, {5.0, 7.0, 4.0, 3.0});
+  return m;
+}
+
+// A larger knapsack whose relaxation is fractional: the search cannot end before its first node.
+MipModel hard_knapsack() {
+  MipModel m;
+  std::vector<int> columns;
+  std::vector<double> weights;
+  for (int j = 0; j < 40; ++j) {
+    m.add_binary(-(31.0 + (j * 37) % 23));
+    columns.push_back(j);
+    weights.push_back(17.0 + (j * 53) % 29);
+  }
+  m.add_row(-kInfinity, 301.5, columns, weights);
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("a tiny knapsack MIP has its known optimum, with and without presolve") {
+  for (bool presolve : {true, false}) {
+    SolveOptions options;
+    options.presolve = presolve;
+    const SolveResult r = solve_mip(knapsack(), options);
+    REQUIRE(r.status == SolveStatus::kOptimal);
+    CHECK(r.objective == doctest::Approx(-21.0));
+    CHECK(r.values == std::vector<double>{0, 1, 1, 1});
+    CHECK(r.seconds >= 0.0);
+  }
+}
+
+TEST_CASE("an LP, an offset and bounds of every kind") {
+  MipModel m;
+  const int x = m.add_column(1.0, -kInfinity, kInfinity, false);  // free
+  const int y = m.add_column(2.0, 1.0, kInfinity, false);         // lower only
+  const int z = m.add_column(-1.0, -kInfinity, 3.0, false);       // upper only
+  const int w = m.add_column(5.0, 2.0, 2.0, true);                // fixed
+  m.objective_offset = 10.0;
+  m.add_row(1.5, kInfinity, {x}, {1.0});
+  m.add_row(-kInfinity, 4.0, {y, z}, {1.0, 1.0});
+  const SolveResult r = solve_mip(m);
+  REQUIRE(r.status == SolveStatus::kOptimal);
+  CHECK(r.values[x] == doctest::Approx(1.5));
+  CHECK(r.values[y] == doctest::Approx(1.0));
+  CHECK(r.values[z] == doctest::Approx(3.0));
+  CHECK(r.values[w] == 2.0);
+  CHECK(r.objective == doctest::Approx(1.5 + 2.0 - 3.0 + 10.0 + 10.0));
+}
+
+TEST_CASE("infeasible models: relaxation infeasible, and integer infeasible only") {
+  MipModel relaxation;
+  relaxation.add_binary(1.0);
+  relaxation.add_binary(1.0);
+  relaxation.add_row(3.0, kInfinity, {0, 1}, {1.0, 1.0});
+  MipModel integer;  // 2x = 1 has the LP solution x = 1/2 and no integer one
+  integer.add_column(1.0, 0.0, 10.0, true);
+  integer.add_row(1.0, 1.0, {0}, {2.0});
+  for (bool presolve : {true, false}) {
+    SolveOptions options;
+    options.presolve = presolve;
+    for (const MipModel* m : {&relaxation, &integer}) {
+      const SolveResult r = solve_mip(*m, options);
+      CHECK(r.status == SolveStatus::kInfeasible);
+      CHECK_FALSE(r.has_solution());
+    }
+  }
+}
+
+TEST_CASE("a time limit of one millisecond stops the search at its first check") {
+  // GLPK tests (limit - 1 ms) <= elapsed before each node: with 1 ms that holds at once.
+  SolveOptions options;
+  options.time_limit_seconds = 0.001;
+  const SolveResult r = solve_mip(hard_knapsack(), options);
+  CHECK(r.status == SolveStatus::kTimeLimit);
+  const SolveResult full = solve_mip(hard_knapsack());
+  CHECK(full.status == SolveStatus::kOptimal);
+  CHECK(full.nodes >= 1);
+}
+
+TEST_CASE("GLPK fatal errors come back as kError and the next solve works") {
+  MipModel duplicate = knapsack();
+  duplicate.add_row(-kInfinity, 1.0, {0, 0}, {1.0, 1.0});  // glp_set_mat_row rejects this
+  const SolveResult r = solve_mip(duplicate);
+  CHECK(r.status == SolveStatus::kError);
+  CHECK(r.message.find("duplicate column indices") != std::string::npos);
+  CHECK_FALSE(r.has_solution());
+
+  MipModel out_of_range = knapsack();
+  out_of_range.add_row(-kInfinity, 1.0, {7}, {1.0});
+  const SolveResult range = solve_mip(out_of_range);
+  CHECK(range.status == SolveStatus::kError);
+  CHECK(range.message.find("out of range") != std::string::npos);
+
+  const SolveResult after = solve_mip(knapsack());
+  CHECK(after.status == SolveStatus::kOptimal);
+  CHECK(after.objective == doctest::Approx(-21.0));
+}
+
+TEST_CASE("bounds GLPK refuses are reported with its message") {
+  MipModel m;
+  m.add_column(1.0, 0.5, 3.0, true);  // an integer column with a fractional bound
+  const SolveResult r = solve_mip(m);
+  CHECK(r.status == SolveStatus::kError);
+  CHECK(r.message.find("incorrect bounds") != std::string::npos);
+  CHECK(r.message.find("column 1") != std::string::npos);
+}
+
+TEST_CASE("GLPK is silent unless verbose, and then writes to the log sink") {
+  std::string log;
+  SolveOptions options;
+  options.log = [&log](std::string_view text) { log.append(text); };
+  CHECK(solve_mip(hard_knapsack(), options).status == SolveStatus::kOptimal);
+  CHECK(log.empty());
+  options.verbose = true;
+  CHECK(solve_mip(hard_knapsack(), options).status == SolveStatus::kOptimal);
+  CHECK(log.find("mip =") != std::string::npos);  // the branch-and-bound progress lines
+}
+
+TEST_CASE("a model written as CPLEX LP names its columns and rows") {
+  MipModel m = knapsack();
+  m.column_names = {"a", "b", "c", "d"};
+  m.row_names = {"capacity"};
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "casevac_test_knapsack.lp").string();
+  REQUIRE(write_cplex_lp(m, path).ok());
+  const std::string lp = casevac::testing::read_text(path);
+  std::remove(path.c_str());
+  CHECK(lp.find("Minimize") != std::string::npos);
+  CHECK(lp.find("capacity:") != std::string::npos);
+  CHECK(lp.find("+ 7 b") != std::string::npos);
+  CHECK(lp.find("Generals") != std::string::npos);
+  const auto bad = write_cplex_lp(m, "/nonexistent-directory/model.lp");
+  CHECK_FALSE(bad.ok());
+}
+
+#ifndef __EMSCRIPTEN__
+TEST_CASE("solves on two threads at once give the same answers (GLPK built reentrant)") {
+  REQUIRE(solver_is_thread_safe());
+  const SolveResult expected = solve_mip(knapsack());  // the last model each thread solves
+  MipModel duplicate = knapsack();
+  duplicate.add_row(-kInfinity, 1.0, {0, 0}, {1.0, 1.0});
+  std::vector<SolveResult> results(2);
+  std::vector<int> errors(2, 0);
+  auto work = [&](int slot) {  // thread 1 also runs into GLPK's fatal error path now and then
+    for (int k = 0; k < 20; ++k) {
+      if (slot == 1 && k % 5 == 0)
+        errors[slot] += solve_mip(duplicate).status == SolveStatus::kError;
+      results[slot] = solve_mip(k % 2 ? knapsack() : hard_knapsack());
+    }
+  };
+  std::thread first(work, 0);
+  std::thread second(work, 1);
+  first.join();
+  second.join();
+  CHECK(errors[1] == 4);
+  for (const SolveResult& r : results) {
+    CHECK(r.status == SolveStatus::kOptimal);
+    CHECK(r.values == expected.values);
+    CHECK(r.nodes == expected.nodes);
+  }
+}
+#endif
