@@ -8,6 +8,9 @@ add_library(casevac_core STATIC
   casevac/grid.cpp
   casevac/method.cpp
   casevac/mip.cpp
+  casevac/online.cpp
+  casevac/online_estimate.cpp
+  casevac/online_model.cpp
   casevac/optimal_method.cpp
   casevac/rng.cpp
   casevac/scenario.cpp

@@ -7,6 +7,7 @@ add_executable(casevac_tests
   core/test_game.cpp
   core/test_golden.cpp
   core/test_mip.cpp
+  core/test_online.cpp
   core/test_rng.cpp
   core/test_scenario.cpp
   core/test_session.cpp

@@ -1,0 +1,132 @@
+// Online optimization: model size and solve time of one step (5x5 and 9x9, at t0 = 0 and
+// mid-game; unpruned, pruned by reachability, and the planner's default that also prunes by the
+// relaxation bound), then whole games and the time a full Table 3, 4, 7 or 8 would take.
+#include <string>
+
+#include "bench.h"
+#include "casevac/online.h"
+#include "cli_support.h"
+
+namespace casevac::bench {
+namespace {
+
+constexpr uint64_t kSeed = 2026;
+
+Scenario scenario(const char* name, Movement movement) {
+  auto loaded = cli::load_scenario_file(scenario_path(name));
+  CASEVAC_ASSERT(loaded.ok());
+  return *with_movement(*loaded, movement);
+}
+
+// The state after the planner has played `moves` steps (or the last one before the game ended).
+State state_after(const Scenario& s, const OnlineConfig& config, const TransitionEstimate& estimate,
+                  int moves) {
+  OnlinePlanner planner(s, config, estimate);
+  Rng adversary = Rng::stream(kSeed, "adversary");
+  const Rules rules = online_rules(s, config);
+  State state = initial_state(s);
+  for (int k = 0; k < moves; ++k) {
+    const Plan plan = planner.plan(state);
+    if (!plan.action) break;
+    const State next = step(s, rules, state, *plan.action, adversary).next;
+    if (next.status != Status::kOngoing) break;
+    state = next;
+  }
+  return state;
+}
+
+void report_step(const std::string& label, const Scenario& s, const OnlineConfig& config,
+                 const TransitionEstimate& estimate, const State& state) {
+  const char* variants[] = {"unpruned", "reachable", "planner"};
+  for (int v = 0; v < 3; ++v) {
+    OnlineConfig c = config;
+    c.prune = v > 0;
+    c.prune_by_bound = v == 2;
+    OnlinePlanner planner(s, c, estimate);
+    Plan plan;
+    const double seconds = best_seconds([&] { plan = planner.plan(state); }, v == 0 ? 1 : 3);
+    const std::string name = label + " t0=" + std::to_string(state.t) + " " + variants[v];
+    report("online", name + " columns", plan.stats.columns, "");
+    report("online", name + " rows", plan.stats.rows, "");
+    report("online", name + " nonzeros", static_cast<double>(plan.stats.nonzeros), "");
+    report("online", name + " step", seconds * 1e3, "ms");
+  }
+}
+
+// Wall seconds per game over `games` replications sharing one estimate, and the outcomes.
+double seconds_per_game(const Scenario& s, const OnlineConfig& config, int games,
+                        const std::string& label) {
+  auto estimate = estimate_transitions(s, config.observations, config.observed, kSeed);
+  CASEVAC_ASSERT(estimate.ok());
+  int successes = 0;
+  long total = 0;
+  const double seconds = best_seconds(
+      [&] {
+        successes = 0;
+        total = 0;
+        for (int g = 0; g < games; ++g) {
+          auto game = run_online_replication(s, config, *estimate, kSeed + g);
+          CASEVAC_ASSERT(game.ok());
+          if (game->outcome != ReplicationOutcome::kSuccess) continue;
+          ++successes;
+          total += game->total_reward;
+        }
+      },
+      1);
+  report("online", label + " successes", successes, "of " + std::to_string(games));
+  if (successes > 0) report("online", label + " average reward", double(total) / successes, "");
+  report("online", label + " game", seconds / games * 1e3, "ms");
+  return seconds / games;
+}
+
+void run() {
+  report("online", "solver " + solver_version() + " thread-safe", solver_is_thread_safe(), "");
+  for (const char* name : {"paper-5x5", "paper-9x9"}) {
+    const Scenario s = scenario(name, Movement::kRandom);
+    OnlineConfig config = reference_online_config(s);
+    auto estimate = estimate_transitions(s, 75, config.observed, kSeed);
+    CASEVAC_ASSERT(estimate.ok());
+    const std::string label = std::string(name) + " random k=75";
+    report_step(label, s, config, *estimate, initial_state(s));
+    report_step(label, s, config, *estimate, state_after(s, config, *estimate, 6));
+  }
+  // Whole games, reference profile, and the tables they make (50 replications per column).
+  const int games = 10;
+  double table3 = 0, table4 = 0, table7 = 0, table8 = 0;
+  for (Movement m : {Movement::kClockwise, Movement::kCounterclockwise}) {
+    const std::string dir(movement_name(m));
+    const Scenario five = scenario("paper-5x5", m);
+    table3 += 50 * seconds_per_game(five, reference_online_config(five), games, "5x5 " + dir);
+    const Scenario nine = scenario("paper-9x9", m);
+    table7 += 50 * seconds_per_game(nine, reference_online_config(nine), games, "9x9 " + dir);
+  }
+  for (int k : {10, 25, 50, 75}) {
+    const std::string label = "random k=" + std::to_string(k);
+    const Scenario five = scenario("paper-5x5", Movement::kRandom);
+    OnlineConfig config5 = reference_online_config(five);
+    config5.observations = k;
+    table4 += 50 * seconds_per_game(five, config5, games, "5x5 " + label);
+    const Scenario nine = scenario("paper-9x9", Movement::kRandom);
+    OnlineConfig config9 = reference_online_config(nine);
+    config9.observations = k;
+    table8 += 50 * seconds_per_game(nine, config9, games, "9x9 " + label);
+  }
+  report("online", "table 3 projected (one thread)", table3, "s");
+  report("online", "table 4 projected (one thread)", table4, "s");
+  report("online", "table 7 projected (one thread)", table7, "s");
+  report("online", "table 8 projected (one thread)", table8, "s");
+  for (const char* name : {"paper-5x5", "paper-9x9"}) {
+    const Scenario s = scenario(name, Movement::kRandom);
+    OnlineConfig config = paper_online_config(s);
+    config.observations = 75;
+    seconds_per_game(s, config, games, std::string(name) + " paper profile random k=75");
+  }
+}
+
+}  // namespace
+
+Section online_section() {
+  return {"online", "online-optimization planner: model size, step and game times", run};
+}
+
+}  // namespace casevac::bench

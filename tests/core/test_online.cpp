@@ -1,0 +1,433 @@
+// The online-optimization planner: estimation, the risk forecast against the game's own adversary
+// model, the MIPs of both formulations (sizes, pruning that keeps the optimum), the clockwise games
+// won with 294 / 475, infeasibility near the reference horizon, and a golden hash of the moves
+// played that must be the same natively and in WebAssembly.
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "casevac/online.h"
+#include "support.h"
+
+using namespace casevac;
+using casevac::testing::load_scenario;
+
+namespace {
+
+// The exact distribution of the adversaries after each of `steps` moves, by propagating the
+// game's joint model (for_each_adversary_outcome), as expected counts per cell.
+std::vector<double> exact_occupancy(const Scenario& s, const AdversaryCells& now, int steps) {
+  const int cells = s.grid().cell_count();
+  std::vector<double> occupancy(static_cast<std::size_t>(steps) * cells, 0.0);
+  std::map<AdversaryCells, double> where{{now, 1.0}};
+  const Rules rules = default_rules(s);
+  for (int step = 0; step < steps; ++step) {
+    std::map<AdversaryCells, double> next;
+    for (const auto& entry : where) {  // (clang 14 cannot capture structured bindings)
+      const double p = entry.second;
+      for_each_adversary_outcome(s, rules, entry.first,
+                                 [&](const AdversaryCells& n, double q) { next[n] += p * q; });
+    }
+    where = std::move(next);
+    for (const auto& [cells_then, p] : where) {
+      for (int k = 0; k < s.adversary_count(); ++k) {
+        occupancy[static_cast<std::size_t>(step) * cells + cells_then[k]] += p;
+      }
+    }
+  }
+  return occupancy;
+}
+
+SolveResult solve(const Scenario& s, const OnlineConfig& config, const TransitionEstimate& estimate,
+                  const State& state) {
+  const OnlineModel model = build_online_model(s, config, estimate, state);
+  return solve_mip(model.mip, config.solve);
+}
+
+// States met when the planner plays `moves` steps from the start with seed `seed`.
+std::vector<State> states_along_a_game(const Scenario& s, const OnlineConfig& config,
+                                       const TransitionEstimate& estimate, int moves,
+                                       uint64_t seed) {
+  OnlinePlanner planner(s, config, estimate);
+  Rng adversary = Rng::stream(seed, "adversary");
+  const Rules rules = online_rules(s, config);
+  std::vector<State> states{initial_state(s)};
+  while (static_cast<int>(states.size()) <= moves && states.back().status == Status::kOngoing) {
+    const Plan plan = planner.plan(states.back());
+    REQUIRE(plan.action.has_value());
+    states.push_back(step(s, rules, states.back(), *plan.action, adversary).next);
+  }
+  if (states.back().status != Status::kOngoing) states.pop_back();
+  return states;
+}
+
+uint64_t mix(uint64_t hash, uint64_t value) {
+  for (int i = 0; i < 8; ++i) {
+    hash ^= (value >> (8 * i)) & 0xff;
+    hash *= 0x100000001b3ULL;
+  }
+  return hash;
+}
+
+}  // namespace
+
+TEST_CASE("the risk forecast from the true matrices is the game's exact adversary distribution") {
+  for (const Scenario& s :
+       {load_scenario("paper-9x9", Movement::kRandom),
+        load_scenario("paper-9x9", Movement::kCounterclockwise), load_scenario("ace")}) {
+    CAPTURE(s.name());
+    AdversaryCells now = initial_state(s).adversaries;
+    now[0] = static_cast<int16_t>(s.patrol(0).territory()[3]);  // not the start cell
+    const int steps = 7;
+    const std::vector<double> forecast = forecast_risk(s, exact_estimate(s), now, steps);
+    const std::vector<double> exact = exact_occupancy(s, now, steps);
+    REQUIRE(forecast.size() == exact.size());
+    for (std::size_t k = 0; k < exact.size(); ++k)
+      CHECK(forecast[k] == doctest::Approx(exact[k]).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("exact matrices come from the game's adversary moves; propagation gives matrix rows") {
+  const Scenario s = load_scenario("paper-5x5", Movement::kClockwise);
+  const Patrol& patrol = s.patrol(0);
+  const TransitionMatrix cw = exact_transitions(patrol);
+  for (int cell : patrol.territory()) {
+    CHECK(cw.at(patrol.position(cell), patrol.position(patrol.clockwise_next(cell))) == 1.0);
+  }
+  // After 8 clockwise moves the adversary is back where it started.
+  const std::vector<double> where = propagate(cw, patrol.position(patrol.start()), 8);
+  CHECK(where[7 * 8 + patrol.position(patrol.start())] == 1.0);
+  const Scenario r = load_scenario("paper-5x5", Movement::kRandom);
+  const TransitionMatrix random = exact_transitions(r.patrol(0));
+  for (int from = 0; from < 8; ++from) {
+    double sum = 0;
+    for (int to = 0; to < 8; ++to) sum += random.at(from, to);
+    CHECK(sum == 1.0);
+  }
+}
+
+TEST_CASE("estimation counts k observed moves, rows normalised, unseen rows left at zero") {
+  const Scenario cw = load_scenario("paper-5x5", Movement::kClockwise);
+  auto full = estimate_transitions(cw, 8, ObservedAdversaries::kFirstForAll, 7);
+  REQUIRE(full.ok());
+  CHECK(full->matrix(0).weights == exact_transitions(cw.patrol(0)).weights);  // one lap: exact
+  auto half = estimate_transitions(cw, 4, ObservedAdversaries::kFirstForAll, 7);
+  REQUIRE(half.ok());
+  int zero_rows = 0;
+  const TransitionMatrix m = half->matrix(0);
+  for (int from = 0; from < 8; ++from) {
+    double sum = 0;
+    for (int to = 0; to < 8; ++to) sum += m.at(from, to);
+    CHECK((sum == 0.0 || sum == doctest::Approx(1.0)));
+    zero_rows += sum == 0.0;
+  }
+  CHECK(zero_rows == 4);
+
+  const Scenario random = load_scenario("paper-5x5", Movement::kRandom);
+  auto a = estimate_transitions(random, 75, ObservedAdversaries::kFirstForAll, 11);
+  auto b = estimate_transitions(random, 75, ObservedAdversaries::kFirstForAll, 11);
+  auto c = estimate_transitions(random, 75, ObservedAdversaries::kFirstForAll, 12);
+  REQUIRE((a.ok() && b.ok() && c.ok()));
+  double total = 0;
+  for (double w : a->counts[0].weights) total += w;
+  CHECK(total == 75.0);
+  CHECK(a->counts[0].weights == b->counts[0].weights);
+  CHECK(a->counts[0].weights != c->counts[0].weights);
+}
+
+TEST_CASE("9x9: adversary 0's estimate is carried to adversary 1 by the offset of their starts") {
+  const Scenario s = load_scenario("paper-9x9", Movement::kRandom);
+  auto shared = estimate_transitions(s, 25, ObservedAdversaries::kFirstForAll, 3);
+  REQUIRE(shared.ok());
+  const int offset = s.patrol(1).start() - s.patrol(0).start();  // same shape, same offset
+  for (int a : s.patrol(0).territory()) {
+    for (int b : s.patrol(0).territory()) {
+      CHECK(
+          shared->counts[0].at(s.patrol(0).position(a), s.patrol(0).position(b)) ==
+          shared->counts[1].at(s.patrol(1).position(a + offset), s.patrol(1).position(b + offset)));
+    }
+  }
+  auto each = estimate_transitions(s, 25, ObservedAdversaries::kEach, 3);
+  REQUIRE(each.ok());
+  CHECK(each->counts[0].weights == shared->counts[0].weights);  // adversary 0 drew first
+  CHECK(each->counts[1].weights != shared->counts[1].weights);
+
+  const Scenario odd = casevac::testing::scenario_from(R"({
+    "name": "odd", "size": 6, "start": [0, 0], "exits": [[5, 5]], "rewards": [],
+    "adversaries": [
+      {"start": [1, 1], "territory": {"ring": {"center": [2, 2]}}, "movement": "random"},
+      {"start": [4, 4], "territory": {"cells": [[4, 4], [4, 5]]}, "movement": "random"}]})");
+  auto refused = estimate_transitions(odd, 8, ObservedAdversaries::kFirstForAll, 1);
+  REQUIRE_FALSE(refused.ok());
+  CHECK(refused.error().message.find("not a translate") != std::string::npos);
+  CHECK(estimate_transitions(odd, 8, ObservedAdversaries::kEach, 1).ok());
+}
+
+TEST_CASE("profiles: the reference horizon is n^2 (91 for 9x9 random), the paper's is relative") {
+  CHECK(reference_online_config(load_scenario("paper-5x5", Movement::kRandom)).horizon == 25);
+  CHECK(reference_online_config(load_scenario("paper-9x9", Movement::kClockwise)).horizon == 81);
+  const OnlineConfig ref = reference_online_config(load_scenario("paper-9x9", Movement::kRandom));
+  CHECK(ref.horizon == 91);
+  CHECK(ref.phi == 100000);
+  CHECK(ref.planning_reward == 100);
+  CHECK(ref.formulation == OnlineFormulation::kLegByLeg);
+  CHECK(ref.observed == ObservedAdversaries::kFirstForAll);
+  CHECK_FALSE(ref.refresh_estimate);
+  CHECK(ref.early_exit == EarlyExit::kEndAsSuccess);
+  const OnlineConfig paper = online_config(Profile::kPaper, load_scenario("paper-9x9"));
+  CHECK(paper.formulation == OnlineFormulation::kWholeRoute);
+  CHECK(paper.horizon_rule == HorizonRule::kRelative);
+  CHECK_FALSE(paper.planning_reward.has_value());
+  CHECK(paper.refresh_estimate);
+  CHECK(check_online_config(paper).ok());
+  OnlineConfig bad = ref;
+  bad.phi = -1;
+  CHECK(check_online_config(bad).error().message.find("online.phi") == 0);
+  bad = ref;
+  bad.observations = -2;
+  CHECK(check_online_config(bad).error().message.find("online.observations") == 0);
+}
+
+TEST_CASE("unpruned reference models have the sizes of spec 5.4 at t0 = 0") {
+  struct Case {
+    const char* name;
+    Movement movement;
+    int columns;
+  };
+  for (const Case& c : {Case{"paper-5x5", Movement::kClockwise, 2000 + 650},
+                        Case{"paper-9x9", Movement::kClockwise, 23328 + 6642},
+                        Case{"paper-9x9", Movement::kRandom, 26208 + 7452}}) {
+    const Scenario s = load_scenario(c.name, c.movement);
+    OnlineConfig config = reference_online_config(s);
+    config.prune = false;
+    const OnlineModel model = build_online_model(s, config, exact_estimate(s), initial_state(s));
+    CHECK(model.mip.column_count() == c.columns);
+    config.prune = true;
+    const OnlineModel pruned = build_online_model(s, config, exact_estimate(s), initial_state(s));
+    CHECK(pruned.mip.column_count() < model.mip.column_count() / 4);
+  }
+}
+
+// Whether 5.4's unconstrained arcs (out of the current cell after t0) could carry a "teleport"
+// through an uncollected reward other than the destination that pays in the horizon's last
+// steps (online_model.cpp): only within a few cells of such a reward when T is short.
+bool teleport_may_pay(const Scenario& s, const OnlineConfig& config, const State& state) {
+  if (config.formulation != OnlineFormulation::kLegByLeg) return false;
+  int first = -1;
+  for (int r = 0; r < s.reward_count(); ++r) {
+    if (state.collected & (1u << r)) continue;
+    if (first < 0) {
+      first = r;
+    } else if (s.grid().distance(state.agent, s.reward_cell(r)) < 6) {
+      return true;
+    }
+  }
+  return false;
+}
+
+TEST_CASE("pruning (reachability and the relaxation bound) keeps the optimum") {
+  struct Case {
+    const char* name;
+    Movement movement;
+    Profile profile;
+    int horizon;  // a shorter T keeps the unpruned 9x9 solves quick (from t = 6 on)
+    int observations;
+    int first_t;
+  };
+  int compared = 0;
+  for (const Case& c : {Case{"paper-5x5", Movement::kClockwise, Profile::kReference, 25, 8, 0},
+                        Case{"paper-5x5", Movement::kRandom, Profile::kReference, 25, 25, 0},
+                        Case{"paper-5x5", Movement::kClockwise, Profile::kPaper, 10, 8, 0},
+                        Case{"paper-5x5", Movement::kRandom, Profile::kPaper, 6, 25, 0},
+                        Case{"paper-9x9", Movement::kRandom, Profile::kReference, 24, 50, 6},
+                        Case{"paper-9x9", Movement::kClockwise, Profile::kPaper, 2, 8, 9}}) {
+    const Scenario s = load_scenario(c.name, c.movement);
+    OnlineConfig config = online_config(c.profile, s);
+    config.horizon = c.horizon;
+    auto estimate = estimate_transitions(s, c.observations, config.observed, 5);
+    REQUIRE(estimate.ok());
+    for (const State& state : states_along_a_game(s, config, *estimate, 12, 9)) {
+      if (state.t % 3 != 0 || state.t < c.first_t || teleport_may_pay(s, config, state)) continue;
+      CAPTURE(std::string(c.name));
+      CAPTURE(profile_name(c.profile));
+      CAPTURE(state.t);
+      OnlineConfig unpruned = config;
+      unpruned.prune = false;
+      OnlineConfig unbounded = config;
+      unbounded.prune_by_bound = false;
+      const SolveResult all = solve(s, unpruned, *estimate, state);
+      const SolveResult reachable = solve(s, unbounded, *estimate, state);
+      OnlinePlanner planner(s, config, *estimate);
+      const Plan plan = planner.plan(state);
+      REQUIRE(all.status == SolveStatus::kOptimal);
+      REQUIRE(reachable.status == SolveStatus::kOptimal);
+      REQUIRE(plan.stats.status == SolveStatus::kOptimal);
+      CHECK(reachable.objective == doctest::Approx(all.objective).epsilon(1e-9));
+      CHECK(plan.stats.objective == doctest::Approx(all.objective).epsilon(1e-9));
+      const OnlineModel model = build_online_model(s, unbounded, *estimate, state);
+      CHECK(model.relaxation_bound <= all.objective + 1e-6);
+      ++compared;
+    }
+  }
+  CHECK(compared >= 14);
+}
+
+TEST_CASE("5.4's free arcs out of the current cell: a teleport through the other reward") {
+  // With a short T, the unpruned model starts a second walk from the current cell late in the
+  // horizon (arcs leaving cur after t0 need no presence) to collect the bottom-left reward's
+  // planning reward; the agent never makes that walk. The pruned model leaves those arcs out:
+  // its optimum is higher by exactly that walk's cost, and the first move is the same.
+  const Scenario s = load_scenario("paper-9x9", Movement::kRandom);
+  OnlineConfig config = reference_online_config(s);
+  config.horizon = 24;
+  auto estimate = estimate_transitions(s, 50, config.observed, 5);
+  REQUIRE(estimate.ok());
+  const State state = states_along_a_game(s, config, *estimate, 6, 9).back();
+  REQUIRE(state.t == 6);
+  REQUIRE(teleport_may_pay(s, config, state));
+  OnlineConfig unpruned = config;
+  unpruned.prune = false;
+  const OnlineModel model = build_online_model(s, unpruned, *estimate, state);
+  const SolveResult all = solve_mip(model.mip);
+  OnlinePlanner planner(s, config, *estimate);
+  const Plan plan = planner.plan(state);
+  REQUIRE(all.status == SolveStatus::kOptimal);
+  // Out of (3, 1) at t = 19, down to (7, 1) at t = 23: (19 + 20 + 21 + 22) - 100 = -18.
+  CHECK(plan.stats.objective - all.objective == doctest::Approx(18.0));
+  int first = -1;
+  for (Action a : kActions) {
+    const int column = model.first_move[static_cast<int>(a)];
+    if (column >= 0 && all.values[column] > 0.5) first = static_cast<int>(a);
+  }
+  CHECK(first == static_cast<int>(*plan.action));
+}
+
+TEST_CASE("8 observations win the clockwise games: 294 (5x5) and 475 (9x9) every time") {
+  for (Movement m : {Movement::kClockwise, Movement::kCounterclockwise}) {
+    const Scenario five = load_scenario("paper-5x5", m);
+    const OnlineConfig config = reference_online_config(five);
+    auto shared = estimate_transitions(five, 8, config.observed, 2026);
+    REQUIRE(shared.ok());
+    for (uint64_t seed = 1; seed <= 10; ++seed) {
+      // Odd seeds share the run's estimate (the authors' way), even ones estimate their own.
+      auto game = run_online_replication(five, config,
+                                         seed % 2 ? std::optional(*shared) : std::nullopt, seed);
+      REQUIRE(game.ok());
+      CHECK(game->outcome == ReplicationOutcome::kSuccess);
+      CHECK(game->total_reward == 294);
+      CHECK(game->steps == 8);
+      CHECK(game->moves.size() == 8);
+      CHECK(game->solves.size() == 8);
+    }
+    const Scenario nine = load_scenario("paper-9x9", m);
+    for (uint64_t seed = 1; seed <= 2; ++seed) {
+      auto game = run_online_replication(nine, reference_online_config(nine), std::nullopt, seed);
+      REQUIRE(game.ok());
+      CHECK(game->outcome == ReplicationOutcome::kSuccess);
+      CHECK(game->total_reward == 475);
+      CHECK(game->steps == 28);
+    }
+  }
+}
+
+TEST_CASE("the planner plays through the Method interface too") {
+  const Scenario s = load_scenario("paper-5x5", Movement::kCounterclockwise);
+  const OnlineConfig config = reference_online_config(s);
+  auto estimate = estimate_transitions(s, 8, config.observed, 1);
+  REQUIRE(estimate.ok());
+  OnlinePlanner planner(s, config, *estimate);
+  Rng adversary(1);
+  Rng own(2);
+  const EpisodeSummary episode = play_episode(s, online_rules(s, config), planner, adversary, own);
+  CHECK(episode.final_state.status == Status::kSuccess);
+  CHECK(episode.final_state.score == 294);
+  CHECK(planner.last_plan().stats.status == SolveStatus::kOptimal);
+}
+
+TEST_CASE("a reference horizon too short to finish: the replication ends as infeasible") {
+  const Scenario s = load_scenario("paper-5x5", Movement::kClockwise);
+  OnlineConfig config = reference_online_config(s);
+  config.horizon = 6;  // the reward at t = 4 leaves 2 steps for an exit 4 steps away
+  auto game = run_online_replication(s, config, std::nullopt, 1);
+  REQUIRE(game.ok());
+  CHECK(game->outcome == ReplicationOutcome::kInfeasible);
+  CHECK(game->steps == 4);
+  CHECK(game->total_reward == 197);
+  CHECK(game->solves.back().status == SolveStatus::kInfeasible);
+  CHECK(game->message.find("T = 6") != std::string::npos);
+}
+
+TEST_CASE("without observations the planner ignores the adversary and gets captured") {
+  const Scenario s = load_scenario("paper-5x5", Movement::kRandom);
+  OnlineConfig config = reference_online_config(s);
+  config.observations = 0;
+  int captured = 0;
+  for (uint64_t seed = 1; seed <= 20; ++seed) {
+    auto game = run_online_replication(s, config, std::nullopt, seed);
+    REQUIRE(game.ok());
+    if (game->outcome != ReplicationOutcome::kCaptured) continue;
+    ++captured;
+    CHECK(game->total_reward <= -1000 + 200);
+    CHECK(game->final_state.status == Status::kCaptured);
+  }
+  CHECK(captured > 0);
+}
+
+TEST_CASE("the paper profile refreshes its estimate with every adversary move it sees") {
+  const Scenario s = load_scenario("paper-5x5", Movement::kRandom);
+  const OnlineConfig config = paper_online_config(s);
+  auto estimate = estimate_transitions(s, 10, config.observed, 4);
+  REQUIRE(estimate.ok());
+  OnlinePlanner planner(s, config, *estimate);
+  Rng adversary(3);
+  Rng own(4);
+  const EpisodeSummary episode = play_episode(s, online_rules(s, config), planner, adversary, own);
+  double seen = 0;
+  for (double w : planner.estimate().counts[0].weights) seen += w;
+  CHECK(seen == 10.0 + episode.final_state.t);
+}
+
+TEST_CASE("a model can be written as CPLEX LP with named variables and constraints") {
+  const Scenario s = load_scenario("paper-5x5", Movement::kClockwise);
+  const OnlineConfig config = reference_online_config(s);
+  ModelOptions options;
+  options.with_names = true;
+  const OnlineModel model =
+      build_online_model(s, config, exact_estimate(s), initial_state(s), options);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "casevac_test_online.lp").string();
+  REQUIRE(write_cplex_lp(model.mip, path).ok());
+  const std::string lp = casevac::testing::read_text(path);
+  std::remove(path.c_str());
+  CHECK(lp.find(" e: ") != std::string::npos);
+  CHECK(lp.find(" f: ") != std::string::npos);
+  CHECK(lp.find("x_0_0_0_1_t0") != std::string::npos);
+}
+
+TEST_CASE("golden hash of the moves played (the same natively and in WebAssembly)") {
+  uint64_t hash = 0xcbf29ce484222325ULL;
+  struct Case {
+    const char* name;
+    Movement movement;
+    Profile profile;
+    int observations;
+    int games;
+  };
+  for (const Case& c :
+       {Case{"paper-5x5", Movement::kRandom, Profile::kReference, 25, 6},
+        Case{"paper-5x5", Movement::kRandom, Profile::kPaper, 10, 4},
+        Case{"paper-9x9", Movement::kRandom, Profile::kPaper, 50, 2},
+        Case{"paper-9x9", Movement::kCounterclockwise, Profile::kReference, 8, 1}}) {
+    const Scenario s = load_scenario(c.name, c.movement);
+    OnlineConfig config = online_config(c.profile, s);
+    config.observations = c.observations;
+    for (int g = 0; g < c.games; ++g) {
+      auto game = run_online_replication(s, config, std::nullopt, 100 + g);
+      REQUIRE(game.ok());
+      for (Action a : game->moves) hash = mix(hash, static_cast<uint64_t>(a));
+      hash = mix(hash, static_cast<uint64_t>(game->outcome));
+      hash = mix(hash, static_cast<uint64_t>(game->total_reward));
+    }
+  }
+  CHECK(hash == 0xc3331c481a8a7961ULL);
+}
