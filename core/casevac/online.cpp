@@ -101,10 +101,12 @@ Plan OnlinePlanner::plan(const State& state) {
   Plan plan;
   ModelOptions options;
   options.with_names = model_observer_names_;
-  OnlineModel model;
+  const bool bounding = config_.prune && config_.prune_by_bound;
+  options.only_if_bounded = bounding;  // the relaxation's walk, when it is a plan, bounds it
+  OnlineModel model = build_online_model(*scenario_, config_, estimate_, state, options);
+  options.only_if_bounded = false;
   SolveResult solved;
-  model = build_online_model(*scenario_, config_, estimate_, state, options);
-  if (config_.prune && config_.prune_by_bound && !model.bound) {
+  if (bounding && !model.bound) {
     // The relaxation's walk revisits a cell: a plan on a short horizon gives the bound.
     options.max_detour = kFirstDetour;
     model = build_online_model(*scenario_, config_, estimate_, state, options);

@@ -24,7 +24,10 @@
 //
 // Model size: with `prune` the builder leaves out every x and y that no feasible walk can use
 // (node i at time t needs distance(current, i) <= t - t0 of the right parity and
-// distance(i, destination) <= T - t), which does not change the optimum (tests compare).
+// distance(i, destination) <= T - t), and with `prune_by_bound` also every x and y that no
+// optimal plan can use (a (node, time) relaxation bound against a known plan). Neither changes
+// the optimum (tests compare with the unpruned model); the one exception is a defect of 5.4's
+// model, free arcs out of the current cell, documented in online_model.cpp.
 //
 // Ties between equal-cost plans go wherever GLPK's branch-and-bound lands (deterministic for the
 // same model, which is built in a fixed order); Gurobi's choices are not reproducible (O13).
@@ -190,6 +193,9 @@ struct ModelOptions {
   /// relaxation costs more is left out (nullopt: the relaxation's walk, when it is a plan and
   /// config.prune_by_bound).
   std::optional<double> bound;
+  /// With pruning: build the MIP only if it gets a bound (else leave `mip` empty), for callers
+  /// that will get a bound elsewhere first.
+  bool only_if_bounded = false;
 };
 
 /// The time-expanded MIP for the ongoing `state`.

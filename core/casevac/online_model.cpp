@@ -13,10 +13,12 @@
 //   (d)  sum_in x_i^{t-1} = sum_out x_i^t           t = t0+1 .. E-1, i not in D, not cur
 //   (e)  sum_out x_cur^{t0} = 1
 //   (f)  sum_t sum_{d in D} sum_in x_d^t = 1
-// The code leaves arcs out of cur after t0 and out of D unconstrained (no presence required);
-// a walk never uses them, and they could only lower the optimum through an uncollected reward
-// that is not the destination, next to cur, in the horizon's last two steps (cost (E-2) - r < 0).
-// The pruned model leaves them out; the paper's games never come near that case.
+// 5.4 leaves arcs out of cur after t0 and out of D unconstrained (no presence required), so a
+// second "teleport" walk can start there late in the horizon and run out at T. It lowers the
+// objective only by reaching an uncollected reward other than the destination for less than r
+// in time terms: with T = 81 or 91 only when cur is next to that reward near T (T - 2 < r = 100),
+// which the paper's games never come near (a test shows the case on a short horizon). The
+// pruned model leaves these arcs out.
 //
 // kWholeRoute, (1a)-(1h) (D = the exits; cost of y_i^t for t > t0 is t - r_i + phi p_i^t):
 //   start y_i^{t0} = 1 for i = cur, else 0 (as bounds)  "the agent knows its current location";
@@ -38,6 +40,13 @@
 // an exit in kWholeRoute); x_a^t only when its tail and head can be on the walk at t and t+1
 // and the tail may be left. y^E in kLegByLeg is linked to nothing: it stays, so the optimum of
 // the pruned model equals the unpruned one (its best y^E are a constant).
+//
+// With a bound (the objective of a known plan), pruning also leaves out every y_i^t and x_a^t
+// through which even the (node, time) relaxation costs more: the cheapest walks from (cur, t0)
+// and on to D computed by dynamic programming over time, allowing revisits except that each
+// reward pays once (a mask of the bonus rewards, i.e. those off the destination, is part of the
+// relaxation's state). Every optimal solution survives, so the optimum is unchanged. When the
+// relaxation's own cheapest walk is simple it is an optimal plan and gives the bound itself.
 #include <algorithm>
 #include <string>
 
@@ -50,6 +59,7 @@ namespace {
 struct Network {
   std::vector<int> tail;
   std::vector<int> head;
+  std::vector<int> action;  // the move's action id
   std::vector<std::vector<int>> in;
   std::vector<std::vector<int>> out;
 };
@@ -65,6 +75,7 @@ Network make_network(const Grid& grid) {
       const int arc = static_cast<int>(net.tail.size());
       net.tail.push_back(i);
       net.head.push_back(j);
+      net.action.push_back(static_cast<int>(a));
       net.out[i].push_back(arc);
       net.in[j].push_back(arc);
     }
@@ -74,6 +85,9 @@ Network make_network(const Grid& grid) {
 
 // Bonus rewards the relaxation tracks exactly (2^k states per node and time).
 constexpr int kMaskedRewards = 4;
+// The relaxation remembers the move that entered a cell (action ids), or the start.
+constexpr int kStart = kActionCount;
+constexpr int kCame = kActionCount + 1;
 
 // Length of the shortest route from `from` through every uncollected reward to an exit.
 int full_route_length(const Scenario& scenario, int from, uint32_t collected) {
@@ -146,14 +160,21 @@ class Builder {
                : t0_ + full_route_length(scenario, cur_, state.collected) + config.horizon;
     model_.horizon_end = end_;
     is_destination_.assign(grid_.cell_count(), false);
-    for (int d : model_.destinations) is_destination_[d] = true;
-    model_.shortest_walk = distance_to_destination(cur_);
+    to_destination_.assign(grid_.cell_count(), 1 << 30);
+    for (int d : model_.destinations) {
+      is_destination_[d] = true;
+      for (int i = 0; i < grid_.cell_count(); ++i) {
+        to_destination_[i] = std::min(to_destination_[i], grid_.distance(i, d));
+      }
+    }
+    model_.shortest_walk = to_destination_[cur_];
     latest_ = end_;
     if (config.prune && options.max_detour) {
       latest_ = std::min(end_, t0_ + model_.shortest_walk + std::max(*options.max_detour, 0));
     }
     model_.latest_arrival = latest_;
     bound_ = options.bound;
+    only_if_bounded_ = options.only_if_bounded;
     reward_.assign(grid_.cell_count(), 0.0);
     for (int r = 0; r < scenario.reward_count(); ++r) {
       if (state.collected & (1u << r)) continue;
@@ -161,10 +182,25 @@ class Builder {
     }
     steps_ = std::max(end_ - t0_, 0);
     risk_ = forecast_risk(scenario, estimate, state.adversaries, steps_);
+    walkable_.assign(static_cast<std::size_t>(steps_ + 1) * grid_.cell_count(), 0);
+    for (int t = t0_; t <= end_; ++t) {
+      for (int i = 0; i < grid_.cell_count(); ++i) walkable_[slot(i, t)] = reachable(i, t);
+    }
+    const int arcs = static_cast<int>(net_.tail.size());
+    walk_arcs_.assign(static_cast<std::size_t>(steps_), {});
+    for (int t = t0_; t < latest_; ++t) {
+      for (int a = 0; a < arcs; ++a) {
+        const int i = net_.tail[a];
+        if (on_walk(i, t) && may_leave(i, t) && on_walk(net_.head[a], t + 1)) {
+          walk_arcs_[t - t0_].push_back(a);
+        }
+      }
+    }
   }
 
   OnlineModel build() {
     if (config_.prune) mark_kept();
+    if (config_.prune && only_if_bounded_ && !model_.bound) return std::move(model_);
     add_columns();
     if (leg_by_leg_) {
       add_leg_rows();
@@ -191,20 +227,15 @@ class Builder {
     return x_[static_cast<std::size_t>(t - t0_) * net_.tail.size() + arc];
   }
 
-  int distance_to_destination(int cell) const {
-    int best = 1 << 30;
-    for (int d : model_.destinations) best = std::min(best, grid_.distance(cell, d));
-    return best;
-  }
-
-  // Whether some feasible walk can be on `cell` at time t.
-  bool on_walk(int cell, int t) const {
+  // Whether some feasible walk can be on `cell` at time t (computed once: on_walk).
+  bool reachable(int cell, int t) const {
     const int from_start = grid_.distance(cur_, cell);
     if (from_start > t - t0_ || (t - t0_ - from_start) % 2 != 0) return false;
-    if (distance_to_destination(cell) > latest_ - t) return false;
+    if (to_destination_[cell] > latest_ - t) return false;
     if (t == t0_) return cell == cur_;
     return cell != cur_ || (!leg_by_leg_ && is_destination_[cur_]);
   }
+  bool on_walk(int cell, int t) const { return t >= t0_ && t <= end_ && walkable_[slot(cell, t)]; }
 
   // Whether the walk may leave `cell` at time t (destinations end it).
   bool may_leave(int cell, int t) const {
@@ -225,13 +256,19 @@ class Builder {
   // Cost of y_j^t as the walk pays it: 5.4's y^T is unlinked, so arriving at T costs nothing.
   double walk_cost(int cell, int t) const { return leg_by_leg_ && t == end_ ? 0.0 : cost(cell, t); }
 
-  bool walk_arc(int arc, int t) const {
-    const int i = net_.tail[arc];
-    return t < latest_ && on_walk(i, t) && may_leave(i, t) && on_walk(net_.head[arc], t + 1);
-  }
+  // The arcs a walk may take during step t (from a cell it can be on and leave, to one it can
+  // be on next), by arc id.
+  const std::vector<int>& walk_arcs(int t) const { return walk_arcs_[t - t0_]; }
 
-  // The relaxation's state: (cell, time, which bonus rewards were collected).
-  std::size_t state(int cell, int t, int mask) const { return slot(cell, t) * masks_ + mask; }
+  // The relaxation's state: (cell, time, the move that entered the cell or kStart, which bonus
+  // rewards were collected).
+  std::size_t state(int cell, int t, int came, int mask) const {
+    return (slot(cell, t) * kCame + came) * masks_ + mask;
+  }
+  // Whether arc a may follow the move `came`: no immediate reversal (a walk never revisits).
+  bool follows(int arc, int came) const {
+    return came == kStart || net_.action[arc] != (came + 2) % kActionCount;
+  }
 
   // Entering `cell` at time t having collected `mask`: the new mask and the relaxation's cost. A
   // bonus reward pays once; the loose ones never (their sum is taken off the bound instead).
@@ -243,14 +280,13 @@ class Builder {
     return {mask, c};
   }
 
-  // The (node, time) relaxation: walks that may revisit cells, except that each reward pays at
-  // most once (the bonus rewards, i.e. those off the destination, are tracked in a mask; past
-  // kMaskedRewards of them the rest count as collected for free). forward_ is the least cost of
-  // reaching a state from (cur, t0), its cost included; backward_ of going on from it to a
-  // destination. Their sum bounds every walk through the state from below.
+  // The (node, time) relaxation: walks that may revisit cells, though never by turning straight
+  // back, and each reward pays at most once (the bonus rewards, i.e. those off the destination,
+  // are tracked in a mask; past kMaskedRewards of them the rest count as collected for free).
+  // forward_ is the least cost of reaching a state from (cur, t0), its cost included; backward_
+  // of going on from it to a destination. Their sum bounds every walk through the state.
   void relax() {
     const int cells = grid_.cell_count();
-    const int arcs = static_cast<int>(net_.tail.size());
     bonus_bit_.assign(cells, -1);
     loose_reward_.assign(cells, false);
     int masked = 0;
@@ -264,38 +300,44 @@ class Builder {
       }
     }
     masks_ = 1 << masked;
-    const std::size_t states = static_cast<std::size_t>(steps_ + 1) * cells * masks_;
+    const std::size_t states = static_cast<std::size_t>(steps_ + 1) * cells * kCame * masks_;
     forward_.assign(states, kInfinity);
     backward_.assign(states, kInfinity);
     std::vector<std::size_t> from(states, states);  // predecessor state on the cheapest walk
     if (end_ < t0_) return;
-    forward_[state(cur_, t0_, 0)] = 0.0;
+    forward_[state(cur_, t0_, kStart, 0)] = 0.0;
     for (int t = t0_; t < latest_; ++t) {
-      for (int a = 0; a < arcs; ++a) {
-        if (!walk_arc(a, t)) continue;
-        for (int mask = 0; mask < masks_; ++mask) {
-          const std::size_t here = state(net_.tail[a], t, mask);
-          if (forward_[here] == kInfinity) continue;
-          const auto [next_mask, c] = enter(net_.head[a], t + 1, mask);
-          const std::size_t next = state(net_.head[a], t + 1, next_mask);
-          if (forward_[here] + c < forward_[next]) {
-            forward_[next] = forward_[here] + c;
-            from[next] = here;
+      for (int a : walk_arcs(t)) {
+        for (int came = 0; came < kCame; ++came) {
+          if (!follows(a, came)) continue;
+          for (int mask = 0; mask < masks_; ++mask) {
+            const std::size_t here = state(net_.tail[a], t, came, mask);
+            if (forward_[here] == kInfinity) continue;
+            const auto [next_mask, c] = enter(net_.head[a], t + 1, mask);
+            const std::size_t next = state(net_.head[a], t + 1, net_.action[a], next_mask);
+            if (forward_[here] + c < forward_[next]) {
+              forward_[next] = forward_[here] + c;
+              from[next] = here;
+            }
           }
         }
       }
     }
     for (int t = latest_; t >= t0_; --t) {
-      for (int i = 0; i < cells; ++i) {
-        if (!on_walk(i, t)) continue;
-        for (int mask = 0; mask < masks_; ++mask) {
-          double best = may_leave(i, t) ? kInfinity : (is_destination_[i] ? 0.0 : kInfinity);
-          for (int a : net_.out[i]) {
-            if (!walk_arc(a, t)) continue;
+      for (int i = 0; i < cells; ++i) {  // a walk may end on a destination it need not leave
+        if (!on_walk(i, t) || may_leave(i, t) || !is_destination_[i]) continue;
+        for (int k = 0; k < kCame * masks_; ++k) backward_[state(i, t, 0, 0) + k] = 0.0;
+      }
+      if (t == latest_) continue;
+      for (int a : walk_arcs(t)) {
+        for (int came = 0; came < kCame; ++came) {
+          if (!follows(a, came)) continue;
+          for (int mask = 0; mask < masks_; ++mask) {
             const auto [next_mask, c] = enter(net_.head[a], t + 1, mask);
-            best = std::min(best, c + backward_[state(net_.head[a], t + 1, next_mask)]);
+            const double after = backward_[state(net_.head[a], t + 1, net_.action[a], next_mask)];
+            double& here = backward_[state(net_.tail[a], t, came, mask)];
+            here = std::min(here, c + after);
           }
-          backward_[state(i, t, mask)] = best;
         }
       }
     }
@@ -303,9 +345,11 @@ class Builder {
     std::size_t best = states;
     for (int t = t0_ + 1; t <= latest_; ++t) {
       for (int d : model_.destinations) {
-        for (int mask = 0; mask < masks_; ++mask) {
-          const std::size_t k = state(d, t, mask);
-          if (forward_[k] < (best == states ? kInfinity : forward_[best])) best = k;
+        for (int came = 0; came < kCame; ++came) {
+          for (int mask = 0; mask < masks_; ++mask) {
+            const std::size_t k = state(d, t, came, mask);
+            if (forward_[k] < (best == states ? kInfinity : forward_[best])) best = k;
+          }
         }
       }
     }
@@ -314,29 +358,36 @@ class Builder {
     std::vector<bool> seen(cells, false);
     bool simple = true;
     for (std::size_t k = best; k != states; k = from[k]) {
-      const int cell = static_cast<int>(k / masks_ % cells);
+      const int cell = static_cast<int>(k / masks_ / kCame % cells);
       simple = simple && !seen[cell];
       seen[cell] = true;
     }
     model_.relaxed_walk_is_plan = simple && loose_total_ == 0.0;
   }
 
-  // The least the relaxation pays through a state of `cell` at t (any mask), or through the arc.
+  // The least the relaxation pays through `cell` at t, or through arc a at t.
   double through(int cell, int t) const {
     double best = kInfinity;
-    for (int mask = 0; mask < masks_; ++mask) {
-      const std::size_t k = state(cell, t, mask);
-      best = std::min(best, forward_[k] + backward_[k]);
+    for (int came = 0; came < kCame; ++came) {
+      for (int mask = 0; mask < masks_; ++mask) {
+        const std::size_t k = state(cell, t, came, mask);
+        best = std::min(best, forward_[k] + backward_[k]);
+      }
     }
     return best - loose_total_;
   }
   double through_arc(int arc, int t) const {
     double best = kInfinity;
-    for (int mask = 0; mask < masks_; ++mask) {
-      const double before = forward_[state(net_.tail[arc], t, mask)];
-      if (before == kInfinity) continue;
-      const auto [next_mask, c] = enter(net_.head[arc], t + 1, mask);
-      best = std::min(best, before + c + backward_[state(net_.head[arc], t + 1, next_mask)]);
+    for (int came = 0; came < kCame; ++came) {
+      if (!follows(arc, came)) continue;
+      for (int mask = 0; mask < masks_; ++mask) {
+        const double before = forward_[state(net_.tail[arc], t, came, mask)];
+        if (before == kInfinity) continue;
+        const auto [next_mask, c] = enter(net_.head[arc], t + 1, mask);
+        best = std::min(
+            best,
+            before + c + backward_[state(net_.head[arc], t + 1, net_.action[arc], next_mask)]);
+      }
     }
     return best - loose_total_;
   }
@@ -370,9 +421,8 @@ class Builder {
       }
     }
     for (int t = t0_; t < latest_; ++t) {
-      for (int a = 0; a < arcs; ++a) {
-        keep_x_[static_cast<std::size_t>(t - t0_) * arcs + a] =
-            walk_arc(a, t) && through_arc(a, t) <= limit;
+      for (int a : walk_arcs(t)) {
+        keep_x_[static_cast<std::size_t>(t - t0_) * arcs + a] = through_arc(a, t) <= limit;
       }
     }
   }
@@ -517,9 +567,13 @@ class Builder {
   int latest_ = 0;
   int steps_ = 0;
   std::vector<bool> is_destination_;
+  std::vector<int> to_destination_;  // distance to the nearest destination
+  std::vector<uint8_t> walkable_;    // on_walk, by slot
+  std::vector<std::vector<int>> walk_arcs_;
   std::vector<double> reward_;
   std::vector<double> risk_;
   std::optional<double> bound_;
+  bool only_if_bounded_ = false;
   std::vector<int> bonus_bit_;      // mask bit of a bonus reward's cell, or -1
   std::vector<bool> loose_reward_;  // bonus rewards past kMaskedRewards
   double loose_total_ = 0.0;
