@@ -40,10 +40,26 @@ int on_terminal(void* info, const char* text) {
   std::longjmp(static_cast<Guard*>(info)->jump, 1);
 }
 
+// What the branch-and-bound callback reads and writes.
+struct Search {
+  int64_t nodes = 0;
+  const std::optional<double>* target = nullptr;
+  bool reached_target = false;
+};
+
 void on_search_event(glp_tree* tree, void* info) {
+  Search& search = *static_cast<Search*>(info);
   int total = 0;
   glp_ios_tree_size(tree, nullptr, nullptr, &total);
-  *static_cast<int64_t*>(info) = total;
+  search.nodes = total;
+  // Incumbents come from integral subproblems and from heuristics (the latter raise no
+  // GLP_IBINGO), so the incumbent is checked at every call.
+  glp_prob* incumbent = glp_ios_get_prob(tree);
+  if (search.target->has_value() && glp_mip_status(incumbent) == GLP_FEAS &&
+      glp_mip_obj_val(incumbent) <= **search.target) {
+    search.reached_target = true;
+    glp_ios_terminate(tree);
+  }
 }
 
 int bound_type(double lower, double upper) {
@@ -53,6 +69,17 @@ int bound_type(double lower, double upper) {
   if (has_lower) return GLP_LO;
   if (has_upper) return GLP_UP;
   return GLP_FR;
+}
+
+int branching_technique(Branching branching) {
+  switch (branching) {
+    case Branching::kMostFractional:
+      return GLP_BR_MFV;
+    case Branching::kFirstFractional:
+      return GLP_BR_FFV;
+    default:
+      return GLP_BR_DTH;
+  }
 }
 
 int milliseconds(double seconds) {
@@ -75,7 +102,7 @@ struct Work {
   int write_code = 0;
   double objective = 0;
   double* values = nullptr;  // column_count entries, written when a solution exists
-  int64_t nodes = 0;
+  Search search;
   double milliseconds = 0;
 };
 
@@ -114,15 +141,17 @@ void solve(glp_prob* problem, Work& work) {
     work.lp_status = glp_get_status(problem);
     if (work.simplex_code != 0 || work.lp_status != GLP_OPT) return;
   }
-  glp_iocp search;
-  glp_init_iocp(&search);
-  search.msg_lev = message_level;
-  search.presolve = options.presolve ? GLP_ON : GLP_OFF;
-  search.tm_lim = milliseconds(options.time_limit_seconds);
-  search.mip_gap = options.relative_gap;
-  search.cb_func = on_search_event;
-  search.cb_info = &work.nodes;
-  work.intopt_code = glp_intopt(problem, &search);
+  glp_iocp parameters;
+  glp_init_iocp(&parameters);
+  parameters.msg_lev = message_level;
+  parameters.presolve = options.presolve ? GLP_ON : GLP_OFF;
+  parameters.tm_lim = milliseconds(options.time_limit_seconds);
+  parameters.mip_gap = options.relative_gap;
+  parameters.br_tech = branching_technique(options.branching);
+  parameters.cb_func = on_search_event;
+  work.search.target = &options.objective_target;
+  parameters.cb_info = &work.search;
+  work.intopt_code = glp_intopt(problem, &parameters);
   work.mip_status = glp_mip_status(problem);
   if (work.mip_status != GLP_OPT && work.mip_status != GLP_FEAS) return;
   work.objective = glp_mip_obj_val(problem);
@@ -198,7 +227,8 @@ std::string glpk_said(const std::string& output, int lines = 1) {
     begin = output.rfind('\n', begin - 1);
   }
   std::string text = begin == std::string::npos ? output : output.substr(begin + 1);
-  for (std::size_t at = text.find('\n'); at != std::string::npos; at = text.find('\n', at)) text.replace(at, 1, "; ");
+  for (std::size_t at = text.find('\n'); at != std::string::npos; at = text.find('\n', at))
+    text.replace(at, 1, "; ");
   return ": " + text;
 }
 
@@ -213,6 +243,10 @@ SolveStatus intopt_status(const Work& work, std::string& message) {
       return SolveStatus::kInfeasible;
     case GLP_EMIPGAP:
       return SolveStatus::kFeasible;
+    case GLP_ESTOP:
+      if (work.search.reached_target) return SolveStatus::kFeasible;
+      message = "the search was stopped";
+      return SolveStatus::kError;
     case GLP_ETMLIM:
       return SolveStatus::kTimeLimit;
     case GLP_ENODFS:
@@ -253,7 +287,7 @@ SolveResult solve_mip(const MipModel& model, const SolveOptions& options) {
     result.message = "GLPK fatal error" + glpk_said(outcome.output, 2);
     return result;
   }
-  result.nodes = work.nodes;
+  result.nodes = work.search.nodes;
   result.seconds = work.milliseconds / 1000.0;
   const bool relaxation_solved =
       options.presolve || (work.simplex_code == 0 && work.lp_status == GLP_OPT);

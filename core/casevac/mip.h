@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -69,7 +70,7 @@ struct MipModel {
 
 enum class SolveStatus : uint8_t {
   kOptimal,     ///< proven optimal (within the gap when one was set: see kFeasible)
-  kFeasible,    ///< a feasible solution, the search stopped by the relative gap tolerance
+  kFeasible,    ///< a feasible solution; the search stopped at the gap tolerance or the target
   kInfeasible,  ///< no integer feasible solution exists
   kTimeLimit,   ///< the time limit stopped the search; values hold the incumbent, if any
   kError,       ///< GLPK failed (numerical trouble, unbounded relaxation, a fatal error...)
@@ -78,14 +79,24 @@ enum class SolveStatus : uint8_t {
 /// "optimal", "feasible", "infeasible", "time_limit" or "error".
 std::string_view solve_status_name(SolveStatus status);
 
+/// Which fractional variable branch-and-bound branches on.
+enum class Branching : uint8_t {
+  kDriebeckTomlin,   ///< GLPK's default heuristic (GLP_BR_DTH)
+  kMostFractional,   ///< the variable closest to 1/2 (GLP_BR_MFV)
+  kFirstFractional,  ///< the lowest-numbered fractional variable (GLP_BR_FFV)
+};
+
 /// Receives GLPK's terminal output, one chunk at a time, when SolveOptions::verbose is set.
 using LogSink = std::function<void(std::string_view text)>;
 
 struct SolveOptions {
   double time_limit_seconds = kInfinity;  ///< per solve; GLPK counts milliseconds
   double relative_gap = 0.0;              ///< stop once (incumbent - bound) / |incumbent| <= gap
-  bool presolve = true;                   ///< GLPK's MIP presolver (else: simplex, then B&B)
-  bool verbose = false;                   ///< route GLPK's output to `log` (else silent)
+  /// Stop at the first solution whose objective is at most this (e.g. a known lower bound).
+  std::optional<double> objective_target;
+  bool presolve = true;  ///< GLPK's MIP presolver (else: simplex, then B&B)
+  Branching branching = Branching::kDriebeckTomlin;
+  bool verbose = false;  ///< route GLPK's output to `log` (else silent)
   LogSink log;
 };
 

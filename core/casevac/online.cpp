@@ -75,16 +75,16 @@ OnlinePlanner::OnlinePlanner(const Scenario& scenario, OnlineConfig config,
 
 namespace {
 
-// Without a plan from the relaxation, a first solve on walks at most this many moves longer
-// than the shortest gives the bound.
+// Without any plan at the relaxation's bound, a first plan on walks at most this many moves
+// longer than the shortest gives the bound.
 constexpr int kFirstDetour = 4;
 
 }  // namespace
 
 SolveResult OnlinePlanner::solve_model(const State& state, const OnlineModel& model,
-                                       PlanStats& stats) {
+                                       const SolveOptions& options, PlanStats& stats) {
   if (model_observer_) model_observer_(state, model);
-  SolveResult solved = solve_mip(model.mip, config_.solve);
+  SolveResult solved = solve_mip(model.mip, options);
   stats.status = solved.status;
   stats.rows = model.mip.row_count();
   stats.columns = model.mip.column_count();
@@ -102,22 +102,33 @@ Plan OnlinePlanner::plan(const State& state) {
   ModelOptions options;
   options.with_names = model_observer_names_;
   const bool bounding = config_.prune && config_.prune_by_bound;
-  options.only_if_bounded = bounding;  // the relaxation's walk, when it is a plan, bounds it
+  options.bound_by_relaxation = bounding;  // plans at the relaxation's bound are optimal
   OnlineModel model = build_online_model(*scenario_, config_, estimate_, state, options);
-  options.only_if_bounded = false;
-  SolveResult solved;
-  if (bounding && !model.bound) {
-    // The relaxation's walk revisits a cell: a plan on a short horizon gives the bound.
-    options.max_detour = kFirstDetour;
-    model = build_online_model(*scenario_, config_, estimate_, state, options);
-    if (model.latest_arrival < model.horizon_end) {
-      solved = solve_model(state, model, plan.stats);
+  const double lower = model.relaxation_bound;
+  const double at_lower = lower + 1e-7 * std::max(1.0, std::abs(lower));
+  SolveOptions until_lower = config_.solve;
+  if (bounding && lower < kInfinity) until_lower.objective_target = at_lower;
+  SolveResult solved = solve_model(state, model, until_lower, plan.stats);
+  const bool at_bound =
+      solved.has_solution() && solved.objective <= at_lower &&
+      (solved.status == SolveStatus::kOptimal || solved.status == SolveStatus::kFeasible);
+  if (at_bound) plan.stats.status = SolveStatus::kOptimal;  // no plan can cost less
+  if (bounding && !at_bound && lower < kInfinity) {
+    options.bound_by_relaxation = false;
+    bool proven = false;
+    if (!solved.has_solution()) {  // no plan reaches the bound: find one on a short horizon
+      options.max_detour = kFirstDetour;
+      model = build_online_model(*scenario_, config_, estimate_, state, options);
+      solved = solve_model(state, model, config_.solve, plan.stats);
       options.max_detour.reset();
+      proven = model.latest_arrival == model.horizon_end;  // that was the whole horizon
+    }
+    if (!proven) {  // every plan that could beat the one found (or all, without one)
       if (solved.status == SolveStatus::kOptimal) options.bound = solved.objective;
       model = build_online_model(*scenario_, config_, estimate_, state, options);
+      solved = solve_model(state, model, config_.solve, plan.stats);
     }
   }
-  solved = solve_model(state, model, plan.stats);
   if (solved.has_solution()) {
     for (Action a : kActions) {
       const int column = model.first_move[static_cast<int>(a)];

@@ -137,11 +137,17 @@ struct OnlineConfig {
   EarlyExit early_exit = EarlyExit::kEndAsSuccess;  ///< O10: entering the exit ends the game
   std::optional<int> step_cap;                      ///< games are truncated after this many steps
   bool prune = true;  ///< leave out the x and y no feasible walk can use
-  /// With pruning: also leave out every x and y that no optimal plan can use, by the bound of
-  /// the (node, time) relaxation against a known plan: the relaxation's own walk when it is
-  /// simple, else the plan of a short horizon first. The optimum is unchanged.
+  /// With pruning: also leave out every x and y through which even the (node, time) relaxation
+  /// costs more than the optimum could: first solve for plans at the relaxation's own bound
+  /// (usually the optimum), else against the best plan found. The optimum is unchanged.
   bool prune_by_bound = true;
-  SolveOptions solve;
+  /// Most-fractional branching: about 3x faster than GLPK's default on these models (the
+  /// relaxation is usually tight but fractional), with the same optimum.
+  SolveOptions solve = [] {
+    SolveOptions options;
+    options.branching = Branching::kMostFractional;
+    return options;
+  }();
 };
 
 /// The authors' code (5.2-5.4): T = n^2 (n^2 + 10 = 91 in the 9x9 random notebook, i.e. with
@@ -189,13 +195,12 @@ struct ModelOptions {
   /// With pruning: also leave out walks longer than the shortest by more than this many moves
   /// (nullopt: walks may use the whole horizon).
   std::optional<int> max_detour;
-  /// With pruning: the objective of a known plan; every x and y through which even the
-  /// relaxation costs more is left out (nullopt: the relaxation's walk, when it is a plan and
-  /// config.prune_by_bound).
+  /// With pruning: leave out every x and y through which even the relaxation costs more than
+  /// this objective, a known plan's (the optimal plans survive).
   std::optional<double> bound;
-  /// With pruning: build the MIP only if it gets a bound (else leave `mip` empty), for callers
-  /// that will get a bound elsewhere first.
-  bool only_if_bounded = false;
+  /// With pruning: bound by the relaxation's own optimum instead (or as well). The model then
+  /// holds a plan only if some plan reaches that lower bound, and such a plan is optimal.
+  bool bound_by_relaxation = false;
 };
 
 /// The time-expanded MIP for the ongoing `state`.
@@ -251,7 +256,8 @@ class OnlinePlanner final : public Method {
   }
 
  private:
-  SolveResult solve_model(const State& state, const OnlineModel& model, PlanStats& stats);
+  SolveResult solve_model(const State& state, const OnlineModel& model, const SolveOptions& options,
+                          PlanStats& stats);
 
   const Scenario* scenario_;
   OnlineConfig config_;

@@ -88,6 +88,7 @@ constexpr int kMaskedRewards = 4;
 // The relaxation remembers the move that entered a cell (action ids), or the start.
 constexpr int kStart = kActionCount;
 constexpr int kCame = kActionCount + 1;
+constexpr uint32_t kNoState = 0xffffffffu;
 
 // Length of the shortest route from `from` through every uncollected reward to an exit.
 int full_route_length(const Scenario& scenario, int from, uint32_t collected) {
@@ -174,7 +175,7 @@ class Builder {
     }
     model_.latest_arrival = latest_;
     bound_ = options.bound;
-    only_if_bounded_ = options.only_if_bounded;
+    by_relaxation_ = options.bound_by_relaxation;
     reward_.assign(grid_.cell_count(), 0.0);
     for (int r = 0; r < scenario.reward_count(); ++r) {
       if (state.collected & (1u << r)) continue;
@@ -200,7 +201,6 @@ class Builder {
 
   OnlineModel build() {
     if (config_.prune) mark_kept();
-    if (config_.prune && only_if_bounded_ && !model_.bound) return std::move(model_);
     add_columns();
     if (leg_by_leg_) {
       add_leg_rows();
@@ -300,10 +300,14 @@ class Builder {
       }
     }
     masks_ = 1 << masked;
-    const std::size_t states = static_cast<std::size_t>(steps_ + 1) * cells * kCame * masks_;
+    // Times t0 .. latest only (the states of later times are never used).
+    const std::size_t states =
+        static_cast<std::size_t>(std::max(latest_ - t0_ + 1, 0)) * cells * kCame * masks_;
     forward_.assign(states, kInfinity);
     backward_.assign(states, kInfinity);
-    std::vector<std::size_t> from(states, states);  // predecessor state on the cheapest walk
+    std::vector<uint32_t>& from = scratch_.from;  // predecessor state on the cheapest walk
+    CASEVAC_ASSERT(states < kNoState);
+    from.assign(states, kNoState);
     if (end_ < t0_) return;
     forward_[state(cur_, t0_, kStart, 0)] = 0.0;
     for (int t = t0_; t < latest_; ++t) {
@@ -317,7 +321,7 @@ class Builder {
             const std::size_t next = state(net_.head[a], t + 1, net_.action[a], next_mask);
             if (forward_[here] + c < forward_[next]) {
               forward_[next] = forward_[here] + c;
-              from[next] = here;
+              from[next] = static_cast<uint32_t>(here);
             }
           }
         }
@@ -357,7 +361,7 @@ class Builder {
     model_.relaxation_bound = forward_[best] - loose_total_ + unlinked_floor();
     std::vector<bool> seen(cells, false);
     bool simple = true;
-    for (std::size_t k = best; k != states; k = from[k]) {
+    for (std::size_t k = best; k != kNoState; k = from[k]) {
       const int cell = static_cast<int>(k / masks_ / kCame % cells);
       simple = simple && !seen[cell];
       seen[cell] = true;
@@ -407,8 +411,8 @@ class Builder {
     const int arcs = static_cast<int>(net_.tail.size());
     relax();
     std::optional<double> bound = bound_;
-    if (!bound && model_.relaxed_walk_is_plan && config_.prune_by_bound) {
-      bound = model_.relaxation_bound;  // the relaxation's walk is a plan: optimal
+    if (by_relaxation_ || (model_.relaxed_walk_is_plan && config_.prune_by_bound)) {
+      bound = std::min(bound.value_or(kInfinity), model_.relaxation_bound);
     }
     model_.bound = bound;
     const double limit =
@@ -573,13 +577,25 @@ class Builder {
   std::vector<double> reward_;
   std::vector<double> risk_;
   std::optional<double> bound_;
-  bool only_if_bounded_ = false;
+  bool by_relaxation_ = false;
   std::vector<int> bonus_bit_;      // mask bit of a bonus reward's cell, or -1
   std::vector<bool> loose_reward_;  // bonus rewards past kMaskedRewards
   double loose_total_ = 0.0;
   int masks_ = 1;
-  std::vector<double> forward_;
-  std::vector<double> backward_;
+  // The relaxation's tables live in per-thread scratch buffers: they are rebuilt for every model
+  // (several per step), and reusing their memory saves the allocator's page faults.
+  struct Scratch {
+    std::vector<double> forward;
+    std::vector<double> backward;
+    std::vector<uint32_t> from;
+  };
+  static Scratch& scratch() {
+    thread_local Scratch buffers;
+    return buffers;
+  }
+  Scratch& scratch_ = scratch();
+  std::vector<double>& forward_ = scratch_.forward;
+  std::vector<double>& backward_ = scratch_.backward;
   std::vector<bool> keep_y_;
   std::vector<bool> keep_x_;
   std::vector<int> y_;  // column of y_i^t, or -1

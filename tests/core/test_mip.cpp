@@ -38,6 +38,23 @@ MipModel hard_knapsack() {
   return m;
 }
 
+// 20 items, 3 capacity rows: branch-and-bound finds the optimum (-252) after a few nodes and then
+// still has to close the tree.
+MipModel multi_knapsack() {
+  MipModel m;
+  for (int j = 0; j < 20; ++j) m.add_binary(-(20.0 + (j * 37 + 1) % 29));
+  for (int r = 0; r < 3; ++r) {
+    std::vector<int> columns;
+    std::vector<double> weights;
+    for (int j = 0; j < 20; ++j) {
+      columns.push_back(j);
+      weights.push_back(10.0 + (j * (53 + 7 * r) + 11 * r + 1) % 31);
+    }
+    m.add_row(-kInfinity, 130.0, columns, weights);
+  }
+  return m;
+}
+
 }  // namespace
 
 TEST_CASE("a tiny knapsack MIP has its known optimum, with and without presolve") {
@@ -98,6 +115,27 @@ TEST_CASE("a time limit of one millisecond stops the search at its first check")
   const SolveResult full = solve_mip(hard_knapsack());
   CHECK(full.status == SolveStatus::kOptimal);
   CHECK(full.nodes >= 1);
+}
+
+TEST_CASE("an objective target stops the search at a good enough plan; branching rules agree") {
+  const SolveResult optimum = solve_mip(multi_knapsack());
+  REQUIRE(optimum.status == SolveStatus::kOptimal);
+  CHECK(optimum.objective == doctest::Approx(-252.0));
+  SolveOptions options;
+  options.objective_target = optimum.objective;  // reached only by an optimal solution
+  const SolveResult reached = solve_mip(multi_knapsack(), options);
+  CHECK(reached.status == SolveStatus::kFeasible);
+  CHECK(reached.objective == doctest::Approx(optimum.objective));
+  CHECK(reached.nodes < optimum.nodes);
+  options.objective_target = optimum.objective - 1.0;  // never reached: searched to the end
+  CHECK(solve_mip(multi_knapsack(), options).status == SolveStatus::kOptimal);
+  for (Branching b : {Branching::kMostFractional, Branching::kFirstFractional}) {
+    SolveOptions branching;
+    branching.branching = b;
+    const SolveResult r = solve_mip(multi_knapsack(), branching);
+    CHECK(r.status == SolveStatus::kOptimal);
+    CHECK(r.objective == doctest::Approx(optimum.objective));
+  }
 }
 
 TEST_CASE("GLPK fatal errors come back as kError and the next solve works") {

@@ -282,8 +282,11 @@ TEST_CASE("5.4's free arcs out of the current cell: a teleport through the other
   config.horizon = 24;
   auto estimate = estimate_transitions(s, 50, config.observed, 5);
   REQUIRE(estimate.ok());
-  const State state = states_along_a_game(s, config, *estimate, 6, 9).back();
-  REQUIRE(state.t == 6);
+  State state = initial_state(s);  // on the way to the top-right reward, 4 cells above the other
+  state.agent = static_cast<int16_t>(s.grid().index(Cell{3, 1}));
+  state.adversaries[0] = static_cast<int16_t>(s.grid().index(Cell{0, 6}));
+  state.adversaries[1] = static_cast<int16_t>(s.grid().index(Cell{6, 0}));
+  state.t = 6;
   REQUIRE(teleport_may_pay(s, config, state));
   OnlineConfig unpruned = config;
   unpruned.prune = false;
