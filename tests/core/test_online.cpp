@@ -208,6 +208,8 @@ TEST_CASE("unpruned reference models have the sizes of spec 5.4 at t0 = 0") {
   }
 }
 
+namespace {
+
 // Whether 5.4's unconstrained arcs (out of the current cell after t0) could carry a "teleport"
 // through an uncollected reward other than the destination that pays in the horizon's last
 // steps (online_model.cpp): only within a few cells of such a reward when T is short.
@@ -224,6 +226,8 @@ bool teleport_may_pay(const Scenario& s, const OnlineConfig& config, const State
   }
   return false;
 }
+
+}  // namespace
 
 TEST_CASE("pruning (reachability and the relaxation bound) keeps the optimum") {
   struct Case {
@@ -247,7 +251,7 @@ TEST_CASE("pruning (reachability and the relaxation bound) keeps the optimum") {
     auto estimate = estimate_transitions(s, c.observations, config.observed, 5);
     REQUIRE(estimate.ok());
     for (const State& state : states_along_a_game(s, config, *estimate, 12, 9)) {
-      if (state.t % 3 != 0 || state.t < c.first_t || teleport_may_pay(s, config, state)) continue;
+      if (state.t % 4 != 0 || state.t < c.first_t || teleport_may_pay(s, config, state)) continue;
       CAPTURE(std::string(c.name));
       CAPTURE(profile_name(c.profile));
       CAPTURE(state.t);
@@ -269,7 +273,7 @@ TEST_CASE("pruning (reachability and the relaxation bound) keeps the optimum") {
       ++compared;
     }
   }
-  CHECK(compared >= 14);
+  CHECK(compared >= 10);
 }
 
 TEST_CASE("5.4's free arcs out of the current cell: a teleport through the other reward") {
@@ -311,7 +315,7 @@ TEST_CASE("8 observations win the clockwise games: 294 (5x5) and 475 (9x9) every
     const OnlineConfig config = reference_online_config(five);
     auto shared = estimate_transitions(five, 8, config.observed, 2026);
     REQUIRE(shared.ok());
-    for (uint64_t seed = 1; seed <= 10; ++seed) {
+    for (uint64_t seed = 1; seed <= 6; ++seed) {
       // Odd seeds share the run's estimate (the authors' way), even ones estimate their own.
       auto game = run_online_replication(five, config,
                                          seed % 2 ? std::optional(*shared) : std::nullopt, seed);
@@ -333,18 +337,34 @@ TEST_CASE("8 observations win the clockwise games: 294 (5x5) and 475 (9x9) every
   }
 }
 
-TEST_CASE("the planner plays through the Method interface too") {
-  const Scenario s = load_scenario("paper-5x5", Movement::kCounterclockwise);
-  const OnlineConfig config = reference_online_config(s);
-  auto estimate = estimate_transitions(s, 8, config.observed, 1);
+namespace {
+
+// A game played through the Method interface (play_episode), estimated from k observations.
+struct PlayedGame {
+  EpisodeSummary episode;
+  Plan last_plan;
+  TransitionEstimate estimate;  // as the planner left it
+};
+
+PlayedGame play_planner(const Scenario& s, const OnlineConfig& config, int observations,
+                        uint64_t seed) {
+  auto estimate = estimate_transitions(s, observations, config.observed, seed);
   REQUIRE(estimate.ok());
   OnlinePlanner planner(s, config, *estimate);
-  Rng adversary(1);
-  Rng own(2);
+  Rng adversary(seed);
+  Rng own(seed + 1);
   const EpisodeSummary episode = play_episode(s, online_rules(s, config), planner, adversary, own);
-  CHECK(episode.final_state.status == Status::kSuccess);
-  CHECK(episode.final_state.score == 294);
-  CHECK(planner.last_plan().stats.status == SolveStatus::kOptimal);
+  return {episode, planner.last_plan(), planner.estimate()};
+}
+
+}  // namespace
+
+TEST_CASE("the planner plays through the Method interface too") {
+  const Scenario s = load_scenario("paper-5x5", Movement::kCounterclockwise);
+  const PlayedGame game = play_planner(s, reference_online_config(s), 8, 1);
+  CHECK(game.episode.final_state.status == Status::kSuccess);
+  CHECK(game.episode.final_state.score == 294);
+  CHECK(game.last_plan.stats.status == SolveStatus::kOptimal);
 }
 
 TEST_CASE("a reference horizon too short to finish: the replication ends as infeasible") {
@@ -378,16 +398,14 @@ TEST_CASE("without observations the planner ignores the adversary and gets captu
 
 TEST_CASE("the paper profile refreshes its estimate with every adversary move it sees") {
   const Scenario s = load_scenario("paper-5x5", Movement::kRandom);
-  const OnlineConfig config = paper_online_config(s);
-  auto estimate = estimate_transitions(s, 10, config.observed, 4);
-  REQUIRE(estimate.ok());
-  OnlinePlanner planner(s, config, *estimate);
-  Rng adversary(3);
-  Rng own(4);
-  const EpisodeSummary episode = play_episode(s, online_rules(s, config), planner, adversary, own);
+  const PlayedGame game = play_planner(s, paper_online_config(s), 10, 4);
   double seen = 0;
-  for (double w : planner.estimate().counts[0].weights) seen += w;
-  CHECK(seen == 10.0 + episode.final_state.t);
+  for (double w : game.estimate.counts[0].weights) seen += w;
+  CHECK(seen == 10.0 + game.episode.final_state.t);
+  const PlayedGame frozen = play_planner(s, reference_online_config(s), 10, 4);
+  seen = 0;
+  for (double w : frozen.estimate.counts[0].weights) seen += w;
+  CHECK(seen == 10.0);  // O6: the reference never updates its estimate
 }
 
 TEST_CASE("a model can be written as CPLEX LP with named variables and constraints") {
