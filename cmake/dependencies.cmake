@@ -21,6 +21,9 @@ if(EMSCRIPTEN)
     message(FATAL_ERROR "GLPK sources not found in ${CASEVAC_GLPK_SOURCE_DIR}: run scripts/setup.sh")
   endif()
   file(GLOB_RECURSE _glpk_sources CONFIGURE_DEPENDS "${CASEVAC_GLPK_SOURCE_DIR}/src/*.c")
+  # proxy/main.c is a test driver with a main() (not in GLPK's Makefile.am): left in, it becomes
+  # the entry point of every module that links GLPK but has no main of its own (the web module).
+  list(FILTER _glpk_sources EXCLUDE REGEX "/src/proxy/main\\.c$")
   add_library(glpk STATIC ${_glpk_sources})
   file(GLOB _glpk_dirs LIST_DIRECTORIES true "${CASEVAC_GLPK_SOURCE_DIR}/src/*")
   list(FILTER _glpk_dirs EXCLUDE REGEX "\\.[a-zA-Z]+$")
