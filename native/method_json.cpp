@@ -1,5 +1,7 @@
 #include "method_json.h"
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
 
 namespace casevac::cli {
@@ -21,7 +23,66 @@ std::string_view early_exit_name(EarlyExit rule) {
   return "continue";
 }
 
+std::string_view formulation_name(OnlineFormulation f) {
+  return f == OnlineFormulation::kLegByLeg ? "leg_by_leg" : "whole_route";
+}
+
 }  // namespace
+
+json to_json(const OnlineConfig& c) {
+  return {{"formulation", formulation_name(c.formulation)},
+          {"phi", c.phi},
+          {"planning_reward", optional_json(c.planning_reward)},
+          {"time_offset", c.time_offset},
+          {"horizon_rule", c.horizon_rule == HorizonRule::kAbsolute ? "absolute" : "relative"},
+          {"horizon", c.horizon},
+          {"observations", c.observations},
+          {"observed", c.observed == ObservedAdversaries::kFirstForAll ? "first_for_all" : "each"},
+          {"refresh_estimate", c.refresh_estimate},
+          {"early_exit", early_exit_name(c.early_exit)},
+          {"step_cap", optional_json(c.step_cap)},
+          {"prune", c.prune},
+          {"prune_by_bound", c.prune_by_bound}};
+}
+
+json to_json(const PlanStats& s) {
+  return {{"status", solve_status_name(s.status)}, {"rows", s.rows},
+          {"columns", s.columns},                  {"nonzeros", s.nonzeros},
+          {"nodes", s.nodes},                      {"seconds", s.seconds},
+          {"objective", finite_or_null(s.objective)}, {"solves", s.solves}};
+}
+
+json to_json(const Replication& r, const Scenario& scenario) {
+  std::string moves;
+  for (Action a : r.moves) moves += action_name(a).front();
+  json statuses = json::object();
+  double seconds = 0;
+  double max_seconds = 0;
+  int64_t nodes = 0;
+  int max_columns = 0;
+  for (const PlanStats& s : r.solves) {
+    statuses[std::string(solve_status_name(s.status))] =
+        statuses.value(std::string(solve_status_name(s.status)), 0) + 1;
+    seconds += s.seconds;
+    max_seconds = std::max(max_seconds, s.seconds);
+    nodes += s.nodes;
+    max_columns = std::max(max_columns, s.columns);
+  }
+  const int collected = std::popcount(r.final_state.collected);
+  return {{"outcome", replication_outcome_name(r.outcome)},
+          {"total_reward", r.total_reward},
+          {"steps", r.steps},
+          {"collected", collected},
+          {"early_exit", r.outcome == ReplicationOutcome::kSuccess &&
+                             r.final_state.collected != scenario.all_rewards()},
+          {"moves", moves},
+          {"solve_statuses", statuses},
+          {"solve_seconds", seconds},
+          {"max_solve_seconds", max_seconds},
+          {"nodes", nodes},
+          {"max_columns", max_columns},
+          {"message", r.message}};
+}
 
 json to_json(const Rules& rules) {
   return {{"early_exit", early_exit_name(rules.early_exit)},

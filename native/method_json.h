@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "casevac/online.h"
 #include "casevac/tabular.h"
 
 namespace casevac::cli {
@@ -17,6 +18,12 @@ nlohmann::json to_json(const TabularConfig& config);
 nlohmann::json to_json(const TabularTrial& trial);
 /// One line of a tabular trace: epoch, epsilon, steps, return, outcome.
 nlohmann::json to_json(const TabularEpisode& episode);
+
+nlohmann::json to_json(const OnlineConfig& config);
+nlohmann::json to_json(const PlanStats& stats);
+/// A game of the online planner: outcome, reward, steps, moves (as letters u/r/d/l), counts of
+/// the solve statuses and the solve statistics summed over the game.
+nlohmann::json to_json(const Replication& replication, const Scenario& scenario);
 
 /// A finite double, or null.
 nlohmann::json finite_or_null(double x);

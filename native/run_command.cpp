@@ -4,6 +4,11 @@
 #include <iostream>
 #include <memory>
 
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "casevac/online.h"
 #include "casevac/optimal_method.h"
 #include "casevac/tabular.h"
 #include "cli_support.h"
@@ -21,6 +26,10 @@ struct RunOptions {
   std::string profile = "reference";
   std::string adversary = "scenario";
   std::optional<int> epochs;
+  std::optional<int> observations;
+  std::optional<double> phi;
+  std::optional<uint64_t> estimate_seed;
+  std::string dump_lp;
   uint64_t seed = 1;
   bool json = false;
   std::string trace;
@@ -124,6 +133,52 @@ int run_optimum(const RunOptions& options, const Prepared& p) {
   return finish(options, summary, trace);
 }
 
+int run_online(const RunOptions& options, const Prepared& p) {
+  OnlineConfig config = online_config(p.profile, p.scenario);
+  if (options.observations) config.observations = *options.observations;
+  if (options.phi) config.phi = *options.phi;
+  auto valid = check_online_config(config);
+  if (!valid) return fail(valid.error());
+  std::optional<TransitionEstimate> estimate;
+  if (options.estimate_seed) {
+    auto made = estimate_transitions(p.scenario, config.observations, config.observed,
+                                     *options.estimate_seed);
+    if (!made) return fail(made.error());
+    estimate = std::move(made).value();
+  }
+  std::optional<Error> dump_error;
+  ModelObserver observer;
+  if (!options.dump_lp.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(options.dump_lp, ec);
+    if (ec) return fail(invalid_input("--dump-lp " + options.dump_lp + ": cannot create the directory"));
+    observer = [&, models = std::map<int, int>()](const State& state, const OnlineModel& model) mutable {
+      (void)model;
+      char name[64];
+      std::snprintf(name, sizeof name, "step-%03d-model-%d.lp", state.t, ++models[state.t]);
+      auto written = write_cplex_lp(model.mip, (std::filesystem::path(options.dump_lp) / name).string());
+      if (!written && !dump_error) dump_error = written.error();
+    };
+  }
+  const auto started = std::chrono::steady_clock::now();
+  auto game = run_online_replication(p.scenario, config, estimate, options.seed, observer);
+  if (!game) return fail(game.error());
+  if (dump_error) return fail(*dump_error);
+  json summary = header(options, p);
+  summary["config"] = to_json(config);
+  summary["estimate"] = options.estimate_seed ? "seed " + std::to_string(*options.estimate_seed)
+                                              : std::string("from the game's seed");
+  summary["game"] = to_json(*game, p.scenario);
+  summary["seconds"] = seconds_since(started);
+  std::vector<json> trace;
+  for (std::size_t i = 0; i < game->solves.size(); ++i) {
+    json line = {{"t", i}, {"solve", to_json(game->solves[i])}};
+    if (i < game->moves.size()) line["action"] = action_name(game->moves[i]);
+    trace.push_back(line);
+  }
+  return finish(options, summary, trace);
+}
+
 int run_method(const RunOptions& options) {
   const auto profile = parse_profile(options.profile);
   if (!profile) {
@@ -133,14 +188,21 @@ int run_method(const RunOptions& options) {
   if (!base) return fail(base.error());
   auto scenario = with_adversary(*base, options.adversary);
   if (!scenario) return fail(invalid_input(options.scenario + ": " + scenario.error().message));
-  if (options.epochs && options.method == "optimum") {
-    return fail(invalid_input("--epochs: applies to learning methods, not to --method optimum"));
+  if (options.epochs && options.method != "tabular") {
+    return fail(invalid_input("--epochs: applies to learning methods, not to --method " +
+                              options.method));
+  }
+  if ((options.observations || options.phi || options.estimate_seed || !options.dump_lp.empty()) &&
+      options.method != "online") {
+    return fail(invalid_input(
+        "--observations, --phi, --estimate-seed and --dump-lp apply to --method online only"));
   }
   const Prepared prepared{std::move(scenario).value(), *profile};
   if (options.method == "tabular") return run_tabular(options, prepared);
   if (options.method == "optimum") return run_optimum(options, prepared);
+  if (options.method == "online") return run_online(options, prepared);
   return fail(invalid_input("--method: unknown method '" + options.method +
-                            "' (available: tabular, optimum)"));
+                            "' (available: tabular, online, optimum)"));
 }
 
 }  // namespace
@@ -152,7 +214,7 @@ void add_run_command(CLI::App& app, std::function<int()>& run) {
   command->add_option("--scenario", options->scenario, "Scenario file (JSON)")
       ->required()
       ->check(CLI::ExistingFile);
-  command->add_option("--method", options->method, "tabular or optimum")->required();
+  command->add_option("--method", options->method, "tabular, online or optimum")->required();
   command->add_option("--profile", options->profile, "reference (the authors' code) or paper")
       ->capture_default_str();
   command->add_option("--adversary", options->adversary,
@@ -160,10 +222,20 @@ void add_run_command(CLI::App& app, std::function<int()>& run) {
       ->capture_default_str();
   command->add_option("--epochs", options->epochs, "Training epochs (default 1000)")
       ->check(CLI::Range(1, 10'000'000));
+  command->add_option("--observations", options->observations,
+                      "online: steps the adversaries are watched before the game (k)")
+      ->check(CLI::Range(0, 1'000'000));
+  command->add_option("--phi", options->phi, "online: importance of avoiding adversaries")
+      ->check(CLI::NonNegativeNumber);
+  command->add_option("--estimate-seed", options->estimate_seed,
+                      "online: estimate from this seed's observations (a per-run column's "
+                      "estimate); default: from the game's seed");
+  command->add_option("--dump-lp", options->dump_lp,
+                      "online: write every step's model as CPLEX LP into this directory");
   command->add_option("--seed", options->seed, "The unit's seed")->capture_default_str();
   command->add_flag("--json", options->json, "Print one JSON object");
   command->add_option("--trace", options->trace,
-                      "Write the log as JSON lines (tabular: one per epoch; optimum: one per step)");
+                      "Write the log as JSON lines (tabular: one per epoch; online and optimum: one per step)");
   command->callback([options, &run] { run = [options] { return run_method(*options); }; });
 }
 

@@ -209,7 +209,7 @@ ReplicationOutcome outcome_of(Status status) {
 
 Result<Replication> run_online_replication(const Scenario& scenario, const OnlineConfig& config,
                                            const std::optional<TransitionEstimate>& estimate,
-                                           uint64_t seed) {
+                                           uint64_t seed, const ModelObserver& observer) {
   CASEVAC_CHECK_OK(check_online_config(config));
   const Rules rules = online_rules(scenario, config);
   CASEVAC_CHECK_OK(check_rules(scenario, rules));
@@ -222,6 +222,7 @@ Result<Replication> run_online_replication(const Scenario& scenario, const Onlin
                 estimate_transitions(scenario, config.observations, config.observed, seed));
   }
   OnlinePlanner planner(scenario, config, std::move(initial));
+  if (observer) planner.set_model_observer(observer);
   Rng adversary_rng = Rng::stream(seed, "adversary");
   Replication replication;
   State state = initial_state(scenario);

@@ -230,6 +230,9 @@ struct Plan {
   std::string message;  ///< why there is no action
 };
 
+/// Called with every model the planner builds, before it is solved.
+using ModelObserver = std::function<void(const State&, const OnlineModel&)>;
+
 /// The online planner as a Method. It owns a copy of the estimate (refreshed during play when
 /// the config says so); use one planner per game.
 class OnlinePlanner final : public Method {
@@ -249,8 +252,7 @@ class OnlinePlanner final : public Method {
   const OnlineConfig& config() const { return config_; }
   /// Called with every model built, before it is solved (e.g. to write it as CPLEX LP, for
   /// which `with_names` names the columns and rows).
-  void set_model_observer(std::function<void(const State&, const OnlineModel&)> observer,
-                          bool with_names = true) {
+  void set_model_observer(ModelObserver observer, bool with_names = true) {
     model_observer_ = std::move(observer);
     model_observer_names_ = with_names;
   }
@@ -263,7 +265,7 @@ class OnlinePlanner final : public Method {
   OnlineConfig config_;
   TransitionEstimate estimate_;
   Plan last_plan_;
-  std::function<void(const State&, const OnlineModel&)> model_observer_;
+  ModelObserver model_observer_;
   bool model_observer_names_ = false;
 };
 
@@ -292,8 +294,9 @@ struct Replication {
 /// Plays one game with the planner. `estimate` is the shared estimate of a run (5.2: the authors
 /// share one per run); nullopt estimates from this seed's "observation" stream with
 /// config.observations and config.observed. The adversaries draw from stream "adversary".
+/// `observer`, when set, sees every model (with names, e.g. to write it as CPLEX LP).
 Result<Replication> run_online_replication(const Scenario& scenario, const OnlineConfig& config,
                                            const std::optional<TransitionEstimate>& estimate,
-                                           uint64_t seed);
+                                           uint64_t seed, const ModelObserver& observer = {});
 
 }  // namespace casevac

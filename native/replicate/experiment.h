@@ -82,6 +82,7 @@ struct Chart {
     std::vector<double> y;  ///< line: y per x; histogram: the sample
   };
   std::vector<Series> series;
+  std::string file;  ///< when set, the report also writes DIR/<file>.svg
 };
 
 struct Block {
@@ -127,6 +128,8 @@ const std::vector<TableDefinition>& table_definitions();
 
 /// The definitions of the tabular tables (1 and 5).
 std::vector<TableDefinition> tabular_tables();
+/// The definitions of the online-optimization tables (3, 4, 7 and 8).
+std::vector<TableDefinition> online_tables();
 
 /// The unit's name, from which its seed is derived.
 std::string unit_name(int table, Profile profile, const std::string& column, int index);

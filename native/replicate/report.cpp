@@ -293,6 +293,14 @@ Result<Ok> write_report(const std::string& dir, const std::vector<TableSummary>&
                         const json& manifest) {
   const std::filesystem::path base(dir);
   CASEVAC_CHECK_OK(write_file_atomically(base / "report.md", report_markdown(summaries, manifest)));
+  for (const TableSummary& summary : summaries) {
+    for (const Chart& chart : summary.charts) {
+      if (chart.file.empty()) continue;
+      CASEVAC_CHECK_OK(write_file_atomically(
+          base / (chart.file + "-" + summary.profile + ".svg"),
+          "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n" + chart_svg(chart) + "\n"));
+    }
+  }
   return write_file_atomically(base / "report.html", report_html(summaries, manifest));
 }
 

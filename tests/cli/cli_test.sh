@@ -47,6 +47,11 @@ expect 0 '"outcome":"success".*"reward":294' -- run --scenario "$assets/scenario
 "$casevac" run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --epochs 40 --trace "$work/trace.jsonl" >/dev/null
 [ "$(wc -l <"$work/trace.jsonl")" -eq 40 ] || { fail "--trace should write one line per epoch"; }
 grep -q '"epoch":0,"epsilon":1.0' "$work/trace.jsonl" || { fail "trace lacks epoch 0 with epsilon 1"; }
+expect 0 '"outcome":"success".*"total_reward":294' -- run --scenario "$assets/scenarios/paper-5x5.json" --method online --observations 8 --json
+"$casevac" run --scenario "$assets/scenarios/paper-5x5.json" --method online --dump-lp "$work/lp" --trace "$work/online.jsonl" >/dev/null
+[ "$(ls "$work/lp" | wc -l)" -ge 8 ] && grep -q "^Minimize" "$work/lp/step-000-model-1.lp" || fail "--dump-lp should write CPLEX LP models"
+[ "$(wc -l <"$work/online.jsonl")" -eq 8 ] && grep -q '"status":"optimal"' "$work/online.jsonl" || fail "online trace: one line per step"
+expect 2 "--observations, --phi, --estimate-seed and --dump-lp apply to --method online only" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --phi 3
 expect 2 "--method: unknown method 'magic'" -- run --scenario "$assets/scenarios/paper-5x5.json" --method magic
 expect 2 "--epochs: applies to learning methods" -- run --scenario "$assets/scenarios/paper-5x5.json" --method optimum --epochs 5
 expect 2 "--profile: must be reference or paper" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --profile best

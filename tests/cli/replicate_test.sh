@@ -72,6 +72,12 @@ if [ "${CASEVAC_LIGHT_TESTS:-0}" != 1 ]; then
   expect 0 "Total number of training epochs: 500" -- replicate --tables 5 --quick --trials 1 --jobs 2 --quiet
 fi
 
+# The online tables: 294 every game on the deterministic 5x5 game; the figure as an SVG file.
+expect 0 "# of Successes +5 +50 +5 +50" -- replicate --tables 3 --reps 5 --quiet
+"$casevac" replicate --tables 4 --reps 3 --observations 10,75 --out "$work/t4" --quiet >/dev/null || fail "table 4"
+grep -q "<svg" "$work/t4/figure-5x5-success-vs-observations-reference.svg" || fail "no success-vs-observations figure"
+expect 2 "holds a run with a different settings" -- replicate --tables 4 --reps 3 --observations 10 --out "$work/t4"
+
 # Report generation from a fixed units file: the Markdown is golden.
 golden=$(dirname "$0")/golden
 mkdir "$work/golden" && cp "$golden/manifest.json" "$golden/units.jsonl" "$work/golden/"

@@ -1,0 +1,303 @@
+// Tables 3, 4, 7 and 8: the online optimization planner (GLPK) on the 5x5 and 9x9 games, and
+// the paper's success-vs-observations figures.
+//
+// A unit is a replication: one game. In the authors' mode (--estimate per-run) every game of a
+// column shares one transition estimate, made from the column's own seed; per-replication
+// estimates from each game's seed.
+#include <memory>
+
+#include "casevac/exact.h"
+#include "casevac/online.h"
+#include "cli_support.h"
+#include "experiment.h"
+#include "method_json.h"
+#include "summary.h"
+
+namespace casevac::cli {
+namespace {
+
+using nlohmann::json;
+
+struct Setting {
+  Scenario scenario;
+  OnlineConfig config;
+  std::optional<TransitionEstimate> estimate;  ///< per-run; nullopt: per replication
+  double exact_optimum = 0;
+};
+
+Result<std::shared_ptr<const Setting>> make_setting(const std::string& scenario_name,
+                                                    const std::string& movement,
+                                                    const ReplicateSettings& settings,
+                                                    int observations, const std::string& seed_name) {
+  CASEVAC_TRY(const Scenario base,
+              load_scenario_file(assets_dir() + "/scenarios/" + scenario_name + ".json"));
+  CASEVAC_TRY(Scenario scenario, with_adversary(base, movement));
+  OnlineConfig config = online_config(settings.profile, scenario);
+  config.observations = observations;
+  CASEVAC_CHECK_OK(check_online_config(config));
+  std::optional<TransitionEstimate> estimate;
+  if (settings.estimate == "per-run") {
+    CASEVAC_TRY(estimate, estimate_transitions(scenario, observations, config.observed,
+                                               derive_seed(settings.seed, seed_name)));
+  }
+  Rules rules = online_rules(scenario, config);
+  rules.step_cap.reset();  // the optimum of the game itself; the cap is only a safety net
+  CASEVAC_TRY(const ExactModel model, ExactModel::build(scenario, rules));
+  CASEVAC_TRY(const ExactSolution solution, solve_optimum(model));
+  return std::make_shared<const Setting>(
+      Setting{std::move(scenario), config, std::move(estimate), solution.expected_return});
+}
+
+Column make_column(std::shared_ptr<const Setting> setting, std::string key, std::string label,
+                   int replications, const std::string& estimate_mode,
+                   const std::string& estimate_seed_name) {
+  Column column;
+  column.key = std::move(key);
+  column.label = std::move(label);
+  column.units = replications;
+  column.inputs = {{"scenario", setting->scenario.name()},
+                   {"adversary", movement_name(setting->scenario.patrol(0).movement())},
+                   {"config", to_json(setting->config)},
+                   {"estimate", estimate_mode},
+                   {"estimate_seed_name", estimate_seed_name},
+                   {"exact_optimum", setting->exact_optimum}};
+  column.run = [setting](int /*index*/, uint64_t seed) -> Result<json> {
+    CASEVAC_TRY(const Replication game, run_online_replication(setting->scenario, setting->config,
+                                                               setting->estimate, seed));
+    return to_json(game, setting->scenario);
+  };
+  return column;
+}
+
+struct TableShape {
+  int number;
+  const char* scenario;
+  const char* title;
+  int published_optimum;  ///< the paper's regret is against 294 / 475
+  bool random;            ///< columns are observation counts of a random adversary
+  const char* time_row;   ///< the published time row and its unit
+  double time_divisor;    ///< seconds per published time unit
+  int replications;
+  int quick_replications;
+};
+
+constexpr TableShape kShapes[] = {
+    {3, "paper-5x5", "5x5 Environment, Online Optimization Results (8 observations)", 294, false,
+     "seconds", 1, 50, 10},
+    {4, "paper-5x5", "5x5 Environment, Online Optimization Results (random adversary)", 294, true,
+     "seconds", 1, 50, 10},
+    {7, "paper-9x9", "9x9 Environment, Online Optimization Results (8 observations)", 475, false,
+     "seconds", 1, 50, 3},
+    {8, "paper-9x9", "9x9 Environment, Online Optimization Results (random adversaries)", 475, true,
+     "hours", 3600, 50, 2},
+};
+
+const TableShape& shape_of(int number) {
+  for (const TableShape& shape : kShapes) {
+    if (shape.number == number) return shape;
+  }
+  return kShapes[0];
+}
+
+Result<std::vector<Column>> online_columns(int number, const ReplicateSettings& settings) {
+  const TableShape& shape = shape_of(number);
+  const int replications =
+      settings.replications.value_or(settings.quick ? shape.quick_replications : shape.replications);
+  std::vector<Column> columns;
+  auto add = [&](const std::string& movement, const std::string& key, const std::string& label,
+                 int observations) -> Result<Ok> {
+    const std::string seed_name =
+        "table" + std::to_string(number) + "/" + std::string(profile_name(settings.profile)) + "/" +
+        key + "/estimate";
+    CASEVAC_TRY(auto setting, make_setting(shape.scenario, movement, settings, observations, seed_name));
+    columns.push_back(make_column(std::move(setting), key, label, replications, settings.estimate,
+                                  seed_name));
+    return Ok{};
+  };
+  if (shape.random) {
+    const std::vector<int> observations =
+        settings.observations.empty() ? std::vector<int>{10, 25, 50, 75} : settings.observations;
+    for (int k : observations) {
+      CASEVAC_CHECK_OK(add("random", "k=" + std::to_string(k), std::to_string(k), k));
+    }
+  } else {
+    CASEVAC_CHECK_OK(add("clockwise", "clockwise", "Clockwise", 8));
+    CASEVAC_CHECK_OK(add("counterclockwise", "counterclockwise", "Counterclockwise", 8));
+  }
+  return columns;
+}
+
+bool succeeded(const UnitRecord& u) { return u.outcome["outcome"] == "success"; }
+bool outcome_is(const UnitRecord& u, const char* name) { return u.outcome["outcome"] == name; }
+double reward(const UnitRecord& u) { return u.outcome["total_reward"].get<double>(); }
+
+// The published column a column of ours is compared with: the same observation count.
+int published_index(const TableShape& shape, const Column& column, int position) {
+  if (!shape.random) return position;
+  const int k = column.inputs["config"]["observations"].get<int>();
+  const int published[] = {10, 25, 50, 75};
+  for (int i = 0; i < 4; ++i) {
+    if (published[i] == k) return i;
+  }
+  return -1;
+}
+
+// Lines of our own with the published row aligned to our columns.
+Line aligned(Line line, const TableShape& shape, const std::vector<Column>& columns,
+             const Published& published, const std::string& row) {
+  line.paper.clear();
+  if (row.empty()) return line;
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    const int index = published_index(shape, columns[c], static_cast<int>(c));
+    line.paper.push_back(index < 0 ? std::nullopt : published.value(shape.number, "", row, index));
+  }
+  return line;
+}
+
+Chart success_chart(const TableShape& shape, const std::vector<Column>& columns,
+                    const Line& successes, const Published& published) {
+  Chart chart;
+  chart.title = std::string(shape.number == 4 ? "5x5" : "9x9") +
+                ": successes vs observations (random adversary)";
+  chart.kind = "line";
+  chart.x_label = "observations k";
+  chart.y_label = "successes";
+  chart.file = shape.number == 4 ? "figure-5x5-success-vs-observations"
+                                 : "figure-9x9-success-vs-observations";
+  Chart::Series ours{"ours (" + std::to_string(columns.empty() ? 0 : columns[0].units) +
+                         " games per point)", {}, {}};
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    if (!successes.ours[c]) continue;
+    ours.x.push_back(columns[c].inputs["config"]["observations"].get<double>());
+    ours.y.push_back(*successes.ours[c]);
+  }
+  Chart::Series paper{"paper (50 games per point)", {}, {}};
+  const int published_k[] = {10, 25, 50, 75};
+  for (int i = 0; i < 4; ++i) {
+    if (auto v = published.value(shape.number, "", "successes", i)) {
+      paper.x.push_back(published_k[i]);
+      paper.y.push_back(*v);
+    }
+  }
+  chart.series = {ours, paper};
+  return chart;
+}
+
+TableSummary online_summary(int number, const ReplicateSettings& settings,
+                            const std::vector<Column>& columns,
+                            const std::vector<std::vector<UnitRecord>>& units,
+                            const Published& published) {
+  const TableShape& shape = shape_of(number);
+  TableSummary summary;
+  summary.number = number;
+  summary.title = shape.title;
+  summary.profile = std::string(profile_name(settings.profile));
+  const json& config = columns.front().inputs["config"];
+  summary.setup = {
+      "profile " + summary.profile + ", root seed " + std::to_string(settings.seed) + ", " +
+          std::to_string(columns.front().units) + " replications per column",
+      "estimate: " + settings.estimate +
+          (settings.estimate == "per-run" ? " (one estimate shared by a column's games, as the "
+                                            "authors' code)"
+                                          : " (each game estimates from its own seed)"),
+      "planner: " + config["formulation"].get<std::string>() + ", phi " + config["phi"].dump() +
+          ", planning reward " + config["planning_reward"].dump() + ", horizon " +
+          config["horizon_rule"].get<std::string>() + " " + config["horizon"].dump() +
+          ", early exit " + config["early_exit"].get<std::string>() + "; solved with GLPK"};
+  if (settings.quick) summary.setup.push_back("quick run: reduced replications, not the paper's");
+  SummaryBuilder b(number, "", columns, units, published);
+  Block block = b.block(shape.random ? "Observations" : "Adversary movement");
+  auto regret_from = [](double optimum) {
+    return [optimum](const UnitRecord& u) { return optimum - reward(u); };
+  };
+  Line successes = aligned(b.count("# of Successes", "", succeeded), shape, columns, published,
+                           "successes");
+  Line time = b.mean("Time (" + std::string(shape.time_row) + ")", "", every_unit,
+                     [](const UnitRecord& u) { return u.seconds; }, shape.time_divisor > 1 ? 6 : 4);
+  for (std::size_t c = 0; c < time.ours.size(); ++c) {  // the paper times a whole column
+    if (time.ours[c]) *time.ours[c] *= static_cast<double>(units[c].size()) / shape.time_divisor;
+  }
+  // Regret against the exact optimum of each column's own game.
+  Line exact_regret{"Regret vs the exact optimum (over successes)", {}, {}, 2, {}, ""};
+  const auto rewards = b.values(succeeded, reward);
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    double sum = 0;
+    for (double r : rewards[c]) sum += r;
+    exact_regret.ours.push_back(
+        rewards[c].empty() ? std::nullopt
+                           : std::optional<double>(columns[c].inputs["exact_optimum"].get<double>() -
+                                                   sum / static_cast<double>(rewards[c].size())));
+  }
+  block.lines = {
+      successes,
+      aligned(b.mean("Average Reward (over successes)", "", succeeded, reward, 2, true), shape,
+              columns, published, "average_reward"),
+      aligned(b.mean("Average Regret (vs " + std::to_string(shape.published_optimum) + ")", "",
+                     succeeded, regret_from(shape.published_optimum), 2),
+              shape, columns, published, "average_regret"),
+      aligned(time, shape, columns, published, shape.time_row),
+      b.count("Captured", "", [](const UnitRecord& u) { return outcome_is(u, "captured"); }),
+      b.count("Infeasible model (the authors' code would crash, O4)", "",
+              [](const UnitRecord& u) { return outcome_is(u, "infeasible"); }),
+      b.count("Solver errors", "", [](const UnitRecord& u) { return outcome_is(u, "solver_error"); }),
+      b.count("Failed or truncated", "",
+              [](const UnitRecord& u) { return outcome_is(u, "failed") || outcome_is(u, "truncated"); }),
+      b.count("Successes by an early exit (O10)", "",
+              [](const UnitRecord& u) { return succeeded(u) && u.outcome["early_exit"].get<bool>(); }),
+      b.input("Exact optimum of the game", "exact_optimum", 2),
+      exact_regret,
+      b.mean("Mean steps per game", "", every_unit,
+             [](const UnitRecord& u) { return u.outcome["steps"].get<double>(); }, 1),
+      b.mean("Mean solve seconds per step", "", every_unit,
+             [](const UnitRecord& u) {
+               const double steps = std::max(1.0, u.outcome["steps"].get<double>());
+               return u.outcome["solve_seconds"].get<double>() / steps;
+             }, 4),
+  };
+  summary.blocks.push_back(std::move(block));
+  if (shape.random) summary.charts.push_back(success_chart(shape, columns, successes, published));
+  Chart rewards_chart{"Table " + std::to_string(number) + ": rewards of the successful games",
+                      "histogram", "total reward", "games", {}, ""};
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    rewards_chart.series.push_back({columns[c].label, {}, rewards[c]});
+  }
+  summary.charts.push_back(rewards_chart);
+  summary.differences = {
+      "Solver: GLPK instead of Gurobi; equal-cost plans are broken differently (O13), which moves "
+      "the random columns' rewards by a few points; the deterministic columns are 294 / 475 in "
+      "either.",
+      "Estimates: the authors' one per run comes from one k-step trajectory, so a column's "
+      "successes depend strongly on that trajectory; ours is one such draw (--estimate "
+      "per-replication averages over draws).",
+      "Infeasible models: the authors' code crashes where the shrinking horizon T runs out (O4); "
+      "here such a game is counted as a failure with status infeasible.",
+      "Times: ours are the summed game times of the column; the paper's include Python model "
+      "building, which dominated.",
+      "Exact optimum: an expectation over all games, captures included; the regret against it "
+      "uses the average over successes only, so it can be negative."};
+  if (settings.profile == Profile::kPaper) {
+    summary.differences.push_back(
+        "Profile paper: formulation (1a)-(1h) as printed (whole route, r = 200, time term t, a "
+        "relative horizon, the estimate refreshed during play). With phi = 1e5, a reward is "
+        "worth less than a 0.2% capture risk, and on 9x9 the time term of both rewards "
+        "outweighs their bonus, so the plan exits after one reward: an early exit, a failure.");
+  }
+  return summary;
+}
+
+}  // namespace
+
+std::vector<TableDefinition> online_tables() {
+  std::vector<TableDefinition> tables;
+  for (const TableShape& shape : kShapes) {
+    const int number = shape.number;
+    tables.push_back({number, "online",
+                      [number](const ReplicateSettings& s) { return online_columns(number, s); },
+                      [number](const ReplicateSettings& s, const std::vector<Column>& c,
+                               const std::vector<std::vector<UnitRecord>>& u,
+                               const Published& p) { return online_summary(number, s, c, u, p); }});
+  }
+  return tables;
+}
+
+}  // namespace casevac::cli
