@@ -1,43 +1,246 @@
 #include "casevac/session.h"
 
+#include <cmath>
+#include <limits>
+
+#include "casevac/optimal_method.h"
+
 namespace casevac {
+namespace {
 
-Result<Ok> Session::load(std::string_view scenario_json) {
-  CASEVAC_TRY(Scenario scenario, parse_scenario(scenario_json));
-  scenario_ = std::move(scenario);
-  rules_ = default_rules(*scenario_);
-  model_.reset();
-  solution_.reset();
-  reset(0);
-  return Ok{};
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kMaxEpochs = 10'000'000;  // as `casevac run --epochs`
+
+// A shown game without a step cap stops after 10 n^2 steps (the header explains why).
+Rules shown_game_rules(const Scenario& scenario, Rules rules) {
+  if (!rules.step_cap) rules.step_cap = 10 * scenario.size() * scenario.size();
+  return rules;
 }
 
-void Session::reset(uint64_t seed) {
-  seed_ = seed;
-  adversary_rng_ = Rng::stream(seed, "adversary");
-  if (scenario_) state_ = initial_state(*scenario_);
+// The UAV of `state` moved to every cell in turn: values[a] from `value_of(placed, a)` for legal
+// moves, NaN otherwise; greedy from `choose(placed)`.
+template <class ValueOf, class Choose>
+ActionValues action_values_around(const Scenario& scenario, const State& state, ValueOf value_of,
+                                  Choose choose) {
+  const int cells = scenario.grid().cell_count();
+  ActionValues out;
+  out.values.resize(cells);
+  out.greedy.resize(cells);
+  for (int cell = 0; cell < cells; ++cell) {
+    State placed = state;
+    placed.agent = static_cast<int16_t>(cell);
+    for (Action a : kActions) {
+      const bool legal = has_action(scenario.legal_actions(cell), a);
+      out.values[cell][static_cast<int>(a)] = legal ? value_of(placed, a) : kNaN;
+    }
+    out.greedy[cell] = choose(placed);
+  }
+  return out;
 }
 
-Result<StepResult> Session::step(std::optional<Action> action) {
-  if (!scenario_) return invalid_input("no scenario loaded");
-  if (state_.status != Status::kOngoing) {
-    return invalid_input("the game is over (" + std::string(status_name(state_.status)) +
-                         "): reset to play again");
+// ---------------------------------------------------------------------------------------------
+// Tabular Q-learning: a trial trained epoch by epoch; shown games play its greedy policy.
+
+class TabularGreedyPlayer final : public Method {
+ public:
+  explicit TabularGreedyPlayer(const TabularLearner& learner) : learner_(&learner) {}
+  Action act(const State& state, Rng& /*rng*/) override {
+    return learner_->greedy_action(state.collected, state.agent);
   }
-  if (!action) {
-    CASEVAC_TRY(action, optimal_action());
+
+ private:
+  const TabularLearner* learner_;
+};
+
+class TabularSessionMethod final : public SessionMethod {
+ public:
+  TabularSessionMethod(const Scenario& scenario, const TabularConfig& config, uint64_t seed)
+      : SessionMethod(scenario),
+        config_(config),
+        training_(scenario, config, seed),
+        player_(training_.learner()),
+        exact_(scenario, uncapped(training_.rules())) {}
+
+  const Rules& rules() const override { return training_.rules(); }
+  int epochs() const override { return config_.epochs; }
+  int epochs_done() const override { return training_.learner().epochs_done(); }
+  TrainingEpisode train_epoch(const StepObserver& on_step) override {
+    return training_.run_epoch(on_step);
   }
-  if (!has_action(legal_action_mask(*scenario_, state_), *action)) {
-    return invalid_input("action '" + std::string(action_name(*action)) + "' leaves the grid at " +
-                         to_string(scenario_->grid().cell(state_.agent)));
+  Method* player() override { return &player_; }
+
+  Result<std::optional<ActionValues>> action_values(const State& state) override {
+    const TabularLearner& learner = training_.learner();
+    return std::optional<ActionValues>(action_values_around(
+        scenario(), state,
+        [&](const State& s, Action a) { return learner.q(s.collected, s.agent, a); },
+        [&](const State& s) { return learner.greedy_action(s.collected, s.agent); }));
   }
-  const StepResult result = casevac::step(*scenario_, rules_, state_, *action, adversary_rng_);
-  state_ = result.next;
-  return result;
+
+  Result<std::optional<PolicyEvaluation>> evaluation() override {
+    CASEVAC_CHECK_OK(exact_.ensure());
+    CASEVAC_TRY(PolicyEvaluation e,
+                evaluate_policy(exact_.model(), greedy_policy(training_.learner(), exact_.model())));
+    return std::optional<PolicyEvaluation>(e);
+  }
+
+  Result<ReplicationUnit> replicate(uint64_t seed) override {
+    CASEVAC_CHECK_OK(exact_.ensure());
+    const double optimum = exact_.solution().expected_return;
+    CASEVAC_TRY(const TabularTrial trial,
+                run_tabular_trial(scenario(), config_, seed, exact_.model(), optimum));
+    const double expected = trial.greedy.evaluation.expected_return;
+    ReplicationUnit unit;
+    unit.seed = seed;
+    unit.success = trial.greedy.successful;
+    unit.reward = std::isfinite(expected) ? expected : kNaN;
+    unit.optimum = optimum;
+    unit.steps = trial.steps;
+    unit.outcome = unit.success ? "success" : "failure";
+    return unit;
+  }
+
+ private:
+  // Trials are scored on the game without the paper profile's step cap (as `casevac run`).
+  static Rules uncapped(Rules rules) {
+    rules.step_cap.reset();
+    return rules;
+  }
+
+  TabularConfig config_;
+  TabularTraining training_;
+  TabularGreedyPlayer player_;
+  ExactOptimum exact_;
+};
+
+Result<std::unique_ptr<SessionMethod>> make_tabular(const MethodContext& c) {
+  const TabularConfig config = tabular_config(c.params.profile, c.scenario, c.params.epochs);
+  CASEVAC_CHECK_OK(check_rules(c.scenario, tabular_rules(c.scenario, config)));
+  return std::unique_ptr<SessionMethod>(
+      std::make_unique<TabularSessionMethod>(c.scenario, config, c.seed));
 }
 
-Result<Ok> Session::ensure_optimum() {
-  if (!scenario_) return invalid_input("no scenario loaded");
+// ---------------------------------------------------------------------------------------------
+// The exact optimum: plays the optimal policy of the scenario's game.
+
+class OptimumSessionMethod final : public SessionMethod {
+ public:
+  OptimumSessionMethod(const Scenario& scenario, ExactOptimum& optimum)
+      : SessionMethod(scenario), rules_(default_rules(scenario)), optimum_(&optimum) {}
+
+  const Rules& rules() const override { return rules_; }
+  Result<Ok> prepare() override {
+    CASEVAC_CHECK_OK(optimum_->ensure());
+    if (!player_) player_ = std::make_unique<OptimalMethod>(optimum_->model(), optimum_->solution());
+    return Ok{};
+  }
+  Method* player() override { return player_.get(); }
+
+  Result<std::optional<ActionValues>> action_values(const State& state) override {
+    CASEVAC_CHECK_OK(prepare());
+    const ExactModel& model = optimum_->model();
+    const ExactSolution& solution = optimum_->solution();
+    if (model.horizon()) return std::optional<ActionValues>();  // values depend on t
+    return std::optional<ActionValues>(action_values_around(
+        scenario(), state,
+        [&](const State& s, Action a) {
+          double q = 0;
+          for (const auto& t : model.transitions(model.index_of(s), a)) {
+            q += t.probability * (t.reward + (t.next >= 0 ? solution.values[t.next] : 0.0));
+          }
+          return q;
+        },
+        [&](const State& s) { return solution.policy.at(model.index_of(s), 0, model.state_count()); }));
+  }
+
+  Result<std::optional<PolicyEvaluation>> evaluation() override {
+    CASEVAC_CHECK_OK(prepare());
+    if (optimum_->solution().policy.time_dependent) return std::optional<PolicyEvaluation>();
+    CASEVAC_TRY(PolicyEvaluation e,
+                evaluate_policy(optimum_->model(), optimum_->solution().policy.actions));
+    return std::optional<PolicyEvaluation>(e);
+  }
+
+  Result<ReplicationUnit> replicate(uint64_t seed) override {
+    CASEVAC_CHECK_OK(prepare());
+    OptimalMethod optimal(optimum_->model(), optimum_->solution());
+    Rng adversary = Rng::stream(seed, "adversary");
+    Rng own = Rng::stream(seed, "method");
+    const State end = play_episode(scenario(), rules_, optimal, adversary, own).final_state;
+    ReplicationUnit unit;
+    unit.seed = seed;
+    unit.success = end.status == Status::kSuccess;
+    unit.reward = end.score;
+    unit.optimum = optimum_->solution().expected_return;
+    unit.steps = end.t;
+    unit.outcome = std::string(status_name(end.status));
+    return unit;
+  }
+
+ private:
+  Rules rules_;
+  ExactOptimum* optimum_;
+  std::unique_ptr<OptimalMethod> player_;
+};
+
+Result<std::unique_ptr<SessionMethod>> make_optimum(const MethodContext& c) {
+  return std::unique_ptr<SessionMethod>(std::make_unique<OptimumSessionMethod>(c.scenario, c.optimum));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Manual play: the user chooses every move.
+
+class ManualSessionMethod final : public SessionMethod {
+ public:
+  explicit ManualSessionMethod(const Scenario& scenario)
+      : SessionMethod(scenario), rules_(default_rules(scenario)) {}
+  const Rules& rules() const override { return rules_; }
+  Method* player() override { return nullptr; }
+  Result<ReplicationUnit> replicate(uint64_t /*seed*/) override {
+    return invalid_input("manual play has no replications: choose a method");
+  }
+
+ private:
+  Rules rules_;
+};
+
+Result<std::unique_ptr<SessionMethod>> make_manual(const MethodContext& c) {
+  return std::unique_ptr<SessionMethod>(std::make_unique<ManualSessionMethod>(c.scenario));
+}
+
+// The registry. DQN and the online planner join by giving their entries a factory.
+constexpr std::array<MethodEntry, 5> kRegistry{{
+    {"tabular", "Tabular Q-learning", true, true, false, true, &make_tabular},
+    {"dqn", "Deep Q-learning (DQN)", true, true, false, true, nullptr},
+    {"online", "Online optimization", false, true, true, true, nullptr},
+    {"optimum", "Exact optimum", false, false, false, true, &make_optimum},
+    {"manual", "Manual (you fly)", false, false, false, false, &make_manual},
+}};
+
+std::string available_names() {
+  std::string names;
+  for (const MethodEntry& entry : kRegistry) names += (names.empty() ? "" : ", ") + std::string(entry.name);
+  return names;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+
+TrainingEpisode SessionMethod::train_epoch(const StepObserver& /*on_step*/) {
+  CASEVAC_ASSERT(false && "train_epoch on a method without training");
+  return {};
+}
+
+Result<std::optional<ActionValues>> SessionMethod::action_values(const State& /*state*/) {
+  return std::optional<ActionValues>();
+}
+
+std::vector<double> SessionMethod::forecast(const State& state, int steps) const {
+  return adversary_forecast(scenario(), state.adversaries, steps);
+}
+
+Result<Ok> ExactOptimum::ensure() {
   if (solution_) return Ok{};
   CASEVAC_TRY(ExactModel model, ExactModel::build(*scenario_, rules_));
   CASEVAC_TRY(ExactSolution solution, solve_optimum(model));
@@ -46,16 +249,209 @@ Result<Ok> Session::ensure_optimum() {
   return Ok{};
 }
 
-Result<OptimumSummary> Session::optimum() {
-  CASEVAC_CHECK_OK(ensure_optimum());
-  return OptimumSummary{solution_->expected_return, solution_->success_probability,
-                        model_->state_count()};
+ReplicationSummary summarize_replications(std::span<const ReplicationUnit> units) {
+  ReplicationSummary summary;
+  summary.replications = static_cast<int>(units.size());
+  double reward = 0;
+  double regret = 0;
+  for (const ReplicationUnit& unit : units) {
+    if (!unit.success || std::isnan(unit.reward)) continue;
+    ++summary.successes;
+    reward += unit.reward;
+    regret += unit.optimum - unit.reward;
+  }
+  summary.mean_reward = summary.successes ? reward / summary.successes : kNaN;
+  summary.mean_regret = summary.successes ? regret / summary.successes : kNaN;
+  return summary;
 }
 
-Result<Action> Session::optimal_action() {
-  CASEVAC_CHECK_OK(ensure_optimum());
-  if (state_.status != Status::kOngoing) return invalid_input("the game is over");
-  return solution_->policy.at(model_->index_of(state_), state_.t, model_->state_count());
+std::span<const MethodEntry> method_registry() { return kRegistry; }
+
+const MethodEntry* find_method(std::string_view name) {
+  for (const MethodEntry& entry : kRegistry) {
+    if (entry.name == name) return &entry;
+  }
+  return nullptr;
+}
+
+Result<Ok> Session::load(std::string_view scenario_json) {
+  CASEVAC_TRY(Scenario parsed, parse_scenario(scenario_json));
+  return use_scenario(std::make_unique<const Scenario>(std::move(parsed)), movement_);
+}
+
+Result<Ok> Session::set_adversary(std::optional<Movement> movement) {
+  if (!loaded_) {
+    movement_ = movement;
+    return Ok{};
+  }
+  return use_scenario(std::make_unique<const Scenario>(*loaded_), movement);
+}
+
+Result<Ok> Session::use_scenario(std::unique_ptr<const Scenario> loaded,
+                                 std::optional<Movement> movement) {
+  std::unique_ptr<const Scenario> played;
+  if (movement) {
+    CASEVAC_TRY(Scenario moved, with_movement(*loaded, *movement));
+    played = std::make_unique<const Scenario>(std::move(moved));
+  } else {
+    played = std::make_unique<const Scenario>(*loaded);
+  }
+  auto optimum = std::make_unique<ExactOptimum>(*played, default_rules(*played));
+  CASEVAC_TRY(auto method,
+              entry_->create({*played, params_, seed_, *optimum}));
+  method_.reset();  // it refers to the old scenario and optimum
+  loaded_ = std::move(loaded);
+  scenario_ = std::move(played);
+  optimum_ = std::move(optimum);
+  movement_ = movement;
+  install(*entry_, params_, std::move(method));
+  return Ok{};
+}
+
+Result<std::unique_ptr<SessionMethod>> Session::make_method(const MethodEntry& entry,
+                                                            const MethodParams& params) const {
+  if (!entry.create) {
+    return invalid_input("method: '" + std::string(entry.name) + "' is not in this build");
+  }
+  if (params.epochs < 1 || params.epochs > kMaxEpochs) {
+    return invalid_input("epochs: must be 1.." + std::to_string(kMaxEpochs) + " (got " +
+                         std::to_string(params.epochs) + ")");
+  }
+  if (params.observations < 0) return invalid_input("observations: must be at least 0");
+  if (!(params.phi >= 0) || !std::isfinite(params.phi)) {
+    return invalid_input("phi: must be a finite number >= 0");
+  }
+  if (!scenario_) return std::unique_ptr<SessionMethod>();
+  return entry.create({*scenario_, params, seed_, *optimum_});
+}
+
+Result<Ok> Session::set_method(std::string_view name, const MethodParams& params) {
+  const MethodEntry* entry = find_method(name);
+  if (!entry) {
+    return invalid_input("method: unknown method '" + std::string(name) + "' (available: " +
+                         available_names() + ")");
+  }
+  CASEVAC_TRY(auto method, make_method(*entry, params));
+  install(*entry, params, std::move(method));
+  return Ok{};
+}
+
+Result<Ok> Session::reset(uint64_t seed) {
+  const uint64_t previous = seed_;
+  seed_ = seed;
+  auto method = make_method(*entry_, params_);
+  if (!method) {
+    seed_ = previous;
+    return method.error();
+  }
+  install(*entry_, params_, std::move(method).value());
+  return Ok{};
+}
+
+void Session::install(const MethodEntry& entry, const MethodParams& params,
+                      std::unique_ptr<SessionMethod> method) {
+  entry_ = &entry;
+  params_ = params;
+  method_ = std::move(method);
+  if (!scenario_) return;
+  shown_rules_ = shown_game_rules(*scenario_, method_->rules());
+  visits_.assign(scenario_->grid().cell_count(), 0);
+  new_game();
+}
+
+void Session::new_game() {
+  if (!scenario_) return;
+  state_ = initial_state(*scenario_);
+  adversary_rng_ = Rng::stream(seed_, "adversary");
+  method_rng_ = Rng::stream(seed_, "method");
+  method_->new_game();
+}
+
+Result<Ok> Session::ready() const {
+  if (!scenario_) return invalid_input("no scenario loaded");
+  return Ok{};
+}
+
+Result<std::vector<TrainingEpisode>> Session::train(int max_epochs) {
+  CASEVAC_CHECK_OK(ready());
+  if (!entry_->learns) {
+    return invalid_input("method '" + std::string(entry_->name) + "' does not learn: nothing to train");
+  }
+  std::vector<TrainingEpisode> episodes;
+  const StepObserver count_visits = [this](const State& before, Action, const StepResult& r) {
+    if (before.t == 0) ++visits_[before.agent];
+    ++visits_[r.next.agent];
+  };
+  while (static_cast<int>(episodes.size()) < max_epochs &&
+         method_->epochs_done() < method_->epochs()) {
+    episodes.push_back(method_->train_epoch(count_visits));
+  }
+  return episodes;
+}
+
+Result<StepResult> Session::step(std::optional<Action> action) {
+  CASEVAC_CHECK_OK(ready());
+  if (state_.status != Status::kOngoing) {
+    return invalid_input("the game is over (" + std::string(status_name(state_.status)) +
+                         "): reset to play again");
+  }
+  if (!action) CASEVAC_CHECK_OK(method_->prepare());
+  Method* player = method_->player();
+  StepResult result;
+  if (action) {
+    if (!has_action(legal_action_mask(*scenario_, state_), *action)) {
+      return invalid_input("action '" + std::string(action_name(*action)) +
+                           "' leaves the grid at " + to_string(scenario_->grid().cell(state_.agent)));
+    }
+    result = casevac::step(*scenario_, shown_rules_, state_, *action, adversary_rng_);
+    if (player) player->observe(state_, *action, result);
+  } else {
+    if (!player) return invalid_input("manual play: choose a move (arrow keys or the move buttons)");
+    result = play_step(*scenario_, shown_rules_, state_, *player, adversary_rng_, method_rng_).result;
+  }
+  if (state_.t == 0) ++visits_[state_.agent];
+  ++visits_[result.next.agent];
+  state_ = result.next;
+  if (state_.status != Status::kOngoing && player) player->end_episode(state_);
+  return result;
+}
+
+Result<OptimumSummary> Session::optimum() {
+  CASEVAC_CHECK_OK(ready());
+  CASEVAC_CHECK_OK(optimum_->ensure());
+  return OptimumSummary{optimum_->solution().expected_return,
+                        optimum_->solution().success_probability, optimum_->model().state_count()};
+}
+
+Result<std::optional<ActionValues>> Session::action_values() {
+  CASEVAC_CHECK_OK(ready());
+  return method_->action_values(state_);
+}
+
+std::vector<double> Session::forecast(int steps) const {
+  return scenario_ ? method_->forecast(state_, steps) : std::vector<double>{};
+}
+
+std::vector<PlannedStep> Session::planned_path() const {
+  return scenario_ ? method_->planned_path() : std::vector<PlannedStep>{};
+}
+
+std::vector<TransitionView> Session::transitions() const {
+  return scenario_ ? method_->transitions() : std::vector<TransitionView>{};
+}
+
+Result<std::optional<PolicyEvaluation>> Session::evaluation() {
+  CASEVAC_CHECK_OK(ready());
+  return method_->evaluation();
+}
+
+uint64_t Session::replication_seed(int index) const {
+  return derive_seed(seed_, "replication/" + std::to_string(index));
+}
+
+Result<ReplicationUnit> Session::replicate(int index) {
+  CASEVAC_CHECK_OK(ready());
+  return method_->replicate(replication_seed(index));
 }
 
 }  // namespace casevac

@@ -203,27 +203,41 @@ Result<GreedyAssessment> assess_greedy_policy(const ExactModel& model, double op
   return assessment;
 }
 
+TabularTraining::TabularTraining(const Scenario& scenario, const TabularConfig& config,
+                                 uint64_t seed)
+    : scenario_(&scenario),
+      config_(config),
+      rules_(tabular_rules(scenario, config)),
+      learner_(scenario, config),
+      adversary_(Rng::stream(seed, "adversary")),
+      exploration_(Rng::stream(seed, "exploration")),
+      shortest_(shortest_route(scenario)) {
+  trial_.episodes.reserve(static_cast<std::size_t>(config.epochs));
+}
+
+const TabularEpisode& TabularTraining::run_epoch(const StepObserver& on_step) {
+  CASEVAC_ASSERT(!finished());
+  const double epsilon = learner_.epsilon();
+  const int epoch = learner_.epochs_done();
+  const State end =
+      play_episode(*scenario_, rules_, learner_, adversary_, exploration_, on_step).final_state;
+  trial_.episodes.push_back({epoch, epsilon, end.t, end.score, end.status});
+  trial_.steps += end.t;
+  trial_.wins += end.status == Status::kSuccess;
+  trial_.optimal_wins += end.status == Status::kSuccess && end.t == shortest_;
+  trial_.captures += end.status == Status::kCaptured;
+  trial_.truncations += end.status == Status::kTruncated;
+  return trial_.episodes.back();
+}
+
 Result<TabularTrial> run_tabular_trial(const Scenario& scenario, const TabularConfig& config,
                                        uint64_t seed, const ExactModel& model, double optimum) {
-  const Rules rules = tabular_rules(scenario, config);
-  CASEVAC_CHECK_OK(check_rules(scenario, rules));
-  TabularLearner learner(scenario, config);
-  Rng adversary = Rng::stream(seed, "adversary");
-  Rng exploration = Rng::stream(seed, "exploration");
-  const int shortest = shortest_route(scenario);
-  TabularTrial trial;
-  trial.episodes.reserve(static_cast<std::size_t>(config.epochs));
-  for (int epoch = 0; epoch < config.epochs; ++epoch) {
-    const double epsilon = learner.epsilon();
-    const State end = play_episode(scenario, rules, learner, adversary, exploration).final_state;
-    trial.episodes.push_back({epoch, epsilon, end.t, end.score, end.status});
-    trial.steps += end.t;
-    trial.wins += end.status == Status::kSuccess;
-    trial.optimal_wins += end.status == Status::kSuccess && end.t == shortest;
-    trial.captures += end.status == Status::kCaptured;
-    trial.truncations += end.status == Status::kTruncated;
-  }
-  CASEVAC_TRY(trial.greedy, assess_greedy_policy(model, optimum, greedy_policy(learner, model)));
+  CASEVAC_CHECK_OK(check_rules(scenario, tabular_rules(scenario, config)));
+  TabularTraining training(scenario, config, seed);
+  while (!training.finished()) training.run_epoch();
+  TabularTrial trial = std::move(training.trial());
+  CASEVAC_TRY(trial.greedy,
+              assess_greedy_policy(model, optimum, greedy_policy(training.learner(), model)));
   return trial;
 }
 

@@ -125,6 +125,35 @@ struct TabularTrial {
   GreedyAssessment greedy;
 };
 
+/// A trial's training, one epoch at a time (the web page trains in slices between frames).
+/// Randomness: streams "adversary" and "exploration" of the seed, as run_tabular_trial.
+class TabularTraining {
+ public:
+  /// `scenario` must outlive the training; its rules must pass check_rules (tabular_rules does
+  /// for every scenario whose random patrols are loops or not shared).
+  TabularTraining(const Scenario& scenario, const TabularConfig& config, uint64_t seed);
+
+  /// True once config.epochs epochs are done.
+  bool finished() const { return learner_.epochs_done() >= config_.epochs; }
+  /// Plays the next epoch (the training must not be finished) and counts it in trial().
+  const TabularEpisode& run_epoch(const StepObserver& on_step = {});
+  const TabularLearner& learner() const { return learner_; }
+  const Rules& rules() const { return rules_; }
+  /// The counts so far; `greedy` is not filled in.
+  const TabularTrial& trial() const { return trial_; }
+  TabularTrial& trial() { return trial_; }
+
+ private:
+  const Scenario* scenario_;
+  TabularConfig config_;
+  Rules rules_;
+  TabularLearner learner_;
+  Rng adversary_;
+  Rng exploration_;
+  int shortest_;
+  TabularTrial trial_;
+};
+
 /// Trains for config.epochs epochs with seed `seed` (streams "adversary" and "exploration") and
 /// scores the final greedy policy on `model` (built from the same scenario and rules without a
 /// step cap), whose optimum is `optimum`.

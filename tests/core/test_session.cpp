@@ -1,4 +1,9 @@
-// The interactive Session the web page drives (tested natively and under node).
+// The interactive Session the web page drives (tested natively and under node): the method
+// registry, training in slices, shown games, overlays and replications.
+#include <cmath>
+#include <numeric>
+
+#include "casevac/optimal_method.h"
 #include "casevac/session.h"
 #include "support.h"
 
@@ -10,11 +15,25 @@ std::string scenario_text(const std::string& name) {
   return casevac::testing::read_text(casevac::testing::assets_dir() + "/scenarios/" + name + ".json");
 }
 
+void load(Session& session, const std::string& name, std::string_view method = "optimum",
+          MethodParams params = {}) {
+  REQUIRE(session.load(scenario_text(name)).ok());
+  const auto chosen = session.set_method(method, params);
+  REQUIRE_MESSAGE(chosen.ok(), (chosen.ok() ? "" : chosen.error().message));
+}
+
+MethodParams tabular_params(Profile profile, int epochs) {
+  MethodParams params;
+  params.profile = profile;
+  params.epochs = epochs;
+  return params;
+}
+
 }  // namespace
 
 TEST_CASE("a session plays the optimal game to the end") {
   Session session;
-  REQUIRE(session.load(scenario_text("paper-5x5")).ok());
+  load(session, "paper-5x5");
   const auto optimum = session.optimum();
   REQUIRE(optimum.ok());
   CHECK(optimum->expected_return == 294.0);
@@ -24,6 +43,8 @@ TEST_CASE("a session plays the optimal game to the end") {
   const auto over = session.step(Action::kUp);
   REQUIRE_FALSE(over.ok());
   CHECK(over.error().message == "the game is over (success): reset to play again");
+  session.new_game();
+  CHECK(session.state() == initial_state(session.scenario()));
 }
 
 TEST_CASE("a session rejects bad scenarios and illegal moves with messages") {
@@ -32,19 +53,235 @@ TEST_CASE("a session rejects bad scenarios and illegal moves with messages") {
   CHECK(session.load("{").error().message.find("malformed JSON") == 0);
   REQUIRE(session.load(scenario_text("paper-5x5")).ok());
   CHECK(session.step(Action::kUp).error().message == "action 'up' leaves the grid at (0, 0)");
+  // A rejected scenario leaves the loaded one in place.
+  CHECK_FALSE(session.load(R"({"name": "x"})").ok());
+  CHECK(session.scenario().name() == "paper-5x5");
 }
 
 TEST_CASE("the same seed replays the same adversary moves") {
   Session a;
   Session b;
-  REQUIRE(a.load(scenario_text("ace")).ok());
-  REQUIRE(b.load(scenario_text("ace")).ok());
-  a.reset(9);
-  b.reset(9);
+  load(a, "ace", "manual");
+  load(b, "ace", "manual");
+  REQUIRE(a.reset(9).ok());
+  REQUIRE(b.reset(9).ok());
   for (int i = 0; i < 6; ++i) {
     const Action move = i % 2 ? Action::kRight : Action::kDown;
     REQUIRE(a.step(move).ok());
     REQUIRE(b.step(move).ok());
   }
   CHECK(a.state() == b.state());
+}
+
+TEST_CASE("the registry lists every method; DQN and online are not in this build") {
+  std::vector<std::string> names;
+  for (const MethodEntry& entry : method_registry()) names.emplace_back(entry.name);
+  CHECK(names == std::vector<std::string>{"tabular", "dqn", "online", "optimum", "manual"});
+  CHECK(find_method("tabular")->learns);
+  CHECK(find_method("online")->uses_observations);
+  CHECK_FALSE(find_method("manual")->has_cli);
+  CHECK((find_method("dqn")->create == nullptr));
+  CHECK((find_method("online")->create == nullptr));
+  Session session;
+  load(session, "paper-5x5", "tabular");
+  CHECK(session.set_method("dqn", {}).error().message == "method: 'dqn' is not in this build");
+  CHECK(session.set_method("sarsa", {}).error().message ==
+        "method: unknown method 'sarsa' (available: tabular, dqn, online, optimum, manual)");
+  MethodParams bad;
+  bad.epochs = 0;
+  CHECK(session.set_method("tabular", bad).error().message == "epochs: must be 1..10000000 (got 0)");
+  CHECK(session.method().name == "tabular");  // unchanged by the failures
+}
+
+TEST_CASE("tabular training in slices is the CLI's trial, epoch for epoch") {
+  for (const Profile profile : {Profile::kReference, Profile::kPaper}) {
+    const Scenario scenario = casevac::testing::load_scenario("paper-5x5", Movement::kRandom);
+    const TabularConfig config = tabular_config(profile, scenario, 60);
+    Rules rules = tabular_rules(scenario, config);
+    rules.step_cap.reset();
+    auto model = ExactModel::build(scenario, rules);
+    REQUIRE(model.ok());
+    const double optimum = solve_optimum(*model)->expected_return;
+    const auto trial = run_tabular_trial(scenario, config, 11, *model, optimum);
+    REQUIRE(trial.ok());
+
+    Session session;
+    load(session, "paper-5x5", "tabular", tabular_params(profile, 60));
+    REQUIRE(session.set_adversary(Movement::kRandom).ok());
+    REQUIRE(session.reset(11).ok());
+    std::vector<TrainingEpisode> episodes;
+    while (session.epochs_done() < session.epochs()) {
+      const auto slice = session.train(7);
+      REQUIRE(slice.ok());
+      CHECK(slice->size() <= 7);
+      episodes.insert(episodes.end(), slice->begin(), slice->end());
+    }
+    REQUIRE(episodes.size() == trial->episodes.size());
+    long long steps = 0;
+    for (std::size_t i = 0; i < episodes.size(); ++i) {
+      CHECK(episodes[i].steps == trial->episodes[i].steps);
+      CHECK(episodes[i].score == trial->episodes[i].score);
+      CHECK(episodes[i].epsilon == trial->episodes[i].epsilon);
+      steps += episodes[i].steps;
+    }
+    CHECK(steps == trial->steps);
+    CHECK(session.train(5)->empty());  // the trial is over
+    // Visits count every cell entered, plus the start of each epoch.
+    const auto& visits = session.visits();
+    CHECK(std::accumulate(visits.begin(), visits.end(), int64_t{0}) ==
+          steps + static_cast<int64_t>(episodes.size()));
+    const auto evaluation = session.evaluation();
+    REQUIRE(evaluation.ok());
+    REQUIRE(evaluation->has_value());
+    CHECK((*evaluation)->success_probability == trial->greedy.evaluation.success_probability);
+  }
+}
+
+TEST_CASE("an untrained greedy policy cycles until the shown game's cap") {
+  Session session;
+  load(session, "paper-5x5", "tabular", tabular_params(Profile::kReference, 100));
+  CHECK_FALSE(session.rules().shared_random_coin);  // a clockwise adversary
+  REQUIRE(session.rules().step_cap == 250);
+  while (session.state().status == Status::kOngoing) REQUIRE(session.step(std::nullopt).ok());
+  CHECK(session.state().status == Status::kTruncated);
+  CHECK(session.state().t == 250);
+  CHECK(session.optimum().ok());
+  CHECK(session.train(1).ok());  // training goes on beside the shown game
+  CHECK(session.epochs_done() == 1);
+}
+
+TEST_CASE("methods shown with one seed face the same adversary draws") {
+  Session optimal;
+  Session learner;
+  load(optimal, "paper-5x5", "optimum");
+  load(learner, "paper-5x5", "tabular", tabular_params(Profile::kPaper, 200));
+  for (Session* s : {&optimal, &learner}) {
+    REQUIRE(s->set_adversary(Movement::kRandom).ok());
+    REQUIRE(s->reset(4).ok());
+  }
+  REQUIRE(learner.train(200).ok());
+  learner.new_game();
+  int compared = 0;
+  while (optimal.state().status == Status::kOngoing && learner.state().status == Status::kOngoing) {
+    REQUIRE(optimal.step(std::nullopt).ok());
+    REQUIRE(learner.step(std::nullopt).ok());
+    CHECK(optimal.state().adversaries == learner.state().adversaries);
+    ++compared;
+  }
+  CHECK(compared > 0);
+}
+
+TEST_CASE("manual play needs the user's moves") {
+  Session session;
+  load(session, "paper-5x5", "manual");
+  CHECK(session.step(std::nullopt).error().message ==
+        "manual play: choose a move (arrow keys or the move buttons)");
+  REQUIRE(session.step(Action::kRight).ok());
+  CHECK(session.state().agent == 1);
+  CHECK(session.replicate(0).error().message == "manual play has no replications: choose a method");
+  CHECK(session.train(1).error().message == "method 'manual' does not learn: nothing to train");
+  CHECK_FALSE(session.action_values()->has_value());
+}
+
+TEST_CASE("action values: the optimum's Q and the tabular table, with their greedy moves") {
+  Session session;
+  load(session, "paper-9x9", "optimum");
+  const auto values = session.action_values();
+  REQUIRE(values.ok());
+  REQUIRE(values->has_value());
+  const ActionValues& v = **values;
+  const int start = session.scenario().start();
+  const Action optimal = v.greedy[start];
+  CHECK(v.values[start][static_cast<int>(optimal)] == doctest::Approx(475.0));
+  CHECK(std::isnan(v.values[start][static_cast<int>(Action::kUp)]));  // off the grid
+  REQUIRE(session.step(std::nullopt).ok());
+  CHECK(session.state().agent == session.scenario().move(start, optimal));
+  const auto evaluation = session.evaluation();
+  REQUIRE(evaluation.ok());
+  CHECK((*evaluation)->expected_return == doctest::Approx(475.0));
+
+  load(session, "paper-5x5", "tabular", tabular_params(Profile::kReference, 300));
+  REQUIRE(session.train(300).ok());
+  const auto learned = session.action_values();
+  REQUIRE(learned->has_value());
+  int nonzero = 0;
+  for (const auto& cell : (*learned)->values) {
+    for (double q : cell) nonzero += !std::isnan(q) && q != 0.0;
+  }
+  CHECK(nonzero > 0);
+}
+
+TEST_CASE("the forecast overlay is the true model's for methods without an estimate") {
+  Session session;
+  load(session, "ace", "optimum");
+  const std::vector<double> forecast = session.forecast(4);
+  CHECK(forecast == adversary_forecast(session.scenario(), session.state().adversaries, 4));
+  CHECK(session.planned_path().empty());
+  CHECK(session.transitions().empty());
+}
+
+TEST_CASE("replication i is the game of its unit seed, as `casevac run --seed` plays it") {
+  Session session;
+  load(session, "paper-5x5", "optimum");
+  REQUIRE(session.set_adversary(Movement::kRandom).ok());
+  REQUIRE(session.reset(3).ok());
+  std::vector<ReplicationUnit> units;
+  for (int i = 0; i < 6; ++i) {
+    const auto unit = session.replicate(i);
+    REQUIRE(unit.ok());
+    CHECK(unit->seed == derive_seed(3, "replication/" + std::to_string(i)));
+    units.push_back(*unit);
+  }
+  // Unit 2 replayed by hand.
+  auto model = ExactModel::build(session.scenario(), default_rules(session.scenario()));
+  auto solution = solve_optimum(*model);
+  OptimalMethod optimal(*model, *solution);
+  Rng adversary = Rng::stream(units[2].seed, "adversary");
+  Rng own = Rng::stream(units[2].seed, "method");
+  const State end =
+      play_episode(session.scenario(), default_rules(session.scenario()), optimal, adversary, own)
+          .final_state;
+  CHECK(units[2].reward == end.score);
+  CHECK(units[2].steps == end.t);
+  const ReplicationSummary summary = summarize_replications(units);
+  CHECK(summary.replications == 6);
+  CHECK(summary.successes == 6);  // the optimum never gets caught on the 5x5 ring
+  double reward = 0;
+  for (const auto& u : units) reward += u.reward;
+  CHECK(summary.mean_reward == doctest::Approx(reward / 6));
+  CHECK(summary.mean_regret == doctest::Approx(units[0].optimum - reward / 6));
+  CHECK(std::isnan(summarize_replications({}).mean_reward));
+}
+
+TEST_CASE("a tabular replication is the CLI's trial of its unit seed") {
+  Session session;
+  load(session, "paper-5x5", "tabular", tabular_params(Profile::kReference, 40));
+  const auto unit = session.replicate(1);
+  REQUIRE(unit.ok());
+  const Scenario& scenario = session.scenario();
+  const TabularConfig config = tabular_config(Profile::kReference, scenario, 40);
+  auto model = ExactModel::build(scenario, tabular_rules(scenario, config));
+  const double optimum = solve_optimum(*model)->expected_return;
+  const auto trial = run_tabular_trial(scenario, config, unit->seed, *model, optimum);
+  CHECK(unit->steps == trial->steps);
+  CHECK(unit->success == trial->greedy.successful);
+  CHECK(unit->optimum == 294.0);
+  CHECK(session.epochs_done() == 0);  // the session's own trial is untouched
+}
+
+TEST_CASE("the adversary override follows the validator") {
+  Session session;
+  load(session, "ace", "optimum");
+  const auto refused = session.set_adversary(Movement::kClockwise);
+  REQUIRE_FALSE(refused.ok());
+  CHECK(refused.error().message.find("clockwise needs a territory that is a simple loop") !=
+        std::string::npos);
+  CHECK_FALSE(session.adversary_override().has_value());
+  load(session, "paper-5x5", "optimum");
+  REQUIRE(session.set_adversary(Movement::kCounterclockwise).ok());
+  CHECK(session.scenario().patrol(0).movement() == Movement::kCounterclockwise);
+  CHECK(session.loaded_scenario().patrol(0).movement() == Movement::kClockwise);
+  CHECK(session.optimum()->expected_return == 294.0);
+  REQUIRE(session.set_adversary(std::nullopt).ok());
+  CHECK(session.scenario().patrol(0).movement() == Movement::kClockwise);
 }
