@@ -11,7 +11,7 @@ as_root() {
 
 packages=(cmake g++ make git python3 dpkg-dev
           libeigen3-dev libglpk-dev doctest-dev libcli11-dev nlohmann-json3-dev
-          emscripten node-acorn parallel)
+          emscripten node-acorn parallel chromium)
 missing=()
 for package in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" ||
@@ -49,4 +49,13 @@ SOURCES
   rm -rf "$glpk_dir"
   mv "$work"/glpk-5.0 "$glpk_dir"
   rm -rf "$work"
+fi
+
+# npm packages (package-lock.json): uPlot for the page's charts, playwright-core for the browser
+# tests. Reinstalled when node_modules is missing or was installed from another lock file.
+stamp=node_modules/.casevac-package-lock.json
+if ! cmp -s package-lock.json "$stamp"; then
+  echo "setup: installing the npm packages (npm ci)"
+  npm ci --no-audit --no-fund --loglevel=error >/dev/null
+  cp package-lock.json "$stamp"
 fi

@@ -28,10 +28,22 @@ foreach(_file ${_scenarios} "${CMAKE_SOURCE_DIR}/assets/paper-results.json")
     COMMAND ${CMAKE_COMMAND} -E copy_if_different "${_file}" "${CASEVAC_SITE_DIR}/${_relative}"
     DEPENDS "${_file}" VERBATIM)
 endforeach()
+# uPlot (npm, package-lock.json) is served from the build: the page needs no CDN.
+set(_uplot "${CMAKE_SOURCE_DIR}/node_modules/uplot/dist")
+if(NOT EXISTS "${_uplot}/uPlot.iife.min.js")
+  message(FATAL_ERROR "${_uplot}/uPlot.iife.min.js is missing: run scripts/setup.sh (npm ci)")
+endif()
+foreach(_name uPlot.iife.min.js uPlot.min.css)
+  list(APPEND _outputs "${CASEVAC_SITE_DIR}/vendor/${_name}")
+  add_custom_command(OUTPUT "${CASEVAC_SITE_DIR}/vendor/${_name}"
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different "${_uplot}/${_name}" "${CASEVAC_SITE_DIR}/vendor/${_name}"
+    DEPENDS "${_uplot}/${_name}" VERBATIM)
+endforeach()
 add_custom_target(casevac_site ALL DEPENDS ${_outputs})
 add_dependencies(casevac_web casevac_site)
 
-# Report the bundle size (HTML + JS + wasm) after every build of the module.
+# Report the bundle size (HTML + JS + CSS + wasm, vendor/ included) after every build of the
+# module and of the static files.
 add_custom_command(TARGET casevac_web POST_BUILD
   COMMAND ${CMAKE_COMMAND} -DSITE=${CASEVAC_SITE_DIR} -P "${CMAKE_CURRENT_SOURCE_DIR}/bundle_size.cmake"
   VERBATIM)

@@ -1,5 +1,7 @@
-# Prints the page's bundle size: every .html, .js, .mjs, .css and .wasm file in SITE.
-file(GLOB _files "${SITE}/*.html" "${SITE}/*.js" "${SITE}/*.mjs" "${SITE}/*.css" "${SITE}/*.wasm")
+# Prints the page's bundle size: every .html, .js, .mjs, .css and .wasm file in SITE and
+# SITE/vendor (the scenario and results JSON are data, not bundle).
+file(GLOB _files "${SITE}/*.html" "${SITE}/*.js" "${SITE}/*.mjs" "${SITE}/*.css" "${SITE}/*.wasm"
+     "${SITE}/vendor/*.js" "${SITE}/vendor/*.css")
 set(_total 0)
 foreach(_file ${_files})
   file(SIZE "${_file}" _size)

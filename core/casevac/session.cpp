@@ -353,6 +353,7 @@ void Session::install(const MethodEntry& entry, const MethodParams& params,
   entry_ = &entry;
   params_ = params;
   method_ = std::move(method);
+  replications_.clear();
   if (!scenario_) return;
   shown_rules_ = shown_game_rules(*scenario_, method_->rules());
   visits_.assign(scenario_->grid().cell_count(), 0);
@@ -449,9 +450,12 @@ uint64_t Session::replication_seed(int index) const {
   return derive_seed(seed_, "replication/" + std::to_string(index));
 }
 
-Result<ReplicationUnit> Session::replicate(int index) {
+Result<ReplicationUnit> Session::replicate_next() {
   CASEVAC_CHECK_OK(ready());
-  return method_->replicate(replication_seed(index));
+  const int index = static_cast<int>(replications_.size());
+  CASEVAC_TRY(ReplicationUnit unit, method_->replicate(replication_seed(index)));
+  replications_.push_back(unit);
+  return unit;
 }
 
 }  // namespace casevac

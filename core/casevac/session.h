@@ -245,8 +245,11 @@ class Session {
 
   /// The unit seed of replication `index`: derive_seed(seed(), "replication/<index>").
   uint64_t replication_seed(int index) const;
-  /// Replication `index` of the current setting (independent of the shown trial).
-  Result<ReplicationUnit> replicate(int index);
+  /// Runs the next replication of the current setting (independent of the shown trial) and
+  /// keeps it; a new trial, method or scenario clears them.
+  Result<ReplicationUnit> replicate_next();
+  const std::vector<ReplicationUnit>& replications() const { return replications_; }
+  ReplicationSummary replication_summary() const { return summarize_replications(replications_); }
 
  private:
   Result<Ok> use_scenario(std::unique_ptr<const Scenario> loaded, std::optional<Movement> movement);
@@ -269,6 +272,7 @@ class Session {
   Rng adversary_rng_;
   Rng method_rng_;
   std::vector<int64_t> visits_;
+  std::vector<ReplicationUnit> replications_;
 };
 
 }  // namespace casevac

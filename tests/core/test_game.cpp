@@ -216,8 +216,9 @@ TEST_CASE("the adversary forecast is each adversary's exact marginal, step by st
     for (int t = 1; t <= steps; ++t) {
       std::map<AdversaryCells, double> next;
       for (const auto& [cells_now, p] : joint) {
+        const double weight = p;  // clang 14 cannot capture structured bindings
         for_each_adversary_outcome(s, rules, cells_now, [&](const AdversaryCells& c, double q) {
-          next[c] += p * q;
+          next[c] += weight * q;
         });
       }
       joint = std::move(next);

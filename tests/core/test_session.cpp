@@ -178,7 +178,7 @@ TEST_CASE("manual play needs the user's moves") {
         "manual play: choose a move (arrow keys or the move buttons)");
   REQUIRE(session.step(Action::kRight).ok());
   CHECK(session.state().agent == 1);
-  CHECK(session.replicate(0).error().message == "manual play has no replications: choose a method");
+  CHECK(session.replicate_next().error().message == "manual play has no replications: choose a method");
   CHECK(session.train(1).error().message == "method 'manual' does not learn: nothing to train");
   CHECK_FALSE(session.action_values()->has_value());
 }
@@ -225,13 +225,13 @@ TEST_CASE("replication i is the game of its unit seed, as `casevac run --seed` p
   load(session, "paper-5x5", "optimum");
   REQUIRE(session.set_adversary(Movement::kRandom).ok());
   REQUIRE(session.reset(3).ok());
-  std::vector<ReplicationUnit> units;
   for (int i = 0; i < 6; ++i) {
-    const auto unit = session.replicate(i);
+    const auto unit = session.replicate_next();
     REQUIRE(unit.ok());
     CHECK(unit->seed == derive_seed(3, "replication/" + std::to_string(i)));
-    units.push_back(*unit);
   }
+  const std::vector<ReplicationUnit> units = session.replications();
+  REQUIRE(units.size() == 6);
   // Unit 2 replayed by hand.
   auto model = ExactModel::build(session.scenario(), default_rules(session.scenario()));
   auto solution = solve_optimum(*model);
@@ -243,7 +243,7 @@ TEST_CASE("replication i is the game of its unit seed, as `casevac run --seed` p
           .final_state;
   CHECK(units[2].reward == end.score);
   CHECK(units[2].steps == end.t);
-  const ReplicationSummary summary = summarize_replications(units);
+  const ReplicationSummary summary = session.replication_summary();
   CHECK(summary.replications == 6);
   CHECK(summary.successes == 6);  // the optimum never gets caught on the 5x5 ring
   double reward = 0;
@@ -251,12 +251,15 @@ TEST_CASE("replication i is the game of its unit seed, as `casevac run --seed` p
   CHECK(summary.mean_reward == doctest::Approx(reward / 6));
   CHECK(summary.mean_regret == doctest::Approx(units[0].optimum - reward / 6));
   CHECK(std::isnan(summarize_replications({}).mean_reward));
+  REQUIRE(session.reset(3).ok());
+  CHECK(session.replications().empty());
 }
 
 TEST_CASE("a tabular replication is the CLI's trial of its unit seed") {
   Session session;
   load(session, "paper-5x5", "tabular", tabular_params(Profile::kReference, 40));
-  const auto unit = session.replicate(1);
+  REQUIRE(session.replicate_next().ok());
+  const auto unit = session.replicate_next();
   REQUIRE(unit.ok());
   const Scenario& scenario = session.scenario();
   const TabularConfig config = tabular_config(Profile::kReference, scenario, 40);

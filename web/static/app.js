@@ -1,89 +1,420 @@
-// The page: talks to the worker, keeps the trail, draws, and wires the controls.
-import { drawBoard } from './board.js';
-
-const worker = new Worker(new URL('./worker.js', import.meta.url), { type: 'module' });
-const pending = new Map();
-let nextId = 0;
-function call(cmd, args = {}) {
-  const id = nextId++;
-  return new Promise((resolve) => {
-    pending.set(id, resolve);
-    worker.postMessage({ id, cmd, args });
-  });
-}
-worker.onmessage = ({ data }) => {
-  const resolve = pending.get(data.id);
-  pending.delete(data.id);
-  resolve(data);
-};
+// The page: the setting form, the shown game (play, pause, step, reset, manual moves), training
+// with live charts, overlays, replications, the share link and command line. The module runs in
+// the worker (client.js); this thread only draws.
+import { call, cancel } from './client.js';
+import { cellAt, drawBoard } from './board.js';
+import { TrainingCharts, drawTransitions } from './charts.js';
+import { commandLine, decodeHash, encodeHash, publishedFigure } from './share.js';
+import { Editor } from './editor.js';
+import { Compare } from './compare.js';
 
 const $ = (id) => document.getElementById(id);
-const view = { scenario: null, snapshot: null, trail: [], timer: null };
+const kForecastSteps = 12;
+const actionNames = ['up', 'right', 'down', 'left'];
 
-function render() {
-  if (!view.scenario) return;
-  drawBoard($('board'), view.scenario, view.snapshot, view.trail);
-  const s = view.snapshot;
-  $('status').textContent = `t = ${s.t}   score = ${s.score}   status: ${s.status}`;
+const help = {
+  tabular: 'Tabular Q-learning keeps one value Q(s, a) per situation (UAV cell and casualties picked up) and move, and learns it by playing the game over and over: after each move, Q moves toward the reward it got plus the best value of where the UAV landed. Early epochs explore at random (epsilon near 1); epsilon decays until the UAV just follows its best values. The table never sees the adversaries, so against a random adversary a learned route cannot dodge. Train, then Play the learned (greedy) policy. The reference profile is the authors\' code, bugs included; paper is the method as the paper describes it.',
+  dqn: 'Deep Q-learning replaces the table by a small neural network that maps the grid to the four moves\' values, trained from a replay memory of recent moves (the paper\'s Keras model, rewritten in C++). Not in this build yet.',
+  online: 'Online optimization needs no training: before the game the UAV watches the adversary for k moves and counts its transitions. At every step it forecasts where the adversaries may be (the cloud p_i^t), solves a small integer program for the cheapest route (each step costs, casualties pay, risk costs phi times p_i^t), flies the first move of the plan and plans again. Not in this build yet.',
+  optimum: 'The exact optimum: value iteration over every state of the game (UAV cell, adversary cells, casualties picked up) gives the best possible expected return and the moves that reach it. It sees where the adversaries are and knows how they move, so it detours only when a capture is possible. It is the yardstick for the other methods.',
+  manual: 'You fly: the arrow keys or the buttons move the UAV one cell; the adversaries move after each of your moves. The cloud shows where they may be next.',
+};
+
+const app = {
+  methods: [], results: null, texts: new Map(), optimum: null, scenario: null, snapshot: null,
+  trail: [], moves: [], trained: false, overlays: {}, busy: false, playing: false,
+  setting: null, customJson: null, lastError: '',
+};
+let charts = null;
+let editor = null;
+let compare = null;
+let readyResolve;
+const ready = new Promise((resolve) => { readyResolve = resolve; });
+
+// ---------------------------------------------------------------------------------------------
+// The setting
+
+const entryOf = (name) => app.methods.find((m) => m.name === name);
+
+function readSetting() {
+  return {
+    scenario: $('scenario').value, method: $('method').value, profile: $('profile').value,
+    adversary: $('adversary').value, epochs: Number($('epochs').value),
+    observations: Number($('observations').value), phi: Number($('phi').value),
+    seed: $('seed').value.trim(), customJson: app.customJson,
+  };
+}
+
+function writeSetting(s) {
+  $('scenario').value = s.scenario;
+  $('method').value = s.method;
+  $('profile').value = s.profile;
+  $('adversary').value = s.adversary;
+  $('epochs').value = s.epochs;
+  $('observations').value = s.observations;
+  $('phi').value = s.phi;
+  $('seed').value = s.seed;
+  if (s.customJson) app.customJson = s.customJson;
+}
+
+async function scenarioText(name) {
+  if (name === 'custom') return app.customJson;
+  if (!app.texts.has(name)) app.texts.set(name, await (await fetch(`assets/scenarios/${name}.json`)).text());
+  return app.texts.get(name);
 }
 
 function showError(message) {
-  $('error').textContent = message ?? '';
+  app.lastError = message ?? '';
+  $('error').textContent = app.lastError;
 }
 
-async function loadScenario(name) {
+function updateControls() {
+  const entry = entryOf(app.setting?.method);
+  const busy = app.busy;
+  for (const id of ['scenario', 'method', 'adversary', 'seed']) $(id).disabled = busy;
+  $('profile').disabled = busy || !entry?.usesProfile;
+  $('epochs').disabled = busy || !entry?.learns;
+  $('observations').disabled = busy || !entry?.usesObservations;
+  $('phi').disabled = busy || !entry?.usesObservations;
+  const ongoing = app.snapshot?.status === 'ongoing';
+  const trainedOut = app.snapshot && app.snapshot.epochsDone >= app.snapshot.epochs;
+  $('train').disabled = busy || !entry?.learns || trainedOut;
+  $('play').disabled = busy || !ongoing || app.setting?.method === 'manual';
+  $('step').disabled = busy || !ongoing || app.setting?.method === 'manual';
+  $('reset').disabled = busy;
+  $('rep-run').disabled = busy || app.setting?.method === 'manual';
+  $('manual-pad').hidden = app.setting?.method !== 'manual';
+  for (const b of $('manual-pad').querySelectorAll('button')) b.disabled = busy || !ongoing;
+  $('play').textContent = app.playing ? 'Pause' : 'Play';
+  $('method-help').textContent = help[app.setting?.method] ?? '';
+}
+
+/// Applies the form's setting in the worker: a new trial (untrained) with the seed.
+async function applySetting() {
   stop();
-  const json = await (await fetch(`assets/scenarios/${name}.json`)).text();
-  const reply = await call('load', { json });
-  showError(reply.error);
-  if (reply.error) return;
-  view.scenario = reply.scenario;
-  await reset();
-  const optimum = await call('optimum');
-  $('optimum').textContent = optimum.error
-    ? `Exact optimum unavailable: ${optimum.error}`
-    : `Exact optimum: expected return ${optimum.expected_return.toFixed(3)}, success probability ${optimum.success_probability.toFixed(4)} (${optimum.states} states)`;
-}
-
-async function reset() {
-  const reply = await call('reset', { seed: Number($('seed').value) || 0 });
-  view.snapshot = reply.snapshot;
-  view.trail = [reply.snapshot.agent];
-  render();
-}
-
-async function stepOnce() {
-  if (!view.snapshot || view.snapshot.status !== 'ongoing') {
-    stop();
-    return;
+  const setting = readSetting();
+  const json = await scenarioText(setting.scenario);
+  if (!json) {
+    showError('No custom scenario yet: build one in the scenario editor below.');
+    return false;
   }
-  const reply = await call('step', { action: -1 });
-  showError(reply.error);
-  view.snapshot = reply.snapshot;
-  view.trail.push(reply.snapshot.agent);
+  const reply = await call('configure', {
+    view: 'main', json, adversary: setting.adversary, method: setting.method, seed: setting.seed,
+    params: { profile: setting.profile, epochs: setting.epochs, observations: setting.observations, phi: setting.phi },
+  });
+  if (reply.error) {
+    showError(reply.error);
+    if (app.setting) writeSetting(app.setting);  // back to the setting in force
+    updateControls();
+    return false;
+  }
+  showError('');
+  app.setting = setting;
+  app.scenario = reply.scenario;
+  startGame(reply.snapshot);
+  app.trained = false;
+  charts.clear();
+  clearReplications();
+  $('evaluation').textContent = '';
+  $('optimum').textContent = 'Exact optimum: computing...';
+  call('optimum', { view: 'main' }).then((optimum) => {
+    app.optimum = optimum.error ? null : optimum;
+    $('optimum').textContent = optimum.error
+      ? `Exact optimum unavailable: ${optimum.error}`
+      : `Exact optimum: expected return ${optimum.expected_return.toFixed(3)}, success probability ${optimum.success_probability.toFixed(4)} (${optimum.states} states)`;
+    $('rep-optimum').textContent = optimum.error ? 'unavailable' : optimum.expected_return.toFixed(3);
+  });
+  await refresh();
+  compare.setScenario(json, setting);
+  return true;
+}
+
+function startGame(snapshot) {
+  app.snapshot = snapshot;
+  app.trail = [snapshot.agent];
+  app.moves = [];
+}
+
+// ---------------------------------------------------------------------------------------------
+// The shown game
+
+async function refresh() {
+  app.overlays = await call('overlays', { view: 'main', steps: kForecastSteps });
   render();
+  updateShare();
+  updateControls();
+}
+
+function render() {
+  if (!app.scenario || !app.snapshot) return;
+  const show = {
+    forecast: $('show-forecast').checked, plan: $('show-plan').checked, values: $('show-values').checked,
+    visits: $('show-visits').checked, trail: $('show-trail').checked,
+  };
+  drawBoard($('board'), {
+    scenario: app.scenario, snapshot: app.snapshot, trail: app.trail, overlays: app.overlays, show,
+    forecastStep: Number($('forecast-step').value),
+  });
+  const s = app.snapshot;
+  const training = s.epochs ? `   training: ${s.epochsDone}/${s.epochs} epochs` : '';
+  $('status').textContent = `t = ${s.t}   score = ${s.score}   status: ${s.status}${training}`;
+  const notes = [];
+  if (show.values && !app.overlays.actionValues) notes.push('This method has no action values.');
+  if (show.forecast) notes.push(app.overlays.transitions?.length
+    ? 'The cloud comes from the planner\'s estimated matrix.'
+    : 'The cloud comes from the true adversary model.');
+  $('overlay-note').textContent = notes.join(' ');
+  $('transitions-note').hidden = Boolean(app.overlays.transitions?.length);
+  drawTransitions($('chart-transitions'), app.overlays.transitions);
+}
+
+async function stepOnce(action = -1) {
+  if (app.snapshot?.status !== 'ongoing') return false;
+  const reply = await call('step', { view: 'main', action });
+  showError(reply.error);
+  if (reply.error) return false;
+  app.snapshot = reply.snapshot;
+  app.trail.push(reply.snapshot.agent);
+  if (app.setting.method === 'manual') app.moves.push(action);
+  await refresh();
+  return app.snapshot.status === 'ongoing';
 }
 
 function stop() {
-  clearInterval(view.timer);
-  view.timer = null;
-  $('play').textContent = 'Play';
+  app.playing = false;
+  updateControls();
 }
 
-function togglePlay() {
-  if (view.timer) return stop();
-  view.timer = setInterval(stepOnce, 250);
-  $('play').textContent = 'Pause';
+async function togglePlay() {
+  if (app.playing) return stop();
+  if ($('play').disabled) return undefined;
+  app.playing = true;
+  updateControls();
+  while (app.playing) {
+    const started = performance.now();
+    if (!(await stepOnce())) break;
+    const wait = 1000 / Number($('speed').value) - (performance.now() - started);
+    await new Promise((resolve) => setTimeout(resolve, Math.max(0, wait)));
+  }
+  return stop();
 }
 
-$('scenario').addEventListener('change', (e) => loadScenario(e.target.value));
-$('reset').addEventListener('click', () => { stop(); reset(); });
-$('step').addEventListener('click', stepOnce);
-$('play').addEventListener('click', togglePlay);
-document.addEventListener('keydown', (e) => {
-  if (e.target instanceof HTMLInputElement || e.target instanceof HTMLSelectElement) return;
-  if (e.key === ' ') { e.preventDefault(); togglePlay(); }
-  if (e.key === 's') stepOnce();
-});
+async function newGame() {
+  const reply = await call('newGame', { view: 'main' });
+  startGame(reply.snapshot);
+  await refresh();
+}
 
-loadScenario($('scenario').value);
+// ---------------------------------------------------------------------------------------------
+// Training
+
+function setBusy(busy, text = '') {
+  app.busy = busy;
+  $('progress-row').hidden = !busy;
+  $('progress-text').textContent = text;
+  updateControls();
+}
+
+async function train() {
+  stop();
+  setBusy(true, 'training...');
+  let pendingFrame = false;
+  const reply = await call('train', { view: 'main' }, ({ episodes }) => {
+    charts.append(episodes);
+    $('progress').value = episodes.epochsDone / episodes.epochs;
+    $('progress-text').textContent = `epoch ${episodes.epochsDone} of ${episodes.epochs}`;
+    if (!pendingFrame) {
+      pendingFrame = true;
+      requestAnimationFrame(() => { pendingFrame = false; charts.redraw(); });
+    }
+  });
+  charts.redraw();
+  setBusy(false);
+  if (reply.error) return showError(reply.error);
+  app.trained = true;
+  await newGame();
+  const { evaluation } = await call('evaluation', { view: 'main' });
+  $('evaluation').textContent = evaluation && !evaluation.error
+    ? `Learned policy, scored exactly: expected return ${evaluation.expected_return === null ? 'none (it may never end)' : evaluation.expected_return.toFixed(3)}, success probability ${evaluation.success_probability.toFixed(4)}`
+    : '';
+  return undefined;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Replications
+
+function effectiveMovement() {
+  const movements = new Set(app.scenario?.adversaries.map((a) => a.movement));
+  return movements.size === 1 ? [...movements][0] : 'mixed';
+}
+
+function clearReplications() {
+  for (const id of ['rep-successes', 'rep-reward', 'rep-regret']) $(id).textContent = '-';
+  const figure = publishedFigure(app.results, app.setting, effectiveMovement());
+  $('rep-paper').textContent = figure ? `Table ${figure.table}: ${figure.text}` : 'no published figure for this setting';
+  $('rep-note').textContent = figure && app.setting.profile === 'paper'
+    ? 'The published figures come from the authors\' code: compare them with the reference profile.' : '';
+}
+
+const fixed = (x, d = 2) => (x === null || x === undefined ? 'N/A' : x.toFixed(d));
+
+async function replicate() {
+  stop();
+  const count = Math.max(1, Math.min(1000, Number($('rep-count').value) || 1));
+  clearReplications();
+  setBusy(true, 'replicating...');
+  const first = await call('replicationSeed', { view: 'main', index: 0 });
+  let done = 0;
+  const show = (summary) => {
+    $('rep-successes').textContent = `${summary.successes} of ${summary.replications}`;
+    $('rep-reward').textContent = fixed(summary.mean_reward);
+    $('rep-regret').textContent = fixed(summary.mean_regret);
+  };
+  const reply = await call('replicate', { view: 'main', count }, ({ summary }) => {
+    done += 1;
+    $('progress').value = done / count;
+    $('progress-text').textContent = `replication ${done} of ${count}`;
+    show(summary);
+  });
+  setBusy(false);
+  if (reply.error) return showError(reply.error);
+  show(reply.summary);
+  const line = commandLine({ ...app.setting, seed: first.seed }, entryOf(app.setting.method));
+  const unit = entryOf(app.setting.method).learns ? 'trial (its greedy policy scored exactly)' : 'game';
+  $('rep-note').textContent = `${$('rep-note').textContent} Each replication is one ${unit} with its own seed; replication 0 is: ${line}`.trim();
+  return undefined;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sharing
+
+function updateShare() {
+  if (!app.setting) return;
+  const hash = encodeHash(app.setting, { trained: app.trained, t: app.snapshot?.t, moves: app.moves });
+  history.replaceState(null, '', hash);
+  $('share-link').value = location.href;
+  const line = commandLine(app.setting, entryOf(app.setting.method));
+  const trainedNote = entryOf(app.setting.method)?.learns ? '\n# trains as the page does (same wins and steps per epoch), then scores the learned policy exactly' : '';
+  $('command-line').textContent = line ? line + trainedNote : 'Manual play has no command line.';
+}
+
+/// Opens the run a hash describes: the setting, the training, then the shown game's moves.
+async function restore(decoded) {
+  writeSetting(decoded.setting);
+  if (!(await applySetting())) return;
+  if (decoded.run.trained && entryOf(app.setting.method)?.learns) await train();
+  if (decoded.run.moves.length) {
+    for (const action of decoded.run.moves) await stepOnce(action);
+  } else {
+    for (let i = 0; i < decoded.run.t && app.snapshot.status === 'ongoing'; ++i) await stepOnce();
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Wiring
+
+function hoverText(cell) {
+  if (!cell || !app.scenario) return '';
+  const n = app.scenario.size;
+  const i = cell[0] * n + cell[1];
+  const parts = [`cell (${cell[0]}, ${cell[1]})`];
+  const values = app.overlays.actionValues;
+  if (values) {
+    const q = values.values[i].map((x, a) => (x === null ? null : `${actionNames[a]} ${x.toFixed(1)}`)).filter(Boolean);
+    parts.push(`Q: ${q.join(', ')}; greedy ${actionNames[values.greedy[i]]}`);
+  }
+  if (app.overlays.visits?.length) parts.push(`visits ${app.overlays.visits[i]}`);
+  const t = Number($('forecast-step').value);
+  if (t > 0 && app.overlays.forecast?.[t - 1]) parts.push(`cloud at t+${t}: ${(100 * app.overlays.forecast[t - 1][i]).toFixed(1)}%`);
+  return parts.join(' | ');
+}
+
+function wire() {
+  for (const id of ['scenario', 'method', 'profile', 'adversary', 'epochs', 'observations', 'phi', 'seed']) {
+    $(id).addEventListener('change', () => applySetting());
+  }
+  for (const id of ['show-forecast', 'show-plan', 'show-values', 'show-visits', 'show-trail']) {
+    $(id).addEventListener('change', render);
+  }
+  $('forecast-step').addEventListener('input', () => {
+    $('forecast-step-value').textContent = $('forecast-step').value;
+    render();
+  });
+  $('speed').addEventListener('input', () => { $('speed-value').textContent = `${$('speed').value} steps/s`; });
+  $('train').addEventListener('click', train);
+  $('play').addEventListener('click', togglePlay);
+  $('step').addEventListener('click', () => { stop(); stepOnce(); });
+  $('reset').addEventListener('click', () => applySetting());
+  $('cancel').addEventListener('click', () => cancel());
+  $('rep-run').addEventListener('click', replicate);
+  $('copy-link').addEventListener('click', () => navigator.clipboard?.writeText($('share-link').value));
+  for (const b of $('manual-pad').querySelectorAll('button')) {
+    b.addEventListener('click', () => stepOnce(Number(b.dataset.action)));
+  }
+  $('board').addEventListener('mousemove', (e) => {
+    $('hover').textContent = hoverText(cellAt($('board'), app.scenario?.size ?? 1, e));
+  });
+  $('board').addEventListener('mouseleave', () => { $('hover').textContent = ''; });
+  new ResizeObserver(() => render()).observe($('board'));
+  const arrows = { ArrowUp: 0, ArrowRight: 1, ArrowDown: 2, ArrowLeft: 3 };
+  document.addEventListener('keydown', (e) => {
+    const t = e.target;
+    if (t instanceof HTMLInputElement || t instanceof HTMLSelectElement || t instanceof HTMLButtonElement ||
+        t instanceof HTMLTextAreaElement || e.ctrlKey || e.metaKey || e.altKey) return;
+    if (e.key === ' ') { e.preventDefault(); togglePlay(); }
+    if (e.key === 's' && !$('step').disabled) { stop(); stepOnce(); }
+    if (e.key in arrows && app.setting?.method === 'manual' && !app.busy) {
+      e.preventDefault();
+      stepOnce(arrows[e.key]);
+    }
+  });
+}
+
+function fillMethods() {
+  const select = $('method');
+  for (const m of app.methods) {
+    const option = new Option(m.available ? m.label : `${m.label} (not in this build)`, m.name);
+    option.disabled = !m.available;
+    if (!m.available) option.title = 'not in this build';
+    select.add(option);
+  }
+}
+
+async function main() {
+  charts = new TrainingCharts($('chart-returns'), $('chart-success'));
+  const hello = await call('hello');
+  app.methods = hello.methods;
+  fillMethods();
+  app.results = await (await fetch('assets/paper-results.json')).json();
+  compare = new Compare(app.methods, { call, cancel, drawBoard });
+  editor = new Editor({
+    call, drawBoard,
+    current: () => app.scenario,
+    use: async (json) => {
+      app.customJson = json;
+      $('scenario').value = 'custom';
+      return applySetting();
+    },
+  });
+  wire();
+  const decoded = decodeHash(location.hash);
+  if (decoded) await restore(decoded);
+  else {
+    writeSetting({ scenario: 'paper-5x5', method: 'optimum', profile: 'reference', adversary: 'scenario',
+      epochs: 1000, observations: 8, phi: 100000, seed: '1' });
+    await applySetting();
+  }
+  readyResolve();
+}
+
+// A small hook for the browser tests (and curious readers): the state of the shown game.
+window.casevacApp = {
+  ready,
+  get snapshot() { return app.snapshot; },
+  get scenario() { return app.scenario; },
+  get busy() { return app.busy; },
+  get playing() { return app.playing; },
+  get lastError() { return app.lastError; },
+};
+
+main();

@@ -1,51 +1,192 @@
-// Draws a scenario and a game snapshot on a canvas.
-const colours = {
-  grid: '#d7dbe2', territory: '#f6d3d0', reward: '#3a9d5d', collected: '#b9dcc5',
-  exit: '#e0b43c', start: '#9fb7e6', agent: '#1f5fd1', adversary: '#c62828', trail: '#1f5fd1',
+// Draws a scenario, a game snapshot and the overlays on a canvas (device-pixel sharp).
+export const colours = {
+  background: '#ffffff', grid: '#d5dae1', territory: '#f7d9d6', reward: '#2e8b57',
+  collected: '#bfe0cc', exit: '#e3b23c', start: '#a9c2ee', agent: '#1f5fd1', adversary: '#c62828',
+  trail: '#1f5fd1', arrow: '#27303d', plan: '#7b2cbf', forecast: '198, 40, 40', visits: '31, 95, 209',
 };
 
-export function drawBoard(canvas, scenario, snapshot, trail) {
+const arrowAngles = [-Math.PI / 2, 0, Math.PI / 2, Math.PI];  // up, right, down, left
+
+/// The canvas's backing store follows its CSS size and the device pixel ratio.
+function fitCanvas(canvas) {
+  const ratio = window.devicePixelRatio || 1;
+  const size = Math.max(1, Math.round(canvas.clientWidth * ratio));
+  if (canvas.width !== size || canvas.height !== size) {
+    canvas.width = size;
+    canvas.height = size;
+  }
+  return size;
+}
+
+/// The grid cell [row, col] under a mouse event, or null.
+export function cellAt(canvas, n, event) {
+  const rect = canvas.getBoundingClientRect();
+  const col = Math.floor(((event.clientX - rect.left) / rect.width) * n);
+  const row = Math.floor(((event.clientY - rect.top) / rect.height) * n);
+  return row >= 0 && row < n && col >= 0 && col < n ? [row, col] : null;
+}
+
+// Blue (low) to teal to amber (high), for action values.
+function valueColour(x) {
+  const stops = [[68, 1, 84], [33, 145, 140], [253, 231, 37]];
+  const f = Math.min(1, Math.max(0, x)) * (stops.length - 1);
+  const i = Math.min(stops.length - 2, Math.floor(f));
+  const u = f - i;
+  const mix = stops[i].map((c, k) => Math.round(c + u * (stops[i + 1][k] - c)));
+  return `rgba(${mix.join(',')}, 0.55)`;
+}
+
+/// view: {scenario, snapshot, trail, overlays: {forecast, forecastStep, actionValues, visits,
+/// plannedPath}, show: {forecast, values, visits, plan, trail}}.
+export function drawBoard(canvas, view) {
+  const { scenario, snapshot } = view;
+  const show = view.show ?? {};
+  const overlays = view.overlays ?? {};
+  const side = fitCanvas(canvas);
   const ctx = canvas.getContext('2d');
   const n = scenario.size;
-  const cell = canvas.width / n;
+  const cell = side / n;
+  const index = ([row, col]) => row * n + col;
+  const centre = ([row, col]) => [(col + 0.5) * cell, (row + 0.5) * cell];
   const fill = ([row, col], colour, inset = 0) => {
     ctx.fillStyle = colour;
     ctx.fillRect(col * cell + inset, row * cell + inset, cell - 2 * inset, cell - 2 * inset);
   };
-  ctx.clearRect(0, 0, canvas.width, canvas.height);
+  const forEachCell = (visit) => {
+    for (let row = 0; row < n; ++row) for (let col = 0; col < n; ++col) visit([row, col], row * n + col);
+  };
+
+  ctx.fillStyle = colours.background;
+  ctx.fillRect(0, 0, side, side);
   for (const adversary of scenario.adversaries) {
     for (const c of adversary.territory.cells) fill(c, colours.territory);
   }
+  if (show.visits && overlays.visits?.length) {
+    const top = Math.log1p(Math.max(...overlays.visits));
+    forEachCell((c, i) => {
+      if (overlays.visits[i] > 0 && top > 0) {
+        fill(c, `rgba(${colours.visits}, ${(0.08 + 0.6 * Math.log1p(overlays.visits[i]) / top).toFixed(3)})`);
+      }
+    });
+  }
+  const values = show.values ? overlays.actionValues : null;
+  if (values) {
+    const best = values.values.map((q) => Math.max(...q.filter((x) => x !== null)));
+    const finite = best.filter(Number.isFinite);
+    const lo = Math.min(...finite);
+    const hi = Math.max(...finite);
+    forEachCell((c, i) => {
+      if (Number.isFinite(best[i])) fill(c, valueColour(hi > lo ? (best[i] - lo) / (hi - lo) : 0.5));
+    });
+  }
+  const exits = new Set(scenario.exits.map(index));
   for (const exit of scenario.exits) fill(exit, colours.exit, cell * 0.08);
   fill(scenario.start, colours.start, cell * 0.3);
   scenario.rewards.forEach((reward, i) => {
     fill(reward.cell, snapshot.collected[i] ? colours.collected : colours.reward, cell * 0.15);
   });
   ctx.strokeStyle = colours.grid;
-  ctx.lineWidth = 1;
+  ctx.lineWidth = Math.max(1, side / 600);
   for (let i = 0; i <= n; ++i) {
-    ctx.beginPath(); ctx.moveTo(i * cell, 0); ctx.lineTo(i * cell, canvas.height); ctx.stroke();
-    ctx.beginPath(); ctx.moveTo(0, i * cell); ctx.lineTo(canvas.width, i * cell); ctx.stroke();
+    ctx.beginPath(); ctx.moveTo(i * cell, 0); ctx.lineTo(i * cell, side); ctx.stroke();
+    ctx.beginPath(); ctx.moveTo(0, i * cell); ctx.lineTo(side, i * cell); ctx.stroke();
   }
-  if (trail.length > 1) {
+
+  // The adversary cloud p_i^t: t = 0 is where the adversaries are now.
+  if (show.forecast && overlays.forecast) {
+    const t = view.forecastStep ?? 1;
+    const p = t === 0 ? null : overlays.forecast[t - 1];
+    const probability = new Array(n * n).fill(0);
+    if (p) p.forEach((x, i) => { probability[i] = x; });
+    else for (const a of snapshot.adversaries) probability[index(a)] += 1;
+    ctx.textAlign = 'center';
+    ctx.textBaseline = 'middle';
+    ctx.font = `${Math.round(cell * 0.24)}px system-ui, sans-serif`;
+    forEachCell((c, i) => {
+      if (probability[i] <= 1e-9) return;
+      fill(c, `rgba(${colours.forecast}, ${(0.15 + 0.55 * Math.min(1, probability[i])).toFixed(3)})`, cell * 0.04);
+      if (cell > 34) {
+        ctx.fillStyle = '#5a0c0c';
+        const [x, y] = centre(c);
+        ctx.fillText(`${Math.round(100 * probability[i])}%`, x, y + cell * 0.32);
+      }
+    });
+  }
+
+  if (show.trail && view.trail?.length > 1) {
     ctx.strokeStyle = colours.trail;
     ctx.globalAlpha = 0.45;
     ctx.lineWidth = Math.max(2, cell * 0.12);
+    ctx.lineJoin = 'round';
     ctx.beginPath();
-    trail.forEach(([row, col], i) => {
-      const x = (col + 0.5) * cell;
-      const y = (row + 0.5) * cell;
+    view.trail.forEach((c, i) => {
+      const [x, y] = centre(c);
       if (i === 0) ctx.moveTo(x, y); else ctx.lineTo(x, y);
     });
     ctx.stroke();
     ctx.globalAlpha = 1;
   }
-  const disc = ([row, col], colour) => {
+
+  if (values) {
+    ctx.fillStyle = colours.arrow;
+    forEachCell((c, i) => {
+      if (exits.has(i) && snapshot.collected.every(Boolean)) return;
+      const [x, y] = centre(c);
+      const angle = arrowAngles[values.greedy[i]];
+      const r = cell * 0.26;
+      ctx.save();
+      ctx.translate(x, y);
+      ctx.rotate(angle);
+      ctx.beginPath();
+      ctx.moveTo(r, 0);
+      ctx.lineTo(-r * 0.5, r * 0.55);
+      ctx.lineTo(-r * 0.5, -r * 0.55);
+      ctx.closePath();
+      ctx.globalAlpha = 0.7;
+      ctx.fill();
+      ctx.restore();
+    });
+    ctx.globalAlpha = 1;
+  }
+
+  if (show.plan && overlays.plannedPath?.length) {
+    ctx.strokeStyle = colours.plan;
+    ctx.setLineDash([cell * 0.15, cell * 0.1]);
+    ctx.lineWidth = Math.max(2, cell * 0.06);
+    ctx.beginPath();
+    overlays.plannedPath.forEach((step, i) => {
+      const [x, y] = centre(step.cell);
+      if (i === 0) ctx.moveTo(x, y); else ctx.lineTo(x, y);
+    });
+    ctx.stroke();
+    ctx.setLineDash([]);
+    ctx.font = `bold ${Math.round(cell * 0.26)}px system-ui, sans-serif`;
+    ctx.textAlign = 'left';
+    ctx.textBaseline = 'top';
+    for (const step of overlays.plannedPath) {
+      const [row, col] = step.cell;
+      ctx.fillStyle = colours.plan;
+      ctx.fillText(`t${step.t}`, col * cell + cell * 0.06, row * cell + cell * 0.04);
+    }
+  }
+
+  const disc = (c, colour, radius, label) => {
+    const [x, y] = centre(c);
     ctx.fillStyle = colour;
     ctx.beginPath();
-    ctx.arc((col + 0.5) * cell, (row + 0.5) * cell, cell * 0.32, 0, 2 * Math.PI);
+    ctx.arc(x, y, cell * radius, 0, 2 * Math.PI);
     ctx.fill();
+    ctx.strokeStyle = '#ffffff';
+    ctx.lineWidth = Math.max(1.5, cell * 0.04);
+    ctx.stroke();
+    if (label && cell > 22) {
+      ctx.fillStyle = '#ffffff';
+      ctx.font = `bold ${Math.round(cell * 0.28)}px system-ui, sans-serif`;
+      ctx.textAlign = 'center';
+      ctx.textBaseline = 'middle';
+      ctx.fillText(label, x, y);
+    }
   };
-  for (const adversary of snapshot.adversaries) disc(adversary, colours.adversary);
-  disc(snapshot.agent, colours.agent);
+  snapshot.adversaries.forEach((a, k) => disc(a, colours.adversary, 0.3, snapshot.adversaries.length > 1 ? String(k + 1) : ''));
+  disc(snapshot.agent, colours.agent, 0.34, '');
 }

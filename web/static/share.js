@@ -1,0 +1,90 @@
+// The shareable URL hash, the equivalent `casevac run` command line, and the paper's published
+// figure for a setting (assets/paper-results.json).
+
+const base64url = {
+  encode: (text) => btoa(String.fromCharCode(...new TextEncoder().encode(text)))
+    .replace(/\+/g, '-').replace(/\//g, '_').replace(/=+$/, ''),
+  decode: (code) => new TextDecoder().decode(
+    Uint8Array.from(atob(code.replace(/-/g, '+').replace(/_/g, '/')), (c) => c.charCodeAt(0))),
+};
+
+const moveLetters = 'URDL';
+
+/// The hash of a run: the setting, whether the learner was trained, and the shown game (its
+/// length, or the moves of a manual game).
+export function encodeHash(setting, run) {
+  const fields = {
+    scenario: setting.scenario, method: setting.method, profile: setting.profile,
+    adversary: setting.adversary, epochs: setting.epochs, k: setting.observations, phi: setting.phi,
+    seed: setting.seed,
+  };
+  if (setting.scenario === 'custom') fields.custom = base64url.encode(setting.customJson);
+  if (run.trained) fields.trained = 1;
+  if (run.moves?.length) fields.moves = run.moves.map((a) => moveLetters[a]).join('');
+  else if (run.t) fields.t = run.t;
+  return '#' + new URLSearchParams(fields).toString();
+}
+
+/// The setting and run of a hash (null when the hash holds none).
+export function decodeHash(hash) {
+  const p = new URLSearchParams(hash.replace(/^#/, ''));
+  if (!p.has('scenario') || !p.has('method')) return null;
+  const setting = {
+    scenario: p.get('scenario'), method: p.get('method'), profile: p.get('profile') ?? 'reference',
+    adversary: p.get('adversary') ?? 'scenario', epochs: Number(p.get('epochs') ?? 1000),
+    observations: Number(p.get('k') ?? 8), phi: Number(p.get('phi') ?? 100000),
+    seed: p.get('seed') ?? '1',
+  };
+  if (setting.scenario === 'custom') setting.customJson = base64url.decode(p.get('custom') ?? '');
+  const moves = [...(p.get('moves') ?? '')].map((c) => moveLetters.indexOf(c)).filter((a) => a >= 0);
+  return { setting, run: { trained: p.get('trained') === '1', t: Number(p.get('t') ?? 0), moves } };
+}
+
+/// `casevac run ...` for the setting (null for a method without a command line).
+export function commandLine(setting, entry) {
+  if (!entry?.hasCli) return null;
+  const file = setting.scenario === 'custom' ? 'custom.json' : `assets/scenarios/${setting.scenario}.json`;
+  const parts = ['casevac run', `--scenario ${file}`, `--method ${setting.method}`];
+  if (entry.usesProfile) parts.push(`--profile ${setting.profile}`);
+  if (setting.adversary !== 'scenario') parts.push(`--adversary ${setting.adversary}`);
+  if (entry.learns) parts.push(`--epochs ${setting.epochs}`);
+  if (entry.usesObservations) parts.push(`--observations ${setting.observations}`, `--phi ${setting.phi}`);
+  parts.push(`--seed ${setting.seed}`);
+  return parts.join(' ');
+}
+
+/// The published figure matching a setting: {table, title, text} or null. `movement` is the
+/// adversaries' effective movement in the played scenario.
+export function publishedFigure(results, setting, movement) {
+  if (!results) return null;
+  const tables = Object.entries(results.tables).filter(([, t]) =>
+    t.method === setting.method && t.scenario === setting.scenario);
+  for (const [number, t] of tables) {
+    if (t.column_kind === 'observations') {
+      if (movement !== 'random') continue;
+      const column = t.columns.indexOf(setting.observations);
+      if (column < 0) continue;
+      return figure(number, t, column, `${t.columns[column]} observations`);
+    }
+    const column = t.columns.indexOf(movement);
+    if (column < 0) continue;
+    if (t.blocks) {
+      const block = t.blocks[String(setting.epochs)];
+      if (!block) continue;
+      const rows = Object.entries(block).map(([key, values]) => `${t.row_labels[key]}: ${format(values[column])}`);
+      return { table: number, title: t.title, text: `${setting.epochs} epochs, ${movement}: ${rows.join('; ')} (of ${t.trials})` };
+    }
+    if (t.observations !== undefined && t.observations !== setting.observations) continue;
+    return figure(number, t, column, movement);
+  }
+  return null;
+}
+
+function figure(number, t, column, label) {
+  const count = t.replications ?? t.trials;
+  const rows = Object.entries(t.rows).filter(([key]) => !/seconds|days|hours/.test(key))
+    .map(([key, values]) => `${t.row_labels[key]}: ${format(values[column])}`);
+  return { table: number, title: t.title, text: `${label}: ${rows.join('; ')} (of ${count})` };
+}
+
+const format = (x) => (x === null || x === undefined ? 'N/A' : String(x));
