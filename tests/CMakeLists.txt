@@ -1,5 +1,5 @@
 # Test suites. The doctest sources run natively under ctest and, compiled with emcc, under node;
-# node:test covers the JavaScript surface of the WebAssembly module.
+# node:test covers the JavaScript surface of the WebAssembly module and, in chromium, the page.
 add_executable(casevac_tests
   main.cpp
   core/test_conformance.cpp
@@ -23,6 +23,11 @@ if(EMSCRIPTEN)
   add_test(NAME js_tests COMMAND node --test "${CMAKE_CURRENT_SOURCE_DIR}/js/")
   set_tests_properties(js_tests PROPERTIES ENVIRONMENT
     "CASEVAC_WEB_DIR=${CMAKE_BINARY_DIR}/web;CASEVAC_NATIVE_CLI=${CMAKE_SOURCE_DIR}/build/native-release/native/casevac;CASEVAC_ASSETS_DIR=${CMAKE_SOURCE_DIR}/assets")
+  # The page in headless Debian chromium (playwright-core from node_modules, scripts/setup.sh);
+  # screenshots of each method go to build/wasm-release/test-output/.
+  add_test(NAME browser_tests COMMAND node --test "${CMAKE_CURRENT_SOURCE_DIR}/web/")
+  set_tests_properties(browser_tests PROPERTIES TIMEOUT 300 ENVIRONMENT
+    "CASEVAC_WEB_DIR=${CMAKE_BINARY_DIR}/web;CASEVAC_TEST_OUTPUT=${CMAKE_BINARY_DIR}/test-output;CASEVAC_CHROMIUM=/usr/bin/chromium")
 else()
   add_test(NAME core_tests COMMAND casevac_tests)
   add_subdirectory(cli)

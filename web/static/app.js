@@ -23,7 +23,7 @@ const help = {
 const app = {
   methods: [], results: null, texts: new Map(), optimum: null, scenario: null, snapshot: null,
   trail: [], moves: [], trained: false, overlays: {}, busy: false, playing: false,
-  setting: null, customJson: null, lastError: '',
+  setting: null, customJson: null, lastError: '', applying: 0,
 };
 let charts = null;
 let editor = null;
@@ -91,6 +91,15 @@ function updateControls() {
 
 /// Applies the form's setting in the worker: a new trial (untrained) with the seed.
 async function applySetting() {
+  app.applying += 1;
+  try {
+    return await configureMain();
+  } finally {
+    app.applying -= 1;
+  }
+}
+
+async function configureMain() {
   stop();
   const setting = readSetting();
   const json = await scenarioText(setting.scenario);
@@ -156,8 +165,8 @@ function render() {
     forecastStep: Number($('forecast-step').value),
   });
   const s = app.snapshot;
-  const training = s.epochs ? `   training: ${s.epochsDone}/${s.epochs} epochs` : '';
-  $('status').textContent = `t = ${s.t}   score = ${s.score}   status: ${s.status}${training}`;
+  const training = s.epochs ? ` · trained ${s.epochsDone} of ${s.epochs} epochs` : '';
+  $('status').textContent = `t = ${s.t} · score ${s.score} · ${s.status}${training}`;
   const notes = [];
   if (show.values && !app.overlays.actionValues) notes.push('This method has no action values.');
   if (show.forecast) notes.push(app.overlays.transitions?.length
@@ -412,7 +421,7 @@ window.casevacApp = {
   ready,
   get snapshot() { return app.snapshot; },
   get scenario() { return app.scenario; },
-  get busy() { return app.busy; },
+  get busy() { return app.busy || app.applying > 0; },
   get playing() { return app.playing; },
   get lastError() { return app.lastError; },
 };

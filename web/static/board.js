@@ -72,9 +72,11 @@ export function drawBoard(canvas, view) {
   const values = show.values ? overlays.actionValues : null;
   if (values) {
     const best = values.values.map((q) => Math.max(...q.filter((x) => x !== null)));
-    const finite = best.filter(Number.isFinite);
-    const lo = Math.min(...finite);
-    const hi = Math.max(...finite);
+    // Colour by rank between the 10th percentile and the top, so that a few capture-heavy
+    // cells do not wash out the rest.
+    const finite = best.filter(Number.isFinite).sort((a, b) => a - b);
+    const lo = finite[Math.floor(0.1 * (finite.length - 1))];
+    const hi = finite[finite.length - 1];
     forEachCell((c, i) => {
       if (Number.isFinite(best[i])) fill(c, valueColour(hi > lo ? (best[i] - lo) / (hi - lo) : 0.5));
     });

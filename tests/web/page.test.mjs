@@ -1,0 +1,275 @@
+// The web page in a real browser (headless Debian chromium through playwright-core), served
+// from build/wasm-release/web: no console errors, every available method plays to the end, the
+// canvas shows the known cells, a shared URL restores the same run, an invalid upload shows the
+// validator's message, training leaves the main thread responsive. Screenshots of each method
+// go to CASEVAC_TEST_OUTPUT.
+import { after, before, test } from 'node:test';
+import assert from 'node:assert/strict';
+import { idle, launch, openPage, screenshot, serve } from './harness.mjs';
+
+let server;
+let browser;
+
+before(async () => {
+  server = await serve();
+  browser = await launch();
+});
+
+after(async () => {
+  await browser?.close();
+  await server?.close();
+});
+
+const snapshot = (page) => page.evaluate(() => window.casevacApp.snapshot);
+
+/// Chooses a setting through the form (each change applies it, as a user's would).
+async function choose(page, fields) {
+  for (const [id, value] of Object.entries(fields)) {
+    const tag = await page.$eval(`#${id}`, (e) => e.tagName);
+    if (tag === 'SELECT') await page.selectOption(`#${id}`, String(value));
+    else await page.fill(`#${id}`, String(value));
+    await page.dispatchEvent(`#${id}`, 'change');
+    await idle(page);
+    await page.waitForFunction(() => window.casevacApp.snapshot?.t === 0);
+  }
+}
+
+async function fastest(page) {
+  await page.$eval('#speed', (e) => { e.value = e.max; e.dispatchEvent(new Event('input')); });
+}
+
+async function playToEnd(page) {
+  await page.click('#play');
+  await page.waitForFunction(() => window.casevacApp.snapshot.status !== 'ongoing', null, { timeout: 60000 });
+  await idle(page);
+}
+
+async function trainToEnd(page) {
+  await page.click('#train');
+  await page.waitForFunction(() => {
+    const { snapshot, busy } = window.casevacApp;
+    return !busy && snapshot.epochs > 0 && snapshot.epochsDone === snapshot.epochs && snapshot.t === 0;
+  }, null, { timeout: 90000 });
+}
+
+// The colour at the centre of cell [row, col] of the board, plus (dx, dy) in cell fractions.
+function pixel(page, [row, col], [dx, dy] = [0, 0]) {
+  return page.evaluate(({ row, col, dx, dy }) => {
+    const canvas = document.getElementById('board');
+    const n = window.casevacApp.scenario.size;
+    const cell = canvas.width / n;
+    const x = Math.floor((col + 0.5 + dx) * cell);
+    const y = Math.floor((row + 0.5 + dy) * cell);
+    return Array.from(canvas.getContext('2d').getImageData(x, y, 1, 1).data.slice(0, 3));
+  }, { row, col, dx, dy });
+}
+
+const hex = (h) => [1, 3, 5].map((i) => parseInt(h.slice(i, i + 2), 16));
+function assertColour(actual, expected, what) {
+  const e = hex(expected);
+  assert.ok(actual.every((c, i) => Math.abs(c - e[i]) <= 6), `${what}: ${actual} is not ${expected} (${e})`);
+}
+
+test('the page loads with no console error and lists the methods', async () => {
+  const page = await openPage(browser.context, server.url);
+  await idle(page);
+  const options = await page.$$eval('#method option', (o) => o.map((x) => ({ value: x.value, disabled: x.disabled, title: x.title })));
+  assert.deepEqual(options.map((o) => o.value), ['tabular', 'dqn', 'online', 'optimum', 'manual']);
+  for (const name of ['dqn', 'online']) {
+    const option = options.find((o) => o.value === name);
+    assert.equal(option.disabled, true);
+    assert.equal(option.title, 'not in this build');
+  }
+  const optimum = await page.textContent('#optimum');
+  assert.match(optimum, /Exact optimum: expected return 294\.000/);
+  assert.match(await page.textContent('#command-line'), /casevac run --scenario assets\/scenarios\/paper-5x5\.json --method optimum --seed 1/);
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('the canvas shows the known cells of the 5x5 game', async () => {
+  const page = await openPage(browser.context, server.url);
+  await idle(page);
+  assertColour(await pixel(page, [0, 0]), '#1f5fd1', 'the UAV on its start');
+  assertColour(await pixel(page, [1, 1]), '#c62828', 'the adversary');
+  assertColour(await pixel(page, [2, 2]), '#2e8b57', 'the casualty');
+  assertColour(await pixel(page, [4, 4]), '#e3b23c', 'the exit');
+  assertColour(await pixel(page, [3, 1]), '#f7d9d6', 'patrol territory');
+  assertColour(await pixel(page, [0, 4]), '#ffffff', 'an empty cell');
+  // The forecast cloud: at t + 1 the clockwise adversary is on (1, 2) for sure.
+  const cloud = await pixel(page, [1, 2], [0, -0.3]);
+  assert.ok(cloud[0] > 180 && cloud[1] < 140, `cloud at (1, 2): ${cloud}`);
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('the exact optimum plays the ACE game to the end', async () => {
+  const page = await openPage(browser.context, server.url);
+  await choose(page, { scenario: 'ace', seed: 4 });
+  await fastest(page);
+  await screenshot(page, 'optimum-ace-start');
+  await playToEnd(page);
+  const end = await snapshot(page);
+  assert.notEqual(end.status, 'ongoing');
+  assert.equal(end.status, 'success');
+  await screenshot(page, 'optimum-ace');
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('tabular Q-learning trains, shows its values and plays its policy to the end', async () => {
+  const page = await openPage(browser.context, server.url);
+  await choose(page, { method: 'tabular', epochs: 1000, seed: 2 });
+  await trainToEnd(page);
+  const trained = await snapshot(page);
+  assert.equal(trained.epochsDone, 1000);
+  assert.match(await page.textContent('#evaluation'), /Learned policy, scored exactly/);
+  await page.check('#show-values');
+  await fastest(page);
+  await playToEnd(page);
+  assert.notEqual((await snapshot(page)).status, 'ongoing');
+  await screenshot(page, 'tabular-5x5');
+  await page.setViewportSize({ width: 390, height: 844 });
+  await page.waitForTimeout(200);
+  await screenshot(page, 'tabular-5x5-phone');
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('manual play from the keyboard wins the 5x5 game with 294', async () => {
+  const page = await openPage(browser.context, server.url);
+  await choose(page, { method: 'manual' });
+  await page.click('h1');  // focus the page, not a control
+  for (const key of ['ArrowDown', 'ArrowDown', 'ArrowRight', 'ArrowRight', 'ArrowRight', 'ArrowDown', 'ArrowDown', 'ArrowRight']) {
+    const t = (await snapshot(page)).t;
+    await page.keyboard.press(key);
+    await page.waitForFunction((before) => window.casevacApp.snapshot.t === before + 1, t);
+  }
+  const end = await snapshot(page);
+  assert.equal(end.status, 'success');
+  assert.equal(end.score, 294);
+  assert.match(await page.inputValue('#share-link'), /moves=DDRRRDDR/);
+  await screenshot(page, 'manual-5x5');
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('space plays and pauses, s steps', async () => {
+  const page = await openPage(browser.context, server.url);
+  await choose(page, { scenario: 'paper-9x9' });
+  await page.click('h1');
+  await page.keyboard.press('s');
+  await page.waitForFunction(() => window.casevacApp.snapshot.t === 1);
+  await page.keyboard.press(' ');
+  await page.waitForFunction(() => window.casevacApp.snapshot.t >= 3);
+  await page.keyboard.press(' ');
+  await idle(page);
+  await page.waitForTimeout(400);  // a step in flight lands
+  const paused = (await snapshot(page)).t;
+  await page.waitForTimeout(500);
+  assert.equal((await snapshot(page)).t, paused);
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('a shared URL restores the same run', async () => {
+  for (const [fields, train] of [
+    [{ method: 'tabular', profile: 'paper', adversary: 'random', epochs: 300, seed: 5 }, true],
+    [{ scenario: 'ace', seed: 11 }, false],
+  ]) {
+    const page = await openPage(browser.context, server.url);
+    await choose(page, fields);
+    if (train) await trainToEnd(page);
+    await fastest(page);
+    await playToEnd(page);
+    const original = await snapshot(page);
+    const url = await page.inputValue('#share-link');
+    assert.match(url, new RegExp(`t=${original.t}`));
+    const restored = await openPage(browser.context, url);
+    await idle(restored);
+    const again = await snapshot(restored);
+    for (const key of ['t', 'score', 'status', 'agent', 'adversaries', 'collected', 'seed', 'method']) {
+      assert.deepEqual(again[key], original[key], key);
+    }
+    assert.deepEqual([...page.errors, ...restored.errors], []);
+    await page.close();
+    await restored.close();
+  }
+});
+
+test('an invalid scenario upload shows the validator\'s message', async () => {
+  const page = await openPage(browser.context, server.url);
+  const bad = { name: 'bad', size: 5, start: [0, 0], exits: [[4, 4]], rewards: [{ cell: [4, 4], value: 200 }], adversaries: [] };
+  await page.setInputFiles('#ed-file', { name: 'bad.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(bad)) });
+  await page.waitForFunction(() => document.getElementById('ed-error').textContent !== '');
+  assert.equal(await page.textContent('#ed-error'), 'bad.json: rewards[0].cell: (4, 4) is an exit');
+  await page.setInputFiles('#ed-file', { name: 'broken.json', mimeType: 'application/json', buffer: Buffer.from('{"name": ') });
+  await page.waitForFunction(() => document.getElementById('ed-error').textContent.startsWith('broken.json: malformed JSON'));
+  // A valid file is played at once.
+  const good = { ...bad, rewards: [{ cell: [2, 2], value: 200 }] };
+  await page.setInputFiles('#ed-file', { name: 'good.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(good)) });
+  await page.waitForFunction(() => window.casevacApp.scenario?.name === 'bad' && document.getElementById('ed-error').textContent === '');
+  assert.equal(await page.inputValue('#scenario'), 'custom');
+  await idle(page);
+  await page.locator('.editor').screenshot({ path: `${process.env.CASEVAC_TEST_OUTPUT ?? '/tmp'}/editor.png` });
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('replications: ours beside the published figure and the optimum', async () => {
+  const page = await openPage(browser.context, server.url);
+  await choose(page, { method: 'tabular', adversary: 'clockwise', epochs: 1000 });
+  await page.fill('#rep-count', '3');
+  await page.click('#rep-run');
+  await page.waitForFunction(() => !window.casevacApp.busy && document.getElementById('rep-note').textContent.includes('replication 0 is'), null, { timeout: 90000 });
+  assert.match(await page.textContent('#rep-successes'), /^\d of 3$/);
+  assert.match(await page.textContent('#rep-paper'), /^Table 1: clockwise: # of Successes: 7;/);
+  assert.equal(await page.textContent('#rep-optimum'), '294.000');
+  assert.match(await page.textContent('#rep-note'), /replication 0 is: casevac run .* --seed \d+/);
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('side by side: methods step in lockstep against the same adversary', async () => {
+  const page = await openPage(browser.context, server.url);
+  await choose(page, { method: 'tabular', adversary: 'random', epochs: 200, seed: 9 });
+  await page.click('#compare-start');
+  await page.waitForFunction(() => !document.getElementById('compare-step').disabled, null, { timeout: 60000 });
+  for (let i = 0; i < 3; ++i) {
+    await page.click('#compare-step');
+    await page.waitForFunction((t) => [...document.querySelectorAll('.compare-boards figcaption')]
+      .every((c) => c.textContent.includes(`t = ${t}`) || !c.textContent.includes('ongoing')), i + 1);
+  }
+  const captions = await page.$$eval('.compare-boards figcaption', (c) => c.map((x) => x.textContent));
+  assert.equal(captions.length, 2);
+  await page.locator('.compare').screenshot({ path: `${process.env.CASEVAC_TEST_OUTPUT ?? '/tmp'}/side-by-side.png` });
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('the main thread stays responsive while 1000 epochs train in the worker', async () => {
+  const page = await openPage(browser.context, server.url);
+  await choose(page, { scenario: 'paper-9x9', method: 'tabular', adversary: 'random', epochs: 1000, seed: 1 });
+  await page.evaluate(() => {
+    window.frameGaps = { last: performance.now(), longest: 0, frames: 0, running: true };
+    const tick = (now) => {
+      const g = window.frameGaps;
+      g.longest = Math.max(g.longest, now - g.last);
+      g.last = now;
+      g.frames += 1;
+      if (g.running) requestAnimationFrame(tick);
+    };
+    requestAnimationFrame(tick);
+  });
+  const started = Date.now();
+  await trainToEnd(page);
+  const seconds = (Date.now() - started) / 1000;
+  const gaps = await page.evaluate(() => { window.frameGaps.running = false; return window.frameGaps; });
+  console.log(`# 1000 epochs of 9x9 random tabular: ${seconds.toFixed(1)} s, ${gaps.frames} frames, longest frame gap ${gaps.longest.toFixed(0)} ms`);
+  assert.equal((await snapshot(page)).epochsDone, 1000);
+  assert.ok(gaps.frames > 10, `only ${gaps.frames} frames`);
+  assert.ok(gaps.longest < 500, `the longest frame gap was ${gaps.longest} ms`);
+  await screenshot(page, 'tabular-9x9-training');
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
