@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs everything casevac needs on Debian/Ubuntu (run as root or with sudo available):
-# Debian packages, GLPK's C sources (for the WebAssembly build) and the npm packages of the web
-# tests. Idempotent and quiet when everything is present. Used by scripts/run.sh and test.sh.
+# Debian packages (chromium included, for the browser tests), GLPK's C sources (for the
+# WebAssembly build) and the npm packages of package-lock.json (uPlot for the page, playwright-core
+# for the browser tests). Idempotent and quiet when everything is present. Used by run.sh and test.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 

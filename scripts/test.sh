@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The full test run (what CI runs): installs what is missing, builds every preset and runs every
 # suite: native doctest (release and ASan/UBSan debug) under ctest, the same doctest sources
-# under node, and node:test for the JavaScript surface of the WebAssembly module.
+# under node, node:test for the JavaScript surface of the WebAssembly module, and the web page in
+# headless chromium (tests/web/, screenshots in build/wasm-release/test-output/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh

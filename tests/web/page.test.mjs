@@ -223,7 +223,7 @@ test('replications: ours beside the published figure and the optimum', async () 
   await page.click('#rep-run');
   await page.waitForFunction(() => !window.casevacApp.busy && document.getElementById('rep-note').textContent.includes('replication 0 is'), null, { timeout: 90000 });
   assert.match(await page.textContent('#rep-successes'), /^\d of 3$/);
-  assert.match(await page.textContent('#rep-paper'), /^Table 1: clockwise: # of Successes: 7;/);
+  assert.match(await page.textContent('#rep-paper'), /^Table 1: clockwise, of 10:\n# of Successes: 7\n/);
   assert.equal(await page.textContent('#rep-optimum'), '294.000');
   assert.match(await page.textContent('#rep-note'), /replication 0 is: casevac run .* --seed \d+/);
   assert.deepEqual(page.errors, []);

@@ -174,6 +174,7 @@ function render() {
     : 'The cloud comes from the true adversary model.');
   $('overlay-note').textContent = notes.join(' ');
   $('transitions-note').hidden = Boolean(app.overlays.transitions?.length);
+  $('chart-transitions').hidden = !app.overlays.transitions?.length;
   drawTransitions($('chart-transitions'), app.overlays.transitions);
 }
 

@@ -62,10 +62,10 @@ export function drawBoard(canvas, view) {
     for (const c of adversary.territory.cells) fill(c, colours.territory);
   }
   if (show.visits && overlays.visits?.length) {
-    const top = Math.log1p(Math.max(...overlays.visits));
+    const top = Math.max(...overlays.visits);
     forEachCell((c, i) => {
-      if (overlays.visits[i] > 0 && top > 0) {
-        fill(c, `rgba(${colours.visits}, ${(0.08 + 0.6 * Math.log1p(overlays.visits[i]) / top).toFixed(3)})`);
+      if (overlays.visits[i] > 0) {
+        fill(c, `rgba(${colours.visits}, ${(0.06 + 0.64 * Math.sqrt(overlays.visits[i] / top)).toFixed(3)})`);
       }
     });
   }

@@ -11,7 +11,7 @@ function makePlot(container, title, series, yLabel, range) {
   const options = {
     title, width: chartWidth(container), height: 190,
     scales: { x: { time: false }, y: range ? { range } : {} },
-    axes: [{ label: 'epoch' }, { label: yLabel }],
+    axes: [{ label: 'epoch' }, { label: yLabel, size: 64 }],
     legend: { live: false },
     series: [{ label: 'epoch' }, ...series],
   };

@@ -72,7 +72,7 @@ export function publishedFigure(results, setting, movement) {
       const block = t.blocks[String(setting.epochs)];
       if (!block) continue;
       const rows = Object.entries(block).map(([key, values]) => `${t.row_labels[key]}: ${format(values[column])}`);
-      return { table: number, title: t.title, text: `${setting.epochs} epochs, ${movement}: ${rows.join('; ')} (of ${t.trials})` };
+      return { table: number, title: t.title, text: `${setting.epochs} epochs, ${movement}, of ${t.trials} trials:\n${rows.join('\n')}` };
     }
     if (t.observations !== undefined && t.observations !== setting.observations) continue;
     return figure(number, t, column, movement);
@@ -84,7 +84,7 @@ function figure(number, t, column, label) {
   const count = t.replications ?? t.trials;
   const rows = Object.entries(t.rows).filter(([key]) => !/seconds|days|hours/.test(key))
     .map(([key, values]) => `${t.row_labels[key]}: ${format(values[column])}`);
-  return { table: number, title: t.title, text: `${label}: ${rows.join('; ')} (of ${count})` };
+  return { table: number, title: t.title, text: `${label}, of ${count}:\n${rows.join('\n')}` };
 }
 
 const format = (x) => (x === null || x === undefined ? 'N/A' : String(x));
