@@ -99,10 +99,9 @@ TEST_CASE("tabular training in slices is the CLI's trial, epoch for epoch") {
     const TabularConfig config = tabular_config(profile, scenario, 60);
     Rules rules = tabular_rules(scenario, config);
     rules.step_cap.reset();
-    auto model = ExactModel::build(scenario, rules);
-    REQUIRE(model.ok());
-    const double optimum = solve_optimum(*model)->expected_return;
-    const auto trial = run_tabular_trial(scenario, config, 11, *model, optimum);
+    const auto game = casevac::testing::solve_game(scenario, rules);
+    const auto trial =
+        run_tabular_trial(scenario, config, 11, game.model, game.solution.expected_return);
     REQUIRE(trial.ok());
 
     Session session;
@@ -233,9 +232,8 @@ TEST_CASE("replication i is the game of its unit seed, as `casevac run --seed` p
   const std::vector<ReplicationUnit> units = session.replications();
   REQUIRE(units.size() == 6);
   // Unit 2 replayed by hand.
-  auto model = ExactModel::build(session.scenario(), default_rules(session.scenario()));
-  auto solution = solve_optimum(*model);
-  OptimalMethod optimal(*model, *solution);
+  const auto game = casevac::testing::solve_game(session.scenario(), default_rules(session.scenario()));
+  OptimalMethod optimal(game.model, game.solution);
   Rng adversary = Rng::stream(units[2].seed, "adversary");
   Rng own = Rng::stream(units[2].seed, "method");
   const State end =
@@ -263,9 +261,9 @@ TEST_CASE("a tabular replication is the CLI's trial of its unit seed") {
   REQUIRE(unit.ok());
   const Scenario& scenario = session.scenario();
   const TabularConfig config = tabular_config(Profile::kReference, scenario, 40);
-  auto model = ExactModel::build(scenario, tabular_rules(scenario, config));
-  const double optimum = solve_optimum(*model)->expected_return;
-  const auto trial = run_tabular_trial(scenario, config, unit->seed, *model, optimum);
+  const auto game = casevac::testing::solve_game(scenario, tabular_rules(scenario, config));
+  const auto trial = run_tabular_trial(scenario, config, unit->seed, game.model,
+                                       game.solution.expected_return);
   CHECK(unit->steps == trial->steps);
   CHECK(unit->success == trial->greedy.successful);
   CHECK(unit->optimum == 294.0);
