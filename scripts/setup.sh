@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs everything casevac needs on Debian/Ubuntu (run as root or with sudo available):
-# Debian packages, GLPK's C sources (for the WebAssembly build) and the npm packages of the web
-# tests. Idempotent and quiet when everything is present. Used by scripts/run.sh and test.sh.
+# Debian packages (chromium included, for the browser tests), GLPK's C sources (for the
+# WebAssembly build) and the npm packages of package-lock.json (uPlot for the page, playwright-core
+# for the browser tests). Idempotent and quiet when everything is present. Used by run.sh and test.sh.
 # With --slurm it also installs a single-node Slurm (slurmctld, slurmd, munge) for the opt-in
 # cluster test.
 set -euo pipefail
@@ -20,7 +21,7 @@ as_root() {
 
 packages=(cmake g++ make git python3 dpkg-dev
           libeigen3-dev libglpk-dev doctest-dev libcli11-dev nlohmann-json3-dev
-          emscripten node-acorn parallel)
+          emscripten node-acorn parallel chromium)
 [ "$with_slurm" = 1 ] && packages+=(slurmctld slurmd slurm-client munge)
 missing=()
 for package in "${packages[@]}"; do
@@ -59,4 +60,13 @@ SOURCES
   rm -rf "$glpk_dir"
   mv "$work"/glpk-5.0 "$glpk_dir"
   rm -rf "$work"
+fi
+
+# npm packages (package-lock.json): uPlot for the page's charts, playwright-core for the browser
+# tests. Reinstalled when node_modules is missing or was installed from another lock file.
+stamp=node_modules/.casevac-package-lock.json
+if ! cmp -s package-lock.json "$stamp"; then
+  echo "setup: installing the npm packages (npm ci)"
+  npm ci --no-audit --no-fund --loglevel=error >/dev/null
+  cp package-lock.json "$stamp"
 fi
