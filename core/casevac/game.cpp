@@ -133,33 +133,6 @@ std::vector<Outcome> next_state_distribution(const Scenario& scenario, const Rul
   return outcomes;
 }
 
-std::vector<double> adversary_forecast(const Scenario& scenario, const AdversaryCells& now,
-                                       int steps) {
-  const int cells = scenario.grid().cell_count();
-  std::vector<double> forecast(static_cast<std::size_t>(std::max(steps, 0)) * cells, 0.0);
-  std::vector<double> current(cells);
-  std::vector<double> next(cells);
-  for (int k = 0; k < scenario.adversary_count(); ++k) {
-    const Patrol& patrol = scenario.patrol(k);
-    std::fill(current.begin(), current.end(), 0.0);
-    current[now[k]] = 1.0;
-    for (int s = 0; s < steps; ++s) {
-      std::fill(next.begin(), next.end(), 0.0);
-      for (int cell : patrol.territory()) {
-        if (current[cell] == 0.0) continue;
-        const AdversaryMoves& moves = adversary_moves(patrol, cell);
-        for (int m = 0; m < moves.count; ++m) {
-          next[moves.cells[m]] += current[cell] * moves.probabilities[m];
-        }
-      }
-      current.swap(next);
-      double* row = forecast.data() + static_cast<std::size_t>(s) * cells;
-      for (int cell : patrol.territory()) row[cell] += current[cell];
-    }
-  }
-  return forecast;
-}
-
 StepResult step(const Scenario& scenario, const Rules& rules, const State& state, Action action,
                 Rng& adversary_rng) {
   CASEVAC_ASSERT(state.status == Status::kOngoing);

@@ -122,13 +122,6 @@ void for_each_adversary_outcome(const Scenario& scenario, const Rules& rules,
 std::vector<Outcome> next_state_distribution(const Scenario& scenario, const Rules& rules,
                                              const State& state, Action action);
 
-/// The adversary cloud p_i^t under the true model: entry [(s - 1) * cells + cell] is the expected
-/// number of adversaries on `cell` s = 1..steps moves after `now` (each adversary's marginal,
-/// propagated with Patrol::moves; the probability of meeting one there when territories are
-/// disjoint, as in the paper's games). A shared coin couples the adversaries but leaves each
-/// marginal unchanged, so it needs no rules.
-std::vector<double> adversary_forecast(const Scenario& scenario, const AdversaryCells& now,
-                                       int steps);
 
 /// One simulated step, sampling the adversaries from `adversary_rng` (one draw per step when any
 /// adversary is random, none otherwise). The state must be ongoing, the action legal.

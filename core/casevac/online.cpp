@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 
 namespace casevac {
 
@@ -97,6 +98,25 @@ SolveResult OnlinePlanner::solve_model(const State& state, const OnlineModel& mo
   return solved;
 }
 
+namespace {
+
+// The walk a solution takes: from (t0, `start`) along the arcs at 1, until no arc leaves.
+std::vector<std::pair<int, int>> solved_walk(const OnlineModel& model, const SolveResult& solved,
+                                             int start) {
+  std::map<std::pair<int, int>, int> next;  // (t, from) -> to
+  for (const OnlineModel::ArcColumn& arc : model.arcs) {
+    if (solved.values[arc.column] > 0.5) next.emplace(std::pair{arc.t, arc.from}, arc.to);
+  }
+  std::vector<std::pair<int, int>> walk{{model.t0, start}};
+  for (auto it = next.find({model.t0, start}); it != next.end();
+       it = next.find({walk.back().first, walk.back().second})) {
+    walk.emplace_back(walk.back().first + 1, it->second);
+  }
+  return walk;
+}
+
+}  // namespace
+
 Plan OnlinePlanner::plan(const State& state) {
   Plan plan;
   ModelOptions options;
@@ -135,6 +155,7 @@ Plan OnlinePlanner::plan(const State& state) {
       if (column >= 0 && solved.values[column] > 0.5) plan.action = a;  // values are rounded
     }
     if (!plan.action) plan.message = "the plan has no move out of the current cell";
+    plan.path = solved_walk(model, solved, state.agent);
   } else if (solved.status == SolveStatus::kInfeasible) {
     plan.message =
         "no plan reaches the destination by the horizon's end (t0 = " + std::to_string(model.t0) +

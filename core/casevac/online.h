@@ -181,6 +181,14 @@ struct OnlineModel {
   int shortest_walk = 0;          ///< fewest moves to a destination (Manhattan)
   std::vector<int> destinations;  ///< the cells a plan must reach (a reward, or the exits)
   std::array<int, kActionCount> first_move{-1, -1, -1, -1};  ///< column of x_{cur,j}^{t0}
+  /// x_{from,to}^t is column `column`, for every arc column of the model.
+  struct ArcColumn {
+    int column;
+    int t;
+    int from;
+    int to;
+  };
+  std::vector<ArcColumn> arcs;
   /// With pruning: no solution has a lower objective (the (node, time) relaxation, which lets
   /// walks revisit cells; +infinity when no walk reaches a destination in time).
   double relaxation_bound = kInfinity;
@@ -226,6 +234,8 @@ struct PlanStats {
 
 struct Plan {
   std::optional<Action> action;  ///< the first move; none when the solve found no plan
+  /// The solved walk: (t, cell) from (t0, the current cell) along the plan's moves.
+  std::vector<std::pair<int, int>> path;
   PlanStats stats;
   std::string message;  ///< why there is no action
 };

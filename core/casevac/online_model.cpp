@@ -457,7 +457,9 @@ class Builder {
         const int j = net_.head[a];
         if (!leg_by_leg_ && !may_leave(i, t)) continue;  // an exit ends the route
         if (prune && !keep_x_[static_cast<std::size_t>(t - t0_) * arcs + a]) continue;
-        x_[static_cast<std::size_t>(t - t0_) * arcs + a] = model_.mip.add_binary(0.0);
+        const int column = model_.mip.add_binary(0.0);
+        x_[static_cast<std::size_t>(t - t0_) * arcs + a] = column;
+        model_.arcs.push_back({column, t, i, j});
         if (with_names_) {
           model_.mip.column_names.push_back("x_" + cell_name(grid_, i) + "_" + cell_name(grid_, j) +
                                             "_t" + std::to_string(t));

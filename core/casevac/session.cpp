@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "casevac/online.h"
 #include "casevac/optimal_method.h"
 
 namespace casevac {
@@ -14,6 +15,13 @@ constexpr int kMaxEpochs = 10'000'000;  // as `casevac run --epochs`
 // A shown game without a step cap stops after 10 n^2 steps (the header explains why).
 Rules shown_game_rules(const Scenario& scenario, Rules rules) {
   if (!rules.step_cap) rules.step_cap = 10 * scenario.size() * scenario.size();
+  return rules;
+}
+
+// The game itself, without a method's safety step cap: trials are scored and optima computed on
+// it (as `casevac run`).
+Rules uncapped(Rules rules) {
+  rules.step_cap.reset();
   return rules;
 }
 
@@ -101,12 +109,6 @@ class TabularSessionMethod final : public SessionMethod {
   }
 
  private:
-  // Trials are scored on the game without the paper profile's step cap (as `casevac run`).
-  static Rules uncapped(Rules rules) {
-    rules.step_cap.reset();
-    return rules;
-  }
-
   TabularConfig config_;
   TabularTraining training_;
   TabularGreedyPlayer player_;
@@ -188,6 +190,88 @@ Result<std::unique_ptr<SessionMethod>> make_optimum(const MethodContext& c) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Online optimization: watches the adversaries for k steps, then plans every move with GLPK.
+// A shown game estimates from the seed's "observation" stream, as `casevac run --method online
+// --seed S` does; the overlays show the planner's estimate, forecast and plan.
+
+class OnlineSessionMethod final : public SessionMethod {
+ public:
+  OnlineSessionMethod(const Scenario& scenario, const OnlineConfig& config,
+                      TransitionEstimate estimate)
+      : SessionMethod(scenario),
+        config_(config),
+        rules_(online_rules(scenario, config)),
+        estimate_(std::move(estimate)),
+        exact_(scenario, uncapped(rules_)) {}
+
+  const Rules& rules() const override { return rules_; }
+  Method* player() override { return planner_.get(); }
+  void new_game() override {
+    planner_ = std::make_unique<OnlinePlanner>(scenario(), config_, estimate_);
+  }
+
+  std::vector<double> forecast(const State& state, int steps) const override {
+    return forecast_risk(scenario(), current_estimate(), state.adversaries, steps);
+  }
+
+  std::vector<PlannedStep> planned_path() const override {
+    std::vector<PlannedStep> path;
+    if (!planner_) return path;
+    for (const auto& [t, cell] : planner_->last_plan().path) path.push_back({t, cell});
+    return path;
+  }
+
+  std::vector<TransitionView> transitions() const override {
+    const TransitionEstimate& estimate = current_estimate();
+    std::vector<TransitionView> views;
+    for (int k = 0; k < scenario().adversary_count(); ++k) {
+      const Patrol& patrol = scenario().patrol(k);
+      double seen = 0;
+      for (double count : estimate.counts[k].weights) seen += count;
+      views.push_back({patrol.territory(), estimate.matrix(k).weights,
+                       exact_transitions(patrol).weights, static_cast<int>(seen)});
+    }
+    return views;
+  }
+
+  Result<ReplicationUnit> replicate(uint64_t seed) override {
+    CASEVAC_CHECK_OK(exact_.ensure());
+    CASEVAC_TRY(const Replication game,
+                run_online_replication(scenario(), config_, std::nullopt, seed));
+    ReplicationUnit unit;
+    unit.seed = seed;
+    unit.success = game.outcome == ReplicationOutcome::kSuccess;
+    unit.reward = game.total_reward;
+    unit.optimum = exact_.solution().expected_return;
+    unit.steps = game.steps;
+    unit.outcome = std::string(replication_outcome_name(game.outcome));
+    return unit;
+  }
+
+ private:
+  const TransitionEstimate& current_estimate() const {
+    return planner_ ? planner_->estimate() : estimate_;
+  }
+
+  OnlineConfig config_;
+  Rules rules_;
+  TransitionEstimate estimate_;
+  ExactOptimum exact_;
+  std::unique_ptr<OnlinePlanner> planner_;
+};
+
+Result<std::unique_ptr<SessionMethod>> make_online(const MethodContext& c) {
+  OnlineConfig config = online_config(c.params.profile, c.scenario);
+  config.observations = c.params.observations;
+  config.phi = c.params.phi;
+  CASEVAC_CHECK_OK(check_online_config(config));
+  CASEVAC_TRY(TransitionEstimate estimate,
+              estimate_transitions(c.scenario, config.observations, config.observed, c.seed));
+  return std::unique_ptr<SessionMethod>(
+      std::make_unique<OnlineSessionMethod>(c.scenario, config, std::move(estimate)));
+}
+
+// ---------------------------------------------------------------------------------------------
 // Manual play: the user chooses every move.
 
 class ManualSessionMethod final : public SessionMethod {
@@ -212,7 +296,7 @@ Result<std::unique_ptr<SessionMethod>> make_manual(const MethodContext& c) {
 constexpr std::array<MethodEntry, 5> kRegistry{{
     {"tabular", "Tabular Q-learning", true, true, false, true, &make_tabular},
     {"dqn", "Deep Q-learning (DQN)", true, true, false, true, nullptr},
-    {"online", "Online optimization", false, true, true, true, nullptr},
+    {"online", "Online optimization", false, true, true, true, &make_online},
     {"optimum", "Exact optimum", false, false, false, true, &make_optimum},
     {"manual", "Manual (you fly)", false, false, false, false, &make_manual},
 }};
@@ -237,7 +321,7 @@ Result<std::optional<ActionValues>> SessionMethod::action_values(const State& /*
 }
 
 std::vector<double> SessionMethod::forecast(const State& state, int steps) const {
-  return adversary_forecast(scenario(), state.adversaries, steps);
+  return forecast_risk(scenario(), exact_estimate(scenario()), state.adversaries, steps);
 }
 
 Result<Ok> ExactOptimum::ensure() {

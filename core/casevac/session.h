@@ -127,7 +127,7 @@ class SessionMethod {
   virtual void new_game() {}
   /// The action values around `state` (nullopt: the method has none).
   virtual Result<std::optional<ActionValues>> action_values(const State& state);
-  /// The adversary cloud after 1..steps moves from `state` (as adversary_forecast): the true
+  /// The adversary cloud after 1..steps moves from `state` (as forecast_risk): the true
   /// model by default, the planner's estimate for the online planner.
   virtual std::vector<double> forecast(const State& state, int steps) const;
   /// The plan behind the last move (planners with a plan).
@@ -234,7 +234,7 @@ class Session {
 
   // Overlays of the current state (empty when the method has none).
   Result<std::optional<ActionValues>> action_values();
-  /// adversary_forecast-shaped: after 1..steps moves from now.
+  /// forecast_risk-shaped: after 1..steps moves from now.
   std::vector<double> forecast(int steps) const;
   std::vector<PlannedStep> planned_path() const;
   std::vector<TransitionView> transitions() const;

@@ -452,3 +452,53 @@ TEST_CASE("golden hash of the moves played (the same natively and in WebAssembly
   }
   CHECK(hash == 0xc3331c481a8a7961ULL);
 }
+
+TEST_CASE("the true-model forecast is each adversary's exact marginal, shared coin or not") {
+  const Scenario s = load_scenario("paper-9x9", Movement::kRandom);
+  const int cells = s.grid().cell_count();
+  const State start = initial_state(s);
+  const int steps = 3;
+  const std::vector<double> forecast = forecast_risk(s, exact_estimate(s), start.adversaries, steps);
+  REQUIRE(forecast.size() == static_cast<std::size_t>(steps * cells));
+  // The same marginals by enumerating the joint distribution, with and without the shared coin.
+  for (const bool shared : {false, true}) {
+    Rules rules = default_rules(s);
+    rules.shared_random_coin = shared;
+    std::map<AdversaryCells, double> joint{{start.adversaries, 1.0}};
+    for (int t = 1; t <= steps; ++t) {
+      std::map<AdversaryCells, double> next;
+      for (const auto& [cells_now, p] : joint) {
+        const double weight = p;  // clang 14 cannot capture structured bindings
+        for_each_adversary_outcome(s, rules, cells_now, [&](const AdversaryCells& c, double q) {
+          next[c] += weight * q;
+        });
+      }
+      joint = std::move(next);
+      std::vector<double> marginal(cells, 0.0);
+      for (const auto& [cells_now, p] : joint) {
+        for (int k = 0; k < s.adversary_count(); ++k) marginal[cells_now[k]] += p;
+      }
+      for (int cell = 0; cell < cells; ++cell) {
+        CHECK(forecast[(t - 1) * cells + cell] == doctest::Approx(marginal[cell]).epsilon(1e-12));
+      }
+    }
+  }
+  // One move of a random adversary on a ring: its two neighbours, 1/2 each.
+  const int a = s.grid().index({0, 7});
+  const int b = s.grid().index({1, 6});
+  CHECK(forecast[a] == 0.5);
+  CHECK(forecast[b] == 0.5);
+}
+
+TEST_CASE("a clockwise adversary's true-model forecast is certain") {
+  const Scenario s = load_scenario("paper-5x5");  // clockwise from (1, 1): (1, 2), (1, 3), (2, 3)
+  const std::vector<double> forecast = forecast_risk(s, exact_estimate(s), initial_state(s).adversaries, 3);
+  const int cells = s.grid().cell_count();
+  CHECK(forecast[0 * cells + s.grid().index({1, 2})] == 1.0);
+  CHECK(forecast[1 * cells + s.grid().index({1, 3})] == 1.0);
+  CHECK(forecast[2 * cells + s.grid().index({2, 3})] == 1.0);
+  double total = 0;
+  for (double p : forecast) total += p;
+  CHECK(total == 3.0);
+  CHECK(forecast_risk(s, exact_estimate(s), initial_state(s).adversaries, 0).empty());
+}

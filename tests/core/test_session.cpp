@@ -4,6 +4,7 @@
 #include <numeric>
 
 #include "casevac/optimal_method.h"
+#include "casevac/online.h"
 #include "casevac/session.h"
 #include "support.h"
 
@@ -73,7 +74,7 @@ TEST_CASE("the same seed replays the same adversary moves") {
   CHECK(a.state() == b.state());
 }
 
-TEST_CASE("the registry lists every method; DQN and online are not in this build") {
+TEST_CASE("the registry lists every method; DQN is not in this build yet") {
   std::vector<std::string> names;
   for (const MethodEntry& entry : method_registry()) names.emplace_back(entry.name);
   CHECK(names == std::vector<std::string>{"tabular", "dqn", "online", "optimum", "manual"});
@@ -81,7 +82,7 @@ TEST_CASE("the registry lists every method; DQN and online are not in this build
   CHECK(find_method("online")->uses_observations);
   CHECK_FALSE(find_method("manual")->has_cli);
   CHECK((find_method("dqn")->create == nullptr));
-  CHECK((find_method("online")->create == nullptr));
+  CHECK((find_method("online")->create != nullptr));
   Session session;
   load(session, "paper-5x5", "tabular");
   CHECK(session.set_method("dqn", {}).error().message == "method: 'dqn' is not in this build");
@@ -214,7 +215,8 @@ TEST_CASE("the forecast overlay is the true model's for methods without an estim
   Session session;
   load(session, "ace", "optimum");
   const std::vector<double> forecast = session.forecast(4);
-  CHECK(forecast == adversary_forecast(session.scenario(), session.state().adversaries, 4));
+  CHECK(forecast == forecast_risk(session.scenario(), exact_estimate(session.scenario()),
+                                 session.state().adversaries, 4));
   CHECK(session.planned_path().empty());
   CHECK(session.transitions().empty());
 }
@@ -285,4 +287,45 @@ TEST_CASE("the adversary override follows the validator") {
   CHECK(session.optimum()->expected_return == 294.0);
   REQUIRE(session.set_adversary(std::nullopt).ok());
   CHECK(session.scenario().patrol(0).movement() == Movement::kClockwise);
+}
+
+TEST_CASE("the online planner in a session: its game, plan, estimate and forecast") {
+  Session session;
+  MethodParams params;
+  params.observations = 8;
+  load(session, "paper-5x5", "online", params);
+  REQUIRE(session.reset(3).ok());
+  const std::vector<TransitionView> views = session.transitions();
+  REQUIRE(views.size() == 1);
+  CHECK(views[0].observations == 8);
+  CHECK(views[0].estimated == views[0].truth);  // 8 clockwise moves visit every ring cell once
+  REQUIRE(session.step(std::nullopt).ok());
+  const std::vector<PlannedStep> path = session.planned_path();
+  REQUIRE(path.size() == 5);  // leg by leg (O2): the plan ends on the reward at t = 4
+  CHECK(path.front().t == 0);
+  CHECK(path.front().cell == session.scenario().start());
+  CHECK(path[1].cell == session.state().agent);
+  CHECK(path.back().cell == session.scenario().reward_cell(0));
+  CHECK(session.forecast(3) == forecast_risk(session.scenario(), exact_estimate(session.scenario()),
+                                             session.state().adversaries, 3));
+  while (session.state().status == Status::kOngoing) REQUIRE(session.step(std::nullopt).ok());
+  CHECK(session.state().score == 294);
+}
+
+TEST_CASE("an online replication in a session is the CLI's game of its unit seed") {
+  Session session;
+  MethodParams params;
+  params.observations = 10;
+  const Scenario scenario = casevac::testing::load_scenario("paper-5x5", Movement::kRandom);
+  REQUIRE(session.load(scenario_to_json(scenario.spec())).ok());
+  REQUIRE(session.set_method("online", params).ok());
+  const auto unit = session.replicate_next();
+  REQUIRE(unit.ok());
+  OnlineConfig config = online_config(Profile::kReference, scenario);
+  config.observations = 10;
+  const auto game = run_online_replication(scenario, config, std::nullopt, unit->seed);
+  REQUIRE(game.ok());
+  CHECK(unit->reward == game->total_reward);
+  CHECK(unit->steps == game->steps);
+  CHECK(unit->outcome == replication_outcome_name(game->outcome));
 }

@@ -64,10 +64,10 @@ test('the same seed replays the same game', () => {
   assert.notEqual(play(5), play(6));
 });
 
-test('the registry: DQN and online are listed, not in this build', () => {
+test('the registry: every method listed, DQN not in this build yet', () => {
   const methods = casevac.Session.methods();
   assert.deepEqual(methods.map((m) => m.name), ['tabular', 'dqn', 'online', 'optimum', 'manual']);
-  assert.deepEqual(methods.filter((m) => !m.available).map((m) => m.name), ['dqn', 'online']);
+  assert.deepEqual(methods.filter((m) => !m.available).map((m) => m.name), ['dqn']);
   assert.equal(methods.find((m) => m.name === 'online').usesObservations, true);
 });
 

@@ -75,11 +75,10 @@ test('the page loads with no console error and lists the methods', async () => {
   await idle(page);
   const options = await page.$$eval('#method option', (o) => o.map((x) => ({ value: x.value, disabled: x.disabled, title: x.title })));
   assert.deepEqual(options.map((o) => o.value), ['tabular', 'dqn', 'online', 'optimum', 'manual']);
-  for (const name of ['dqn', 'online']) {
-    const option = options.find((o) => o.value === name);
-    assert.equal(option.disabled, true);
-    assert.equal(option.title, 'not in this build');
-  }
+  const dqn = options.find((o) => o.value === 'dqn');
+  assert.equal(dqn.disabled, true);
+  assert.equal(dqn.title, 'not in this build');
+  assert.equal(options.find((o) => o.value === 'online').disabled, false);
   const optimum = await page.textContent('#optimum');
   assert.match(optimum, /Exact optimum: expected return 294\.000/);
   assert.match(await page.textContent('#command-line'), /casevac run --scenario assets\/scenarios\/paper-5x5\.json --method optimum --seed 1/);
@@ -132,6 +131,26 @@ test('tabular Q-learning trains, shows its values and plays its policy to the en
   await page.setViewportSize({ width: 390, height: 844 });
   await page.waitForTimeout(200);
   await screenshot(page, 'tabular-5x5-phone');
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('online optimization plans every move and wins the clockwise 9x9 game with 475', async () => {
+  const page = await openPage(browser.context, server.url);
+  await choose(page, { scenario: 'paper-9x9', method: 'online', adversary: 'clockwise', observations: 8, seed: 3 });
+  await page.check('#show-plan');
+  await page.check('#show-forecast');
+  await fastest(page);
+  await page.click('#step');
+  await page.waitForFunction(() => window.casevacApp.snapshot.t === 1);
+  await idle(page);
+  const path = await page.evaluate(() => window.casevacApp.overlays?.plannedPath ?? null);
+  assert.ok(Array.isArray(path) && path.length > 2, `no planned path: ${JSON.stringify(path)}`);
+  await screenshot(page, 'online-9x9-plan');
+  await playToEnd(page);
+  const end = await snapshot(page);
+  assert.equal(end.status, 'success');
+  assert.equal(end.score, 475);
   assert.deepEqual(page.errors, []);
   await page.close();
 });
@@ -241,7 +260,9 @@ test('side by side: methods step in lockstep against the same adversary', async 
       .every((c) => c.textContent.includes(`t = ${t}`) || !c.textContent.includes('ongoing')), i + 1);
   }
   const captions = await page.$$eval('.compare-boards figcaption', (c) => c.map((x) => x.textContent));
-  assert.equal(captions.length, 2);
+  const chosen = await page.$$eval('#compare-methods input:checked', (c) => c.length);
+  assert.ok(chosen >= 2);
+  assert.equal(captions.length, chosen);
   await page.locator('.compare').screenshot({ path: `${process.env.CASEVAC_TEST_OUTPUT ?? '/tmp'}/side-by-side.png` });
   assert.deepEqual(page.errors, []);
   await page.close();

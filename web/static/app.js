@@ -15,7 +15,7 @@ const actionNames = ['up', 'right', 'down', 'left'];
 const help = {
   tabular: 'Tabular Q-learning keeps one value Q(s, a) per situation (UAV cell and casualties picked up) and move, and learns it by playing the game over and over: after each move, Q moves toward the reward it got plus the best value of where the UAV landed. Early epochs explore at random (epsilon near 1); epsilon decays until the UAV just follows its best values. The table never sees the adversaries, so against a random adversary a learned route cannot dodge. Train, then Play the learned (greedy) policy. The reference profile is the authors\' code, bugs included; paper is the method as the paper describes it.',
   dqn: 'Deep Q-learning replaces the table by a small neural network that maps the grid to the four moves\' values, trained from a replay memory of recent moves (the paper\'s Keras model, rewritten in C++). Not in this build yet.',
-  online: 'Online optimization needs no training: before the game the UAV watches the adversary for k moves and counts its transitions. At every step it forecasts where the adversaries may be (the cloud p_i^t), solves a small integer program for the cheapest route (each step costs, casualties pay, risk costs phi times p_i^t), flies the first move of the plan and plans again. Not in this build yet.',
+  online: 'Online optimization needs no training: before the game the UAV watches the adversary for k moves and counts its transitions. At every step it forecasts where the adversaries may be (the cloud p_i^t), solves a small integer program for the cheapest route (each step costs, casualties pay, risk costs phi times p_i^t), flies the first move of the plan and plans again (GLPK, in this page\'s WebAssembly).',
   optimum: 'The exact optimum: value iteration over every state of the game (UAV cell, adversary cells, casualties picked up) gives the best possible expected return and the moves that reach it. It sees where the adversaries are and knows how they move, so it detours only when a capture is possible. It is the yardstick for the other methods.',
   manual: 'You fly: the arrow keys or the buttons move the UAV one cell; the adversaries move after each of your moves. The cloud shows where they may be next.',
 };
@@ -422,6 +422,7 @@ window.casevacApp = {
   ready,
   get snapshot() { return app.snapshot; },
   get scenario() { return app.scenario; },
+  get overlays() { return app.overlays; },
   get busy() { return app.busy || app.applying > 0; },
   get playing() { return app.playing; },
   get lastError() { return app.lastError; },
