@@ -15,7 +15,15 @@ PlayedStep play_step(const Scenario& scenario, const Rules& rules, const State& 
 
 EpisodeSummary play_episode(const Scenario& scenario, const Rules& rules, Method& method,
                             Rng& adversary_rng, Rng& method_rng, const StepObserver& on_step) {
-  State state = initial_state(scenario);
+  return play_episode_from(scenario, rules, initial_state(scenario), method, adversary_rng,
+                           method_rng, on_step);
+}
+
+EpisodeSummary play_episode_from(const Scenario& scenario, const Rules& rules, const State& start,
+                                 Method& method, Rng& adversary_rng, Rng& method_rng,
+                                 const StepObserver& on_step) {
+  CASEVAC_ASSERT(start.status == Status::kOngoing);
+  State state = start;
   while (state.status == Status::kOngoing) {
     const PlayedStep played = play_step(scenario, rules, state, method, adversary_rng, method_rng);
     if (on_step) on_step(state, played.action, played.result);

@@ -46,6 +46,12 @@ EpisodeSummary play_episode(const Scenario& scenario, const Rules& rules, Method
                             Rng& adversary_rng, Rng& method_rng,
                             const StepObserver& on_step = {});
 
+/// Plays one game from the ongoing `start` (e.g. adversaries carried over from the previous game)
+/// until it terminates or is truncated.
+EpisodeSummary play_episode_from(const Scenario& scenario, const Rules& rules, const State& start,
+                                 Method& method, Rng& adversary_rng, Rng& method_rng,
+                                 const StepObserver& on_step = {});
+
 /// Uniformly random legal moves.
 class RandomMethod final : public Method {
  public:
