@@ -1,4 +1,6 @@
 # Third-party dependencies, all from Debian's packages (scripts/setup.sh installs them).
+# casevac_eigen is part of the core's public interface (the network's headers use Eigen types);
+# casevac_headers adds the header-only libraries that only .cpp files and tests use.
 # Native builds use the system packages directly. Emscripten's sysroot does not see /usr/include,
 # so the header-only libraries are exposed to it through a directory of symlinks, and GLPK is
 # compiled from its Debian source package with emcc (a normal target: rebuilds reuse it).
@@ -14,8 +16,11 @@ if(EMSCRIPTEN)
     endif()
     file(CREATE_LINK "/usr/include/${_dir}" "${_sysinc}/${_dir}" SYMBOLIC)
   endforeach()
+  add_library(casevac_eigen INTERFACE)
+  target_include_directories(casevac_eigen SYSTEM INTERFACE /usr/include/eigen3)
   add_library(casevac_headers INTERFACE)
-  target_include_directories(casevac_headers SYSTEM INTERFACE "${_sysinc}" /usr/include/eigen3)
+  target_include_directories(casevac_headers SYSTEM INTERFACE "${_sysinc}")
+  target_link_libraries(casevac_headers INTERFACE casevac_eigen)
 
   if(NOT EXISTS "${CASEVAC_GLPK_SOURCE_DIR}/src/glpk.h")
     message(FATAL_ERROR "GLPK sources not found in ${CASEVAC_GLPK_SOURCE_DIR}: run scripts/setup.sh")
@@ -33,8 +38,10 @@ else()
   find_package(doctest REQUIRED)
   find_package(CLI11 REQUIRED)
   find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+  add_library(casevac_eigen INTERFACE)
+  target_link_libraries(casevac_eigen INTERFACE Eigen3::Eigen)
   add_library(casevac_headers INTERFACE)
-  target_link_libraries(casevac_headers INTERFACE nlohmann_json::nlohmann_json Eigen3::Eigen)
+  target_link_libraries(casevac_headers INTERFACE nlohmann_json::nlohmann_json casevac_eigen)
 
   find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
   find_library(GLPK_LIBRARY glpk REQUIRED)

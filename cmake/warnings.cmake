@@ -11,4 +11,9 @@ if(CASEVAC_SANITIZE)
 endif()
 if(CASEVAC_NATIVE_ARCH AND NOT EMSCRIPTEN)
   target_compile_options(casevac_flags INTERFACE -march=native)
+  # GCC 12's AVX-512 intrinsics (_mm512_undefined_*), inlined into Eigen's kernels, trip a false
+  # -Wmaybe-uninitialized (GCC bug 105593, fixed in GCC 13).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(casevac_flags INTERFACE -Wno-maybe-uninitialized)
+  endif()
 endif()

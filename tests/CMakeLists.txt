@@ -6,6 +6,8 @@ add_executable(casevac_tests
   core/test_exact.cpp
   core/test_game.cpp
   core/test_golden.cpp
+  core/test_mlp.cpp
+  core/test_replay.cpp
   core/test_rng.cpp
   core/test_scenario.cpp
   core/test_session.cpp
