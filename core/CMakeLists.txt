@@ -4,6 +4,7 @@
 add_library(casevac_core STATIC
   casevac/adam.cpp
   casevac/check.cpp
+  casevac/dqn.cpp
   casevac/exact.cpp
   casevac/game.cpp
   casevac/grid.cpp
@@ -20,7 +21,7 @@ target_include_directories(casevac_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(casevac_core PRIVATE JSON_NOEXCEPTION)
 target_link_libraries(casevac_core PUBLIC casevac_flags casevac_eigen PRIVATE casevac_headers)
 # The network's arithmetic is Eigen templates, an order of magnitude slower unoptimised: optimise
-# those files in every build type, so that debug (sanitizer) builds run the learning tests in seconds. The
-# sanitizers still instrument them and Eigen's range assertions stay on (no NDEBUG).
-set_source_files_properties(casevac/adam.cpp casevac/mlp.cpp casevac/replay.cpp
+# those files in every build type, so that debug (sanitizer) builds run the learning tests in
+# seconds. The sanitizers still instrument them and Eigen's range assertions stay on (no NDEBUG).
+set_source_files_properties(casevac/adam.cpp casevac/dqn.cpp casevac/mlp.cpp casevac/replay.cpp
                             PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Debug>:-O2>")

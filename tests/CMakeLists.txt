@@ -3,6 +3,7 @@
 add_executable(casevac_tests
   main.cpp
   core/test_conformance.cpp
+  core/test_dqn.cpp
   core/test_exact.cpp
   core/test_game.cpp
   core/test_golden.cpp

@@ -1,7 +1,6 @@
 #include "casevac/replay.h"
 
 #include <numeric>
-#include <utility>
 
 #include "casevac/check.h"
 
@@ -45,10 +44,7 @@ void ReplayMemory::sample(int count, Rng& rng, std::vector<int>& out) const {
   CASEVAC_ASSERT(count >= 0 && count <= size_);
   out.resize(static_cast<size_t>(size_));
   std::iota(out.begin(), out.end(), 0);
-  for (int i = 0; i < count; ++i) {  // a partial Fisher-Yates shuffle
-    const int j = i + static_cast<int>(rng.uniform_int(static_cast<uint64_t>(size_ - i)));
-    std::swap(out[i], out[j]);
-  }
+  partial_shuffle(out, static_cast<size_t>(count), rng);
   out.resize(static_cast<size_t>(count));
 }
 

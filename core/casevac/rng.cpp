@@ -1,5 +1,7 @@
 #include "casevac/rng.h"
 
+#include <utility>
+
 #include "casevac/check.h"
 
 namespace casevac {
@@ -49,6 +51,13 @@ uint64_t Rng::uniform_int(uint64_t n) {
   while (true) {
     const uint64_t r = next_u64();
     if (r >= threshold) return r % n;
+  }
+}
+
+void partial_shuffle(std::span<int> values, size_t count, Rng& rng) {
+  CASEVAC_ASSERT(count <= values.size());
+  for (size_t i = 0; i < count; ++i) {
+    std::swap(values[i], values[i + static_cast<size_t>(rng.uniform_int(values.size() - i))]);
   }
 }
 

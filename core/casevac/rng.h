@@ -9,6 +9,7 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string_view>
 
 namespace casevac {
@@ -39,5 +40,9 @@ class Rng {
  private:
   std::array<uint64_t, 4> s_{};
 };
+
+/// Moves a uniformly random selection of `count` (<= values.size()) of `values` to the front, in
+/// random order (a partial Fisher-Yates shuffle; count = size shuffles everything).
+void partial_shuffle(std::span<int> values, size_t count, Rng& rng);
 
 }  // namespace casevac

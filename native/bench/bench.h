@@ -35,5 +35,6 @@ void report(const std::string& section, const std::string& name, double value,
 std::string scenario_path(const std::string& name);
 
 Section exact_section();
+Section dqn_section();
 
 }  // namespace casevac::bench

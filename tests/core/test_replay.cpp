@@ -44,16 +44,17 @@ TEST_CASE("replay sampling draws distinct transitions, every one equally often")
   Rng rng(42);
   std::vector<int> drawn;
   std::vector<int> counts(10, 0);
-  const int trials = 10000;
-  for (int trial = 0; trial < trials; ++trial) {
+  bool distinct = true;
+  for (int trial = 0; trial < 10000; ++trial) {
     memory.sample(3, rng, drawn);
     REQUIRE(drawn.size() == 3);
-    CHECK(std::set<int>(drawn.begin(), drawn.end()).size() == 3);  // without replacement
+    distinct = distinct && std::set<int>(drawn.begin(), drawn.end()).size() == 3;
     for (int i : drawn) {
       REQUIRE((i >= 0 && i < 10));
       ++counts[i];
     }
   }
+  CHECK(distinct);  // without replacement
   // Each index is drawn with probability 3/10: 3000 +- 5 standard deviations (sqrt(2100) ~ 46).
   for (int count : counts) CHECK(std::abs(count - 3000) < 230);
   memory.sample(10, rng, drawn);  // the whole memory: a permutation

@@ -1,9 +1,13 @@
 #include <array>
 #include <cstdlib>
+#include <map>
+#include <vector>
+
 #include <doctest/doctest.h>
 
 #include "casevac/rng.h"
 
+using casevac::partial_shuffle;
 using casevac::Rng;
 
 TEST_CASE("xoshiro256** seeded by splitmix64 matches the reference outputs") {
@@ -57,4 +61,19 @@ TEST_CASE("uniform01 lies in [0, 1) with mean 1/2") {
     sum += u;
   }
   CHECK(sum / 100000 == doctest::Approx(0.5).epsilon(0.005));
+}
+
+TEST_CASE("partial_shuffle: every arrangement equally likely, nothing lost") {
+  Rng rng(8);
+  std::map<std::vector<int>, int> seen;
+  for (int trial = 0; trial < 6000; ++trial) {
+    std::vector<int> values{0, 1, 2};
+    partial_shuffle(values, values.size(), rng);
+    ++seen[values];
+  }
+  CHECK(seen.size() == 6);
+  for (const auto& [order, count] : seen) CHECK(std::abs(count - 1000) < 150);  // 5 sigma
+  std::vector<int> values{5, 6, 7, 8};
+  partial_shuffle(values, 0, rng);
+  CHECK(values == std::vector<int>{5, 6, 7, 8});
 }

@@ -1,0 +1,398 @@
+// Deep Q-learning (spec section 4): the profiles' switches, the observation, the frozen action
+// set, the epoch protocol, replications, learning, and native / WebAssembly agreement.
+#include <cmath>
+#include <iomanip>
+#include <thread>
+
+#include "casevac/dqn.h"
+#include "support.h"
+
+using namespace casevac;
+using casevac::testing::load_scenario;
+
+namespace {
+
+constexpr uint8_t kRightDown =
+    (1 << static_cast<int>(Action::kRight)) | (1 << static_cast<int>(Action::kDown));
+
+bool legal(const Scenario& s, const State& state, Action a) {
+  return (legal_action_mask(s, state) >> static_cast<int>(a)) & 1;
+}
+
+// Plays `games` epochs of `agent` with the config's epoch protocol, calling on_step after each
+// step with the state before it and the executed action.
+template <class OnStep>
+void play_epochs(const Scenario& s, DqnAgent& agent, int games, uint64_t seed, OnStep on_step) {
+  Rng adversary = Rng::stream(seed, "adversary");
+  Rng unused = Rng::stream(seed, "method");
+  State start = initial_state(s);
+  for (int g = 0; g < games; ++g) {
+    const State end = play_episode_from(s, agent.config().rules, start, agent, adversary, unused,
+                                        [&](const State& before, Action a, const StepResult&) {
+                                          on_step(before, a);
+                                        })
+                          .final_state;
+    start = dqn_epoch_start(s, agent.config(), end);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("the reference and paper profiles: Keras's network, Zafrany's training, sized by n") {
+  const Scenario five = load_scenario("paper-5x5");
+  const Scenario nine = load_scenario("paper-9x9");
+  for (Profile profile : {Profile::kReference, Profile::kPaper}) {
+    const DqnConfig c5 = dqn_config(profile, five);
+    const DqnConfig c9 = dqn_config(profile, nine);
+    CHECK(c5.hidden_layers == 2);
+    CHECK(c5.hidden_width == 25);
+    CHECK(c9.hidden_width == 81);
+    CHECK(c5.fit_epochs == 5);
+    CHECK(c9.fit_epochs == 9);
+    CHECK(c5.leaky_alpha == 0.24f);
+    CHECK(c5.adam.learning_rate == 1e-3);
+    CHECK(c5.adam.epsilon == 1e-7);
+    CHECK(c5.memory_capacity == 500);
+    CHECK(c5.data_size == 100);
+    CHECK(c5.batch_size == 16);
+    CHECK(c5.discount == 0.97);
+    CHECK(c5.epochs == 1000);
+    CHECK(c5.stop_at_first_win);
+    CHECK(c5.rules.lose_below_score == -100);
+    CHECK(check_dqn_config(five, c5).ok());
+    CHECK(check_dqn_config(nine, c9).ok());
+  }
+  const DqnConfig reference = dqn_reference_config(five);
+  const DqnConfig paper = dqn_paper_config(five);
+  CHECK(reference.action_set == ActionSet::kFrozenAtStart);  // D1
+  CHECK(paper.action_set == ActionSet::kLegal);
+  CHECK(reference.exploration == Exploration::kWinDecay);  // D2
+  CHECK(paper.exploration == Exploration::kConstant);
+  CHECK(paper.epsilon == 0.2);
+  CHECK(reference.carry_over_adversaries);  // D3
+  CHECK_FALSE(paper.carry_over_adversaries);
+  CHECK(reference.draw_collected_rewards);  // D4
+  CHECK_FALSE(paper.draw_collected_rewards);
+  CHECK_FALSE(reference.capture_fails_replication);  // D6
+  CHECK(paper.capture_fails_replication);
+  CHECK(reference.bootstrap_over_all_actions);
+  CHECK_FALSE(paper.bootstrap_over_all_actions);
+}
+
+TEST_CASE("D5: the random-adversary files end an early exit as a loss paying the exit reward") {
+  const Scenario cw = load_scenario("paper-5x5");
+  const Scenario random = load_scenario("paper-5x5", Movement::kRandom);
+  CHECK(dqn_reference_config(cw).rules.early_exit == EarlyExit::kContinue);
+  CHECK(dqn_reference_config(random).rules.early_exit == EarlyExit::kEndAsLoss);
+  CHECK(dqn_reference_config(random).rules.early_exit_pays_exit);
+  CHECK(dqn_paper_config(random).rules.early_exit == EarlyExit::kContinue);
+  // Through the game: the UAV reaches (4, 4) with the reward left.
+  const DqnConfig config = dqn_reference_config(random);
+  State state = initial_state(random);
+  state.agent = static_cast<int16_t>(random.grid().index({3, 4}));
+  Rng rng(1);
+  const StepResult result = step(random, config.rules, state, Action::kDown, rng);
+  CHECK(result.reward == 100);
+  CHECK(result.next.status == Status::kFailed);
+  CHECK(result.terminated);
+}
+
+TEST_CASE("check_dqn_config names the bad field") {
+  const Scenario s = load_scenario("paper-5x5");
+  auto message = [&](auto change) {
+    DqnConfig config = dqn_reference_config(s);
+    change(config);
+    const auto checked = check_dqn_config(s, config);
+    REQUIRE_FALSE(checked.ok());
+    REQUIRE(!run_dqn_replication(s, config, 1).ok());
+    return checked.error().message;
+  };
+  CHECK(message([](DqnConfig& c) { c.epochs = 0; }) == "dqn.epochs: must be at least 1");
+  CHECK(message([](DqnConfig& c) { c.epsilon = 1.5; }) == "dqn.epsilon: must be in [0, 1]");
+  CHECK(message([](DqnConfig& c) { c.leaky_alpha = 1; }) == "dqn.leaky_alpha: must be in [0, 1)");
+  CHECK(message([](DqnConfig& c) { c.batch_size = 0; }) == "dqn.batch_size: must be at least 1");
+  CHECK(message([](DqnConfig& c) { c.hidden_width = 0; }).rfind("dqn.hidden_width", 0) == 0);
+  CHECK(message([](DqnConfig& c) { c.rules.step_cap = 0; }).rfind("rules.step_cap", 0) == 0);
+}
+
+TEST_CASE("epsilon: 0.8 with no win (D2), Zafrany's decay to 0.08; the paper's constant 0.2") {
+  const Scenario s = load_scenario("paper-5x5");
+  const DqnConfig reference = dqn_reference_config(s);
+  CHECK(dqn_epsilon(reference, 0) == doctest::Approx(0.8));
+  CHECK(dqn_epsilon(reference, 1) == doctest::Approx(0.08 + 0.72 / 1.1));
+  CHECK(dqn_epsilon(reference, 9) == doctest::Approx(0.08 + 0.72 / 1.3));
+  CHECK(dqn_epsilon(reference, 10) == doctest::Approx(0.08));
+  CHECK(dqn_epsilon(dqn_paper_config(s), 0) == 0.2);
+  CHECK(dqn_epsilon(dqn_paper_config(s), 50) == 0.2);
+}
+
+TEST_CASE("the observation: 1.0 cells, 0.65 on rewards, 0.55 on the UAV (spec 4.1, D4)") {
+  const Scenario s = load_scenario("paper-9x9");
+  const DqnConfig reference = dqn_reference_config(s);
+  const DqnConfig paper = dqn_paper_config(s);
+  Eigen::VectorXf seen(81);
+  State state = initial_state(s);
+  encode_observation(s, reference, state, seen);
+  CHECK(seen[0] == 0.55f);
+  CHECK(seen[1 * 9 + 7] == 0.65f);
+  CHECK(seen[7 * 9 + 1] == 0.65f);
+  CHECK(seen[0 * 9 + 6] == 1.0f);  // the adversary is not drawn
+  CHECK((seen.array() == 1.0f).count() == 78);
+
+  state.agent = static_cast<int16_t>(s.grid().index({1, 7}));  // on the first reward, collected
+  state.collected = 1;
+  encode_observation(s, reference, state, seen);
+  CHECK(seen[1 * 9 + 7] == 0.55f);
+  state.agent = 40;
+  encode_observation(s, reference, state, seen);
+  CHECK(seen[1 * 9 + 7] == 0.65f);  // reference: stays drawn
+  encode_observation(s, paper, state, seen);
+  CHECK(seen[1 * 9 + 7] == 1.0f);  // paper: only the remaining rewards
+  CHECK(seen[7 * 9 + 1] == 0.65f);
+  CHECK(seen[40] == 0.55f);
+}
+
+TEST_CASE("the reference action set is frozen at {right, down}; illegal choices move at random") {
+  const Scenario s = load_scenario("paper-5x5");
+  const DqnConfig config = dqn_reference_config(s);
+  DqnAgent agent(s, config, 3);
+  int steps = 0;
+  int substitutions = 0;
+  uint8_t executed_kinds = 0;
+  bool chosen_frozen = true;
+  bool executed_legal = true;
+  bool legal_choices_kept = true;
+  play_epochs(s, agent, 6, 3, [&](const State& before, Action executed) {
+    ++steps;
+    const Action chosen = agent.chosen_action();
+    chosen_frozen = chosen_frozen && ((kRightDown >> static_cast<int>(chosen)) & 1);
+    executed_legal = executed_legal && legal(s, before, executed);
+    if (legal(s, before, chosen)) {
+      legal_choices_kept = legal_choices_kept && executed == chosen;
+    } else {
+      ++substitutions;
+    }
+    executed_kinds |= static_cast<uint8_t>(1 << static_cast<int>(executed));
+  });
+  CHECK(steps > 50);
+  CHECK(chosen_frozen);
+  CHECK(executed_legal);
+  CHECK(legal_choices_kept);
+  CHECK(substitutions > 0);
+  CHECK(executed_kinds == 0b1111);  // up and left happen, as substitutes only
+  bool stored_frozen = true;        // the memory holds the chosen actions (D1)
+  for (int i = 0; i < agent.memory().size(); ++i) {
+    stored_frozen = stored_frozen && ((kRightDown >> agent.memory().action(i)) & 1);
+  }
+  CHECK(stored_frozen);
+}
+
+TEST_CASE("the paper profile chooses among the true legal actions") {
+  const Scenario s = load_scenario("paper-5x5");
+  DqnConfig config = dqn_paper_config(s);
+  config.exploration = Exploration::kConstant;
+  config.epsilon = 1;  // every move random: all four must appear, never an illegal one
+  DqnAgent agent(s, config, 4);
+  uint8_t chosen_kinds = 0;
+  bool always_legal = true;
+  play_epochs(s, agent, 2, 4, [&](const State& before, Action executed) {
+    chosen_kinds |= static_cast<uint8_t>(1 << static_cast<int>(agent.chosen_action()));
+    always_legal = always_legal && executed == agent.chosen_action() && legal(s, before, executed);
+  });
+  CHECK(chosen_kinds == 0b1111);
+  CHECK(always_legal);
+}
+
+TEST_CASE("D3: adversaries carry over between epochs in the reference; reset in the paper") {
+  const Scenario s = load_scenario("paper-5x5", Movement::kRandom);
+  for (Profile profile : {Profile::kReference, Profile::kPaper}) {
+    DqnConfig config = dqn_config(profile, s);
+    config.epochs = 4;
+    config.stop_at_first_win = false;
+    config.capture_fails_replication = false;
+    std::vector<State> starts;
+    std::vector<State> ends;
+    const auto played = run_dqn_replication(s, config, 5, [&](int, const State& a, const State& b) {
+      starts.push_back(a);
+      ends.push_back(b);
+    });
+    REQUIRE(played.ok());
+    REQUIRE(starts.size() == 4);
+    CHECK(starts[0] == initial_state(s));
+    bool moved = false;
+    for (size_t e = 1; e < starts.size(); ++e) {
+      State expected = initial_state(s);
+      if (profile == Profile::kReference) expected.adversaries = ends[e - 1].adversaries;
+      CHECK(starts[e] == expected);
+      moved = moved || ends[e - 1].adversaries != initial_state(s).adversaries;
+    }
+    CHECK(moved);  // the carry-over was exercised
+  }
+}
+
+TEST_CASE("reference 5x5 replications win in a few epochs, near the optimum (spec 4.9)") {
+  const Scenario s = load_scenario("paper-5x5");
+  const DqnConfig config = dqn_reference_config(s);
+  std::vector<DqnReplication> replications;
+  for (uint64_t seed = 0; seed < 4; ++seed) {
+    auto r = run_dqn_replication(s, config, seed);
+    REQUIRE(r.ok());
+    CHECK(r->success);
+    CHECK(r->wins == 1);  // it stops at the first win
+    CHECK(r->best_total_reward <= 294);
+    CHECK(r->best_total_reward >= 250);
+    CHECK(r->best_total_reward % 2 == 0);  // parity: winning 5x5 returns are 294, 292, ...
+    CHECK(r->epochs < 30);
+    CHECK(r->training_steps == r->steps);  // one training step after every environment step
+    CHECK(r->network.parameters().size() == 1404);
+    replications.push_back(std::move(*r));
+  }
+  const DqnSummary summary = summarize_dqn(replications, 294);
+  CHECK(summary.successes == 4);
+  CHECK(summary.average_regret == doctest::Approx(294 - summary.average_reward));
+}
+
+TEST_CASE("a capture fails a paper replication at once (D6); the reference plays on") {
+  const Scenario s = load_scenario("paper-5x5");
+  for (Profile profile : {Profile::kPaper, Profile::kReference}) {
+    int captured_replications = 0;
+    bool capture_ends = true;
+    for (uint64_t seed = 0; seed < 3; ++seed) {
+      std::vector<Status> statuses;
+      const auto r = run_dqn_replication(
+          s, dqn_config(profile, s), seed,
+          [&](int, const State&, const State& end) { statuses.push_back(end.status); });
+      REQUIRE(r.ok());
+      if (r->captures == 0) continue;
+      ++captured_replications;
+      if (profile == Profile::kPaper) {
+        capture_ends =
+            capture_ends && statuses.back() == Status::kCaptured && !r->success && r->captures == 1;
+      } else {
+        capture_ends = capture_ends && statuses.back() == Status::kSuccess && r->success;
+      }
+    }
+    CHECK(captured_replications > 0);
+    CHECK(capture_ends);
+  }
+}
+
+TEST_CASE("summarize_dqn averages over successes and takes the regret from the optimum") {
+  std::vector<DqnReplication> replications(3);
+  replications[0].success = true;
+  replications[0].best_total_reward = 294;
+  replications[1].success = true;
+  replications[1].best_total_reward = 290;
+  replications[2].best_total_reward = 93;  // a failure with a positive return (D5) is left out
+  const DqnSummary summary = summarize_dqn(replications, 294);
+  CHECK(summary.replications == 3);
+  CHECK(summary.successes == 2);
+  CHECK(summary.average_reward == 292);
+  CHECK(summary.average_regret == 2);
+  const DqnSummary none = summarize_dqn(std::span<const DqnReplication>(), 475);
+  CHECK(none.average_reward == 0);
+  CHECK(none.average_regret == 475);
+}
+
+TEST_CASE("a replication depends only on its seed, on any thread") {
+  const Scenario s = load_scenario("paper-5x5", Movement::kRandom);
+  const DqnConfig config = dqn_reference_config(s);
+  const DqnReplication a = *run_dqn_replication(s, config, 11);
+  const DqnReplication b = *run_dqn_replication(s, config, 11);
+  CHECK(a.steps == b.steps);
+  CHECK(a.best_total_reward == b.best_total_reward);
+  CHECK(a.network.parameters() == b.network.parameters());
+#ifndef __EMSCRIPTEN__  // the node build has no threads
+  DqnReplication c;
+  DqnReplication d;
+  std::thread first([&] { c = *run_dqn_replication(s, config, 11); });
+  std::thread second([&] { d = *run_dqn_replication(s, config, 12); });
+  first.join();
+  second.join();
+  CHECK(c.network.parameters() == a.network.parameters());
+  CHECK(d.network.parameters() == run_dqn_replication(s, config, 12)->network.parameters());
+#endif
+}
+
+TEST_CASE("a saved network replays the same greedy game") {
+  const Scenario s = load_scenario("paper-5x5");
+  const DqnConfig config = dqn_reference_config(s);
+  const DqnReplication trained = *run_dqn_replication(s, config, 2);
+  const auto loaded = load_mlp(save_mlp(trained.network));
+  REQUIRE(loaded.ok());
+  auto play = [&](const Mlp& network) {
+    DqnPolicy policy(s, config, network);
+    Rng adversary(1);
+    Rng substitute(2);
+    return play_episode(s, config.rules, policy, adversary, substitute).final_state;
+  };
+  CHECK(play(trained.network) == play(*loaded));
+}
+
+TEST_CASE("golden: a short training run gives the same Q-values natively and in WebAssembly") {
+  // Every move random (epsilon 1), so the game does not depend on the network and the network
+  // depends continuously on rounding: 60 training steps (2100 Adam updates) of the reference
+  // trainer. Eigen's accumulation order differs with the SIMD width (SSE2 natively, scalar in
+  // WebAssembly, AVX-512 with -march=native), so the builds agree to a tolerance, not bit for bit:
+  // 1e-3 x max(|Q|, 1). Measured spread between those three builds: at most 1.1e-4 (on the value
+  // near 0.38) and below 1e-5 relative on the others. Golden values from the portable build.
+  const Scenario s = load_scenario("paper-5x5");
+  DqnConfig config = dqn_reference_config(s);
+  config.exploration = Exploration::kConstant;
+  config.epsilon = 1;
+  DqnAgent agent(s, config, 2026);
+  Rng adversary = Rng::stream(2026, "adversary");
+  Rng unused(0);
+  State state = initial_state(s);
+  for (int t = 0; t < 60; ++t) {
+    state = play_step(s, config.rules, state, agent, adversary, unused).result.next;
+    if (state.status != Status::kOngoing) state = dqn_epoch_start(s, config, state);
+  }
+  Eigen::VectorXf observation(25);
+  encode_observation(s, config, initial_state(s), observation);
+  Mlp::Workspace work;
+  const Eigen::Vector4f q = agent.network().forward(observation, work);
+  const Eigen::Vector4f golden(0.3793194f, 88.4117508f, 33.3889771f, 2.60639954f);
+  for (int a = 0; a < 4; ++a) {
+    CHECK_MESSAGE(std::abs(q[a] - golden[a]) <= 1e-3f * std::max(std::abs(golden[a]), 1.0f),
+                  "Q[" << a << "] = " << std::setprecision(9) << q[a]);
+  }
+}
+
+TEST_CASE("the paper profile learns to collect the 5x5 reward and exit (its adversary removed)") {
+  // The paper profile does not learn the clockwise 5x5 game itself: its input hides the
+  // adversary, whose cell depends on the time, so exploration's captures make every cell near the
+  // ring look deadly (measured over 300 epochs, 5 seeds: no greedy win; 1000 epochs, seed 0: one).
+  // What it does learn is the same layout without the adversary. Fixed seed, every other setting
+  // the paper's, the replication trained for 40 epochs instead of stopping at the first win.
+  // Measured (portable / -march=native / WebAssembly): the first 10 epochs win 7 times, the won
+  // games returning 165 / 159 / 173 on average (random walks); the last 10 win 10 / 10 / 9 times,
+  // returning 276 / 272 / 269.
+  ScenarioSpec spec = load_scenario("paper-5x5").spec();
+  spec.adversaries.clear();
+  const Scenario s = *make_scenario(spec);
+  DqnConfig config = dqn_paper_config(s);
+  config.stop_at_first_win = false;
+  config.epochs = 40;
+  std::vector<State> ends;
+  REQUIRE(run_dqn_replication(s, config, 3, [&](int, const State&, const State& end) {
+            ends.push_back(end);
+          }).ok());
+  REQUIRE(ends.size() == 40);
+  auto wins = [&](int first) {
+    return std::count_if(ends.begin() + first, ends.begin() + first + 10,
+                         [](const State& e) { return e.status == Status::kSuccess; });
+  };
+  auto winning_return = [&](int first) {  // mean over the won games of ten epochs
+    double total = 0;
+    for (int e = first; e < first + 10; ++e) {
+      total += ends[e].status == Status::kSuccess ? ends[e].score : 0;
+    }
+    return total / static_cast<double>(std::max<std::ptrdiff_t>(wins(first), 1));
+  };
+  MESSAGE("epochs 0-9: " << wins(0) << " wins returning " << winning_return(0) << "; epochs 30-39: "
+                         << wins(30) << " wins returning " << winning_return(30));
+  CHECK(wins(30) >= 8);
+  CHECK(winning_return(30) >= 250);  // near the optimum 294: short, direct games
+  CHECK(winning_return(30) > winning_return(0) + 30);
+}
