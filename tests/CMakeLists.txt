@@ -3,11 +3,14 @@
 add_executable(casevac_tests
   main.cpp
   core/test_conformance.cpp
+  core/test_dqn.cpp
   core/test_exact.cpp
   core/test_game.cpp
   core/test_golden.cpp
   core/test_mip.cpp
+  core/test_mlp.cpp
   core/test_online.cpp
+  core/test_replay.cpp
   core/test_rng.cpp
   core/test_scenario.cpp
   core/test_session.cpp
