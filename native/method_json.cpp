@@ -140,4 +140,36 @@ json to_json(const TabularEpisode& e) {
           {"outcome", status_name(e.status)}};
 }
 
+json to_json(const DqnConfig& c) {
+  return {{"hidden_layers", c.hidden_layers},
+          {"hidden_width", c.hidden_width},
+          {"leaky_alpha", c.leaky_alpha},
+          {"learning_rate", c.adam.learning_rate},
+          {"memory_capacity", c.memory_capacity},
+          {"data_size", c.data_size},
+          {"discount", c.discount},
+          {"bootstrap_over_all_actions", c.bootstrap_over_all_actions},
+          {"fit_epochs", c.fit_epochs},
+          {"batch_size", c.batch_size},
+          {"draw_collected_rewards", c.draw_collected_rewards},
+          {"action_set", c.action_set == ActionSet::kFrozenAtStart ? "frozen_at_start" : "legal"},
+          {"exploration", c.exploration == Exploration::kWinDecay ? "win_decay" : "constant"},
+          {"epsilon", c.epsilon},
+          {"epochs", c.epochs},
+          {"stop_at_first_win", c.stop_at_first_win},
+          {"carry_over_adversaries", c.carry_over_adversaries},
+          {"capture_fails_replication", c.capture_fails_replication},
+          {"rules", to_json(c.rules)}};
+}
+
+json to_json(const DqnReplication& r) {
+  return {{"outcome", r.success ? "success" : "failure"},
+          {"best_total_reward", r.best_total_reward},
+          {"epochs", r.epochs},
+          {"wins", r.wins},
+          {"captures", r.captures},
+          {"steps", r.steps},
+          {"training_steps", r.training_steps}};
+}
+
 }  // namespace casevac::cli

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "casevac/dqn.h"
 #include "casevac/online.h"
 #include "casevac/tabular.h"
 
@@ -18,6 +19,10 @@ nlohmann::json to_json(const TabularConfig& config);
 nlohmann::json to_json(const TabularTrial& trial);
 /// One line of a tabular trace: epoch, epsilon, steps, return, outcome.
 nlohmann::json to_json(const TabularEpisode& episode);
+
+nlohmann::json to_json(const DqnConfig& config);
+/// A DQN replication without its network.
+nlohmann::json to_json(const DqnReplication& replication);
 
 nlohmann::json to_json(const OnlineConfig& config);
 nlohmann::json to_json(const PlanStats& stats);

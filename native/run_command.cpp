@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <map>
 
+#include "casevac/dqn.h"
 #include "casevac/online.h"
 #include "casevac/optimal_method.h"
 #include "casevac/tabular.h"
@@ -30,6 +31,7 @@ struct RunOptions {
   std::optional<double> phi;
   std::optional<uint64_t> estimate_seed;
   std::string dump_lp;
+  std::string save_model;
   uint64_t seed = 1;
   bool json = false;
   std::string trace;
@@ -102,6 +104,40 @@ int run_tabular(const RunOptions& options, const Prepared& p) {
   summary["seconds"] = seconds_since(started);
   std::vector<json> trace;
   for (const TabularEpisode& episode : trial->episodes) trace.push_back(to_json(episode));
+  return finish(options, summary, trace);
+}
+
+// One replication; the trained network played greedily once more (without learning) shows what
+// it learned, apart from the exploration that won the replication.
+int run_dqn(const RunOptions& options, const Prepared& p) {
+  DqnConfig config = dqn_config(p.profile, p.scenario);
+  if (options.epochs) config.epochs = *options.epochs;
+  auto valid = check_dqn_config(p.scenario, config);
+  if (!valid) return fail(valid.error());
+  std::vector<json> trace;
+  const auto started = std::chrono::steady_clock::now();
+  auto replication = run_dqn_replication(
+      p.scenario, config, options.seed, [&](int epoch, const State& start, const State& end) {
+        trace.push_back({{"epoch", epoch},
+                         {"start_adversaries", start.adversaries},
+                         {"steps", end.t},
+                         {"return", end.score},
+                         {"outcome", status_name(end.status)}});
+      });
+  if (!replication) return fail(replication.error());
+  const double seconds = seconds_since(started);
+  if (!options.save_model.empty()) {
+    auto written = write_file_atomically(options.save_model, save_mlp(replication->network));
+    if (!written) return fail(written.error());
+  }
+  const State greedy = play_dqn_greedy(p.scenario, config, replication->network, options.seed);
+  json summary = header(options, p);
+  summary["config"] = to_json(config);
+  summary["replication"] = to_json(*replication);
+  summary["greedy_game"] = {{"outcome", status_name(greedy.status)},
+                            {"reward", greedy.score},
+                            {"steps", greedy.t}};
+  summary["seconds"] = seconds;
   return finish(options, summary, trace);
 }
 
@@ -188,7 +224,7 @@ int run_method(const RunOptions& options) {
   if (!base) return fail(base.error());
   auto scenario = with_adversary(*base, options.adversary);
   if (!scenario) return fail(invalid_input(options.scenario + ": " + scenario.error().message));
-  if (options.epochs && options.method != "tabular") {
+  if (options.epochs && options.method != "tabular" && options.method != "dqn") {
     return fail(invalid_input("--epochs: applies to learning methods, not to --method " +
                               options.method));
   }
@@ -197,12 +233,16 @@ int run_method(const RunOptions& options) {
     return fail(invalid_input(
         "--observations, --phi, --estimate-seed and --dump-lp apply to --method online only"));
   }
+  if (!options.save_model.empty() && options.method != "dqn") {
+    return fail(invalid_input("--save-model: applies to --method dqn only"));
+  }
   const Prepared prepared{std::move(scenario).value(), *profile};
   if (options.method == "tabular") return run_tabular(options, prepared);
   if (options.method == "optimum") return run_optimum(options, prepared);
   if (options.method == "online") return run_online(options, prepared);
+  if (options.method == "dqn") return run_dqn(options, prepared);
   return fail(invalid_input("--method: unknown method '" + options.method +
-                            "' (available: tabular, online, optimum)"));
+                            "' (available: tabular, dqn, online, optimum)"));
 }
 
 }  // namespace
@@ -214,7 +254,7 @@ void add_run_command(CLI::App& app, std::function<int()>& run) {
   command->add_option("--scenario", options->scenario, "Scenario file (JSON)")
       ->required()
       ->check(CLI::ExistingFile);
-  command->add_option("--method", options->method, "tabular, online or optimum")->required();
+  command->add_option("--method", options->method, "tabular, dqn, online or optimum")->required();
   command->add_option("--profile", options->profile, "reference (the authors' code) or paper")
       ->capture_default_str();
   command->add_option("--adversary", options->adversary,
@@ -232,10 +272,12 @@ void add_run_command(CLI::App& app, std::function<int()>& run) {
                       "estimate); default: from the game's seed");
   command->add_option("--dump-lp", options->dump_lp,
                       "online: write every step's model as CPLEX LP into this directory");
+  command->add_option("--save-model", options->save_model,
+                      "dqn: write the trained network to this file (JSON, see core/casevac/mlp.h)");
   command->add_option("--seed", options->seed, "The unit's seed")->capture_default_str();
   command->add_flag("--json", options->json, "Print one JSON object");
   command->add_option("--trace", options->trace,
-                      "Write the log as JSON lines (tabular: one per epoch; online and optimum: one per step)");
+                      "Write the log as JSON lines (tabular, dqn: one per epoch; online, optimum: one per step)");
   command->callback([options, &run] { run = [options] { return run_method(*options); }; });
 }
 

@@ -275,6 +275,14 @@ Action DqnPolicy::act(const State& state, Rng& rng) {
   return executed_action(*scenario_, state, chosen, rng);
 }
 
+State play_dqn_greedy(const Scenario& scenario, const DqnConfig& config, const Mlp& network,
+                      uint64_t seed) {
+  DqnPolicy policy(scenario, config, network);
+  Rng adversary = Rng::stream(seed, "greedy/adversary");
+  Rng substitute = Rng::stream(seed, "greedy/substitute");
+  return play_episode(scenario, config.rules, policy, adversary, substitute).final_state;
+}
+
 // ---------------------------------------------------------------------------------------------
 
 Result<DqnReplication> run_dqn_replication(const Scenario& scenario, const DqnConfig& config,

@@ -187,6 +187,12 @@ class DqnPolicy final : public Method {
   Eigen::VectorXf observation_;
 };
 
+/// One game of `network` played greedily (DqnPolicy) from the initial state, without learning:
+/// adversaries from stream "greedy/adversary" of `seed`, D1's substitutions from
+/// "greedy/substitute". The game ends by the config's rules (the -100 cutoff bounds its length).
+State play_dqn_greedy(const Scenario& scenario, const DqnConfig& config, const Mlp& network,
+                      uint64_t seed);
+
 /// One replication (spec 4.4).
 struct DqnReplication {
   bool success = false;       ///< won a game (before any capture, if a capture fails it)

@@ -128,6 +128,8 @@ const std::vector<TableDefinition>& table_definitions();
 
 /// The definitions of the tabular tables (1 and 5).
 std::vector<TableDefinition> tabular_tables();
+/// The definitions of the Deep Q-learning tables (2 and 6).
+std::vector<TableDefinition> dqn_tables();
 /// The definitions of the online-optimization tables (3, 4, 7 and 8).
 std::vector<TableDefinition> online_tables();
 

@@ -52,6 +52,24 @@ expect 0 '"outcome":"success".*"total_reward":294' -- run --scenario "$assets/sc
 [ "$(ls "$work/lp" | wc -l)" -ge 8 ] && grep -q "^Minimize" "$work/lp/step-000-model-1.lp" || fail "--dump-lp should write CPLEX LP models"
 [ "$(wc -l <"$work/online.jsonl")" -eq 8 ] && grep -q '"status":"optimal"' "$work/online.jsonl" || fail "online trace: one line per step"
 expect 2 "--observations, --phi, --estimate-seed and --dump-lp apply to --method online only" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --phi 3
+# Deep Q-learning: one replication, its per-epoch trace and its network, which loads back.
+"$casevac" run --scenario "$assets/scenarios/paper-5x5.json" --method dqn --seed 3 --json \
+  --trace "$work/dqn.jsonl" --save-model "$work/net.json" >"$work/dqn.json" || fail "dqn run"
+python3 - "$work/dqn.json" "$work/dqn.jsonl" "$work/net.json" <<'PY' || fail "dqn run outputs"
+import json, sys
+summary = json.load(open(sys.argv[1]))
+epochs = [json.loads(l) for l in open(sys.argv[2])]
+net = json.load(open(sys.argv[3]))
+assert summary["method"] == "dqn" and summary["profile"] == "reference", summary
+assert summary["config"]["action_set"] == "frozen_at_start"
+assert len(epochs) == summary["replication"]["epochs"]
+assert (epochs[-1]["outcome"] == "success") == (summary["replication"]["outcome"] == "success")
+assert net["format"] == "casevac-mlp" and len(net["layers"]) == 3
+PY
+expect 0 '"action_set":"legal".*"epochs":2' -- run --scenario "$assets/scenarios/paper-5x5.json" --method dqn --profile paper --epochs 2 --json
+expect 2 "--save-model: applies to --method dqn only" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --save-model "$work/x.json"
+expect 2 "--epochs" -- run --scenario "$assets/scenarios/paper-5x5.json" --method dqn --epochs 0
+[ ! -e "$work/x.json" ] || fail "a refused run must not write its model"
 expect 2 "--method: unknown method 'magic'" -- run --scenario "$assets/scenarios/paper-5x5.json" --method magic
 expect 2 "--epochs: applies to learning methods" -- run --scenario "$assets/scenarios/paper-5x5.json" --method optimum --epochs 5
 expect 2 "--profile: must be reference or paper" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --profile best

@@ -78,6 +78,14 @@ expect 0 "# of Successes +5 +50 +5 +50" -- replicate --tables 3 --reps 5 --quiet
 grep -q "<svg" "$work/t4/figure-5x5-success-vs-observations-reference.svg" || fail "no success-vs-observations figure"
 expect 2 "holds a run with a different settings" -- replicate --tables 4 --reps 3 --observations 10 --out "$work/t4"
 
+# The DQN tables: Table 2 small; the same units for any --jobs (float32 training is deterministic
+# within a build).
+"$casevac" replicate --tables 2 --reps 3 --seed 5 --jobs 1 --out "$work/d1" --quiet >/dev/null || fail "table 2, 1 job"
+"$casevac" replicate --tables 2 --reps 3 --seed 5 --jobs 2 --out "$work/d2" --quiet >/dev/null || fail "table 2, 2 jobs"
+[ "$(units_without_time "$work/d1/units.jsonl")" = "$(units_without_time "$work/d2/units.jsonl")" ] ||
+  fail "table 2 units differ between --jobs 1 and 2"
+grep -q "Greedy game of the trained network won" "$work/d1/report.md" || fail "table 2 report lacks the greedy row"
+
 # Report generation from a fixed units file: the Markdown is golden.
 golden=$(dirname "$0")/golden
 mkdir "$work/golden" && cp "$golden/manifest.json" "$golden/units.jsonl" "$work/golden/"

@@ -1,0 +1,187 @@
+// Tables 2 and 6: Deep Q-learning on the 5x5 and 9x9 games.
+//
+// A unit is a replication: a new network trained for up to 1000 games, stopping at its first win
+// in the reference profile (spec 4.4). After training, the network plays one more game greedily,
+// without exploration or learning, which shows what it learned: the published successes are the
+// exploration's wins under the frozen action set (spec 4.9), not the network's.
+#include "casevac/dqn.h"
+#include "casevac/exact.h"
+#include "cli_support.h"
+#include "experiment.h"
+#include "method_json.h"
+#include "summary.h"
+
+namespace casevac::cli {
+namespace {
+
+using nlohmann::json;
+
+struct TableShape {
+  int number;
+  const char* scenario;
+  const char* title;
+  int published_optimum;  ///< the paper's regret is against 294 / 475
+  const char* time_row;   ///< the published time row and its unit
+  double time_divisor;    ///< seconds per published time unit
+  int quick_replications;
+  int quick_epochs;  ///< 0: the profile's own
+};
+
+constexpr TableShape kShapes[] = {
+    {2, "paper-5x5", "5x5 Environment, Deep Q-Learning Results", 294, "seconds", 1, 10, 0},
+    {6, "paper-9x9", "9x9 Environment, Deep Q-Learning Results", 475, "days", 86400, 2, 10},
+};
+
+const TableShape& shape_of(int number) { return number == 2 ? kShapes[0] : kShapes[1]; }
+
+struct Setting {
+  Scenario scenario;
+  DqnConfig config;
+};
+
+Result<Column> make_column(const TableShape& shape, const ReplicateSettings& settings,
+                           const std::string& movement, std::string label) {
+  CASEVAC_TRY(const Scenario base,
+              load_scenario_file(assets_dir() + "/scenarios/" + shape.scenario + ".json"));
+  CASEVAC_TRY(Scenario scenario, with_adversary(base, movement));
+  DqnConfig config = dqn_config(settings.profile, scenario);
+  if (settings.quick && shape.quick_epochs > 0) config.epochs = shape.quick_epochs;
+  CASEVAC_CHECK_OK(check_dqn_config(scenario, config));
+  Rules exact_rules = config.rules;
+  exact_rules.lose_below_score.reset();  // the game itself, without the trainer's cutoff
+  CASEVAC_TRY(const ExactModel model, ExactModel::build(scenario, exact_rules));
+  CASEVAC_TRY(const ExactSolution optimum, solve_optimum(model));
+  auto setting = std::make_shared<const Setting>(Setting{std::move(scenario), config});
+  Column column;
+  column.key = movement;
+  column.label = std::move(label);
+  column.units = settings.replications.value_or(settings.quick ? shape.quick_replications : 50);
+  column.inputs = {{"scenario", setting->scenario.name()},
+                   {"adversary", movement},
+                   {"config", to_json(config)},
+                   {"exact_optimum", optimum.expected_return}};
+  column.run = [setting](int /*index*/, uint64_t seed) -> Result<json> {
+    CASEVAC_TRY(const DqnReplication replication,
+                run_dqn_replication(setting->scenario, setting->config, seed));
+    json outcome = to_json(replication);
+    const State greedy =
+        play_dqn_greedy(setting->scenario, setting->config, replication.network, seed);
+    outcome["greedy_game"] = {{"outcome", status_name(greedy.status)},
+                              {"reward", greedy.score},
+                              {"steps", greedy.t}};
+    return outcome;
+  };
+  return column;
+}
+
+Result<std::vector<Column>> dqn_columns(int number, const ReplicateSettings& settings) {
+  const TableShape& shape = shape_of(number);
+  std::vector<Column> columns;
+  for (const auto& [movement, label] : {std::pair{"clockwise", "Clockwise"},
+                                        std::pair{"counterclockwise", "Counterclockwise"},
+                                        std::pair{"random", "Random"}}) {
+    CASEVAC_TRY(Column column, make_column(shape, settings, movement, label));
+    columns.push_back(std::move(column));
+  }
+  return columns;
+}
+
+bool succeeded(const UnitRecord& u) { return u.outcome["outcome"] == "success"; }
+bool greedy_won(const UnitRecord& u) { return u.outcome["greedy_game"]["outcome"] == "success"; }
+double best_reward(const UnitRecord& u) { return u.outcome["best_total_reward"].get<double>(); }
+UnitValue field(const char* name) {
+  return [name](const UnitRecord& u) { return u.outcome[name].get<double>(); };
+}
+
+TableSummary dqn_summary(int number, const ReplicateSettings& settings,
+                         const std::vector<Column>& columns,
+                         const std::vector<std::vector<UnitRecord>>& units,
+                         const Published& published) {
+  const TableShape& shape = shape_of(number);
+  TableSummary summary;
+  summary.number = number;
+  summary.title = shape.title;
+  summary.profile = std::string(profile_name(settings.profile));
+  const json& config = columns.front().inputs["config"];
+  summary.setup = {
+      "profile " + summary.profile + ", root seed " + std::to_string(settings.seed) + ", " +
+          std::to_string(columns.front().units) + " replications per column, up to " +
+          config["epochs"].dump() + " games each" +
+          (config["stop_at_first_win"].get<bool>() ? ", stopping at the first win" : ""),
+      "network " + config["hidden_width"].dump() + "-wide x " + config["hidden_layers"].dump() +
+          " hidden LeakyReLU layers, float32, Adam; actions: " +
+          config["action_set"].get<std::string>() + ", exploration " +
+          config["exploration"].get<std::string>() +
+          (config["exploration"] == "constant" ? " " + config["epsilon"].dump() : "") +
+          ", adversaries carried over between games: " +
+          config["carry_over_adversaries"].dump(),
+      "after training, the network plays one greedy game without learning (the greedy row)"};
+  if (settings.quick) {
+    summary.setup.push_back("quick run: reduced replications" +
+                            std::string(shape.quick_epochs > 0 ? " and games" : "") +
+                            ", not the paper's");
+  }
+  SummaryBuilder b(number, "", columns, units, published);
+  Block block = b.block("Adversary movement");
+  Line time = b.mean("Time (" + std::string(shape.time_row) + ")", shape.time_row, every_unit,
+                     [](const UnitRecord& u) { return u.seconds; }, shape.time_divisor > 1 ? 6 : 2);
+  for (std::size_t c = 0; c < time.ours.size(); ++c) {  // the paper times a whole column
+    if (time.ours[c]) *time.ours[c] *= static_cast<double>(units[c].size()) / shape.time_divisor;
+  }
+  const double optimum = shape.published_optimum;
+  block.lines = {
+      b.count("# of Successes", "successes", succeeded),
+      b.mean("Average Reward (over successes)", "average_reward", succeeded, best_reward, 2, true),
+      b.mean("Average Regret (vs " + std::to_string(shape.published_optimum) + ")",
+             "average_regret", succeeded,
+             [optimum](const UnitRecord& u) { return optimum - best_reward(u); }, 2),
+      time,
+      b.count("Greedy game of the trained network won", "", greedy_won),
+      b.mean("Mean games played", "", every_unit, field("epochs"), 1),
+      b.mean("Mean captures", "", every_unit, field("captures"), 1),
+      b.mean("Mean training steps", "", every_unit, field("training_steps"), 0),
+      b.input("Exact optimum of the game", "exact_optimum", 2),
+  };
+  summary.blocks.push_back(std::move(block));
+  Chart rewards_chart{"Table " + std::to_string(number) + ": rewards of the successful replications",
+                      "histogram", "best total reward", "replications", {}, ""};
+  const auto rewards = b.values(succeeded, best_reward);
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    rewards_chart.series.push_back({columns[c].label, {}, rewards[c]});
+  }
+  summary.charts.push_back(rewards_chart);
+  summary.differences = {
+      "Reference profile: the published successes come from the frozen action set {right, down} "
+      "(D1) and epsilon 0.8 (D2), not from learning (spec 4.9): a walk of right/down moves, with "
+      "random substitutions at the borders, wins the 5x5 game within a few games and the 9x9 game "
+      "rarely. The greedy row shows how seldom the trained network itself wins.",
+      "Metrics as the paper's (D7): the average reward is over successful replications; the "
+      "regret is against the deterministic optimum (294 / 475), also for the random column, "
+      "whose exact optimum is lower.",
+      "Times: ours are the summed replication times of the column (Eigen, float32, batched "
+      "predictions); the paper's are Keras's, one prediction at a time."};
+  if (settings.profile == Profile::kPaper) {
+    summary.differences.push_back(
+        "Profile paper: true legal actions, epsilon 0.2, adversaries reset every game, the input "
+        "shows the remaining rewards, and a capture fails the replication; the input does not "
+        "show the adversary, so early captures end most replications.");
+  }
+  return summary;
+}
+
+}  // namespace
+
+std::vector<TableDefinition> dqn_tables() {
+  std::vector<TableDefinition> tables;
+  for (const TableShape& shape : kShapes) {
+    const int number = shape.number;
+    tables.push_back({number, "dqn",
+                      [number](const ReplicateSettings& s) { return dqn_columns(number, s); },
+                      [number](const ReplicateSettings& s, const std::vector<Column>& c,
+                               const std::vector<std::vector<UnitRecord>>& u,
+                               const Published& p) { return dqn_summary(number, s, c, u, p); }});
+  }
+  return tables;
+}
+
+}  // namespace casevac::cli
