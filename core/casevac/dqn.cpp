@@ -268,11 +268,24 @@ DqnPolicy::DqnPolicy(const Scenario& scenario, const DqnConfig& config, Mlp netw
   CASEVAC_ASSERT(network_.output_size() == kActionCount);
 }
 
-Action DqnPolicy::act(const State& state, Rng& rng) {
+Eigen::Vector4f DqnPolicy::q_values(const State& state) {
   encode_observation(*scenario_, config_, state, observation_);
-  const Action chosen = greedy_action(network_.forward(observation_, work_),
-                                      allowed_actions(*scenario_, config_, frozen_mask_, state));
-  return executed_action(*scenario_, state, chosen, rng);
+  return network_.forward(observation_, work_);
+}
+
+Action DqnPolicy::choose(const State& state) {
+  encode_observation(*scenario_, config_, state, observation_);
+  return greedy_action(network_.forward(observation_, work_),
+                       allowed_actions(*scenario_, config_, frozen_mask_, state));
+}
+
+bool DqnPolicy::substitutes(const State& state) {
+  const uint8_t legal = legal_action_mask(*scenario_, state);
+  return ((legal >> static_cast<int>(choose(state))) & 1) == 0;
+}
+
+Action DqnPolicy::act(const State& state, Rng& rng) {
+  return executed_action(*scenario_, state, choose(state), rng);
 }
 
 State play_dqn_greedy(const Scenario& scenario, const DqnConfig& config, const Mlp& network,
@@ -285,38 +298,53 @@ State play_dqn_greedy(const Scenario& scenario, const DqnConfig& config, const M
 
 // ---------------------------------------------------------------------------------------------
 
+DqnTraining::DqnTraining(const Scenario& scenario, const DqnConfig& config, uint64_t seed)
+    : scenario_(&scenario),
+      config_(config),
+      agent_(scenario, config, seed),
+      adversary_rng_(Rng::stream(seed, "adversary")),
+      unused_method_rng_(Rng::stream(seed, "method")),
+      start_(initial_state(scenario)),
+      finished_(config.epochs == 0) {}
+
+State DqnTraining::run_epoch(const StepObserver& on_step) {
+  CASEVAC_ASSERT(!finished_);
+  const State final_state = play_episode_from(*scenario_, config_.rules, start_, agent_,
+                                              adversary_rng_, unused_method_rng_, on_step)
+                                .final_state;
+  DqnReplication& r = replication_;
+  ++r.epochs;
+  r.steps += final_state.t;
+  r.best_total_reward = std::max(r.best_total_reward, final_state.score);
+  r.training_steps = agent_.training_steps();
+  if (final_state.status == Status::kSuccess) {
+    ++r.wins;
+    r.success = true;
+    finished_ = config_.stop_at_first_win;
+  }
+  if (final_state.status == Status::kCaptured) {
+    ++r.captures;
+    if (config_.capture_fails_replication) {
+      r.success = false;
+      finished_ = true;
+    }
+  }
+  finished_ = finished_ || r.epochs >= config_.epochs;
+  start_ = dqn_epoch_start(*scenario_, config_, final_state);
+  return final_state;
+}
+
 Result<DqnReplication> run_dqn_replication(const Scenario& scenario, const DqnConfig& config,
                                            uint64_t seed, const DqnEpochObserver& on_epoch) {
   CASEVAC_CHECK_OK(check_dqn_config(scenario, config));
-  DqnAgent agent(scenario, config, seed);
-  Rng adversary_rng = Rng::stream(seed, "adversary");
-  Rng unused_method_rng = Rng::stream(seed, "method");  // the agent draws from its own streams
-  DqnReplication replication;
-  State start = initial_state(scenario);
-  for (int epoch = 0; epoch < config.epochs; ++epoch) {
-    const State final_state =
-        play_episode_from(scenario, config.rules, start, agent, adversary_rng, unused_method_rng)
-            .final_state;
-    ++replication.epochs;
-    replication.steps += final_state.t;
-    replication.best_total_reward = std::max(replication.best_total_reward, final_state.score);
-    if (on_epoch) on_epoch(epoch, start, final_state);
-    if (final_state.status == Status::kSuccess) {
-      ++replication.wins;
-      replication.success = true;
-      if (config.stop_at_first_win) break;
-    }
-    if (final_state.status == Status::kCaptured) {
-      ++replication.captures;
-      if (config.capture_fails_replication) {
-        replication.success = false;
-        break;
-      }
-    }
-    start = dqn_epoch_start(scenario, config, final_state);
+  DqnTraining training(scenario, config, seed);
+  while (!training.finished()) {
+    const State start = training.next_start();
+    const State final_state = training.run_epoch();
+    if (on_epoch) on_epoch(training.replication().epochs - 1, start, final_state);
   }
-  replication.training_steps = agent.training_steps();
-  replication.network = agent.network();
+  DqnReplication replication = training.replication();
+  replication.network = training.agent().network();
   return replication;
 }
 

@@ -177,6 +177,12 @@ class DqnPolicy final : public Method {
   /// `scenario` must outlive the policy; the network's input must be the grid's cell count.
   DqnPolicy(const Scenario& scenario, const DqnConfig& config, Mlp network);
   Action act(const State& state, Rng& rng) override;
+  /// The network's Q-values of `state`'s observation.
+  Eigen::Vector4f q_values(const State& state);
+  /// The greedy choice over the action set, before any substitution (D1).
+  Action choose(const State& state);
+  /// True when act() may draw from its rng at `state` (the choice is illegal there, D1).
+  bool substitutes(const State& state);
 
  private:
   const Scenario* scenario_;
@@ -207,6 +213,35 @@ struct DqnReplication {
 
 /// Called after each game of a replication with its 0-based epoch, start and final state.
 using DqnEpochObserver = std::function<void(int epoch, const State& start, const State& final)>;
+
+/// A replication played game by game (run_dqn_replication plays all of it; the web page one game
+/// at a time). Adversaries come from stream "adversary" of the seed.
+class DqnTraining {
+ public:
+  /// `config` must pass check_dqn_config; `scenario` must outlive the training.
+  DqnTraining(const Scenario& scenario, const DqnConfig& config, uint64_t seed);
+
+  /// True after config.epochs games, the first win (stop_at_first_win) or a capture that fails
+  /// the replication.
+  bool finished() const { return finished_; }
+  /// Plays the next game (the training must not be finished); returns its final state.
+  State run_epoch(const StepObserver& on_step = {});
+  /// The start of the next game.
+  const State& next_start() const { return start_; }
+  const DqnAgent& agent() const { return agent_; }
+  /// The counts so far; `network` is not filled in.
+  const DqnReplication& replication() const { return replication_; }
+
+ private:
+  const Scenario* scenario_;
+  DqnConfig config_;
+  DqnAgent agent_;
+  Rng adversary_rng_;
+  Rng unused_method_rng_;  ///< the agent draws from its own streams
+  State start_;
+  DqnReplication replication_;
+  bool finished_ = false;
+};
 
 /// Plays one replication: a new agent, up to config.epochs games, adversaries from stream
 /// "adversary" of `seed`. Fails only on an invalid config.

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "casevac/dqn.h"
 #include "casevac/online.h"
 #include "casevac/optimal_method.h"
 
@@ -120,6 +121,96 @@ Result<std::unique_ptr<SessionMethod>> make_tabular(const MethodContext& c) {
   CASEVAC_CHECK_OK(check_rules(c.scenario, tabular_rules(c.scenario, config)));
   return std::unique_ptr<SessionMethod>(
       std::make_unique<TabularSessionMethod>(c.scenario, config, c.seed));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Deep Q-learning: a replication trained game by game; shown games play the network greedily
+// (DqnPolicy, a copy of the network as it is when the game moves). A replication that stops at
+// its first win (reference profile) is a trial of that many epochs.
+
+class DqnSessionMethod final : public SessionMethod {
+ public:
+  DqnSessionMethod(const Scenario& scenario, const DqnConfig& config, uint64_t seed)
+      : SessionMethod(scenario),
+        config_(config),
+        training_(scenario, config, seed),
+        exact_(scenario, exact_rules(config)) {}
+
+  const Rules& rules() const override { return config_.rules; }
+  int epochs() const override { return training_.finished() ? epochs_done() : config_.epochs; }
+  int epochs_done() const override { return training_.replication().epochs; }
+  TrainingEpisode train_epoch(const StepObserver& on_step) override {
+    const int epoch = epochs_done();
+    const double epsilon = training_.agent().epsilon();
+    const State end = training_.run_epoch(on_step);
+    return {epoch, epsilon, end.t, end.score, end.status};
+  }
+  Result<Ok> prepare() override {
+    if (!policy_ || policy_steps_ != training_.agent().training_steps()) {
+      policy_ = std::make_unique<DqnPolicy>(scenario(), config_, training_.agent().network());
+      policy_steps_ = training_.agent().training_steps();
+    }
+    return Ok{};
+  }
+  Method* player() override { return policy_.get(); }
+
+  Result<std::optional<ActionValues>> action_values(const State& state) override {
+    CASEVAC_CHECK_OK(prepare());
+    return std::optional<ActionValues>(action_values_around(
+        scenario(), state,
+        [&](const State& s, Action a) { return double{policy_->q_values(s)[static_cast<int>(a)]}; },
+        [&](const State& s) { return policy_->choose(s); }));
+  }
+
+  // The greedy network is a stationary policy of the exact model's states unless it chooses an
+  // illegal move somewhere (D1's random substitute), which the evaluation cannot express.
+  Result<std::optional<PolicyEvaluation>> evaluation() override {
+    CASEVAC_CHECK_OK(prepare());
+    CASEVAC_CHECK_OK(exact_.ensure());
+    const ExactModel& model = exact_.model();
+    std::vector<Action> policy(model.state_count());
+    for (int s = 0; s < model.state_count(); ++s) {
+      const State state = model.state_at(s);
+      if (policy_->substitutes(state)) return std::optional<PolicyEvaluation>();
+      policy[s] = policy_->choose(state);
+    }
+    CASEVAC_TRY(PolicyEvaluation e, evaluate_policy(model, policy));
+    return std::optional<PolicyEvaluation>(e);
+  }
+
+  // As a column of Tables 2 and 6: success = a won game; reward = the best game's return.
+  Result<ReplicationUnit> replicate(uint64_t seed) override {
+    CASEVAC_CHECK_OK(exact_.ensure());
+    CASEVAC_TRY(const DqnReplication r, run_dqn_replication(scenario(), config_, seed));
+    ReplicationUnit unit;
+    unit.seed = seed;
+    unit.success = r.success;
+    unit.reward = r.best_total_reward;
+    unit.optimum = exact_.solution().expected_return;
+    unit.steps = r.steps;
+    unit.outcome = r.success ? "success" : "failure";
+    return unit;
+  }
+
+ private:
+  static Rules exact_rules(const DqnConfig& config) {  // the game, without the trainer's cutoff
+    Rules rules = uncapped(config.rules);
+    rules.lose_below_score.reset();
+    return rules;
+  }
+
+  DqnConfig config_;
+  DqnTraining training_;
+  ExactOptimum exact_;
+  std::unique_ptr<DqnPolicy> policy_;
+  int64_t policy_steps_ = -1;
+};
+
+Result<std::unique_ptr<SessionMethod>> make_dqn(const MethodContext& c) {
+  DqnConfig config = dqn_config(c.params.profile, c.scenario);
+  config.epochs = c.params.epochs;
+  CASEVAC_CHECK_OK(check_dqn_config(c.scenario, config));
+  return std::unique_ptr<SessionMethod>(std::make_unique<DqnSessionMethod>(c.scenario, config, c.seed));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -292,10 +383,10 @@ Result<std::unique_ptr<SessionMethod>> make_manual(const MethodContext& c) {
   return std::unique_ptr<SessionMethod>(std::make_unique<ManualSessionMethod>(c.scenario));
 }
 
-// The registry. DQN and the online planner join by giving their entries a factory.
+// The registry: a method joins by giving its entry a factory.
 constexpr std::array<MethodEntry, 5> kRegistry{{
     {"tabular", "Tabular Q-learning", true, true, false, true, &make_tabular},
-    {"dqn", "Deep Q-learning (DQN)", true, true, false, true, nullptr},
+    {"dqn", "Deep Q-learning (DQN)", true, true, false, true, &make_dqn},
     {"online", "Online optimization", false, true, true, true, &make_online},
     {"optimum", "Exact optimum", false, false, false, true, &make_optimum},
     {"manual", "Manual (you fly)", false, false, false, false, &make_manual},

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "casevac/dqn.h"
 #include "casevac/optimal_method.h"
 #include "casevac/online.h"
 #include "casevac/session.h"
@@ -23,7 +24,7 @@ void load(Session& session, const std::string& name, std::string_view method = "
   REQUIRE_MESSAGE(chosen.ok(), (chosen.ok() ? "" : chosen.error().message));
 }
 
-MethodParams tabular_params(Profile profile, int epochs) {
+MethodParams learner_params(Profile profile, int epochs) {
   MethodParams params;
   params.profile = profile;
   params.epochs = epochs;
@@ -74,23 +75,25 @@ TEST_CASE("the same seed replays the same adversary moves") {
   CHECK(a.state() == b.state());
 }
 
-TEST_CASE("the registry lists every method; DQN is not in this build yet") {
+TEST_CASE("the registry lists every method, each available in this build") {
   std::vector<std::string> names;
-  for (const MethodEntry& entry : method_registry()) names.emplace_back(entry.name);
+  for (const MethodEntry& entry : method_registry()) {
+    names.emplace_back(entry.name);
+    CHECK_MESSAGE((entry.create != nullptr), entry.name);
+  }
   CHECK(names == std::vector<std::string>{"tabular", "dqn", "online", "optimum", "manual"});
   CHECK(find_method("tabular")->learns);
+  CHECK(find_method("dqn")->learns);
   CHECK(find_method("online")->uses_observations);
   CHECK_FALSE(find_method("manual")->has_cli);
-  CHECK((find_method("dqn")->create == nullptr));
-  CHECK((find_method("online")->create != nullptr));
   Session session;
   load(session, "paper-5x5", "tabular");
-  CHECK(session.set_method("dqn", {}).error().message == "method: 'dqn' is not in this build");
   CHECK(session.set_method("sarsa", {}).error().message ==
         "method: unknown method 'sarsa' (available: tabular, dqn, online, optimum, manual)");
   MethodParams bad;
   bad.epochs = 0;
   CHECK(session.set_method("tabular", bad).error().message == "epochs: must be 1..10000000 (got 0)");
+  CHECK(session.set_method("dqn", bad).error().message == "epochs: must be 1..10000000 (got 0)");
   CHECK(session.method().name == "tabular");  // unchanged by the failures
 }
 
@@ -106,7 +109,7 @@ TEST_CASE("tabular training in slices is the CLI's trial, epoch for epoch") {
     REQUIRE(trial.ok());
 
     Session session;
-    load(session, "paper-5x5", "tabular", tabular_params(profile, 60));
+    load(session, "paper-5x5", "tabular", learner_params(profile, 60));
     REQUIRE(session.set_adversary(Movement::kRandom).ok());
     REQUIRE(session.reset(11).ok());
     std::vector<TrainingEpisode> episodes;
@@ -139,7 +142,7 @@ TEST_CASE("tabular training in slices is the CLI's trial, epoch for epoch") {
 
 TEST_CASE("an untrained greedy policy cycles until the shown game's cap") {
   Session session;
-  load(session, "paper-5x5", "tabular", tabular_params(Profile::kReference, 100));
+  load(session, "paper-5x5", "tabular", learner_params(Profile::kReference, 100));
   CHECK_FALSE(session.rules().shared_random_coin);  // a clockwise adversary
   REQUIRE(session.rules().step_cap == 250);
   while (session.state().status == Status::kOngoing) REQUIRE(session.step(std::nullopt).ok());
@@ -154,7 +157,7 @@ TEST_CASE("methods shown with one seed face the same adversary draws") {
   Session optimal;
   Session learner;
   load(optimal, "paper-5x5", "optimum");
-  load(learner, "paper-5x5", "tabular", tabular_params(Profile::kPaper, 200));
+  load(learner, "paper-5x5", "tabular", learner_params(Profile::kPaper, 200));
   for (Session* s : {&optimal, &learner}) {
     REQUIRE(s->set_adversary(Movement::kRandom).ok());
     REQUIRE(s->reset(4).ok());
@@ -200,7 +203,7 @@ TEST_CASE("action values: the optimum's Q and the tabular table, with their gree
   REQUIRE(evaluation.ok());
   CHECK((*evaluation)->expected_return == doctest::Approx(475.0));
 
-  load(session, "paper-5x5", "tabular", tabular_params(Profile::kReference, 300));
+  load(session, "paper-5x5", "tabular", learner_params(Profile::kReference, 300));
   REQUIRE(session.train(300).ok());
   const auto learned = session.action_values();
   REQUIRE(learned->has_value());
@@ -257,7 +260,7 @@ TEST_CASE("replication i is the game of its unit seed, as `casevac run --seed` p
 
 TEST_CASE("a tabular replication is the CLI's trial of its unit seed") {
   Session session;
-  load(session, "paper-5x5", "tabular", tabular_params(Profile::kReference, 40));
+  load(session, "paper-5x5", "tabular", learner_params(Profile::kReference, 40));
   REQUIRE(session.replicate_next().ok());
   const auto unit = session.replicate_next();
   REQUIRE(unit.ok());
@@ -328,4 +331,74 @@ TEST_CASE("an online replication in a session is the CLI's game of its unit seed
   CHECK(unit->reward == game->total_reward);
   CHECK(unit->steps == game->steps);
   CHECK(unit->outcome == replication_outcome_name(game->outcome));
+}
+
+TEST_CASE("DQN training in a session is the CLI's replication, game for game") {
+  for (const Profile profile : {Profile::kReference, Profile::kPaper}) {
+    const Scenario scenario = casevac::testing::load_scenario("paper-5x5");
+    DqnConfig config = dqn_config(profile, scenario);
+    config.epochs = 12;
+    std::vector<State> ends;
+    const auto replication = run_dqn_replication(
+        scenario, config, 21, [&](int, const State&, const State& end) { ends.push_back(end); });
+    REQUIRE(replication.ok());
+
+    Session session;
+    load(session, "paper-5x5", "dqn", learner_params(profile, 12));
+    REQUIRE(session.reset(21).ok());
+    std::vector<TrainingEpisode> episodes;
+    while (session.epochs_done() < session.epochs()) {
+      const auto slice = session.train(5);
+      REQUIRE(slice.ok());
+      episodes.insert(episodes.end(), slice->begin(), slice->end());
+    }
+    REQUIRE(episodes.size() == ends.size());
+    for (std::size_t i = 0; i < episodes.size(); ++i) {
+      CHECK(episodes[i].epoch == static_cast<int>(i));
+      CHECK(episodes[i].steps == ends[i].t);
+      CHECK(episodes[i].score == ends[i].score);
+      CHECK(episodes[i].status == ends[i].status);
+    }
+    // A replication that stopped at its first win is a trial of that many epochs.
+    CHECK(session.epochs() == replication->epochs);
+    CHECK(session.train(3)->empty());
+  }
+}
+
+TEST_CASE("DQN overlays: the reference network chooses only right or down (D1)") {
+  Session reference;
+  load(reference, "paper-5x5", "dqn", learner_params(Profile::kReference, 1000));
+  const auto values = reference.action_values();
+  REQUIRE(values.ok());
+  REQUIRE(values->has_value());
+  for (Action a : (*values)->greedy) CHECK((a == Action::kRight || a == Action::kDown));
+  CHECK(std::isnan((*values)->values[0][static_cast<int>(Action::kUp)]));  // illegal at (0, 0)
+  // The frozen set makes it choose an illegal move at the right border: no stationary policy.
+  const auto frozen = reference.evaluation();
+  REQUIRE(frozen.ok());
+  CHECK_FALSE(frozen->has_value());
+
+  Session paper;
+  load(paper, "paper-5x5", "dqn", learner_params(Profile::kPaper, 1000));
+  const auto legal = paper.evaluation();  // over the legal moves: a policy of the exact model
+  REQUIRE(legal.ok());
+  REQUIRE(legal->has_value());
+  CHECK((*legal)->success_probability >= 0);
+  REQUIRE(paper.step(std::nullopt).ok());
+}
+
+TEST_CASE("a DQN replication in a session is the CLI's replication of its unit seed") {
+  Session session;
+  load(session, "paper-5x5", "dqn", learner_params(Profile::kReference, 1000));
+  const auto unit = session.replicate_next();
+  REQUIRE(unit.ok());
+  const Scenario scenario = casevac::testing::load_scenario("paper-5x5");
+  const auto cli = run_dqn_replication(scenario, dqn_reference_config(scenario),
+                                       session.replication_seed(0));
+  REQUIRE(cli.ok());
+  CHECK(unit->seed == session.replication_seed(0));
+  CHECK(unit->success == cli->success);
+  CHECK(unit->reward == cli->best_total_reward);
+  CHECK(unit->steps == cli->steps);
+  CHECK(unit->optimum == 294);
 }

@@ -64,10 +64,10 @@ test('the same seed replays the same game', () => {
   assert.notEqual(play(5), play(6));
 });
 
-test('the registry: every method listed, DQN not in this build yet', () => {
+test('the registry: every method listed and available', () => {
   const methods = casevac.Session.methods();
   assert.deepEqual(methods.map((m) => m.name), ['tabular', 'dqn', 'online', 'optimum', 'manual']);
-  assert.deepEqual(methods.filter((m) => !m.available).map((m) => m.name), ['dqn']);
+  assert.deepEqual(methods.filter((m) => !m.available).map((m) => m.name), []);
   assert.equal(methods.find((m) => m.name === 'online').usesObservations, true);
 });
 
@@ -89,5 +89,18 @@ test('overlays: action values, forecast rows, visits; replications with unit see
   assert.equal(unit.success, true);
   assert.equal(unit.reward, 294);
   assert.deepEqual(session.replicationSummary(), { replications: 1, successes: 1, mean_reward: 294, mean_regret: 0 });
-  assert.equal(session.setMethod('dqn', { profile: 'reference', epochs: 10, observations: 8, phi: 1e5 }), "method: 'dqn' is not in this build");
+}));
+
+test('DQN in WebAssembly: the reference network trains, stops at its first win, chooses right or down', () => withSession((session) => {
+  assert.equal(session.load(scenarioText('paper-5x5')), '');
+  assert.equal(session.setMethod('dqn', { profile: 'reference', epochs: 1000, observations: 8, phi: 1e5 }), '');
+  let trained = session.train(50);
+  while (trained.epochsDone < trained.epochs) trained = session.train(50);
+  assert.ok(trained.epochs < 1000, `the replication stops at its first win (${trained.epochs} epochs)`);
+  const values = session.actionValues();
+  assert.equal(values.values.length, 25);
+  assert.ok(values.greedy.every((a) => a === 1 || a === 2), `greedy moves ${values.greedy}`);
+  const unit = session.replicateNext();
+  assert.equal(unit.seed, session.replicationSeed(0));
+  assert.equal(typeof unit.success, 'boolean');
 }));

@@ -75,10 +75,7 @@ test('the page loads with no console error and lists the methods', async () => {
   await idle(page);
   const options = await page.$$eval('#method option', (o) => o.map((x) => ({ value: x.value, disabled: x.disabled, title: x.title })));
   assert.deepEqual(options.map((o) => o.value), ['tabular', 'dqn', 'online', 'optimum', 'manual']);
-  const dqn = options.find((o) => o.value === 'dqn');
-  assert.equal(dqn.disabled, true);
-  assert.equal(dqn.title, 'not in this build');
-  assert.equal(options.find((o) => o.value === 'online').disabled, false);
+  assert.deepEqual(options.filter((o) => o.disabled).map((o) => o.value), []);
   const optimum = await page.textContent('#optimum');
   assert.match(optimum, /Exact optimum: expected return 294\.000/);
   assert.match(await page.textContent('#command-line'), /casevac run --scenario assets\/scenarios\/paper-5x5\.json --method optimum --seed 1/);
@@ -131,6 +128,26 @@ test('tabular Q-learning trains, shows its values and plays its policy to the en
   await page.setViewportSize({ width: 390, height: 844 });
   await page.waitForTimeout(200);
   await screenshot(page, 'tabular-5x5-phone');
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+test('Deep Q-learning trains in the worker, shows its values and the published Table 2 figure', async () => {
+  const page = await openPage(browser.context, server.url);
+  await choose(page, { method: 'dqn', profile: 'reference', adversary: 'clockwise', epochs: 1000, seed: 2 });
+  await trainToEnd(page);
+  const trained = await snapshot(page);
+  assert.ok(trained.epochsDone >= 1 && trained.epochsDone === trained.epochs, `stopped at the first win: ${trained.epochsDone}`);
+  await page.check('#show-values');
+  await fastest(page);
+  await playToEnd(page);
+  assert.notEqual((await snapshot(page)).status, 'ongoing');
+  await page.fill('#rep-count', '3');
+  await page.click('#rep-run');
+  await page.waitForFunction(() => !window.casevacApp.busy && document.getElementById('rep-note').textContent.includes('replication 0 is'), null, { timeout: 90000 });
+  assert.match(await page.textContent('#rep-paper'), /^Table 2: clockwise, of 50:\n# of Successes: 50\n/);
+  assert.match(await page.textContent('#command-line'), /casevac run .* --method dqn --profile reference --adversary clockwise --epochs 1000 --seed 2/);
+  await screenshot(page, 'dqn-5x5');
   assert.deepEqual(page.errors, []);
   await page.close();
 });

@@ -14,7 +14,7 @@ const actionNames = ['up', 'right', 'down', 'left'];
 
 const help = {
   tabular: 'Tabular Q-learning keeps one value Q(s, a) per situation (UAV cell and casualties picked up) and move, and learns it by playing the game over and over: after each move, Q moves toward the reward it got plus the best value of where the UAV landed. Early epochs explore at random (epsilon near 1); epsilon decays until the UAV just follows its best values. The table never sees the adversaries, so against a random adversary a learned route cannot dodge. Train, then Play the learned (greedy) policy. The reference profile is the authors\' code, bugs included; paper is the method as the paper describes it.',
-  dqn: 'Deep Q-learning replaces the table by a small neural network that maps the grid to the four moves\' values, trained from a replay memory of recent moves (the paper\'s Keras model, rewritten in C++). Not in this build yet.',
+  dqn: 'Deep Q-learning replaces the table by a small neural network (n\u00b2 inputs, two hidden layers of n\u00b2, four outputs) that maps the grid to the four moves\' values, trained with Adam from a replay memory of the last 500 moves (the paper\'s Keras model, rewritten in C++). The network sees the UAV and the casualties, never the adversaries. In the reference profile (the authors\' code) it can only ever choose right or down, and training stops at the first win: the published results come from that bug, since a right/down walk soon wins the 5x5 game by chance. The paper profile chooses among the true moves and explores 20% of the time.',
   online: 'Online optimization needs no training: before the game the UAV watches the adversary for k moves and counts its transitions. At every step it forecasts where the adversaries may be (the cloud p_i^t), solves a small integer program for the cheapest route (each step costs, casualties pay, risk costs phi times p_i^t), flies the first move of the plan and plans again (GLPK, in this page\'s WebAssembly).',
   optimum: 'The exact optimum: value iteration over every state of the game (UAV cell, adversary cells, casualties picked up) gives the best possible expected return and the moves that reach it. It sees where the adversaries are and knows how they move, so it detours only when a capture is possible. It is the yardstick for the other methods.',
   manual: 'You fly: the arrow keys or the buttons move the UAV one cell; the adversaries move after each of your moves. The cloud shows where they may be next.',
@@ -165,7 +165,8 @@ function render() {
     forecastStep: Number($('forecast-step').value),
   });
   const s = app.snapshot;
-  const training = s.epochs ? ` · trained ${s.epochsDone} of ${s.epochs} epochs` : '';
+  const stopped = s.epochs && s.epochs < app.setting?.epochs ? ' (stopped at the first win)' : '';
+  const training = s.epochs ? ` · trained ${s.epochsDone} of ${s.epochs} epochs${stopped}` : '';
   $('status').textContent = `t = ${s.t} · score ${s.score} · ${s.status}${training}`;
   const notes = [];
   if (show.values && !app.overlays.actionValues) notes.push('This method has no action values.');
@@ -304,7 +305,10 @@ function updateShare() {
   history.replaceState(null, '', hash);
   $('share-link').value = location.href;
   const line = commandLine(app.setting, entryOf(app.setting.method));
-  const trainedNote = entryOf(app.setting.method)?.learns ? '\n# trains as the page does (same wins and steps per epoch), then scores the learned policy exactly' : '';
+  const trainedNote = !entryOf(app.setting.method)?.learns ? ''
+    : app.setting.method === 'dqn'
+      ? '\n# trains as the page does (the same games until float rounding, which differs between builds, changes a choice), then plays the network once greedily'
+      : '\n# trains as the page does (same wins and steps per epoch), then scores the learned policy exactly';
   $('command-line').textContent = line ? line + trainedNote : 'Manual play has no command line.';
 }
 
