@@ -150,22 +150,27 @@ TableSummary dqn_summary(int number, const ReplicateSettings& settings,
     rewards_chart.series.push_back({columns[c].label, {}, rewards[c]});
   }
   summary.charts.push_back(rewards_chart);
-  summary.differences = {
-      "Reference profile: the published successes come from the frozen action set {right, down} "
-      "(D1) and epsilon 0.8 (D2), not from learning (spec 4.9): a walk of right/down moves, with "
-      "random substitutions at the borders, wins the 5x5 game within a few games and the 9x9 game "
-      "rarely. The greedy row shows how seldom the trained network itself wins.",
-      "Metrics as the paper's (D7): the average reward is over successful replications; the "
-      "regret is against the deterministic optimum (294 / 475), also for the random column, "
-      "whose exact optimum is lower.",
-      "Times: ours are the summed replication times of the column (Eigen, float32, batched "
-      "predictions); the paper's are Keras's, one prediction at a time."};
-  if (settings.profile == Profile::kPaper) {
+  if (settings.profile == Profile::kReference) {
+    summary.differences.push_back(
+        "Reference profile: the published successes come from the frozen action set {right, "
+        "down} (D1) and epsilon 0.8 (D2), not from learning (spec 4.9): a walk of right/down "
+        "moves, with random substitutions at the borders, wins the 5x5 game within a few games "
+        "and the 9x9 game rarely. The greedy row shows how seldom the trained network itself "
+        "wins.");
+  } else {
     summary.differences.push_back(
         "Profile paper: true legal actions, epsilon 0.2, adversaries reset every game, the input "
-        "shows the remaining rewards, and a capture fails the replication; the input does not "
-        "show the adversary, so early captures end most replications.");
+        "shows the remaining rewards, and a capture fails the replication. The input does not "
+        "show the adversary and the first game starts untrained, so most replications end with "
+        "a capture in their first game.");
   }
+  summary.differences.push_back(
+      "Metrics as the paper's (D7): the average reward is over successful replications; the "
+      "regret is against the deterministic optimum (294 / 475), also for the random column, "
+      "whose exact optimum is lower.");
+  summary.differences.push_back(
+      "Times: ours are the summed replication times of the column (Eigen, float32, batched "
+      "predictions); the paper's are Keras's, one prediction at a time.");
   return summary;
 }
 
