@@ -32,7 +32,7 @@ if(EMSCRIPTEN)
   # screenshots of each method go to build/wasm-release/test-output/.
   add_test(NAME browser_tests COMMAND node --test "${CMAKE_CURRENT_SOURCE_DIR}/web/")
   set_tests_properties(browser_tests PROPERTIES TIMEOUT 300 ENVIRONMENT
-    "CASEVAC_WEB_DIR=${CMAKE_BINARY_DIR}/web;CASEVAC_TEST_OUTPUT=${CMAKE_BINARY_DIR}/test-output;CASEVAC_CHROMIUM=/usr/bin/chromium")
+    "CASEVAC_WEB_DIR=${CMAKE_BINARY_DIR}/web;CASEVAC_TEST_OUTPUT=${CMAKE_BINARY_DIR}/test-output;CASEVAC_CHROMIUM=/usr/bin/chromium;CASEVAC_NATIVE_CLI=${CMAKE_SOURCE_DIR}/build/native-release/native/casevac;CASEVAC_ASSETS_DIR=${CMAKE_SOURCE_DIR}/assets")
 else()
   target_link_libraries(casevac_tests PRIVATE Threads::Threads)
   add_test(NAME core_tests COMMAND casevac_tests)

@@ -13,6 +13,8 @@
 //   evaluation()     null | {expected_return, success_probability, reward_probability,
 //                     termination_probability, always_terminates} | {error}
 //   replicateNext()  {seed, success, reward, optimum, steps, outcome} | {error}
+//   networkJson()    {json} | {error}           (the DQN's network, core/casevac/mlp.h)
+//   loadNetwork(s)   "" | the error
 #include <charconv>
 #include <cmath>
 
@@ -89,6 +91,21 @@ class WebSession {
   /// "" on success, else the validator's message.
   std::string load(const std::string& scenario_json) {
     return error_or_empty(session_.load(scenario_json));
+  }
+
+  val network_json() const {
+    val out = val::object();
+    const auto json = session_.network_json();
+    if (json) {
+      out.set("json", *json);
+    } else {
+      out.set("error", json.error().message);
+    }
+    return out;
+  }
+
+  std::string load_network(const std::string& json) {
+    return error_or_empty(session_.load_network(json));
   }
 
   /// The scenario played (the adversary override applied) as JSON; "" when none is loaded.
@@ -316,5 +333,7 @@ EMSCRIPTEN_BINDINGS(casevac) {
       .function("evaluation", &WebSession::evaluation)
       .function("replicationSeed", &WebSession::replication_seed)
       .function("replicateNext", &WebSession::replicate_next)
-      .function("replicationSummary", &WebSession::replication_summary);
+      .function("replicationSummary", &WebSession::replication_summary)
+      .function("networkJson", &WebSession::network_json)
+      .function("loadNetwork", &WebSession::load_network);
 }

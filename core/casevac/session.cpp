@@ -137,7 +137,9 @@ class DqnSessionMethod final : public SessionMethod {
         exact_(scenario, exact_rules(config)) {}
 
   const Rules& rules() const override { return config_.rules; }
-  int epochs() const override { return training_.finished() ? epochs_done() : config_.epochs; }
+  int epochs() const override {
+    return training_.finished() || loaded_ ? epochs_done() : config_.epochs;
+  }
   int epochs_done() const override { return training_.replication().epochs; }
   TrainingEpisode train_epoch(const StepObserver& on_step) override {
     const int epoch = epochs_done();
@@ -146,6 +148,7 @@ class DqnSessionMethod final : public SessionMethod {
     return {epoch, epsilon, end.t, end.score, end.status};
   }
   Result<Ok> prepare() override {
+    if (loaded_) return Ok{};  // load_network made its player
     if (!policy_ || policy_steps_ != training_.agent().training_steps()) {
       policy_ = std::make_unique<DqnPolicy>(scenario(), config_, training_.agent().network());
       policy_steps_ = training_.agent().training_steps();
@@ -178,6 +181,23 @@ class DqnSessionMethod final : public SessionMethod {
     return std::optional<PolicyEvaluation>(e);
   }
 
+  Result<std::string> network_json() const override {
+    return save_mlp(loaded_ ? *loaded_ : training_.agent().network());
+  }
+
+  Result<Ok> load_network(std::string_view json) override {
+    CASEVAC_TRY(Mlp network, load_mlp(json));
+    const int cells = scenario().grid().cell_count();
+    if (network.input_size() != cells || network.output_size() != kActionCount) {
+      return invalid_input("network: has " + std::to_string(network.input_size()) + " inputs and " +
+                           std::to_string(network.output_size()) + " outputs; this scenario needs " +
+                           std::to_string(cells) + " and " + std::to_string(kActionCount));
+    }
+    loaded_ = std::move(network);
+    policy_ = std::make_unique<DqnPolicy>(scenario(), config_, *loaded_);
+    return Ok{};
+  }
+
   // As a column of Tables 2 and 6: success = a won game; reward = the best game's return.
   Result<ReplicationUnit> replicate(uint64_t seed) override {
     CASEVAC_CHECK_OK(exact_.ensure());
@@ -204,6 +224,7 @@ class DqnSessionMethod final : public SessionMethod {
   ExactOptimum exact_;
   std::unique_ptr<DqnPolicy> policy_;
   int64_t policy_steps_ = -1;
+  std::optional<Mlp> loaded_;  ///< a saved network, played instead of the trained one
 };
 
 Result<std::unique_ptr<SessionMethod>> make_dqn(const MethodContext& c) {
@@ -413,6 +434,14 @@ Result<std::optional<ActionValues>> SessionMethod::action_values(const State& /*
 
 std::vector<double> SessionMethod::forecast(const State& state, int steps) const {
   return forecast_risk(scenario(), exact_estimate(scenario()), state.adversaries, steps);
+}
+
+Result<std::string> SessionMethod::network_json() const {
+  return invalid_input("network: only the DQN has a network");
+}
+
+Result<Ok> SessionMethod::load_network(std::string_view /*json*/) {
+  return invalid_input("network: only the DQN has a network");
 }
 
 Result<Ok> ExactOptimum::ensure() {
@@ -631,6 +660,18 @@ Result<ReplicationUnit> Session::replicate_next() {
   CASEVAC_TRY(ReplicationUnit unit, method_->replicate(replication_seed(index)));
   replications_.push_back(unit);
   return unit;
+}
+
+Result<std::string> Session::network_json() const {
+  CASEVAC_CHECK_OK(ready());
+  return method_->network_json();
+}
+
+Result<Ok> Session::load_network(std::string_view json) {
+  CASEVAC_CHECK_OK(ready());
+  CASEVAC_CHECK_OK(method_->load_network(json));
+  new_game();
+  return Ok{};
 }
 
 }  // namespace casevac

@@ -140,6 +140,11 @@ class SessionMethod {
   }
   /// One replication with unit seed `seed`, independent of the training so far.
   virtual Result<ReplicationUnit> replicate(uint64_t seed) = 0;
+  /// The method's network as save_mlp's JSON (the DQN; others: an error).
+  virtual Result<std::string> network_json() const;
+  /// Plays a saved network (load_mlp's JSON) from now on, training over (the DQN; others: an
+  /// error). On error nothing changes.
+  virtual Result<Ok> load_network(std::string_view json);
 
  protected:
   explicit SessionMethod(const Scenario& scenario) : scenario_(&scenario) {}
@@ -242,6 +247,13 @@ class Session {
   const std::vector<int64_t>& visits() const { return visits_; }
   /// The exact value of the policy the shown game plays.
   Result<std::optional<PolicyEvaluation>> evaluation();
+
+  /// The DQN's network, to save (JSON, core/casevac/mlp.h). Errors: no scenario, not a DQN.
+  Result<std::string> network_json() const;
+  /// The DQN plays a saved network (e.g. `casevac run --save-model`'s) and a new game starts;
+  /// its training is over. Errors: no scenario, not a DQN, a malformed network or one for
+  /// another grid size; nothing changes then.
+  Result<Ok> load_network(std::string_view json);
 
   /// The unit seed of replication `index`: derive_seed(seed(), "replication/<index>").
   uint64_t replication_seed(int index) const;

@@ -402,3 +402,38 @@ TEST_CASE("a DQN replication in a session is the CLI's replication of its unit s
   CHECK(unit->steps == cli->steps);
   CHECK(unit->optimum == 294);
 }
+
+TEST_CASE("a saved DQN network loads into another session and plays the same game") {
+  Session trained;
+  load(trained, "paper-5x5", "dqn", learner_params(Profile::kPaper, 15));
+  REQUIRE(trained.train(15).ok());
+  const auto json = trained.network_json();
+  REQUIRE(json.ok());
+  Session replay;
+  load(replay, "paper-5x5", "dqn", learner_params(Profile::kPaper, 1000));
+  REQUIRE(replay.load_network(*json).ok());
+  CHECK(replay.epochs() == replay.epochs_done());  // training is over
+  CHECK(replay.train(1)->empty());
+  CHECK(*replay.network_json() == *json);
+  trained.new_game();
+  while (trained.state().status == Status::kOngoing) {
+    REQUIRE(trained.step(std::nullopt).ok());
+    REQUIRE(replay.step(std::nullopt).ok());
+    CHECK(trained.state() == replay.state());
+  }
+  CHECK(replay.state().status != Status::kOngoing);
+
+  // Refusals name the problem and change nothing.
+  Session nine;
+  load(nine, "paper-9x9", "dqn");
+  const auto nine_json = nine.network_json();
+  REQUIRE(nine_json.ok());
+  CHECK(replay.load_network(*nine_json).error().message ==
+        "network: has 81 inputs and 4 outputs; this scenario needs 25 and 4");
+  CHECK_FALSE(replay.load_network("{\"format\": 1}").ok());
+  CHECK(*replay.network_json() == *json);
+  Session tabular;
+  load(tabular, "paper-5x5", "tabular");
+  CHECK(tabular.load_network(*json).error().message == "network: only the DQN has a network");
+  CHECK(tabular.network_json().error().message == "network: only the DQN has a network");
+}

@@ -5,19 +5,29 @@
 // go to CASEVAC_TEST_OUTPUT.
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import path from 'node:path';
 import { idle, launch, openPage, screenshot, serve } from './harness.mjs';
 
 let server;
 let browser;
+const work = mkdtempSync(path.join(tmpdir(), 'casevac-page-'));
+const cliNetwork = path.join(work, 'network.json');  // a network saved by `casevac run`
 
 before(async () => {
   server = await serve();
   browser = await launch();
+  execFileSync(process.env.CASEVAC_NATIVE_CLI, ['run', '--scenario',
+    path.join(process.env.CASEVAC_ASSETS_DIR, 'scenarios', 'paper-5x5.json'), '--method', 'dqn',
+    '--save-model', cliNetwork], { stdio: 'ignore' });
 });
 
 after(async () => {
   await browser?.close();
   await server?.close();
+  rmSync(work, { recursive: true, force: true });
 });
 
 const snapshot = (page) => page.evaluate(() => window.casevacApp.snapshot);
@@ -148,6 +158,16 @@ test('Deep Q-learning trains in the worker, shows its values and the published T
   assert.match(await page.textContent('#rep-paper'), /^Table 2: clockwise, of 50:\n# of Successes: 50\n/);
   assert.match(await page.textContent('#command-line'), /casevac run .* --method dqn --profile reference --adversary clockwise --epochs 1000 --seed 2/);
   await screenshot(page, 'dqn-5x5');
+  // The network downloads, and a saved one (here the CLI's) loads and plays.
+  const [download] = await Promise.all([page.waitForEvent('download'), page.click('#network-save')]);
+  assert.match(download.suggestedFilename(), /^casevac-dqn-paper-5x5-seed2\.json$/);
+  await page.setInputFiles('#network-file', cliNetwork);
+  await page.waitForFunction(() => document.getElementById('network-note').textContent.startsWith('playing'));
+  const loaded = await snapshot(page);
+  assert.equal(loaded.t, 0);
+  assert.equal(loaded.epochsDone, loaded.epochs);
+  await page.setInputFiles('#network-file', { name: 'bad.json', mimeType: 'application/json', buffer: Buffer.from('{"format": 1}') });
+  await page.waitForFunction(() => document.getElementById('error').textContent.startsWith('bad.json: '));
   assert.deepEqual(page.errors, []);
   await page.close();
 });

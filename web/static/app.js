@@ -4,7 +4,7 @@
 import { call, cancel } from './client.js';
 import { cellAt, drawBoard } from './board.js';
 import { TrainingCharts, drawTransitions } from './charts.js';
-import { commandLine, decodeHash, encodeHash, publishedFigure } from './share.js';
+import { commandLine, decodeHash, downloadText, encodeHash, publishedFigure } from './share.js';
 import { Editor } from './editor.js';
 import { Compare } from './compare.js';
 
@@ -84,6 +84,9 @@ function updateControls() {
   $('reset').disabled = busy;
   $('rep-run').disabled = busy || app.setting?.method === 'manual';
   $('manual-pad').hidden = app.setting?.method !== 'manual';
+  $('network-row').hidden = app.setting?.method !== 'dqn';
+  $('network-save').disabled = busy;
+  $('network-file').disabled = busy;
   for (const b of $('manual-pad').querySelectorAll('button')) b.disabled = busy || !ongoing;
   $('play').textContent = app.playing ? 'Pause' : 'Play';
   $('method-help').textContent = help[app.setting?.method] ?? '';
@@ -101,6 +104,7 @@ async function applySetting() {
 
 async function configureMain() {
   stop();
+  $('network-note').textContent = '';
   const setting = readSetting();
   const json = await scenarioText(setting.scenario);
   if (!json) {
@@ -251,6 +255,30 @@ async function train() {
   return undefined;
 }
 
+// The DQN's network: download it, or play a saved one (the page's or `casevac run --save-model`'s).
+async function saveNetwork() {
+  const reply = await call('networkJson', { view: 'main' });
+  if (reply.error) return showError(reply.error);
+  downloadText(`casevac-dqn-${app.setting.scenario}-seed${app.setting.seed}.json`, reply.json);
+  return undefined;
+}
+
+async function loadNetwork(file) {
+  if (!file) return undefined;
+  stop();
+  const reply = await call('loadNetwork', { view: 'main', json: await file.text() });
+  $('network-file').value = '';
+  if (reply.error) {
+    $('network-note').textContent = '';
+    return showError(`${file.name}: ${reply.error}`);
+  }
+  showError('');
+  $('network-note').textContent = `playing ${file.name} (reset to train a new network)`;
+  app.trained = true;
+  await newGame();
+  return undefined;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Replications
 
@@ -361,6 +389,8 @@ function wire() {
   $('reset').addEventListener('click', () => applySetting());
   $('cancel').addEventListener('click', () => cancel());
   $('rep-run').addEventListener('click', replicate);
+  $('network-save').addEventListener('click', saveNetwork);
+  $('network-file').addEventListener('change', (e) => loadNetwork(e.target.files[0]));
   $('copy-link').addEventListener('click', () => navigator.clipboard?.writeText($('share-link').value));
   for (const b of $('manual-pad').querySelectorAll('button')) {
     b.addEventListener('click', () => stepOnce(Number(b.dataset.action)));

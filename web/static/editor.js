@@ -1,6 +1,8 @@
 // The scenario editor: click cells to place casualties, exits, the start, patrol cells and an
 // adversary's start. Every edit is checked by the core validator (in the worker); a valid
 // scenario is played at once. Download the JSON, or load a scenario file.
+import { downloadText } from './share.js';
+
 const $ = (id) => document.getElementById(id);
 const same = (a, b) => a[0] === b[0] && a[1] === b[1];
 const without = (cells, cell) => cells.filter((c) => !same(c, cell));
@@ -151,11 +153,7 @@ export class Editor {
   }
 
   download() {
-    const link = document.createElement('a');
-    link.href = URL.createObjectURL(new Blob([this.json() + '\n'], { type: 'application/json' }));
-    link.download = `${this.draft.name || 'custom'}.json`;
-    link.click();
-    URL.revokeObjectURL(link.href);
+    downloadText(`${this.draft.name || 'custom'}.json`, this.json() + '\n');
   }
 
   async loadFile(file) {

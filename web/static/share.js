@@ -40,6 +40,15 @@ export function decodeHash(hash) {
   return { setting, run: { trained: p.get('trained') === '1', t: Number(p.get('t') ?? 0), moves } };
 }
 
+/// Offers `text` as a file download named `name`.
+export function downloadText(name, text) {
+  const link = document.createElement('a');
+  link.href = URL.createObjectURL(new Blob([text], { type: 'application/json' }));
+  link.download = name;
+  link.click();
+  URL.revokeObjectURL(link.href);
+}
+
 /// `casevac run ...` for the setting (null for a method without a command line).
 export function commandLine(setting, entry) {
   if (!entry?.hasCli) return null;

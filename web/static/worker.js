@@ -74,6 +74,8 @@ const commands = {
   optimum: ({ view }) => session(view).optimum(),
   evaluation: ({ view }) => ({ evaluation: session(view).evaluation() }),
   replicationSeed: ({ view, index }) => ({ seed: session(view).replicationSeed(index) }),
+  networkJson: ({ view }) => session(view).networkJson(),
+  loadNetwork: ({ view, json }) => ({ error: errorOrUndefined(session(view).loadNetwork(json)) }),
   dispose: ({ view }) => {
     sessions.get(view)?.delete();
     sessions.delete(view);
