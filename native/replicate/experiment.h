@@ -8,6 +8,7 @@
 #pragma once
 
 #include <functional>
+#include <initializer_list>
 #include <memory>
 #include <optional>
 #include <string>
@@ -122,6 +123,18 @@ struct TableDefinition {
                              const std::vector<std::vector<UnitRecord>>&, const Published&)>
       summarize;
 };
+
+/// How a method's tables build columns and summaries, given the table's number.
+using NumberedColumns = Result<std::vector<Column>> (*)(int number, const ReplicateSettings&);
+using NumberedSummary = TableSummary (*)(int number, const ReplicateSettings&,
+                                         const std::vector<Column>&,
+                                         const std::vector<std::vector<UnitRecord>>&,
+                                         const Published&);
+
+/// One definition per number in `numbers`, each calling `columns` and `summarize` with it.
+std::vector<TableDefinition> numbered_tables(std::initializer_list<int> numbers,
+                                             const std::string& method, NumberedColumns columns,
+                                             NumberedSummary summarize);
 
 /// Every table casevac can replicate, in table order.
 const std::vector<TableDefinition>& table_definitions();

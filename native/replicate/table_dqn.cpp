@@ -177,16 +177,7 @@ TableSummary dqn_summary(int number, const ReplicateSettings& settings,
 }  // namespace
 
 std::vector<TableDefinition> dqn_tables() {
-  std::vector<TableDefinition> tables;
-  for (const TableShape& shape : kShapes) {
-    const int number = shape.number;
-    tables.push_back({number, "dqn",
-                      [number](const ReplicateSettings& s) { return dqn_columns(number, s); },
-                      [number](const ReplicateSettings& s, const std::vector<Column>& c,
-                               const std::vector<std::vector<UnitRecord>>& u,
-                               const Published& p) { return dqn_summary(number, s, c, u, p); }});
-  }
-  return tables;
+  return numbered_tables({2, 6}, "dqn", dqn_columns, dqn_summary);
 }
 
 }  // namespace casevac::cli

@@ -288,16 +288,7 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
 }  // namespace
 
 std::vector<TableDefinition> online_tables() {
-  std::vector<TableDefinition> tables;
-  for (const TableShape& shape : kShapes) {
-    const int number = shape.number;
-    tables.push_back({number, "online",
-                      [number](const ReplicateSettings& s) { return online_columns(number, s); },
-                      [number](const ReplicateSettings& s, const std::vector<Column>& c,
-                               const std::vector<std::vector<UnitRecord>>& u,
-                               const Published& p) { return online_summary(number, s, c, u, p); }});
-  }
-  return tables;
+  return numbered_tables({3, 4, 7, 8}, "online", online_columns, online_summary);
 }
 
 }  // namespace casevac::cli

@@ -16,6 +16,21 @@ const std::vector<TableDefinition>& table_definitions() {
   return kTables;
 }
 
+std::vector<TableDefinition> numbered_tables(std::initializer_list<int> numbers,
+                                             const std::string& method, NumberedColumns columns,
+                                             NumberedSummary summarize) {
+  std::vector<TableDefinition> tables;
+  for (const int number : numbers) {
+    tables.push_back(
+        {number, method,
+         [number, columns](const ReplicateSettings& s) { return columns(number, s); },
+         [number, summarize](const ReplicateSettings& s, const std::vector<Column>& c,
+                             const std::vector<std::vector<UnitRecord>>& u,
+                             const Published& p) { return summarize(number, s, c, u, p); }});
+  }
+  return tables;
+}
+
 std::string unit_name(int table, Profile profile, const std::string& column, int index) {
   return "table" + std::to_string(table) + "/" + std::string(profile_name(profile)) + "/" + column +
          "/" + std::to_string(index);
