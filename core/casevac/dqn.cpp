@@ -31,19 +31,6 @@ uint8_t allowed_actions(const Scenario& scenario, const DqnConfig& config, uint8
                                                         : legal_action_mask(scenario, state);
 }
 
-// The k-th (0-based) action of `mask`, in id order.
-Action nth_action(uint8_t mask, uint64_t k) {
-  for (Action a : kActions) {
-    if (((mask >> static_cast<int>(a)) & 1) && k-- == 0) return a;
-  }
-  CASEVAC_ASSERT(false);
-  return Action::kUp;
-}
-
-Action random_action(uint8_t mask, Rng& rng) {
-  return nth_action(mask, rng.uniform_int(static_cast<uint64_t>(std::popcount(mask))));
-}
-
 // The action of `mask` with the largest Q-value; ties go to the lowest id (right before down).
 Action greedy_action(const Eigen::Ref<const Eigen::MatrixXf>& q, uint8_t mask) {
   int best = -1;

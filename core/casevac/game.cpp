@@ -68,10 +68,6 @@ State initial_state(const Scenario& scenario) {
   return state;
 }
 
-uint8_t legal_action_mask(const Scenario& scenario, const State& state) {
-  return scenario.legal_actions(state.agent);
-}
-
 StepResult resolve_step(const Scenario& scenario, const Rules& rules, const State& state,
                         int agent_cell, const AdversaryCells& adversaries) {
   const RewardScheme& scheme = scenario.scheme();
@@ -131,25 +127,6 @@ std::vector<Outcome> next_state_distribution(const Scenario& scenario, const Rul
                                     resolve_step(scenario, rules, state, agent_cell, next)});
                              });
   return outcomes;
-}
-
-StepResult step(const Scenario& scenario, const Rules& rules, const State& state, Action action,
-                Rng& adversary_rng) {
-  CASEVAC_ASSERT(state.status == Status::kOngoing);
-  const int agent_cell = scenario.move(state.agent, action);
-  CASEVAC_ASSERT(agent_cell >= 0);
-  const double u = scenario.is_stochastic() ? adversary_rng.uniform01() : 0.0;
-  double cumulative = 0.0;
-  bool chosen = false;
-  AdversaryCells sampled{};
-  for_each_adversary_outcome(scenario, rules, state.adversaries,
-                             [&](const AdversaryCells& next, double probability) {
-                               if (chosen) return;
-                               sampled = next;  // the last outcome absorbs rounding
-                               cumulative += probability;
-                               chosen = u < cumulative;
-                             });
-  return resolve_step(scenario, rules, state, agent_cell, sampled);
 }
 
 }  // namespace casevac

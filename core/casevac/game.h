@@ -22,6 +22,7 @@
 #include <optional>
 #include <vector>
 
+#include "casevac/check.h"
 #include "casevac/rng.h"
 #include "casevac/scenario.h"
 
@@ -86,7 +87,9 @@ uint64_t hash_state(const State& state, uint64_t seed = 0xcbf29ce484222325ULL);
 State initial_state(const Scenario& scenario);
 
 /// Bit a set when action a keeps the UAV on the grid.
-uint8_t legal_action_mask(const Scenario& scenario, const State& state);
+inline uint8_t legal_action_mask(const Scenario& scenario, const State& state) {
+  return scenario.legal_actions(state.agent);
+}
 
 inline constexpr uint8_t kEventCollected = 1;  ///< a reward was collected
 inline constexpr uint8_t kEventCaptured = 2;
@@ -167,6 +170,25 @@ void for_each_adversary_outcome(const Scenario& scenario, const Rules& rules,
     while (k < count && ++choice[k] == moves[k]->count) choice[k++] = 0;
     if (k == count) return;
   }
+}
+
+inline StepResult step(const Scenario& scenario, const Rules& rules, const State& state,
+                       Action action, Rng& adversary_rng) {
+  CASEVAC_ASSERT(state.status == Status::kOngoing);
+  const int agent_cell = scenario.move(state.agent, action);
+  CASEVAC_ASSERT(agent_cell >= 0);
+  const double u = scenario.is_stochastic() ? adversary_rng.uniform01() : 0.0;
+  double cumulative = 0.0;
+  bool chosen = false;
+  AdversaryCells sampled{};
+  for_each_adversary_outcome(scenario, rules, state.adversaries,
+                             [&](const AdversaryCells& next, double probability) {
+                               if (chosen) return;
+                               sampled = next;  // the last outcome absorbs rounding
+                               cumulative += probability;
+                               chosen = u < cumulative;
+                             });
+  return resolve_step(scenario, rules, state, agent_cell, sampled);
 }
 
 }  // namespace casevac

@@ -29,13 +29,6 @@ std::optional<Action> parse_action(std::string_view name) {
   return std::nullopt;
 }
 
-Action nth_action(uint8_t mask, int i) {
-  for (Action a : kActions) {
-    if (has_action(mask, a) && i-- == 0) return a;
-  }
-  return Action::kUp;  // unreachable for a valid (mask, i)
-}
-
 int Grid::move(int index, Action action) const {
   const Cell from = cell(index);
   const Cell to{from.row + kRowDelta[static_cast<int>(action)],

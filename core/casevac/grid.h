@@ -49,7 +49,12 @@ constexpr bool has_action(uint8_t mask, Action action) {
 }
 
 /// The i-th action (0-based, in id order) of a mask with more than i actions.
-Action nth_action(uint8_t mask, int i);
+constexpr Action nth_action(uint8_t mask, int i) {
+  for (Action a : kActions) {
+    if (has_action(mask, a) && i-- == 0) return a;
+  }
+  return Action::kUp;  // unreachable for a valid (mask, i)
+}
 
 class Grid {
  public:

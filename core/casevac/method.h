@@ -8,6 +8,7 @@
 
 #include <functional>
 
+#include "casevac/check.h"
 #include "casevac/game.h"
 
 namespace casevac {
@@ -33,24 +34,54 @@ struct PlayedStep {
   StepResult result;
 };
 
-/// Asks `method` for an action, plays it and reports it back.
-PlayedStep play_step(const Scenario& scenario, const Rules& rules, const State& state,
-                     Method& method, Rng& adversary_rng, Rng& method_rng);
-
 struct EpisodeSummary {
   State final_state;  ///< status, score and t of the finished game
 };
 
-/// Plays one game from the initial state until it terminates or is truncated.
-EpisodeSummary play_episode(const Scenario& scenario, const Rules& rules, Method& method,
-                            Rng& adversary_rng, Rng& method_rng,
-                            const StepObserver& on_step = {});
+// The loop is a template over the method's type (any Method) so that a learner's hot loop calls
+// its final class directly, without virtual calls: the same code, inlined.
+
+/// Asks `method` for an action, plays it and reports it back.
+template <class M>
+PlayedStep play_step(const Scenario& scenario, const Rules& rules, const State& state, M& method,
+                     Rng& adversary_rng, Rng& method_rng) {
+  const Action action = method.act(state, method_rng);
+  CASEVAC_ASSERT(has_action(legal_action_mask(scenario, state), action));
+  PlayedStep played{action, step(scenario, rules, state, action, adversary_rng)};
+  method.observe(state, action, played.result);
+  return played;
+}
 
 /// Plays one game from the ongoing `start` (e.g. adversaries carried over from the previous game)
 /// until it terminates or is truncated.
+template <class M>
 EpisodeSummary play_episode_from(const Scenario& scenario, const Rules& rules, const State& start,
-                                 Method& method, Rng& adversary_rng, Rng& method_rng,
-                                 const StepObserver& on_step = {});
+                                 M& method, Rng& adversary_rng, Rng& method_rng,
+                                 const StepObserver& on_step = {}) {
+  CASEVAC_ASSERT(start.status == Status::kOngoing);
+  State state = start;
+  while (state.status == Status::kOngoing) {
+    const PlayedStep played = play_step(scenario, rules, state, method, adversary_rng, method_rng);
+    if (on_step) on_step(state, played.action, played.result);
+    state = played.result.next;
+  }
+  method.end_episode(state);
+  return EpisodeSummary{state};
+}
+
+/// Plays one game from the initial state until it terminates or is truncated.
+template <class M>
+EpisodeSummary play_episode(const Scenario& scenario, const Rules& rules, M& method,
+                            Rng& adversary_rng, Rng& method_rng,
+                            const StepObserver& on_step = {}) {
+  return play_episode_from(scenario, rules, initial_state(scenario), method, adversary_rng,
+                           method_rng, on_step);
+}
+
+/// A uniformly random action of `mask` (one draw from `rng`).
+inline Action random_action(uint8_t mask, Rng& rng) {
+  return nth_action(mask, static_cast<int>(rng.uniform_int(action_count(mask))));
+}
 
 /// Uniformly random legal moves.
 class RandomMethod final : public Method {

@@ -62,7 +62,7 @@ TabularLearner::TabularLearner(const Scenario& scenario, const TabularConfig& co
 Action TabularLearner::act(const State& state, Rng& rng) {
   const uint8_t legal = scenario_->legal_actions(state.agent);
   if (rng.uniform01() < epsilon_) {
-    return nth_action(legal, static_cast<int>(rng.uniform_int(action_count(legal))));
+    return random_action(legal, rng);
   }
   const double* values = &q_[slot(level_of(state), state.agent, Action::kUp)];
   double best = -INFINITY;
