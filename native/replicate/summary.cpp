@@ -93,6 +93,17 @@ Line SummaryBuilder::mean(std::string label, const std::string& published_row,
   return line;
 }
 
+Line SummaryBuilder::column_time(std::string label, const std::string& published_row,
+                                 double divisor, int decimals) const {
+  Line line{std::move(label), {}, this->published_row(published_row), decimals, {}, ""};
+  for (const auto& units : units_) {
+    double seconds = 0;
+    for (const UnitRecord& u : units) seconds += u.seconds;
+    line.ours.push_back(units.empty() ? std::nullopt : std::optional<double>(seconds / divisor));
+  }
+  return line;
+}
+
 std::vector<std::vector<double>> SummaryBuilder::values(const UnitFilter& filter,
                                                         const UnitValue& value) const {
   std::vector<std::vector<double>> samples;

@@ -33,6 +33,10 @@ class SummaryBuilder {
   /// interval when `with_interval`.
   Line mean(std::string label, const std::string& published_row, const UnitFilter& filter,
             const UnitValue& value, int decimals, bool with_interval = false) const;
+  /// The time of each whole column, as the paper reports it: its units' seconds summed, in
+  /// units of `divisor` seconds (none for a column without units).
+  Line column_time(std::string label, const std::string& published_row, double divisor,
+                   int decimals) const;
   /// The values of the units satisfying `filter`, per column (for histograms).
   std::vector<std::vector<double>> values(const UnitFilter& filter, const UnitValue& value) const;
   /// A column input (Column::inputs[key]) as a row, without a published figure.

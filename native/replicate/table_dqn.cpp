@@ -123,11 +123,8 @@ TableSummary dqn_summary(int number, const ReplicateSettings& settings,
   }
   SummaryBuilder b(number, "", columns, units, published);
   Block block = b.block("Adversary movement");
-  Line time = b.mean("Time (" + std::string(shape.time_row) + ")", shape.time_row, every_unit,
-                     [](const UnitRecord& u) { return u.seconds; }, shape.time_divisor > 1 ? 6 : 2);
-  for (std::size_t c = 0; c < time.ours.size(); ++c) {  // the paper times a whole column
-    if (time.ours[c]) *time.ours[c] *= static_cast<double>(units[c].size()) / shape.time_divisor;
-  }
+  const Line time = b.column_time("Time (" + std::string(shape.time_row) + ")", shape.time_row,
+                                  shape.time_divisor, shape.time_divisor > 1 ? 6 : 2);
   const double optimum = shape.published_optimum;
   block.lines = {
       b.count("# of Successes", "successes", succeeded),

@@ -212,11 +212,8 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
   };
   Line successes = aligned(b.count("# of Successes", "", succeeded), shape, columns, published,
                            "successes");
-  Line time = b.mean("Time (" + std::string(shape.time_row) + ")", "", every_unit,
-                     [](const UnitRecord& u) { return u.seconds; }, shape.time_divisor > 1 ? 6 : 4);
-  for (std::size_t c = 0; c < time.ours.size(); ++c) {  // the paper times a whole column
-    if (time.ours[c]) *time.ours[c] *= static_cast<double>(units[c].size()) / shape.time_divisor;
-  }
+  const Line time = b.column_time("Time (" + std::string(shape.time_row) + ")", "",
+                                  shape.time_divisor, shape.time_divisor > 1 ? 6 : 4);
   // Regret against the exact optimum of each column's own game.
   Line exact_regret{"Regret vs the exact optimum (over successes)", {}, {}, 2, {}, ""};
   const auto rewards = b.values(succeeded, reward);
