@@ -266,11 +266,6 @@ Action DqnPolicy::choose(const State& state) {
                        allowed_actions(*scenario_, config_, frozen_mask_, state));
 }
 
-bool DqnPolicy::substitutes(const State& state) {
-  const uint8_t legal = legal_action_mask(*scenario_, state);
-  return ((legal >> static_cast<int>(choose(state))) & 1) == 0;
-}
-
 Action DqnPolicy::act(const State& state, Rng& rng) {
   return executed_action(*scenario_, state, choose(state), rng);
 }

@@ -181,8 +181,6 @@ class DqnPolicy final : public Method {
   Eigen::Vector4f q_values(const State& state);
   /// The greedy choice over the action set, before any substitution (D1).
   Action choose(const State& state);
-  /// True when act() may draw from its rng at `state` (the choice is illegal there, D1).
-  bool substitutes(const State& state);
 
  private:
   const Scenario* scenario_;

@@ -174,8 +174,10 @@ class DqnSessionMethod final : public SessionMethod {
     std::vector<Action> policy(model.state_count());
     for (int s = 0; s < model.state_count(); ++s) {
       const State state = model.state_at(s);
-      if (policy_->substitutes(state)) return std::optional<PolicyEvaluation>();
       policy[s] = policy_->choose(state);
+      if (!has_action(legal_action_mask(scenario(), state), policy[s])) {
+        return std::optional<PolicyEvaluation>();
+      }
     }
     CASEVAC_TRY(PolicyEvaluation e, evaluate_policy(model, policy));
     return std::optional<PolicyEvaluation>(e);

@@ -9,7 +9,7 @@
 // Randomness follows `casevac run` for the same method and seed, so the command line the page
 // shows reproduces the page's run:
 //   training (learners)  the method's own streams of the seed (tabular: "adversary" and
-//                        "exploration", as run_tabular_trial);
+//                        "exploration", as run_tabular_trial; DQN: as run_dqn_replication);
 //   the shown game       streams "adversary" and "method" of the seed, fresh at every new game
 //                        (the game `casevac run --method optimum` plays): every method shown with
 //                        one seed faces the same adversary draws (side-by-side mode);
@@ -67,12 +67,13 @@ struct TransitionView {
   int observations = 0;  ///< moves watched so far
 };
 
-/// One replication: a trial of a learner (its greedy policy scored exactly) or a planner's game.
+/// One replication: a tabular trial (its greedy policy scored exactly), a DQN replication (as
+/// Tables 2 and 6 count it) or a planner's game.
 struct ReplicationUnit {
   uint64_t seed = 0;  ///< `casevac run --seed` of this unit
   bool success = false;
-  /// The game's score (planners) or the greedy policy's expected return (learners); NaN when the
-  /// policy may run forever.
+  /// The game's score (planners), the greedy policy's expected return (tabular; NaN when the
+  /// policy may run forever) or the best game's return (DQN).
   double reward = 0;
   double optimum = 0;  ///< exact optimum of the game the unit was played under
   int64_t steps = 0;   ///< environment steps (a trial: over all epochs)
