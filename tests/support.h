@@ -18,6 +18,14 @@ namespace casevac::testing {
 
 inline std::string assets_dir() { return CASEVAC_ASSETS_DIR; }
 
+/// True in the AddressSanitizer build, where long learning runs are 20 times slower: tests that
+/// only measure learning skip there (they run in the release and WebAssembly builds).
+#ifdef __SANITIZE_ADDRESS__
+inline constexpr bool kSanitizerBuild = true;
+#else
+inline constexpr bool kSanitizerBuild = false;
+#endif
+
 inline std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   REQUIRE_MESSAGE(in.good(), "cannot open " << path);

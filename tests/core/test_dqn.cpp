@@ -359,7 +359,8 @@ TEST_CASE("golden: a short training run gives the same Q-values natively and in 
   }
 }
 
-TEST_CASE("the paper profile learns to collect the 5x5 reward and exit (its adversary removed)") {
+TEST_CASE("the paper profile learns to collect the 5x5 reward and exit (its adversary removed)" *
+          doctest::skip(casevac::testing::kSanitizerBuild)) {
   // The paper profile does not learn the clockwise 5x5 game itself: its input hides the
   // adversary, whose cell depends on the time, so exploration's captures make every cell near the
   // ring look deadly (measured over 300 epochs, 5 seeds: no greedy win; 1000 epochs, seed 0: one).
