@@ -93,6 +93,18 @@ Line SummaryBuilder::mean(std::string label, const std::string& published_row,
   return line;
 }
 
+TableSummary begin_summary(int number, std::string title, const ReplicateSettings& settings,
+                           const std::vector<Column>& columns, const std::string& unit_noun) {
+  TableSummary summary;
+  summary.number = number;
+  summary.title = std::move(title);
+  summary.profile = std::string(profile_name(settings.profile));
+  summary.setup = {"profile " + summary.profile + ", root seed " + std::to_string(settings.seed) +
+                   ", " + std::to_string(columns.front().units) + " " + unit_noun +
+                   " per column"};
+  return summary;
+}
+
 Line SummaryBuilder::column_time(std::string label, const std::string& published_row,
                                  double divisor, int decimals) const {
   Line line{std::move(label), {}, this->published_row(published_row), decimals, {}, ""};

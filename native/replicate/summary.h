@@ -19,6 +19,11 @@ Interval bootstrap_interval(const std::vector<double>& sample, uint64_t seed);
 
 inline bool every_unit(const UnitRecord& /*unit*/) { return true; }
 
+/// A table's summary begun: number, title, profile and the first setup line, "profile P, root
+/// seed S, N <unit_noun> per column".
+TableSummary begin_summary(int number, std::string title, const ReplicateSettings& settings,
+                           const std::vector<Column>& columns, const std::string& unit_noun);
+
 class SummaryBuilder {
  public:
   /// The columns of `block` (Column::block) of table `table`.

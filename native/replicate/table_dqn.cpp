@@ -98,16 +98,12 @@ TableSummary dqn_summary(int number, const ReplicateSettings& settings,
                          const std::vector<std::vector<UnitRecord>>& units,
                          const Published& published) {
   const TableShape& shape = shape_of(number);
-  TableSummary summary;
-  summary.number = number;
-  summary.title = shape.title;
-  summary.profile = std::string(profile_name(settings.profile));
+  TableSummary summary = begin_summary(number, shape.title, settings, columns, "replications");
   const json& config = columns.front().inputs["config"];
-  summary.setup = {
-      "profile " + summary.profile + ", root seed " + std::to_string(settings.seed) + ", " +
-          std::to_string(columns.front().units) + " replications per column, up to " +
-          config["epochs"].dump() + " games each" +
-          (config["stop_at_first_win"].get<bool>() ? ", stopping at the first win" : ""),
+  summary.setup.front() +=
+      ", up to " + config["epochs"].dump() + " games each" +
+      (config["stop_at_first_win"].get<bool>() ? ", stopping at the first win" : "");
+  summary.setup.insert(summary.setup.end(), {
       "network " + config["hidden_width"].dump() + "-wide x " + config["hidden_layers"].dump() +
           " hidden LeakyReLU layers, float32, Adam; actions: " +
           config["action_set"].get<std::string>() + ", exploration " +
@@ -115,7 +111,7 @@ TableSummary dqn_summary(int number, const ReplicateSettings& settings,
           (config["exploration"] == "constant" ? " " + config["epsilon"].dump() : "") +
           ", adversaries carried over between games: " +
           config["carry_over_adversaries"].dump(),
-      "after training, the network plays one greedy game without learning (the greedy row)"};
+      "after training, the network plays one greedy game without learning (the greedy row)"});
   if (settings.quick) {
     summary.setup.push_back("quick run: reduced replications" +
                             std::string(shape.quick_epochs > 0 ? " and games" : "") +

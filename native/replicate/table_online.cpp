@@ -188,14 +188,9 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
                             const std::vector<std::vector<UnitRecord>>& units,
                             const Published& published) {
   const TableShape& shape = shape_of(number);
-  TableSummary summary;
-  summary.number = number;
-  summary.title = shape.title;
-  summary.profile = std::string(profile_name(settings.profile));
+  TableSummary summary = begin_summary(number, shape.title, settings, columns, "replications");
   const json& config = columns.front().inputs["config"];
-  summary.setup = {
-      "profile " + summary.profile + ", root seed " + std::to_string(settings.seed) + ", " +
-          std::to_string(columns.front().units) + " replications per column",
+  summary.setup.insert(summary.setup.end(), {
       "estimate: " + settings.estimate +
           (settings.estimate == "per-run" ? " (one estimate shared by a column's games, as the "
                                             "authors' code)"
@@ -203,7 +198,7 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
       "planner: " + config["formulation"].get<std::string>() + ", phi " + config["phi"].dump() +
           ", planning reward " + config["planning_reward"].dump() + ", horizon " +
           config["horizon_rule"].get<std::string>() + " " + config["horizon"].dump() +
-          ", early exit " + config["early_exit"].get<std::string>() + "; solved with GLPK"};
+          ", early exit " + config["early_exit"].get<std::string>() + "; solved with GLPK"});
   if (settings.quick) summary.setup.push_back("quick run: reduced replications, not the paper's");
   SummaryBuilder b(number, "", columns, units, published);
   Block block = b.block(shape.random ? "Observations" : "Adversary movement");

@@ -76,13 +76,11 @@ Chart wins_chart(const SummaryBuilder& b, const Block& block, const std::string&
   return chart;
 }
 
+// The setup lines after the first (begin_summary's).
 std::vector<std::string> setup_lines(const ReplicateSettings& settings,
                                      const std::vector<Column>& columns) {
   const json& first = columns.front().inputs;
   std::vector<std::string> lines{
-      "profile " + std::string(profile_name(settings.profile)) + ", root seed " +
-          std::to_string(settings.seed) + ", " + std::to_string(columns.front().units) +
-          " trials per column",
       "scored exactly: the final greedy policy (argmax over legal actions, ties to the lowest "
       "action id) is evaluated on the whole game; successful = success probability >= 0.99, "
       "optimal = expected return equals the exact optimum, one Q-value away = some single "
@@ -99,11 +97,8 @@ std::vector<std::string> setup_lines(const ReplicateSettings& settings,
 
 TableSummary start_summary(int number, std::string title, const ReplicateSettings& settings,
                            const std::vector<Column>& columns) {
-  TableSummary summary;
-  summary.number = number;
-  summary.title = std::move(title);
-  summary.profile = std::string(profile_name(settings.profile));
-  summary.setup = setup_lines(settings, columns);
+  TableSummary summary = begin_summary(number, std::move(title), settings, columns, "trials");
+  for (std::string& line : setup_lines(settings, columns)) summary.setup.push_back(std::move(line));
   return summary;
 }
 
