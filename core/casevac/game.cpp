@@ -8,13 +8,6 @@ namespace {
 constexpr std::array<std::string_view, 5> kStatusNames{"ongoing", "success", "captured", "failed",
                                                        "truncated"};
 
-bool on_adversary(const Scenario& scenario, const AdversaryCells& adversaries, int cell) {
-  for (int k = 0; k < scenario.adversary_count(); ++k) {
-    if (adversaries[k] == cell) return true;
-  }
-  return false;
-}
-
 }  // namespace
 
 std::string_view status_name(Status status) { return kStatusNames[static_cast<int>(status)]; }
@@ -66,52 +59,6 @@ State initial_state(const Scenario& scenario) {
     state.adversaries[k] = static_cast<int16_t>(scenario.patrol(k).start());
   }
   return state;
-}
-
-StepResult resolve_step(const Scenario& scenario, const Rules& rules, const State& state,
-                        int agent_cell, const AdversaryCells& adversaries) {
-  const RewardScheme& scheme = scenario.scheme();
-  StepResult result;
-  State& next = result.next;
-  next = state;
-  next.agent = static_cast<int16_t>(agent_cell);
-  next.adversaries = adversaries;
-  next.t = state.t + 1;
-  const int reward_index = scenario.reward_at(agent_cell);
-  if (on_adversary(scenario, adversaries, agent_cell)) {
-    result.reward = scheme.capture;
-    next.status = Status::kCaptured;
-    result.events |= kEventCaptured;
-  } else if (reward_index >= 0 && !(state.collected & (1u << reward_index))) {
-    result.reward = scenario.reward_value(reward_index);
-    next.collected |= 1u << reward_index;
-    result.events |= kEventCollected;
-  } else if (scenario.is_exit(agent_cell) && state.collected == scenario.all_rewards()) {
-    result.reward = scheme.exit;
-    next.status = Status::kSuccess;
-    result.events |= kEventExited;
-  } else if (scenario.is_exit(agent_cell)) {
-    result.events |= kEventEarlyExit;
-    result.reward = scheme.step;
-    if (rules.early_exit != EarlyExit::kContinue) {
-      next.status = rules.early_exit == EarlyExit::kEndAsLoss ? Status::kFailed : Status::kSuccess;
-      result.events |= kEventExited;
-      if (rules.early_exit_pays_exit) result.reward = scheme.exit;
-    }
-  } else {
-    result.reward = scheme.step;
-  }
-  next.score = state.score + result.reward;
-  if (next.status == Status::kOngoing && rules.lose_below_score &&
-      next.score < *rules.lose_below_score) {
-    next.status = Status::kFailed;
-  }
-  result.terminated = next.status != Status::kOngoing;
-  if (!result.terminated && rules.step_cap && next.t >= *rules.step_cap) {
-    next.status = Status::kTruncated;
-    result.truncated = true;
-  }
-  return result;
 }
 
 std::vector<Outcome> next_state_distribution(const Scenario& scenario, const Rules& rules,

@@ -115,6 +115,11 @@ inline const AdversaryMoves& adversary_moves(const Patrol& patrol, int cell) {
   return patrol.moves(cell);
 }
 
+/// The adversaries' next cells from `now` when random loop patrols share one coin (spec E3):
+/// coin 0 turns every random adversary clockwise, coin 1 counterclockwise (the tabular code's
+/// order); the others follow their own direction.
+AdversaryCells shared_coin_outcome(const Scenario& scenario, const AdversaryCells& now, int coin);
+
 /// Calls visit(next_cells, probability) for every joint outcome of the adversaries' next move
 /// from `now`, in a fixed order. Probabilities sum to 1.
 template <class Visit>
@@ -132,30 +137,36 @@ StepResult step(const Scenario& scenario, const Rules& rules, const State& state
                 Rng& adversary_rng);
 
 /// The step's result once the UAV has entered `agent_cell` and the adversaries `adversaries`.
+/// (Inline with `step`: a learner's loop runs it hundreds of millions of times per trial.)
 StepResult resolve_step(const Scenario& scenario, const Rules& rules, const State& state,
                         int agent_cell, const AdversaryCells& adversaries);
 
 // ---------------------------------------------------------------------------------------------
 
+inline AdversaryCells shared_coin_outcome(const Scenario& scenario, const AdversaryCells& now,
+                                         int coin) {
+  const int count = std::min(scenario.adversary_count(), kMaxAdversaries);  // bound for the optimiser
+  AdversaryCells next = now;  // the entries past the count stay -1
+  for (int k = 0; k < count; ++k) {
+    const Patrol& patrol = scenario.patrol(k);
+    const int fixed_turn = patrol.movement() == Movement::kClockwise ? 0 : 1;
+    const int turn = patrol.movement() == Movement::kRandom ? coin : fixed_turn;
+    next[k] = static_cast<int16_t>(patrol.loop_next(turn, now[k]));
+  }
+  return next;
+}
+
 template <class Visit>
 void for_each_adversary_outcome(const Scenario& scenario, const Rules& rules,
                                 const AdversaryCells& now, Visit&& visit) {
   const int count = std::min(scenario.adversary_count(), kMaxAdversaries);  // bound for the optimiser
-  AdversaryCells next{-1, -1, -1, -1};
   if (rules.shared_random_coin && scenario.is_stochastic()) {
-    for (int coin = 0; coin < 2; ++coin) {  // clockwise first, as the tabular code's coin
-      for (int k = 0; k < count; ++k) {
-        const Patrol& patrol = scenario.patrol(k);
-        const bool clockwise = patrol.movement() == Movement::kRandom
-                                   ? coin == 0
-                                   : patrol.movement() == Movement::kClockwise;
-        next[k] = static_cast<int16_t>(clockwise ? patrol.clockwise_next(now[k])
-                                                 : patrol.counterclockwise_next(now[k]));
-      }
-      visit(static_cast<const AdversaryCells&>(next), 0.5);
+    for (int coin = 0; coin < 2; ++coin) {
+      visit(static_cast<const AdversaryCells&>(shared_coin_outcome(scenario, now, coin)), 0.5);
     }
     return;
   }
+  AdversaryCells next{-1, -1, -1, -1};
   std::array<const AdversaryMoves*, kMaxAdversaries> moves{};
   for (int k = 0; k < count; ++k) moves[k] = &adversary_moves(scenario.patrol(k), now[k]);
   std::array<int, kMaxAdversaries> choice{};  // mixed-radix counter, adversary 0 fastest
@@ -172,12 +183,71 @@ void for_each_adversary_outcome(const Scenario& scenario, const Rules& rules,
   }
 }
 
+/// True when an adversary is on `cell`.
+inline bool on_adversary(const Scenario& scenario, const AdversaryCells& adversaries, int cell) {
+  for (int k = 0; k < scenario.adversary_count(); ++k) {
+    if (adversaries[k] == cell) return true;
+  }
+  return false;
+}
+
+inline StepResult resolve_step(const Scenario& scenario, const Rules& rules, const State& state,
+                               int agent_cell, const AdversaryCells& adversaries) {
+  const RewardScheme& scheme = scenario.scheme();
+  StepResult result;
+  State& next = result.next;
+  next = state;
+  next.agent = static_cast<int16_t>(agent_cell);
+  next.adversaries = adversaries;
+  next.t = state.t + 1;
+  const int reward_index = scenario.reward_at(agent_cell);
+  if (on_adversary(scenario, adversaries, agent_cell)) {
+    result.reward = scheme.capture;
+    next.status = Status::kCaptured;
+    result.events |= kEventCaptured;
+  } else if (reward_index >= 0 && !(state.collected & (1u << reward_index))) {
+    result.reward = scenario.reward_value(reward_index);
+    next.collected |= 1u << reward_index;
+    result.events |= kEventCollected;
+  } else if (scenario.is_exit(agent_cell) && state.collected == scenario.all_rewards()) {
+    result.reward = scheme.exit;
+    next.status = Status::kSuccess;
+    result.events |= kEventExited;
+  } else if (scenario.is_exit(agent_cell)) {
+    result.events |= kEventEarlyExit;
+    result.reward = scheme.step;
+    if (rules.early_exit != EarlyExit::kContinue) {
+      next.status = rules.early_exit == EarlyExit::kEndAsLoss ? Status::kFailed : Status::kSuccess;
+      result.events |= kEventExited;
+      if (rules.early_exit_pays_exit) result.reward = scheme.exit;
+    }
+  } else {
+    result.reward = scheme.step;
+  }
+  next.score = state.score + result.reward;
+  if (next.status == Status::kOngoing && rules.lose_below_score &&
+      next.score < *rules.lose_below_score) {
+    next.status = Status::kFailed;
+  }
+  result.terminated = next.status != Status::kOngoing;
+  if (!result.terminated && rules.step_cap && next.t >= *rules.step_cap) {
+    next.status = Status::kTruncated;
+    result.truncated = true;
+  }
+  return result;
+}
+
 inline StepResult step(const Scenario& scenario, const Rules& rules, const State& state,
                        Action action, Rng& adversary_rng) {
   CASEVAC_ASSERT(state.status == Status::kOngoing);
   const int agent_cell = scenario.move(state.agent, action);
   CASEVAC_ASSERT(agent_cell >= 0);
   const double u = scenario.is_stochastic() ? adversary_rng.uniform01() : 0.0;
+  if (rules.shared_random_coin && scenario.is_stochastic()) {  // the first half of the outcomes
+    const int coin = u < 0.5 ? 0 : 1;
+    return resolve_step(scenario, rules, state, agent_cell,
+                        shared_coin_outcome(scenario, state.adversaries, coin));
+  }
   double cumulative = 0.0;
   bool chosen = false;
   AdversaryCells sampled{};

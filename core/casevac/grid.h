@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <bit>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -38,10 +39,8 @@ std::string_view action_name(Action action);
 std::optional<Action> parse_action(std::string_view name);
 
 /// Number of actions in a 4-bit action mask.
-constexpr int action_count(uint8_t mask) {
-  constexpr std::array<int, 16> kCounts{0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
-  return kCounts[mask & 15];
-}
+inline constexpr std::array<int8_t, 16> kActionCounts{0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
+constexpr int action_count(uint8_t mask) { return kActionCounts[mask & 15]; }  // a static table
 
 /// True when `action`'s bit is set in `mask`.
 constexpr bool has_action(uint8_t mask, Action action) {
@@ -50,10 +49,10 @@ constexpr bool has_action(uint8_t mask, Action action) {
 
 /// The i-th action (0-based, in id order) of a mask with more than i actions.
 constexpr Action nth_action(uint8_t mask, int i) {
-  for (Action a : kActions) {
-    if (has_action(mask, a) && i-- == 0) return a;
-  }
-  return Action::kUp;  // unreachable for a valid (mask, i)
+  unsigned rest = mask & 15u;
+  for (; i > 0; --i) rest &= rest - 1;  // drop the lowest action
+  return rest == 0 ? Action::kUp  // unreachable for a valid (mask, i)
+                   : static_cast<Action>(std::countr_zero(rest));
 }
 
 class Grid {

@@ -16,8 +16,6 @@ uint64_t splitmix64(uint64_t& x) {
 
 uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
 
-__extension__ typedef unsigned __int128 Uint128;  // GCC and Clang, natively and in wasm32
-
 }  // namespace
 
 uint64_t derive_seed(uint64_t root, std::string_view name) {
@@ -35,19 +33,14 @@ Rng::Rng(uint64_t seed) {
   for (uint64_t& word : s_) word = splitmix64(seed);
 }
 
-uint64_t Rng::uniform_int(uint64_t n) {
-  // A division only on the rare rejection path.
+Rng::Uint128 Rng::reject_low(Uint128 product, uint64_t n) {
+  // A division only on this rare path.
   CASEVAC_ASSERT(n > 0);
-  Uint128 product = static_cast<Uint128>(next_u64()) * n;
-  auto low = static_cast<uint64_t>(product);
-  if (low < n) {
-    const uint64_t threshold = (0 - n) % n;  // 2^64 mod n
-    while (low < threshold) {
-      product = static_cast<Uint128>(next_u64()) * n;
-      low = static_cast<uint64_t>(product);
-    }
+  const uint64_t threshold = (0 - n) % n;  // 2^64 mod n
+  while (static_cast<uint64_t>(product) < threshold) {
+    product = static_cast<Uint128>(next_u64()) * n;
   }
-  return static_cast<uint64_t>(product >> 64);
+  return product;
 }
 
 void partial_shuffle(std::span<int> values, size_t count, Rng& rng) {

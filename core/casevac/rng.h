@@ -39,7 +39,12 @@ class Rng {
   }
 
   /// Uniform integer in [0, n), unbiased (Lemire's multiply-and-reject); n must be > 0.
-  uint64_t uniform_int(uint64_t n);
+  /// (Inline: the tabular learner draws among tied actions on most steps.)
+  uint64_t uniform_int(uint64_t n) {
+    Uint128 product = static_cast<Uint128>(next_u64()) * n;
+    if (static_cast<uint64_t>(product) < n) product = reject_low(product, n);  // rare
+    return static_cast<uint64_t>(product >> 64);
+  }
 
   /// Uniform double in [0, 1) with 53 random bits.
   double uniform01() { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
@@ -48,7 +53,11 @@ class Rng {
   bool bernoulli(double p) { return uniform01() < p; }
 
  private:
+  __extension__ typedef unsigned __int128 Uint128;  // GCC and Clang, natively and in wasm32
+
   static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+  /// The rejection loop of uniform_int, once the first product's low word fell below n.
+  Uint128 reject_low(Uint128 product, uint64_t n);
 
   std::array<uint64_t, 4> s_{};
 };

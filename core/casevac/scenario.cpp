@@ -117,6 +117,7 @@ class ScenarioBuilder {
                                               "adversaries[" + std::to_string(k) + "]"));
       scenario_.patrols_.push_back(std::move(patrol));
     }
+    scenario_.adversary_count_ = static_cast<int>(scenario_.patrols_.size());
     CASEVAC_CHECK_OK(check_step_cap());
     fill_tables();
     return std::move(scenario_);
@@ -251,8 +252,8 @@ class ScenarioBuilder {
         }
       } else {
         const bool clockwise = patrol.movement_ == Movement::kClockwise;
-        moves.cells[0] = static_cast<int16_t>(clockwise ? patrol.clockwise_next_[cell]
-                                                        : patrol.counterclockwise_next_[cell]);
+        moves.cells[0] = static_cast<int16_t>(clockwise ? patrol.clockwise_next(cell)
+                                                        : patrol.counterclockwise_next(cell));
         moves.probabilities[0] = 1.0;
         moves.count = 1;
       }
@@ -307,12 +308,11 @@ class ScenarioBuilder {
       current = step;
     }
     if (shoelace(grid(), cycle) < 0) std::reverse(cycle.begin() + 1, cycle.end());
-    patrol.clockwise_next_.assign(grid().cell_count(), -1);
-    patrol.counterclockwise_next_.assign(grid().cell_count(), -1);
+    patrol.loop_next_.assign(grid().cell_count(), {-1, -1});
     for (std::size_t i = 0; i < cycle.size(); ++i) {
       const int next = cycle[(i + 1) % cycle.size()];
-      patrol.clockwise_next_[cycle[i]] = next;
-      patrol.counterclockwise_next_[next] = cycle[i];
+      patrol.loop_next_[cycle[i]][0] = next;
+      patrol.loop_next_[next][1] = cycle[i];
     }
     return Ok{};
   }

@@ -86,9 +86,12 @@ class Patrol {
   /// Position of `cell` in territory(), or -1 outside the territory.
   int position(int cell) const { return position_[cell]; }
   /// True when the territory is a simple cycle (so clockwise/counterclockwise are defined).
-  bool is_loop() const { return !clockwise_next_.empty(); }
-  int clockwise_next(int cell) const { return clockwise_next_[cell]; }
-  int counterclockwise_next(int cell) const { return counterclockwise_next_[cell]; }
+  bool is_loop() const { return !loop_next_.empty(); }
+  /// The next cell of a loop patrol turning clockwise (turn 0) or counterclockwise (turn 1): one
+  /// table, so that a coin picks the direction without a branch.
+  int loop_next(int turn, int cell) const { return loop_next_[cell][turn]; }
+  int clockwise_next(int cell) const { return loop_next(0, cell); }
+  int counterclockwise_next(int cell) const { return loop_next(1, cell); }
   /// Territory cells adjacent to `cell`, ascending.
   std::span<const int> neighbours(int cell) const { return neighbours_[cell]; }
   /// The exact distribution of the next cell from territory cell `cell` under the patrol's own
@@ -101,8 +104,7 @@ class Patrol {
   int start_ = 0;
   std::vector<int> territory_;
   std::vector<int> position_;
-  std::vector<int> clockwise_next_;
-  std::vector<int> counterclockwise_next_;
+  std::vector<std::array<int, 2>> loop_next_;  // per cell: clockwise, counterclockwise successor
   std::vector<std::vector<int>> neighbours_;
   std::vector<AdversaryMoves> moves_;
 };
@@ -123,7 +125,7 @@ class Scenario {
   int reward_at(int cell) const { return reward_at_[cell]; }
   /// The collected-mask with every reward's bit set.
   uint32_t all_rewards() const { return (uint32_t{1} << reward_count()) - 1; }
-  int adversary_count() const { return static_cast<int>(patrols_.size()); }
+  int adversary_count() const { return adversary_count_; }
   const Patrol& patrol(int adversary) const { return patrols_[adversary]; }
   const RewardScheme& scheme() const { return spec_.scheme; }
   std::optional<int> step_cap() const { return spec_.step_cap; }
@@ -147,6 +149,7 @@ class Scenario {
   std::vector<int> reward_at_;
   std::vector<Patrol> patrols_;
   bool stochastic_ = false;
+  int adversary_count_ = 0;  // patrols_.size(), read on every step
   std::vector<int> moves_;
   std::vector<uint8_t> legal_;
 };
