@@ -9,7 +9,6 @@
 #pragma once
 
 #include <array>
-#include <bit>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -47,12 +46,22 @@ constexpr bool has_action(uint8_t mask, Action action) {
   return (mask >> static_cast<int>(action)) & 1;
 }
 
-/// The i-th action (0-based, in id order) of a mask with more than i actions.
+/// kNthAction[mask][i]: the i-th action of a mask (kUp where the mask has no i-th action).
+inline constexpr auto kNthAction = [] {
+  std::array<std::array<Action, kActionCount>, 16> table{};
+  for (unsigned mask = 0; mask < 16; ++mask) {
+    int i = 0;
+    for (Action a : kActions) {
+      if ((mask >> static_cast<int>(a)) & 1) table[mask][i++] = a;
+    }
+  }
+  return table;
+}();
+
+/// The i-th action (0-based, in id order) of a mask with more than i actions (a table lookup:
+/// the learners draw i at random, and a loop over the mask would branch on the draw).
 constexpr Action nth_action(uint8_t mask, int i) {
-  unsigned rest = mask & 15u;
-  for (; i > 0; --i) rest &= rest - 1;  // drop the lowest action
-  return rest == 0 ? Action::kUp  // unreachable for a valid (mask, i)
-                   : static_cast<Action>(std::countr_zero(rest));
+  return kNthAction[mask & 15][i & 3];
 }
 
 class Grid {
