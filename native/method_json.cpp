@@ -1,6 +1,10 @@
 #include "method_json.h"
 
 #include <algorithm>
+#include <array>
+#include <charconv>
+#include <cstdlib>
+#include <string>
 #include <bit>
 #include <cmath>
 
@@ -13,6 +17,14 @@ json finite_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr
 namespace {
 
 json optional_json(const std::optional<int>& value) { return value ? json(*value) : json(nullptr); }
+
+// A float32 setting as the shortest decimal that reads back as the same float (0.24, not the
+// widened double 0.23999999463558197).
+json float_json(float value) {
+  std::array<char, 32> text{};
+  const auto end = std::to_chars(text.data(), text.data() + text.size(), value).ptr;
+  return std::strtod(std::string(text.data(), end).c_str(), nullptr);
+}
 
 std::string_view early_exit_name(EarlyExit rule) {
   switch (rule) {
@@ -143,7 +155,7 @@ json to_json(const TabularEpisode& e) {
 json to_json(const DqnConfig& c) {
   return {{"hidden_layers", c.hidden_layers},
           {"hidden_width", c.hidden_width},
-          {"leaky_alpha", c.leaky_alpha},
+          {"leaky_alpha", float_json(c.leaky_alpha)},
           {"learning_rate", c.adam.learning_rate},
           {"memory_capacity", c.memory_capacity},
           {"data_size", c.data_size},

@@ -62,6 +62,7 @@ epochs = [json.loads(l) for l in open(sys.argv[2])]
 net = json.load(open(sys.argv[3]))
 assert summary["method"] == "dqn" and summary["profile"] == "reference", summary
 assert summary["config"]["action_set"] == "frozen_at_start"
+assert summary["config"]["leaky_alpha"] == 0.24, summary["config"]  # the float32 setting, not widened
 assert len(epochs) == summary["replication"]["epochs"]
 assert (epochs[-1]["outcome"] == "success") == (summary["replication"]["outcome"] == "success")
 assert net["format"] == "casevac-mlp" and len(net["layers"]) == 3
