@@ -130,7 +130,6 @@ void for_each_adversary_outcome(const Scenario& scenario, const Rules& rules,
 std::vector<Outcome> next_state_distribution(const Scenario& scenario, const Rules& rules,
                                              const State& state, Action action);
 
-
 /// One simulated step, sampling the adversaries from `adversary_rng` (one draw per step when any
 /// adversary is random, none otherwise). The state must be ongoing, the action legal.
 StepResult step(const Scenario& scenario, const Rules& rules, const State& state, Action action,
@@ -144,8 +143,9 @@ StepResult resolve_step(const Scenario& scenario, const Rules& rules, const Stat
 // ---------------------------------------------------------------------------------------------
 
 inline AdversaryCells shared_coin_outcome(const Scenario& scenario, const AdversaryCells& now,
-                                         int coin) {
-  const int count = std::min(scenario.adversary_count(), kMaxAdversaries);  // bound for the optimiser
+                                          int coin) {
+  // min(): a bound the optimiser can see
+  const int count = std::min(scenario.adversary_count(), kMaxAdversaries);
   AdversaryCells next = now;  // the entries past the count stay -1
   for (int k = 0; k < count; ++k) {
     const Patrol& patrol = scenario.patrol(k);

@@ -37,9 +37,12 @@ std::string_view action_name(Action action);
 /// The action named `name` ("up", "right", "down", "left"), if any.
 std::optional<Action> parse_action(std::string_view name);
 
-/// Number of actions in a 4-bit action mask.
-inline constexpr std::array<int8_t, 16> kActionCounts{0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4};
-constexpr int action_count(uint8_t mask) { return kActionCounts[mask & 15]; }  // a static table
+/// kActionCounts[mask]: the number of actions in a 4-bit action mask.
+inline constexpr std::array<int8_t, 16> kActionCounts{0, 1, 1, 2, 1, 2, 2, 3,
+                                                      1, 2, 2, 3, 2, 3, 3, 4};
+
+/// Number of actions in a 4-bit action mask (a static table, not a local one copied per call).
+constexpr int action_count(uint8_t mask) { return kActionCounts[mask & 15]; }
 
 /// True when `action`'s bit is set in `mask`.
 constexpr bool has_action(uint8_t mask, Action action) {
