@@ -80,6 +80,19 @@ struct State {
   friend bool operator==(const State&, const State&) = default;
 };
 
+/// `to = from`, one field at a time. For a state a step has just built: a whole-struct copy is
+/// compiled to 16-byte loads over the step's fresh narrow stores, which the CPU cannot forward,
+/// and that stall cost the episode loop a fifth of a tabular trial's time (measured).
+inline void assign_fields(State& to, const State& from) {
+  static_assert(sizeof(State) == 28, "assign_fields copies every field of State");
+  to.agent = from.agent;
+  to.adversaries = from.adversaries;
+  to.collected = from.collected;
+  to.t = from.t;
+  to.score = from.score;
+  to.status = from.status;
+}
+
 /// A hash of every field of a state (FNV-1a; the same natively and in WebAssembly).
 uint64_t hash_state(const State& state, uint64_t seed = 0xcbf29ce484222325ULL);
 
@@ -196,7 +209,7 @@ inline StepResult resolve_step(const Scenario& scenario, const Rules& rules, con
   const RewardScheme& scheme = scenario.scheme();
   StepResult result;
   State& next = result.next;
-  next = state;
+  assign_fields(next, state);
   next.agent = static_cast<int16_t>(agent_cell);
   next.adversaries = adversaries;
   next.t = state.t + 1;

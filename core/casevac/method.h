@@ -63,7 +63,7 @@ EpisodeSummary play_episode_from(const Scenario& scenario, const Rules& rules, c
   while (state.status == Status::kOngoing) {
     const PlayedStep played = play_step(scenario, rules, state, method, adversary_rng, method_rng);
     if (on_step) on_step(state, played.action, played.result);
-    state = played.result.next;
+    assign_fields(state, played.result.next);
   }
   method.end_episode(state);
   return EpisodeSummary{state};
