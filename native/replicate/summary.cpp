@@ -64,6 +64,11 @@ Line SummaryBuilder::count(std::string label, const std::string& published_row,
                            const UnitFilter& filter) const {
   Line line{std::move(label), {}, this->published_row(published_row), 0, {}, "wilson"};
   for (const auto& units : units_) {
+    if (units.empty()) {  // a partial run without this column's units: no count, not 0
+      line.ours.push_back(std::nullopt);
+      line.intervals.push_back(std::nullopt);
+      continue;
+    }
     int n = 0;
     for (const UnitRecord& u : units) n += filter(u) ? 1 : 0;
     line.ours.push_back(n);

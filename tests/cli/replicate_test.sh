@@ -38,6 +38,14 @@ grep -q "units.jsonl line 5: not valid JSON; skipped" <<<"$output" || fail "torn
 [ "$(units_without_time "$work/killed/units.jsonl")" = "$(units_without_time "$work/one/units.jsonl")" ] ||
   fail "resumed run differs from the uninterrupted one (or has duplicates)"
 
+# A partial run (only the first column's units) reports "-" for the missing columns, not 0.
+mkdir "$work/partial" && cp "$work/one/manifest.json" "$work/partial/"
+head -n 3 "$work/one/units.jsonl" >"$work/partial/units.jsonl"
+"$casevac" report "$work/partial" >/dev/null 2>&1 || fail "report of a partial run"
+grep -q "partial: 3 of 9 units present" "$work/partial/report.md" || fail "partial run not flagged"
+grep -Eq '^\| # of Successes \| [0-9]+ \[[^]]*\] \| [^|]+ \| - \| [^|]+ \| - \| [^|]+ \|$' \
+  "$work/partial/report.md" || fail "missing columns should count '-': $(grep 'of Successes' "$work/partial/report.md")"
+
 # Refusals: a different seed, a foreign directory, a corrupt line under --strict.
 expect 2 "holds a run with a different seed" -- replicate --tables 1 --trials 3 --seed 8 --out "$work/one"
 mkdir "$work/foreign" && echo hello >"$work/foreign/notes.txt"
