@@ -1,6 +1,7 @@
 // The game rules of spec sections 1-2, one rule per test.
 #include <map>
 #include <set>
+#include <vector>
 
 #include "casevac/game.h"
 #include "support.h"
@@ -199,4 +200,31 @@ TEST_CASE("the optimal 8-step path of spec 2.4 scores 294 against the clockwise 
   CHECK(state.status == Status::kSuccess);
   CHECK(state.score == 294);
   CHECK(state.t == 8);
+}
+
+TEST_CASE("action masks: counts and the i-th action of every mask") {
+  for (unsigned m = 0; m < 16; ++m) {
+    const auto mask = static_cast<uint8_t>(m);
+    std::vector<Action> listed;
+    for (Action a : kActions) {
+      if (has_action(mask, a)) listed.push_back(a);
+    }
+    CHECK(action_count(mask) == static_cast<int>(listed.size()));
+    for (std::size_t i = 0; i < listed.size(); ++i) {
+      CHECK(nth_action(mask, static_cast<int>(i)) == listed[i]);
+    }
+  }
+}
+
+TEST_CASE("assign_fields copies every field of a state") {
+  State from;
+  from.agent = 7;
+  from.adversaries = {3, 11, -1, -1};
+  from.collected = 2;
+  from.t = 41;
+  from.score = -17;
+  from.status = Status::kTruncated;
+  State to;
+  assign_fields(to, from);
+  CHECK(to == from);
 }
