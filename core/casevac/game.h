@@ -256,7 +256,8 @@ inline StepResult step(const Scenario& scenario, const Rules& rules, const State
   const int agent_cell = scenario.move(state.agent, action);
   CASEVAC_ASSERT(agent_cell >= 0);
   const double u = scenario.is_stochastic() ? adversary_rng.uniform01() : 0.0;
-  if (rules.shared_random_coin && scenario.is_stochastic()) {  // the first half of the outcomes
+  if (rules.shared_random_coin && scenario.is_stochastic()) {
+    // The coin's two outcomes have probability 0.5 each, coin 0 first: the sampling below, direct.
     const int coin = u < 0.5 ? 0 : 1;
     return resolve_step(scenario, rules, state, agent_cell,
                         shared_coin_outcome(scenario, state.adversaries, coin));

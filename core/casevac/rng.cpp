@@ -35,7 +35,6 @@ Rng::Rng(uint64_t seed) {
 
 Rng::Uint128 Rng::reject_low(Uint128 product, uint64_t n) {
   // A division only on this rare path.
-  CASEVAC_ASSERT(n > 0);
   const uint64_t threshold = (0 - n) % n;  // 2^64 mod n
   while (static_cast<uint64_t>(product) < threshold) {
     product = static_cast<Uint128>(next_u64()) * n;

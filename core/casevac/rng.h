@@ -12,6 +12,8 @@
 #include <span>
 #include <string_view>
 
+#include "casevac/check.h"
+
 namespace casevac {
 
 /// A 64-bit seed derived from `root` and a name (e.g. "adversary", "trial/3"); stable forever.
@@ -41,6 +43,7 @@ class Rng {
   /// Uniform integer in [0, n), unbiased (Lemire's multiply-and-reject); n must be > 0.
   /// (Inline: the tabular learner draws among tied actions on most steps.)
   uint64_t uniform_int(uint64_t n) {
+    CASEVAC_ASSERT(n > 0);
     Uint128 product = static_cast<Uint128>(next_u64()) * n;
     if (static_cast<uint64_t>(product) < n) product = reject_low(product, n);  // rare
     return static_cast<uint64_t>(product >> 64);
