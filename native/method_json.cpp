@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <charconv>
+#include <cmath>
 #include <cstdlib>
 #include <string>
-#include <bit>
-#include <cmath>
 
 namespace casevac::cli {
 

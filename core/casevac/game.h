@@ -128,6 +128,11 @@ inline const AdversaryMoves& adversary_moves(const Patrol& patrol, int cell) {
   return patrol.moves(cell);
 }
 
+/// True when the step's adversary outcome is one shared coin (spec E3).
+inline bool shares_random_coin(const Scenario& scenario, const Rules& rules) {
+  return rules.shared_random_coin && scenario.is_stochastic();
+}
+
 /// The adversaries' next cells from `now` when random loop patrols share one coin (spec E3):
 /// coin 0 turns every random adversary clockwise, coin 1 counterclockwise (the tabular code's
 /// order); the others follow their own direction.
@@ -173,7 +178,7 @@ template <class Visit>
 void for_each_adversary_outcome(const Scenario& scenario, const Rules& rules,
                                 const AdversaryCells& now, Visit&& visit) {
   const int count = std::min(scenario.adversary_count(), kMaxAdversaries);  // bound for the optimiser
-  if (rules.shared_random_coin && scenario.is_stochastic()) {
+  if (shares_random_coin(scenario, rules)) {
     for (int coin = 0; coin < 2; ++coin) {
       visit(static_cast<const AdversaryCells&>(shared_coin_outcome(scenario, now, coin)), 0.5);
     }
@@ -256,7 +261,7 @@ inline StepResult step(const Scenario& scenario, const Rules& rules, const State
   const int agent_cell = scenario.move(state.agent, action);
   CASEVAC_ASSERT(agent_cell >= 0);
   const double u = scenario.is_stochastic() ? adversary_rng.uniform01() : 0.0;
-  if (rules.shared_random_coin && scenario.is_stochastic()) {
+  if (shares_random_coin(scenario, rules)) {
     // The coin's two outcomes have probability 0.5 each, coin 0 first: the sampling below, direct.
     const int coin = u < 0.5 ? 0 : 1;
     return resolve_step(scenario, rules, state, agent_cell,

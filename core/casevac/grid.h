@@ -55,7 +55,7 @@ inline constexpr auto kNthAction = [] {
   for (unsigned mask = 0; mask < 16; ++mask) {
     int i = 0;
     for (Action a : kActions) {
-      if ((mask >> static_cast<int>(a)) & 1) table[mask][i++] = a;
+      if (has_action(static_cast<uint8_t>(mask), a)) table[mask][i++] = a;
     }
   }
   return table;
