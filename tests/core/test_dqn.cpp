@@ -359,46 +359,34 @@ TEST_CASE("golden: a short training run gives the same Q-values natively and in 
   }
 }
 
-TEST_CASE("the paper profile learns to collect the 5x5 reward and exit (its adversary removed)" *
+TEST_CASE("the paper profile learns the clockwise 5x5 game once a capture costs -100, not -1000" *
           doctest::skip(casevac::testing::kSanitizerBuild)) {
-  // The paper profile does not learn the clockwise 5x5 game itself: its input hides the
-  // adversary, whose cell depends on the time, so exploration's captures make every cell near the
-  // ring look deadly (measured over 300 epochs, 5 seeds: no greedy win; 1000 epochs, seed 0: one).
-  // What it does learn is the same layout without the adversary. Seeds 1-3, every other setting
-  // the paper's, each replication trained for 60 epochs instead of stopping at the first win.
-  // Learning is noisy per seed (seed 6 wins nothing in epochs 10-49, then 8 of the last 10), so the
-  // test pools three seeds. Measured, portable build / WebAssembly: the first 10 epochs of the
-  // three seeds win 12 / 11 games returning 234 / 214 on average (random walks at epsilon 0.2
-  // include long detours); the last 10 win 27 / 29 games returning 279 / 278 (optimum 294).
+  // With the paper's -1000 for a capture the paper profile does not learn the clockwise 5x5 game:
+  // it learns to wander until the -100 score cutoff ends the game, far cheaper than a capture
+  // (measured, seeds 1-5, 1000 epochs, captures ending only the game: 3-8 wins in the last 100
+  // training games, no greedy win at any 25-game checkpoint). The paper saw the same with tabular
+  // Q-learning ("cycling between adjacent squares ... to avoid the huge penalty"). Drawing the
+  // adversary in the input does not change that (measured, seeds 1-5). With the capture at -100,
+  // every other setting the paper's, it learns, although its input still hides the adversary:
+  // seeds 1-8 win 0-18 of the first 100 training games and 50-81 of the last 100 (at epsilon 0.2
+  // some random moves still walk into the adversary). A capture must end only the game here: the
+  // paper's protocol fails the replication at the first capture, before anything can be learned.
   ScenarioSpec spec = load_scenario("paper-5x5").spec();
-  spec.adversaries.clear();
+  spec.scheme.capture = -100;
   const Scenario s = *make_scenario(spec);
   DqnConfig config = dqn_paper_config(s);
+  config.capture_fails_replication = false;
   config.stop_at_first_win = false;
-  config.epochs = 60;
-  std::vector<State> first;  // epochs 0-9 of every seed
-  std::vector<State> last;   // epochs 50-59
-  for (uint64_t seed = 1; seed <= 3; ++seed) {
+  int first = 0;  // wins in epochs 0-99, seeds 1 and 2 pooled
+  int last = 0;   // wins in epochs 900-999
+  for (uint64_t seed = 1; seed <= 2; ++seed) {
     REQUIRE(run_dqn_replication(s, config, seed, [&](int epoch, const State&, const State& end) {
-              if (epoch < 10) first.push_back(end);
-              if (epoch >= 50) last.push_back(end);
+              if (end.status != Status::kSuccess) return;
+              if (epoch < 100) ++first;
+              if (epoch >= 900) ++last;
             }).ok());
   }
-  REQUIRE(first.size() == 30);
-  REQUIRE(last.size() == 30);
-  auto wins = [](const std::vector<State>& ends) {
-    return std::count_if(ends.begin(), ends.end(),
-                         [](const State& e) { return e.status == Status::kSuccess; });
-  };
-  auto winning_return = [&](const std::vector<State>& ends) {  // mean over the won games
-    double total = 0;
-    for (const State& e : ends) total += e.status == Status::kSuccess ? e.score : 0;
-    return total / static_cast<double>(std::max<std::ptrdiff_t>(wins(ends), 1));
-  };
-  MESSAGE("epochs 0-9: " << wins(first) << " wins returning " << winning_return(first)
-                         << "; epochs 50-59: " << wins(last) << " wins returning "
-                         << winning_return(last));
-  CHECK(wins(last) >= 24);
-  CHECK(winning_return(last) >= 250);  // near the optimum 294: short, direct games
-  CHECK(winning_return(last) > winning_return(first) + 30);
+  MESSAGE("wins in epochs 0-99: " << first << " of 200; in epochs 900-999: " << last << " of 200");
+  CHECK(first <= 40);
+  CHECK(last >= 100);
 }
