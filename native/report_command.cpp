@@ -50,7 +50,7 @@ Result<Ok> check_shards(const std::vector<LoadedRun>& runs, const std::vector<st
   std::map<int, std::string> seen;
   int count = 0;
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    for (const std::string& field : identity_fields()) {
+    for (const std::string& field : identity_fields(runs[0].manifest)) {
       if (runs[i].manifest.value(field, json()) != runs[0].manifest.value(field, json())) {
         return invalid_input(dirs[i] + " and " + dirs[0] + " are different runs: their " + field +
                              " differ (" + runs[i].manifest.value(field, json()).dump() + " vs " +

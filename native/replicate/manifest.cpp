@@ -2,8 +2,11 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <thread>
+
+#include <Eigen/Core>
 
 #include "build_info.h"
 #include "cli_support.h"
@@ -12,10 +15,12 @@ namespace casevac::cli {
 
 using nlohmann::json;
 
-const std::vector<std::string>& identity_fields() {
-  static const std::vector<std::string> kFields{"casevac_version", "seed", "profiles", "tables",
-                                                "settings"};
-  return kFields;
+std::vector<std::string> identity_fields(const json& manifest) {
+  std::vector<std::string> fields{"casevac_version", "seed", "profiles", "tables", "settings"};
+  const json tables = manifest.value("tables", json::array());
+  const auto has = [&](int table) { return std::find(tables.begin(), tables.end(), table) != tables.end(); };
+  if (has(2) || has(6)) fields.push_back("simd");  // the DQN's float sums follow the SIMD width
+  return fields;
 }
 
 json make_manifest(const ReplicateRequest& request, int jobs) {
@@ -28,6 +33,7 @@ json make_manifest(const ReplicateRequest& request, int jobs) {
           {"git_revision", CASEVAC_GIT_REVISION},
           {"compiler", CASEVAC_COMPILER},
           {"build_type", CASEVAC_BUILD_TYPE},
+          {"simd", Eigen::SimdInstructionSetsInUse()},
           {"machine", {{"hostname", host}, {"hardware_threads", std::thread::hardware_concurrency()}}},
           {"seed", std::to_string(s.seed)},
           {"profiles", profiles},

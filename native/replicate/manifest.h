@@ -26,7 +26,9 @@ Result<ReplicateRequest> request_from_manifest(const nlohmann::json& manifest);
 /// Reads DIR/manifest.json.
 Result<nlohmann::json> read_manifest(const std::string& dir);
 
-/// The manifest fields that must agree for runs to be resumed or merged (the shard aside).
-const std::vector<std::string>& identity_fields();
+/// The fields of `manifest` that must agree for runs to be resumed or merged (the shard aside):
+/// its request and version, and for the DQN tables (2, 6) the SIMD instruction sets, since the
+/// network's float32 sums, and so its games, differ between SIMD widths.
+std::vector<std::string> identity_fields(const nlohmann::json& manifest);
 
 }  // namespace casevac::cli

@@ -51,7 +51,8 @@ std::vector<std::string> manifest_lines(const json& manifest) {
   };
   std::vector<std::string> lines{
       "casevac " + field("casevac_version") + " (git " + field("git_revision") + ", " +
-          field("compiler") + ", " + field("build_type") + ")",
+          field("compiler") + ", " + field("build_type") +
+          (manifest.contains("simd") ? ", SIMD " + field("simd") : "") + ")",
       "root seed " + field("seed") + "; profiles " + field("profiles") + "; tables " +
           field("tables") + "; settings " + field("settings")};
   if (manifest.contains("merged_from")) {

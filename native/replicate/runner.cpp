@@ -99,7 +99,7 @@ Result<std::vector<UnitRecord>> prepare_out_dir(const RunOptions& options, std::
     return std::vector<UnitRecord>{};
   }
   CASEVAC_TRY(const json previous, read_manifest(options.out_dir));
-  std::vector<std::string> fields = identity_fields();
+  std::vector<std::string> fields = identity_fields(options.manifest);
   fields.push_back("shard");
   for (const std::string& field : fields) {
     if (previous.value(field, json()) != options.manifest.value(field, json())) {

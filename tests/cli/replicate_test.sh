@@ -94,6 +94,14 @@ expect 2 "holds a run with a different settings" -- replicate --tables 4 --reps 
   fail "table 2 units differ between --jobs 1 and 2"
 grep -q "Greedy game of the trained network won" "$work/d1/report.md" || fail "table 2 report lacks the greedy row"
 
+# The DQN's units follow the SIMD width: a Table 2 run from another SIMD build is refused; a
+# Table 1 run (integer and double arithmetic, the same on every build) resumes.
+grep -q '"simd": *"[^"]' "$work/d1/manifest.json" || fail "manifest lacks the SIMD instruction sets"
+python3 -c 'import json,sys; p=sys.argv[1]; m=json.load(open(p)); m["simd"]="other"; json.dump(m,open(p,"w"))' "$work/d1/manifest.json"
+expect 2 "holds a run with a different simd" -- replicate --tables 2 --reps 3 --seed 5 --out "$work/d1"
+python3 -c 'import json,sys; p=sys.argv[1]; m=json.load(open(p)); m["simd"]="other"; json.dump(m,open(p,"w"))' "$work/one/manifest.json"
+expect 0 "Table 1\\." -- replicate --tables 1 --trials 3 --seed 7 --out "$work/one"
+
 # Report generation from a fixed units file: the Markdown is golden.
 golden=$(dirname "$0")/golden
 mkdir "$work/golden" && cp "$golden/manifest.json" "$golden/units.jsonl" "$work/golden/"
