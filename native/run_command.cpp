@@ -32,6 +32,7 @@ struct RunOptions {
   std::optional<uint64_t> estimate_seed;
   std::string dump_lp;
   std::string save_model;
+  bool all_epochs = false;
   uint64_t seed = 1;
   bool json = false;
   std::string trace;
@@ -112,6 +113,10 @@ int run_tabular(const RunOptions& options, const Prepared& p) {
 int run_dqn(const RunOptions& options, const Prepared& p) {
   DqnConfig config = dqn_config(p.profile, p.scenario);
   if (options.epochs) config.epochs = *options.epochs;
+  if (options.all_epochs) {
+    config.stop_at_first_win = false;
+    config.capture_fails_replication = false;
+  }
   auto valid = check_dqn_config(p.scenario, config);
   if (!valid) return fail(valid.error());
   std::vector<json> trace;
@@ -233,8 +238,8 @@ int run_method(const RunOptions& options) {
     return fail(invalid_input(
         "--observations, --phi, --estimate-seed and --dump-lp apply to --method online only"));
   }
-  if (!options.save_model.empty() && options.method != "dqn") {
-    return fail(invalid_input("--save-model: applies to --method dqn only"));
+  if ((!options.save_model.empty() || options.all_epochs) && options.method != "dqn") {
+    return fail(invalid_input("--save-model and --all-epochs apply to --method dqn only"));
   }
   const Prepared prepared{std::move(scenario).value(), *profile};
   if (options.method == "tabular") return run_tabular(options, prepared);
@@ -274,6 +279,10 @@ void add_run_command(CLI::App& app, std::function<int()>& run) {
                       "online: write every step's model as CPLEX LP into this directory");
   command->add_option("--save-model", options->save_model,
                       "dqn: write the trained network to this file (JSON, see core/casevac/mlp.h)");
+  command->add_flag("--all-epochs", options->all_epochs,
+                    "dqn: play every epoch, a win or a capture ending only its game (a learning "
+                    "curve; a replication stops at its first win, and in the paper profile fails at "
+                    "its first capture)");
   command->add_option("--seed", options->seed, "The unit's seed")->capture_default_str();
   command->add_flag("--json", options->json, "Print one JSON object");
   command->add_option("--trace", options->trace,

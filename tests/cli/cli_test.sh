@@ -68,7 +68,20 @@ assert (epochs[-1]["outcome"] == "success") == (summary["replication"]["outcome"
 assert net["format"] == "casevac-mlp" and len(net["layers"]) == 3
 PY
 expect 0 '"action_set":"legal".*"epochs":2' -- run --scenario "$assets/scenarios/paper-5x5.json" --method dqn --profile paper --epochs 2 --json
-expect 2 "--save-model: applies to --method dqn only" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --save-model "$work/x.json"
+# --all-epochs: a learning curve; the paper profile's first capture no longer ends the replication.
+"$casevac" run --scenario "$assets/scenarios/paper-5x5.json" --method dqn --profile paper --epochs 30 \
+  --all-epochs --seed 2 --json --trace "$work/curve.jsonl" >"$work/curve.json" || fail "dqn --all-epochs run"
+python3 - "$work/curve.json" "$work/curve.jsonl" <<'PY' || fail "dqn --all-epochs outputs"
+import json, sys
+summary = json.load(open(sys.argv[1]))
+epochs = [json.loads(l) for l in open(sys.argv[2])]
+config = summary["config"]
+assert not config["stop_at_first_win"] and not config["capture_fails_replication"], config
+assert len(epochs) == 30 == summary["replication"]["epochs"], len(epochs)
+assert sum(e["outcome"] == "captured" for e in epochs) >= 2, [e["outcome"] for e in epochs]
+PY
+expect 2 "--save-model and --all-epochs apply to --method dqn only" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --save-model "$work/x.json"
+expect 2 "--save-model and --all-epochs apply to --method dqn only" -- run --scenario "$assets/scenarios/paper-5x5.json" --method online --all-epochs
 expect 2 "--epochs" -- run --scenario "$assets/scenarios/paper-5x5.json" --method dqn --epochs 0
 [ ! -e "$work/x.json" ] || fail "a refused run must not write its model"
 expect 2 "--method: unknown method 'magic'" -- run --scenario "$assets/scenarios/paper-5x5.json" --method magic
