@@ -18,7 +18,9 @@ using nlohmann::json;
 std::vector<std::string> identity_fields(const json& manifest) {
   std::vector<std::string> fields{"casevac_version", "seed", "profiles", "tables", "settings"};
   const json tables = manifest.value("tables", json::array());
-  const auto has = [&](int table) { return std::find(tables.begin(), tables.end(), table) != tables.end(); };
+  const auto has = [&](int table) {
+    return std::find(tables.begin(), tables.end(), table) != tables.end();
+  };
   if (has(2) || has(6)) fields.push_back("simd");  // the DQN's float sums follow the SIMD width
   return fields;
 }

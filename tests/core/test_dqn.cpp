@@ -252,6 +252,61 @@ TEST_CASE("reference 5x5 replications win in a few epochs, near the optimum (spe
   CHECK(summary.average_regret == doctest::Approx(294 - summary.average_reward));
 }
 
+// Spec 4.9's network-free re-simulation on our game: every move a uniform choice of {right, down},
+// an illegal one replaced by a random legal move (D1), adversaries carried over (D3), the reference
+// rules (the -100 cutoff, D5); a replication stops at its first win within 1000 games.
+namespace {
+
+class RightOrDown final : public Method {
+ public:
+  explicit RightOrDown(const Scenario& s) : s_(&s) {}
+  Action act(const State& state, Rng& rng) override {
+    const Action choice = random_action(kRightDown, rng);
+    const uint8_t legal = legal_action_mask(*s_, state);
+    return has_action(legal, choice) ? choice : random_action(legal, rng);
+  }
+
+ private:
+  const Scenario* s_;
+};
+
+int resimulated_successes(const Scenario& s, int replications) {
+  const DqnConfig config = dqn_reference_config(s);
+  int successes = 0;
+  for (int r = 0; r < replications; ++r) {
+    Rng adversary = Rng::stream(static_cast<uint64_t>(r), "adversary");
+    Rng moves = Rng::stream(static_cast<uint64_t>(r), "method");
+    RightOrDown method(s);
+    State start = initial_state(s);
+    for (int game = 0; game < config.epochs; ++game) {
+      const State end =
+          play_episode_from(s, config.rules, start, method, adversary, moves).final_state;
+      if (end.status == Status::kSuccess) {
+        ++successes;
+        break;
+      }
+      start = dqn_epoch_start(s, config, end);
+    }
+  }
+  return successes;
+}
+
+}  // namespace
+
+TEST_CASE("spec 4.9: random right-or-down walks reproduce the published DQN success counts" *
+          doctest::skip(casevac::testing::kSanitizerBuild)) {
+  // Spec 4.9 found 50/50 on 5x5 clockwise; on 9x9, 3 and 5 of 50 clockwise (the paper: 7) and
+  // 0 of 50 random. Measured here: 9x9 clockwise 18 of these 400 (seeds 0-399); with seeds
+  // 1-1000, clockwise 49, counterclockwise 42 and random 0 of 1000. The bounds (2% to 16%) hold
+  // the spec's 8 of 100 and the paper's 7 of 50.
+  CHECK(resimulated_successes(load_scenario("paper-5x5"), 50) == 50);
+  const int clockwise = resimulated_successes(load_scenario("paper-9x9"), 400);
+  MESSAGE("9x9 clockwise: " << clockwise << " of 400");
+  CHECK(clockwise >= 8);
+  CHECK(clockwise <= 64);
+  CHECK(resimulated_successes(load_scenario("paper-9x9", Movement::kRandom), 100) == 0);
+}
+
 TEST_CASE("a capture fails a paper replication at once (D6); the reference plays on") {
   const Scenario s = load_scenario("paper-5x5");
   for (Profile profile : {Profile::kPaper, Profile::kReference}) {
