@@ -418,11 +418,11 @@ TEST_CASE("the paper profile learns the clockwise 5x5 game once a capture costs 
           doctest::skip(casevac::testing::kSanitizerBuild)) {
   // With the paper's -1000 for a capture the paper profile does not learn the clockwise 5x5 game:
   // it learns to wander until the -100 score cutoff ends the game, far cheaper than a capture
-  // (measured, seeds 1-5, 1000 epochs, captures ending only the game: 3-8 wins in the last 100
-  // training games, no greedy win at any 25-game checkpoint). The paper saw the same with tabular
-  // Q-learning ("cycling between adjacent squares ... to avoid the huge penalty"). Drawing the
-  // adversary in the input does not change that (measured, seeds 1-5). With the capture at -100,
-  // every other setting the paper's, it learns, although its input still hides the adversary:
+  // (measured, seeds 1-5, 1000 epochs, captures ending only the game: 0-3 wins in the last 100
+  // training games, one greedy win in 200 checks, one every 25 games). The paper saw the same with
+  // tabular Q-learning ("cycling between adjacent squares ... to avoid the huge penalty"). Drawing
+  // the adversary in the input does not change that (measured, seeds 1-5). With the capture at
+  // -100, every other setting the paper's, it learns, although its input still hides the adversary:
   // seeds 1-8 win 0-18 of the first 100 training games and 50-81 of the last 100 (at epsilon 0.2
   // some random moves still walk into the adversary). A capture must end only the game here: the
   // paper's protocol fails the replication at the first capture, before anything can be learned.
