@@ -97,9 +97,10 @@ grep -q "Greedy game of the trained network won" "$work/d1/report.md" || fail "t
 # The DQN's units follow the SIMD width: a Table 2 run from another SIMD build is refused; a
 # Table 1 run (integer and double arithmetic, the same on every build) resumes.
 grep -q '"simd": *"[^"]' "$work/d1/manifest.json" || fail "manifest lacks the SIMD instruction sets"
-python3 -c 'import json,sys; p=sys.argv[1]; m=json.load(open(p)); m["simd"]="other"; json.dump(m,open(p,"w"))' "$work/d1/manifest.json"
+mark_other_simd() { python3 -c 'import json,sys; p=sys.argv[1]; m=json.load(open(p)); m["simd"]="other"; json.dump(m,open(p,"w"))' "$1"; }
+mark_other_simd "$work/d1/manifest.json"
 expect 2 "holds a run with a different simd" -- replicate --tables 2 --reps 3 --seed 5 --out "$work/d1"
-python3 -c 'import json,sys; p=sys.argv[1]; m=json.load(open(p)); m["simd"]="other"; json.dump(m,open(p,"w"))' "$work/one/manifest.json"
+mark_other_simd "$work/one/manifest.json"
 expect 0 "Table 1\\." -- replicate --tables 1 --trials 3 --seed 7 --out "$work/one"
 
 # Report generation from a fixed units file: the Markdown is golden.
