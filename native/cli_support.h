@@ -19,7 +19,10 @@ inline constexpr int kExitBadInput = 2;
 /// The file's whole content, or an error naming the path.
 Result<std::string> read_file(const std::filesystem::path& path);
 
-/// Writes `content` to a temporary file beside `path` and renames it into place.
+/// Writes a result file. A regular or new file is replaced atomically (a temporary file beside
+/// it, renamed into place); a symbolic link is followed and its target written; a character
+/// device (/dev/null) or a FIFO with a reader is written through, never replaced; a directory,
+/// a FIFO nobody reads and other special files are refused (kInvalidInput, naming the path).
 Result<Ok> write_file_atomically(const std::filesystem::path& path, std::string_view content);
 
 /// A scenario file, parsed and validated; errors are prefixed with the path.

@@ -2,8 +2,8 @@
 # Usage: cli_test.sh CASEVAC_BINARY ASSETS_DIR. Each check runs the CLI and asserts the exit
 # code and the output; the script reports every failure and exits 1 if there was any.
 set -uo pipefail
-casevac=$1
-assets=$2
+casevac=$(realpath "$1")
+assets=$(realpath "$2")
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 source "$(dirname "$0")/lib.sh"
@@ -88,6 +88,42 @@ expect 2 "--method: unknown method 'magic'" -- run --scenario "$assets/scenarios
 expect 2 "--epochs: applies to learning methods" -- run --scenario "$assets/scenarios/paper-5x5.json" --method optimum --epochs 5
 expect 2 "--profile: must be reference or paper" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --profile best
 expect 2 "ace.json: adversaries\[0\].movement: clockwise needs" -- run --scenario "$assets/scenarios/ace.json" --method tabular --adversary clockwise
+
+# Result files never replace what their path names unless it is a regular file (or new): a
+# symbolic link is written through to its target, a character device or a FIFO with a reader is
+# written as it is, a directory or a FIFO nobody reads is refused (exit 2), and a refused write
+# leaves no temporary file behind.
+tabular_trace() { "$casevac" run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --epochs 5 --trace "$@"; }
+mkdir -p "$work/targets" && cd "$work/targets" || fail "cannot enter $work/targets"
+echo old >real.jsonl && ln -s real.jsonl link && ln -s new.jsonl dangling
+tabular_trace link >/dev/null || fail "--trace through a symbolic link"
+[ -L link ] && [ "$(wc -l <real.jsonl)" -eq 5 ] || fail "--trace through a link must keep the link and write its target"
+tabular_trace dangling >/dev/null || fail "--trace through a dangling link"
+[ -L dangling ] && [ "$(wc -l <new.jsonl)" -eq 5 ] || fail "--trace through a dangling link must create its target"
+mkfifo fifo
+exec 3<>fifo  # a reader (read-write, so opening does not block)
+tabular_trace fifo >/dev/null || fail "--trace into a FIFO with a reader"
+[ -p fifo ] || fail "--trace must not replace a FIFO"
+[ "$(timeout 5 head -n 5 <&3 | grep -c '"epoch"')" -eq 5 ] || fail "the FIFO's reader should read 5 epochs"
+exec 3<&-
+mkfifo lonely
+expect 2 "lonely: a FIFO that nobody reads" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --epochs 5 --trace lonely
+[ -p lonely ] || fail "a refused FIFO must stay a FIFO"
+mkdir adir
+expect 2 "adir: is a directory" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --epochs 5 --trace adir
+"$casevac" run --scenario "$assets/scenarios/paper-5x5.json" --method dqn --epochs 2 --save-model link >/dev/null ||
+  fail "--save-model through a symbolic link"
+[ -L link ] && grep -q casevac-mlp real.jsonl || fail "--save-model through a link must keep the link"
+if [ "$(id -u)" -eq 0 ] && mknod null c 1 3 2>/dev/null; then
+  tabular_trace null >/dev/null || fail "--trace into a character device"
+  "$casevac" run --scenario "$assets/scenarios/paper-5x5.json" --method dqn --epochs 2 --save-model null >/dev/null ||
+    fail "--save-model into a character device"
+  [ -c null ] || fail "--trace and --save-model must not replace a character device"
+else
+  echo "note: not root (or mknod refused): the character-device check was skipped"
+fi
+[ -z "$(ls -a | grep '\.tmp')" ] || fail "temporary files left behind: $(ls -a | grep '\.tmp')"
+cd - >/dev/null || true
 
 if [ "$failures" -gt 0 ]; then
   echo "$failures CLI check(s) failed"
