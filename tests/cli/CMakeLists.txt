@@ -6,3 +6,9 @@ add_test(NAME replicate_tests
 if(CASEVAC_SANITIZE)
   set_tests_properties(replicate_tests PROPERTIES ENVIRONMENT "CASEVAC_LIGHT_TESTS=1")
 endif()
+# Results against stored copies (golden/results/): the release build only, whose floating point
+# the copies come from (the sanitizer build runs the same code slower).
+if(NOT CASEVAC_SANITIZE)
+  add_test(NAME results_tests
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/results_test.sh" "$<TARGET_FILE:casevac>" "${CMAKE_SOURCE_DIR}/assets")
+endif()
