@@ -1,34 +1,53 @@
-# casevac_core: the portable library (standard library, Eigen and GLPK only; nlohmann-json
-# privately, header-only, to read scenario and network files). No I/O by path, no clock, no
-# printing.
-add_library(casevac_core STATIC
-  casevac/adam.cpp
-  casevac/check.cpp
-  casevac/dqn.cpp
-  casevac/exact.cpp
-  casevac/game.cpp
-  casevac/glpk_solver.cpp
-  casevac/grid.cpp
-  casevac/method.cpp
-  casevac/mip.cpp
-  casevac/mlp.cpp
-  casevac/online.cpp
-  casevac/online_estimate.cpp
-  casevac/online_model.cpp
-  casevac/optimal_method.cpp
-  casevac/replay.cpp
-  casevac/rng.cpp
-  casevac/scenario.cpp
-  casevac/scenario_json.cpp
-  casevac/session.cpp
-  casevac/tabular.cpp
+# The portable core, one static library per room (standard library, Eigen and GLPK only;
+# nlohmann-json privately, header-only, to read and write JSON). No I/O by path, no clock, no
+# printing. The rooms depend one way, and their link lines say so:
+#   game     the rules, scenarios, the exact model, the Method interface and episode loop
+#   learn    tabular Q-learning and the DQN (on game)
+#   plan     the online MIP planner with GLPK, and the exact optimum as a player (on game)
+#   session  the method registry and the interactive Session (on learn and plan)
+# learn and plan never include each other (tests/layering_test.sh checks the includes).
+add_library(casevac_game STATIC
+  casevac/game/check.cpp
+  casevac/game/exact.cpp
+  casevac/game/game.cpp
+  casevac/game/grid.cpp
+  casevac/game/method.cpp
+  casevac/game/rng.cpp
+  casevac/game/scenario.cpp
+  casevac/game/scenario_json.cpp
 )
-target_include_directories(casevac_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
-target_compile_definitions(casevac_core PRIVATE JSON_NOEXCEPTION)
-target_link_libraries(casevac_core PUBLIC casevac_flags casevac_eigen
-                                   PRIVATE casevac_headers GLPK::glpk)
+add_library(casevac_learn STATIC
+  casevac/learn/adam.cpp
+  casevac/learn/dqn.cpp
+  casevac/learn/mlp.cpp
+  casevac/learn/replay.cpp
+  casevac/learn/tabular.cpp
+)
+add_library(casevac_plan STATIC
+  casevac/plan/glpk_solver.cpp
+  casevac/plan/mip.cpp
+  casevac/plan/online.cpp
+  casevac/plan/online_estimate.cpp
+  casevac/plan/online_model.cpp
+  casevac/plan/optimal_method.cpp
+)
+add_library(casevac_session STATIC
+  casevac/session/session.cpp
+)
+foreach(_room game learn plan session)
+  target_include_directories(casevac_${_room} PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+  target_compile_definitions(casevac_${_room} PRIVATE JSON_NOEXCEPTION)
+  target_link_libraries(casevac_${_room} PUBLIC casevac_flags casevac_eigen PRIVATE casevac_headers)
+endforeach()
+target_link_libraries(casevac_learn PUBLIC casevac_game)
+target_link_libraries(casevac_plan PUBLIC casevac_game PRIVATE GLPK::glpk)
+target_link_libraries(casevac_session PUBLIC casevac_learn casevac_plan)
+# What the front ends link: the whole core.
+add_library(casevac_core INTERFACE)
+target_link_libraries(casevac_core INTERFACE casevac_session)
 # The network's arithmetic is Eigen templates, an order of magnitude slower unoptimised: optimise
 # those files in every build type, so that debug (sanitizer) builds run the learning tests in
 # seconds. The sanitizers still instrument them and Eigen's range assertions stay on (no NDEBUG).
-set_source_files_properties(casevac/adam.cpp casevac/dqn.cpp casevac/mlp.cpp casevac/replay.cpp
+set_source_files_properties(casevac/learn/adam.cpp casevac/learn/dqn.cpp casevac/learn/mlp.cpp
+                            casevac/learn/replay.cpp
                             PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Debug>:-O2>")

@@ -8,7 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "casevac/scenario.h"
+#include "casevac/game/scenario.h"
 
 namespace casevac::cli {
 

@@ -5,9 +5,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "casevac/dqn.h"
-#include "casevac/online.h"
-#include "casevac/tabular.h"
+#include "casevac/learn/dqn.h"
+#include "casevac/plan/online.h"
+#include "casevac/learn/tabular.h"
 
 namespace casevac::cli {
 

@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "casevac/exact.h"
+#include "casevac/game/exact.h"
 #include "cli_support.h"
 #include "commands.h"
 

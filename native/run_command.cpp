@@ -8,10 +8,10 @@
 #include <filesystem>
 #include <map>
 
-#include "casevac/dqn.h"
-#include "casevac/online.h"
-#include "casevac/optimal_method.h"
-#include "casevac/tabular.h"
+#include "casevac/learn/dqn.h"
+#include "casevac/plan/online.h"
+#include "casevac/plan/optimal_method.h"
+#include "casevac/learn/tabular.h"
 #include "cli_support.h"
 #include "commands.h"
 #include "method_json.h"
@@ -278,7 +278,7 @@ void add_run_command(CLI::App& app, std::function<int()>& run) {
   command->add_option("--dump-lp", options->dump_lp,
                       "online: write every step's model as CPLEX LP into this directory");
   command->add_option("--save-model", options->save_model,
-                      "dqn: write the trained network to this file (JSON, see core/casevac/mlp.h)");
+                      "dqn: write the trained network to this file (JSON, see core/casevac/learn/mlp.h)");
   command->add_flag("--all-epochs", options->all_epochs,
                     "dqn: play every epoch, a win or a capture ending only its game (a learning "
                     "curve; a replication stops at its first win, and in the paper profile fails at "

@@ -10,9 +10,9 @@
 
 #include <doctest/doctest.h>
 
-#include "casevac/exact.h"
-#include "casevac/method.h"
-#include "casevac/scenario.h"
+#include "casevac/game/exact.h"
+#include "casevac/game/method.h"
+#include "casevac/game/scenario.h"
 
 namespace casevac::testing {
 

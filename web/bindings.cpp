@@ -13,7 +13,7 @@
 //   evaluation()     null | {expected_return, success_probability, reward_probability,
 //                     termination_probability, always_terminates} | {error}
 //   replicateNext()  {seed, success, reward, optimum, steps, outcome} | {error}
-//   networkJson()    {json} | {error}           (the DQN's network, core/casevac/mlp.h)
+//   networkJson()    {json} | {error}           (the DQN's network, core/casevac/learn/mlp.h)
 //   loadNetwork(s)   "" | the error
 #include <charconv>
 #include <cmath>
@@ -21,7 +21,7 @@
 #include <emscripten/bind.h>
 #include <emscripten/val.h>
 
-#include "casevac/session.h"
+#include "casevac/session/session.h"
 
 namespace {
 

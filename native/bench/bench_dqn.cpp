@@ -10,7 +10,7 @@
 #include <Eigen/Core>
 
 #include "bench.h"
-#include "casevac/dqn.h"
+#include "casevac/learn/dqn.h"
 #include "cli_support.h"
 
 namespace casevac::bench {

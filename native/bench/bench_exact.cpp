@@ -1,6 +1,6 @@
 // Exact model: build and value-iteration time of the shipped games.
 #include "bench.h"
-#include "casevac/exact.h"
+#include "casevac/game/exact.h"
 #include "cli_support.h"
 
 namespace casevac::bench {

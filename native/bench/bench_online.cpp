@@ -4,7 +4,7 @@
 #include <string>
 
 #include "bench.h"
-#include "casevac/online.h"
+#include "casevac/plan/online.h"
 #include "cli_support.h"
 
 namespace casevac::bench {

@@ -1,6 +1,6 @@
 // Tabular Q-learning: environment steps per second and the time of whole trials.
 #include "bench.h"
-#include "casevac/tabular.h"
+#include "casevac/learn/tabular.h"
 #include "cli_support.h"
 
 namespace casevac::bench {

@@ -16,8 +16,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "casevac/profile.h"
-#include "casevac/result.h"
+#include "casevac/game/profile.h"
+#include "casevac/game/result.h"
 
 namespace casevac::cli {
 

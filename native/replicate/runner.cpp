@@ -9,7 +9,7 @@
 #include <mutex>
 #include <thread>
 
-#include "casevac/rng.h"
+#include "casevac/game/rng.h"
 #include "cli_support.h"
 #include "manifest.h"
 

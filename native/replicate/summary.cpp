@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "casevac/rng.h"
+#include "casevac/game/rng.h"
 
 namespace casevac::cli {
 

@@ -4,8 +4,8 @@
 // in the reference profile (spec 4.4). After training, the network plays one more game greedily,
 // without exploration or learning, which shows what it learned: the published successes are the
 // exploration's wins under the frozen action set (spec 4.9), not the network's.
-#include "casevac/dqn.h"
-#include "casevac/exact.h"
+#include "casevac/learn/dqn.h"
+#include "casevac/game/exact.h"
 #include "cli_support.h"
 #include "experiment.h"
 #include "method_json.h"

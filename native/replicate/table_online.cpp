@@ -6,8 +6,8 @@
 // estimates from each game's seed.
 #include <memory>
 
-#include "casevac/exact.h"
-#include "casevac/online.h"
+#include "casevac/game/exact.h"
+#include "casevac/plan/online.h"
 #include "cli_support.h"
 #include "experiment.h"
 #include "method_json.h"

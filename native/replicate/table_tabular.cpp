@@ -5,7 +5,7 @@
 #include <cmath>
 #include <memory>
 
-#include "casevac/tabular.h"
+#include "casevac/learn/tabular.h"
 #include "cli_support.h"
 #include "experiment.h"
 #include "method_json.h"

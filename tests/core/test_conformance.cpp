@@ -1,7 +1,7 @@
 // The conformance battery: every scenario in assets/ (with every movement its territories
 // allow) must satisfy the game's invariants under random play.
-#include "casevac/exact.h"
-#include "casevac/method.h"
+#include "casevac/game/exact.h"
+#include "casevac/game/method.h"
 #include "support.h"
 
 using namespace casevac;

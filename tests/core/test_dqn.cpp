@@ -4,7 +4,7 @@
 #include <iomanip>
 #include <thread>
 
-#include "casevac/dqn.h"
+#include "casevac/learn/dqn.h"
 #include "support.h"
 
 using namespace casevac;

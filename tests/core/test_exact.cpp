@@ -1,8 +1,8 @@
 // The exact model: known optima, policy evaluation, step caps, and agreement with simulation.
 #include <cmath>
 
-#include "casevac/exact.h"
-#include "casevac/optimal_method.h"
+#include "casevac/game/exact.h"
+#include "casevac/plan/optimal_method.h"
 #include "support.h"
 
 using namespace casevac;

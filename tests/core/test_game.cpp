@@ -3,7 +3,7 @@
 #include <set>
 #include <vector>
 
-#include "casevac/game.h"
+#include "casevac/game/game.h"
 #include "support.h"
 
 using namespace casevac;

@@ -1,7 +1,7 @@
 // Golden trace hash (Box2D-style determinism test): random play on fixed scenarios and seeds must
 // hash to the same constant natively and in WebAssembly under node. A change of this constant is
 // a change of the game's behaviour or of the random streams: never update it casually.
-#include "casevac/method.h"
+#include "casevac/game/method.h"
 #include "support.h"
 
 using namespace casevac;

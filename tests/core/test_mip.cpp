@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "casevac/mip.h"
+#include "casevac/plan/mip.h"
 #include "support.h"
 
 #ifndef __EMSCRIPTEN__

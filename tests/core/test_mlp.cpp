@@ -1,8 +1,8 @@
 // The network, its optimizer and its file format (spec 4.2), knowing nothing of the game.
 #include <cmath>
 
-#include "casevac/adam.h"
-#include "casevac/mlp.h"
+#include "casevac/learn/adam.h"
+#include "casevac/learn/mlp.h"
 #include "support.h"
 
 using namespace casevac;

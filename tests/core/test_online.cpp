@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <map>
 
-#include "casevac/online.h"
+#include "casevac/plan/online.h"
 #include "support.h"
 
 using namespace casevac;

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <set>
 
-#include "casevac/replay.h"
+#include "casevac/learn/replay.h"
 #include "support.h"
 
 using namespace casevac;

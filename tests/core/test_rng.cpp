@@ -5,7 +5,7 @@
 
 #include <doctest/doctest.h>
 
-#include "casevac/rng.h"
+#include "casevac/game/rng.h"
 
 using casevac::partial_shuffle;
 using casevac::Rng;

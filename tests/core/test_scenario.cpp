@@ -2,7 +2,7 @@
 // input (each error must name the field and the problem).
 #include <nlohmann/json.hpp>
 
-#include "casevac/scenario.h"
+#include "casevac/game/scenario.h"
 #include "support.h"
 
 using namespace casevac;

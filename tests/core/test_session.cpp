@@ -3,10 +3,10 @@
 #include <cmath>
 #include <numeric>
 
-#include "casevac/dqn.h"
-#include "casevac/optimal_method.h"
-#include "casevac/online.h"
-#include "casevac/session.h"
+#include "casevac/learn/dqn.h"
+#include "casevac/plan/optimal_method.h"
+#include "casevac/plan/online.h"
+#include "casevac/session/session.h"
 #include "support.h"
 
 using namespace casevac;

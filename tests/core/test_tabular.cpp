@@ -2,7 +2,7 @@
 // and the exact scoring of greedy policies (Tables 1 and 5).
 #include <cmath>
 
-#include "casevac/tabular.h"
+#include "casevac/learn/tabular.h"
 #include "support.h"
 
 using namespace casevac;

@@ -1,0 +1,278 @@
+// Scenario files: JSON <-> ScenarioSpec. Syntax, field names and types are checked here; the
+// meaning (cells on the grid, connected territories...) is checked by make_scenario.
+//
+// nlohmann-json is used privately (never in a public header) and without exceptions: parse errors
+// come back through a SAX handler, and every value's type is checked before it is read.
+#include <initializer_list>
+#include <limits>
+
+#include <nlohmann/json.hpp>
+
+#include "casevac/game/scenario.h"
+
+namespace casevac {
+namespace {
+
+using Json = nlohmann::json;
+
+// The DOM parser, keeping the parser's message instead of throwing it.
+class MessageKeepingParser : public nlohmann::detail::json_sax_dom_parser<Json> {
+ public:
+  explicit MessageKeepingParser(Json& result) : json_sax_dom_parser(result, false) {}
+
+  bool parse_error(std::size_t /*position*/, const std::string& /*last_token*/,
+                   const nlohmann::detail::exception& exception) {
+    message = exception.what();
+    const auto bracket = message.find("] ");
+    if (message.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) {
+      message = message.substr(bracket + 2);
+    }
+    return false;
+  }
+
+  std::string message;
+};
+
+std::string member(const std::string& path, std::string_view key) {
+  return path.empty() ? std::string(key) : path + "." + std::string(key);
+}
+
+std::string element(const std::string& path, std::size_t index) {
+  return path + "[" + std::to_string(index) + "]";
+}
+
+Error field_error(const std::string& path, const std::string& problem) {
+  return invalid_input((path.empty() ? std::string("scenario") : path) + ": " + problem);
+}
+
+Error wrong_type(const std::string& path, std::string_view expected, const Json& value) {
+  return field_error(path, "must be " + std::string(expected) + " (got " +
+                               std::string(value.type_name()) + ")");
+}
+
+// Checks that `value` is an object holding only `allowed` keys and every `required` one.
+Result<Ok> check_object(const Json& value, const std::string& path,
+                        std::initializer_list<std::string_view> allowed,
+                        std::initializer_list<std::string_view> required) {
+  if (!value.is_object()) return wrong_type(path, "an object", value);
+  for (const auto& item : value.items()) {
+    bool known = false;
+    for (std::string_view key : allowed) known = known || key == item.key();
+    if (!known) return field_error(member(path, item.key()), "unknown field");
+  }
+  for (std::string_view key : required) {
+    if (!value.contains(key)) return field_error(member(path, key), "missing field");
+  }
+  return Ok{};
+}
+
+Result<int> read_int(const Json& value, const std::string& path) {
+  if (!value.is_number_integer()) return wrong_type(path, "an integer", value);
+  const auto wide = value.get<int64_t>();
+  if (wide < std::numeric_limits<int>::min() || wide > std::numeric_limits<int>::max()) {
+    return field_error(path, "is out of range");
+  }
+  return static_cast<int>(wide);
+}
+
+Result<std::string> read_string(const Json& value, const std::string& path) {
+  if (!value.is_string()) return wrong_type(path, "a string", value);
+  return value.get<std::string>();
+}
+
+Result<Cell> read_cell(const Json& value, const std::string& path) {
+  if (!value.is_array() || value.size() != 2) {
+    return field_error(path, "must be a cell [row, col]");
+  }
+  CASEVAC_TRY(const int row, read_int(value[0], element(path, 0)));
+  CASEVAC_TRY(const int col, read_int(value[1], element(path, 1)));
+  return Cell{row, col};
+}
+
+Result<std::vector<Cell>> read_cells(const Json& value, const std::string& path) {
+  if (!value.is_array()) return wrong_type(path, "an array of cells", value);
+  std::vector<Cell> cells;
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    CASEVAC_TRY(const Cell cell, read_cell(value[i], element(path, i)));
+    cells.push_back(cell);
+  }
+  return cells;
+}
+
+// Every cell of the grid's border, row-major.
+std::vector<Cell> periphery(int size) {
+  std::vector<Cell> cells;
+  for (int row = 0; row < size; ++row) {
+    for (int col = 0; col < size; ++col) {
+      if (row == 0 || col == 0 || row == size - 1 || col == size - 1) cells.push_back({row, col});
+    }
+  }
+  return cells;
+}
+
+Result<std::vector<Cell>> read_exits(const Json& value, const std::string& path, int size) {
+  if (value.is_string()) {
+    if (value.get<std::string>() == "periphery") return periphery(size);
+    return field_error(path, "must be an array of cells or \"periphery\"");
+  }
+  return read_cells(value, path);
+}
+
+// {"ring": {"center": [r, c], "radius": R, "width": W}}: the cells whose Chebyshev distance
+// from the center is R .. R + W - 1 (R and W default to 1: the 8 cells around the center).
+Result<std::vector<Cell>> read_ring(const Json& value, const std::string& path) {
+  CASEVAC_CHECK_OK(check_object(value, path, {"center", "radius", "width"}, {"center"}));
+  CASEVAC_TRY(const Cell center, read_cell(value["center"], member(path, "center")));
+  int radius = 1;
+  int width = 1;
+  if (value.contains("radius")) {
+    CASEVAC_TRY(radius, read_int(value["radius"], member(path, "radius")));
+    if (radius < 1 || radius > kMaxSize) {
+      return field_error(member(path, "radius"), "must be between 1 and 32");
+    }
+  }
+  if (value.contains("width")) {
+    CASEVAC_TRY(width, read_int(value["width"], member(path, "width")));
+    if (width < 1 || width > kMaxSize) {
+      return field_error(member(path, "width"), "must be between 1 and 32");
+    }
+  }
+  std::vector<Cell> cells;
+  const int outer = radius + width - 1;
+  for (int row = center.row - outer; row <= center.row + outer; ++row) {
+    for (int col = center.col - outer; col <= center.col + outer; ++col) {
+      const int distance = std::max(std::abs(row - center.row), std::abs(col - center.col));
+      if (distance >= radius) cells.push_back({row, col});
+    }
+  }
+  return cells;
+}
+
+Result<std::vector<Cell>> read_territory(const Json& value, const std::string& path) {
+  CASEVAC_CHECK_OK(check_object(value, path, {"cells", "ring"}, {}));
+  if (value.contains("cells") == value.contains("ring")) {
+    return field_error(path, "must have exactly one of \"cells\" or \"ring\"");
+  }
+  if (value.contains("cells")) return read_cells(value["cells"], member(path, "cells"));
+  return read_ring(value["ring"], member(path, "ring"));
+}
+
+Result<AdversarySpec> read_adversary(const Json& value, const std::string& path) {
+  CASEVAC_CHECK_OK(check_object(value, path, {"start", "territory", "movement"},
+                                {"start", "territory", "movement"}));
+  AdversarySpec adversary;
+  CASEVAC_TRY(adversary.start, read_cell(value["start"], member(path, "start")));
+  CASEVAC_TRY(adversary.territory, read_territory(value["territory"], member(path, "territory")));
+  CASEVAC_TRY(const std::string movement, read_string(value["movement"], member(path, "movement")));
+  const auto parsed = parse_movement(movement);
+  if (!parsed) {
+    return field_error(member(path, "movement"),
+                       "must be \"clockwise\", \"counterclockwise\" or \"random\" (got \"" +
+                           movement + "\")");
+  }
+  adversary.movement = *parsed;
+  return adversary;
+}
+
+Result<RewardScheme> read_scheme(const Json& value, const std::string& path) {
+  CASEVAC_CHECK_OK(check_object(value, path, {"step", "reward", "capture", "exit"}, {}));
+  RewardScheme scheme;
+  const std::pair<std::string_view, int*> fields[] = {{"step", &scheme.step},
+                                                       {"reward", &scheme.reward},
+                                                       {"capture", &scheme.capture},
+                                                       {"exit", &scheme.exit}};
+  for (const auto& [key, target] : fields) {
+    if (value.contains(key)) {
+      CASEVAC_TRY(*target, read_int(value[std::string(key)], member(path, key)));
+    }
+  }
+  return scheme;
+}
+
+Result<std::vector<RewardSpec>> read_rewards(const Json& value, const std::string& path,
+                                             int default_value) {
+  if (!value.is_array()) return wrong_type(path, "an array", value);
+  std::vector<RewardSpec> rewards;
+  for (std::size_t i = 0; i < value.size(); ++i) {
+    const std::string item = element(path, i);
+    CASEVAC_CHECK_OK(check_object(value[i], item, {"cell", "value"}, {"cell"}));
+    RewardSpec reward{.cell = {}, .value = default_value};
+    CASEVAC_TRY(reward.cell, read_cell(value[i]["cell"], member(item, "cell")));
+    if (value[i].contains("value")) {
+      CASEVAC_TRY(reward.value, read_int(value[i]["value"], member(item, "value")));
+    }
+    rewards.push_back(reward);
+  }
+  return rewards;
+}
+
+Json cell_json(Cell cell) { return Json::array({cell.row, cell.col}); }
+
+Json cells_json(const std::vector<Cell>& cells) {
+  Json array = Json::array();
+  for (Cell cell : cells) array.push_back(cell_json(cell));
+  return array;
+}
+
+}  // namespace
+
+Result<ScenarioSpec> parse_scenario_spec(std::string_view text) {
+  Json root;
+  MessageKeepingParser parser(root);
+  if (!Json::sax_parse(text.begin(), text.end(), &parser)) {
+    return invalid_input("malformed JSON: " + parser.message);
+  }
+  CASEVAC_CHECK_OK(check_object(root, "",
+                                {"name", "description", "size", "start", "exits", "rewards",
+                                 "adversaries", "scheme", "step_cap"},
+                                {"name", "size", "start", "exits", "rewards", "adversaries"}));
+  ScenarioSpec spec;
+  CASEVAC_TRY(spec.name, read_string(root["name"], "name"));
+  if (root.contains("description")) {
+    CASEVAC_TRY(spec.description, read_string(root["description"], "description"));
+  }
+  CASEVAC_TRY(spec.size, read_int(root["size"], "size"));
+  CASEVAC_TRY(spec.start, read_cell(root["start"], "start"));
+  if (root.contains("scheme")) {
+    CASEVAC_TRY(spec.scheme, read_scheme(root["scheme"], "scheme"));
+  }
+  CASEVAC_TRY(spec.exits, read_exits(root["exits"], "exits", spec.size));
+  CASEVAC_TRY(spec.rewards, read_rewards(root["rewards"], "rewards", spec.scheme.reward));
+  const Json& adversaries = root["adversaries"];
+  if (!adversaries.is_array()) return wrong_type("adversaries", "an array", adversaries);
+  for (std::size_t i = 0; i < adversaries.size(); ++i) {
+    CASEVAC_TRY(AdversarySpec adversary, read_adversary(adversaries[i], element("adversaries", i)));
+    spec.adversaries.push_back(std::move(adversary));
+  }
+  if (root.contains("step_cap") && !root["step_cap"].is_null()) {
+    CASEVAC_TRY(spec.step_cap, read_int(root["step_cap"], "step_cap"));
+  }
+  return spec;
+}
+
+std::string scenario_to_json(const ScenarioSpec& spec) {
+  Json root;
+  root["name"] = spec.name;
+  if (!spec.description.empty()) root["description"] = spec.description;
+  root["size"] = spec.size;
+  root["start"] = cell_json(spec.start);
+  root["exits"] = cells_json(spec.exits);
+  root["rewards"] = Json::array();
+  for (const RewardSpec& reward : spec.rewards) {
+    root["rewards"].push_back({{"cell", cell_json(reward.cell)}, {"value", reward.value}});
+  }
+  root["adversaries"] = Json::array();
+  for (const AdversarySpec& adversary : spec.adversaries) {
+    root["adversaries"].push_back({{"start", cell_json(adversary.start)},
+                                   {"territory", {{"cells", cells_json(adversary.territory)}}},
+                                   {"movement", std::string(movement_name(adversary.movement))}});
+  }
+  root["scheme"] = {{"step", spec.scheme.step},
+                    {"reward", spec.scheme.reward},
+                    {"capture", spec.scheme.capture},
+                    {"exit", spec.scheme.exit}};
+  root["step_cap"] = spec.step_cap ? Json(*spec.step_cap) : Json(nullptr);
+  return root.dump(2) + "\n";
+}
+
+}  // namespace casevac

@@ -1,0 +1,347 @@
+#include "casevac/learn/dqn.h"
+
+#include <bit>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <string>
+
+namespace casevac {
+namespace {
+
+constexpr int kMaxWidth = 4096;  // a sanity bound on hidden_width
+
+Error config_error(const std::string& field, const std::string& problem) {
+  return invalid_input("dqn." + field + ": " + problem);
+}
+
+// The settings both profiles share, sized for the scenario.
+DqnConfig sized_config(const Scenario& scenario) {
+  DqnConfig config;
+  config.hidden_width = scenario.grid().cell_count();  // n^2 (4.2)
+  config.fit_epochs = scenario.size();                 // int(sqrt(n^2)) (4.3)
+  config.rules = default_rules(scenario);
+  config.rules.lose_below_score = -100;  // min_reward (4.1)
+  return config;
+}
+
+uint8_t allowed_actions(const Scenario& scenario, const DqnConfig& config, uint8_t frozen_mask,
+                        const State& state) {
+  return config.action_set == ActionSet::kFrozenAtStart ? frozen_mask
+                                                        : legal_action_mask(scenario, state);
+}
+
+// The action of `mask` with the largest Q-value; ties go to the lowest id (right before down).
+Action greedy_action(const Eigen::Ref<const Eigen::MatrixXf>& q, uint8_t mask) {
+  int best = -1;
+  for (Action a : kActions) {
+    const int i = static_cast<int>(a);
+    if (((mask >> i) & 1) && (best < 0 || q(i, 0) > q(best, 0))) best = i;
+  }
+  CASEVAC_ASSERT(best >= 0);
+  return static_cast<Action>(best);
+}
+
+// D1: the chosen action when it is legal at the UAV's cell, else a uniformly random legal one.
+Action executed_action(const Scenario& scenario, const State& state, Action chosen, Rng& rng) {
+  const uint8_t legal = legal_action_mask(scenario, state);
+  return ((legal >> static_cast<int>(chosen)) & 1) ? chosen : random_action(legal, rng);
+}
+
+std::vector<int> network_widths(const Scenario& scenario, const DqnConfig& config) {
+  std::vector<int> widths{scenario.grid().cell_count()};
+  widths.insert(widths.end(), static_cast<size_t>(config.hidden_layers), config.hidden_width);
+  widths.push_back(kActionCount);
+  return widths;
+}
+
+// The largest entry of `q` whose bit is set in `mask` (at least one is).
+float masked_max(const Eigen::Ref<const Eigen::VectorXf>& q, uint32_t mask) {
+  float best = -std::numeric_limits<float>::infinity();
+  for (Eigen::Index a = 0; a < q.size(); ++a) {
+    if ((mask >> a) & 1) best = std::max(best, q[a]);
+  }
+  CASEVAC_ASSERT(best > -std::numeric_limits<float>::infinity());
+  return best;
+}
+
+bool in_unit_interval(double value) {
+  return value >= 0 && value <= 1;
+}
+
+}  // namespace
+
+DqnConfig dqn_reference_config(const Scenario& scenario) {
+  DqnConfig config = sized_config(scenario);
+  if (scenario.is_stochastic()) {
+    // D5: the random-adversary files pay the exit reward for reaching the exit with rewards left
+    // and end the game as a loss; the clockwise/counterclockwise files treat it as a step.
+    config.rules.early_exit = EarlyExit::kEndAsLoss;
+    config.rules.early_exit_pays_exit = true;
+  }
+  return config;
+}
+
+DqnConfig dqn_paper_config(const Scenario& scenario) {
+  DqnConfig config = sized_config(scenario);
+  config.action_set = ActionSet::kLegal;
+  config.exploration = Exploration::kConstant;
+  config.epsilon = 0.2;
+  config.carry_over_adversaries = false;
+  config.draw_collected_rewards = false;  // "where the agent and the reward are located"
+  config.capture_fails_replication = true;
+  config.bootstrap_over_all_actions = false;
+  return config;
+}
+
+DqnConfig dqn_config(Profile profile, const Scenario& scenario) {
+  return profile == Profile::kReference ? dqn_reference_config(scenario)
+                                        : dqn_paper_config(scenario);
+}
+
+Result<Ok> check_dqn_config(const Scenario& scenario, const DqnConfig& config) {
+  if (config.hidden_layers < 0 || config.hidden_layers > 16) {
+    return config_error("hidden_layers", "must be in 0..16");
+  }
+  if (config.hidden_width < 1 || config.hidden_width > kMaxWidth) {
+    return config_error("hidden_width", "must be in 1.." + std::to_string(kMaxWidth));
+  }
+  if (!(config.leaky_alpha >= 0 && config.leaky_alpha < 1)) {
+    return config_error("leaky_alpha", "must be in [0, 1)");
+  }
+  const AdamConfig& adam = config.adam;
+  if (!(adam.learning_rate > 0) || !(adam.epsilon > 0) || !(adam.beta1 >= 0 && adam.beta1 < 1) ||
+      !(adam.beta2 >= 0 && adam.beta2 < 1)) {
+    return config_error("adam", "needs learning_rate > 0, epsilon > 0, betas in [0, 1)");
+  }
+  if (config.memory_capacity < 1) return config_error("memory_capacity", "must be at least 1");
+  if (config.data_size < 1) return config_error("data_size", "must be at least 1");
+  if (config.fit_epochs < 1) return config_error("fit_epochs", "must be at least 1");
+  if (config.batch_size < 1) return config_error("batch_size", "must be at least 1");
+  if (config.epochs < 1) return config_error("epochs", "must be at least 1");
+  if (!in_unit_interval(config.discount)) return config_error("discount", "must be in [0, 1]");
+  if (!in_unit_interval(config.epsilon)) return config_error("epsilon", "must be in [0, 1]");
+  for (float mark : {config.free_mark, config.reward_mark, config.agent_mark}) {
+    if (!std::isfinite(mark)) return config_error("marks", "must be finite");
+  }
+  return check_rules(scenario, config.rules);
+}
+
+double dqn_epsilon(const DqnConfig& config, int wins) {
+  if (config.exploration == Exploration::kConstant) return config.epsilon;
+  return wins < 10 ? 0.08 + 0.72 / (1 + 0.1 * std::sqrt(static_cast<double>(wins))) : 0.08;
+}
+
+void encode_observation(const Scenario& scenario, const DqnConfig& config, const State& state,
+                        Eigen::Ref<Eigen::VectorXf> out) {
+  CASEVAC_ASSERT(out.size() == scenario.grid().cell_count());
+  out.setConstant(config.free_mark);
+  for (int r = 0; r < scenario.reward_count(); ++r) {
+    if (config.draw_collected_rewards || !(state.collected & (1u << r))) {
+      out[scenario.reward_cell(r)] = config.reward_mark;
+    }
+  }
+  out[state.agent] = config.agent_mark;
+}
+
+Mlp make_dqn_network(const Scenario& scenario, const DqnConfig& config, Rng& init_rng) {
+  return Mlp(network_widths(scenario, config), config.leaky_alpha, init_rng);
+}
+
+State dqn_epoch_start(const Scenario& scenario, const DqnConfig& config,
+                      const State& previous_final) {
+  State start = initial_state(scenario);
+  if (config.carry_over_adversaries) start.adversaries = previous_final.adversaries;
+  return start;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+DqnAgent::DqnAgent(const Scenario& scenario, const DqnConfig& config, uint64_t seed)
+    : scenario_(&scenario),
+      config_(config),
+      frozen_mask_(legal_action_mask(scenario, initial_state(scenario))),
+      explore_rng_(Rng::stream(seed, "dqn/explore")),
+      replay_rng_(Rng::stream(seed, "dqn/replay")),
+      shuffle_rng_(Rng::stream(seed, "dqn/shuffle")),
+      substitute_rng_(Rng::stream(seed, "dqn/substitute")),
+      memory_(config.memory_capacity, scenario.grid().cell_count()) {
+  CASEVAC_ASSERT(check_dqn_config(scenario, config).ok());
+  Rng weights_rng = Rng::stream(seed, "dqn/weights");
+  network_ = make_dqn_network(scenario, config, weights_rng);
+  adam_ = Adam(network_.parameters().size(), config.adam);
+  const int cells = scenario.grid().cell_count();
+  observation_.resize(cells);
+  next_observation_.resize(cells);
+  predict_inputs_.resize(cells, 2 * config.data_size);
+  targets_.resize(kActionCount, config.data_size);
+  shuffled_inputs_.resize(cells, config.data_size);
+  shuffled_targets_.resize(kActionCount, config.data_size);
+  gradient_.resize(network_.parameters().size());
+  drawn_.reserve(static_cast<size_t>(config.memory_capacity));
+  order_.reserve(static_cast<size_t>(config.data_size));
+}
+
+Action DqnAgent::act(const State& state, Rng& /*rng*/) {
+  encode_observation(*scenario_, config_, state, observation_);
+  const uint8_t allowed = allowed_actions(*scenario_, config_, frozen_mask_, state);
+  if (explore_rng_.uniform01() < epsilon()) {
+    chosen_ = random_action(allowed, explore_rng_);
+  } else {
+    chosen_ = greedy_action(network_.forward(observation_, predict_work_), allowed);
+  }
+  return executed_action(*scenario_, state, chosen_, substitute_rng_);
+}
+
+void DqnAgent::observe(const State& /*before*/, Action /*action*/, const StepResult& result) {
+  encode_observation(*scenario_, config_, result.next, next_observation_);
+  const uint32_t next_actions =
+      config_.bootstrap_over_all_actions ? ~0u : legal_action_mask(*scenario_, result.next);
+  memory_.remember(observation_, static_cast<int>(chosen_), static_cast<float>(result.reward),
+                   next_observation_, result.terminated, next_actions);
+  train();
+}
+
+void DqnAgent::end_episode(const State& final_state) {
+  if (final_state.status == Status::kSuccess) ++wins_;
+}
+
+void DqnAgent::train() {
+  const int drawn = std::min(memory_.size(), config_.data_size);
+  if (drawn == 0) return;
+  memory_.sample(drawn, replay_rng_, drawn_);
+  for (int i = 0; i < drawn; ++i) {
+    predict_inputs_.col(i) = memory_.observation(drawn_[i]);
+    predict_inputs_.col(drawn + i) = memory_.next_observation(drawn_[i]);
+  }
+  // Q(s) and Q(s') of every drawn transition in one batch, from the network being trained.
+  const auto q = network_.forward(predict_inputs_.leftCols(2 * drawn), predict_work_);
+  targets_.leftCols(drawn) = q.leftCols(drawn);
+  const auto discount = static_cast<float>(config_.discount);
+  for (int i = 0; i < drawn; ++i) {
+    const int t = drawn_[i];
+    const float bootstrap = memory_.game_over(t)
+                                ? 0.0f
+                                : discount * masked_max(q.col(drawn + i), memory_.next_actions(t));
+    targets_(memory_.action(t), i) = memory_.reward(t) + bootstrap;
+  }
+  order_.resize(static_cast<size_t>(drawn));
+  for (int epoch = 0; epoch < config_.fit_epochs; ++epoch) {
+    std::iota(order_.begin(), order_.end(), 0);
+    partial_shuffle(order_, order_.size(), shuffle_rng_);  // Keras shuffles every epoch
+    for (int i = 0; i < drawn; ++i) {
+      shuffled_inputs_.col(i) = predict_inputs_.col(order_[i]);
+      shuffled_targets_.col(i) = targets_.col(order_[i]);
+    }
+    for (int first = 0; first < drawn; first += config_.batch_size) {
+      const int size = std::min(config_.batch_size, drawn - first);
+      network_.loss_gradient(shuffled_inputs_.middleCols(first, size),
+                             shuffled_targets_.middleCols(first, size), fit_work_, gradient_);
+      adam_.update(network_.parameters(), gradient_);
+    }
+  }
+  ++training_steps_;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+DqnPolicy::DqnPolicy(const Scenario& scenario, const DqnConfig& config, Mlp network)
+    : scenario_(&scenario),
+      config_(config),
+      frozen_mask_(legal_action_mask(scenario, initial_state(scenario))),
+      network_(std::move(network)),
+      observation_(scenario.grid().cell_count()) {
+  CASEVAC_ASSERT(network_.input_size() == scenario.grid().cell_count());
+  CASEVAC_ASSERT(network_.output_size() == kActionCount);
+}
+
+Eigen::Vector4f DqnPolicy::q_values(const State& state) {
+  encode_observation(*scenario_, config_, state, observation_);
+  return network_.forward(observation_, work_);
+}
+
+Action DqnPolicy::choose(const State& state) {
+  encode_observation(*scenario_, config_, state, observation_);
+  return greedy_action(network_.forward(observation_, work_),
+                       allowed_actions(*scenario_, config_, frozen_mask_, state));
+}
+
+Action DqnPolicy::act(const State& state, Rng& rng) {
+  return executed_action(*scenario_, state, choose(state), rng);
+}
+
+State play_dqn_greedy(const Scenario& scenario, const DqnConfig& config, const Mlp& network,
+                      uint64_t seed) {
+  DqnPolicy policy(scenario, config, network);
+  Rng adversary = Rng::stream(seed, "greedy/adversary");
+  Rng substitute = Rng::stream(seed, "greedy/substitute");
+  return play_episode(scenario, config.rules, policy, adversary, substitute).final_state;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+DqnTraining::DqnTraining(const Scenario& scenario, const DqnConfig& config, uint64_t seed)
+    : scenario_(&scenario),
+      config_(config),
+      agent_(scenario, config, seed),
+      adversary_rng_(Rng::stream(seed, "adversary")),
+      unused_method_rng_(Rng::stream(seed, "method")),
+      start_(initial_state(scenario)),
+      finished_(config.epochs == 0) {}
+
+State DqnTraining::run_epoch(const StepObserver& on_step) {
+  CASEVAC_ASSERT(!finished_);
+  const State final_state = play_episode_from(*scenario_, config_.rules, start_, agent_,
+                                              adversary_rng_, unused_method_rng_, on_step)
+                                .final_state;
+  DqnReplication& r = replication_;
+  ++r.epochs;
+  r.steps += final_state.t;
+  r.best_total_reward = std::max(r.best_total_reward, final_state.score);
+  r.training_steps = agent_.training_steps();
+  if (final_state.status == Status::kSuccess) {
+    ++r.wins;
+    r.success = true;
+    finished_ = config_.stop_at_first_win;
+  }
+  if (final_state.status == Status::kCaptured) {
+    ++r.captures;
+    if (config_.capture_fails_replication) {
+      r.success = false;
+      finished_ = true;
+    }
+  }
+  finished_ = finished_ || r.epochs >= config_.epochs;
+  start_ = dqn_epoch_start(*scenario_, config_, final_state);
+  return final_state;
+}
+
+Result<DqnReplication> run_dqn_replication(const Scenario& scenario, const DqnConfig& config,
+                                           uint64_t seed, const DqnEpochObserver& on_epoch) {
+  CASEVAC_CHECK_OK(check_dqn_config(scenario, config));
+  DqnTraining training(scenario, config, seed);
+  while (!training.finished()) {
+    const State start = training.next_start();
+    const State final_state = training.run_epoch();
+    if (on_epoch) on_epoch(training.replication().epochs - 1, start, final_state);
+  }
+  DqnReplication replication = training.replication();
+  replication.network = training.agent().network();
+  return replication;
+}
+
+DqnSummary summarize_dqn(std::span<const DqnReplication> replications, double optimum) {
+  DqnSummary summary;
+  summary.replications = static_cast<int>(replications.size());
+  double total = 0;
+  for (const DqnReplication& r : replications) {
+    if (!r.success) continue;
+    ++summary.successes;
+    total += r.best_total_reward;
+  }
+  summary.average_reward = summary.successes > 0 ? total / summary.successes : 0.0;
+  summary.average_regret = optimum - summary.average_reward;
+  return summary;
+}
+
+}  // namespace casevac

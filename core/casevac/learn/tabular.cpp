@@ -1,0 +1,247 @@
+#include "casevac/learn/tabular.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace casevac {
+namespace {
+
+constexpr double kSuccessThreshold = 0.99;
+constexpr double kOptimalTolerance = 1e-6;
+
+bool all_patrols_are_loops(const Scenario& scenario) {
+  for (int k = 0; k < scenario.adversary_count(); ++k) {
+    if (!scenario.patrol(k).is_loop()) return false;
+  }
+  return true;
+}
+
+uint32_t level_of(const State& state) { return state.collected; }
+
+}  // namespace
+
+double reference_epsilon_beta(int epochs) {
+  if (epochs == 1000) return 45'000'000.0;
+  if (epochs == 2500) return 1'000'000'000.0;
+  if (epochs == 5000) return 4'500'000'000.0;
+  const double scale = epochs / 1000.0;
+  return 45'000'000.0 * scale * scale * scale;
+}
+
+int paper_tabular_step_cap(const Scenario& scenario) { return 10 * scenario.size() * scenario.size(); }
+
+TabularConfig tabular_config(Profile profile, const Scenario& scenario, int epochs) {
+  TabularConfig config;
+  config.epochs = epochs;
+  config.epsilon_beta = reference_epsilon_beta(epochs);
+  if (profile == Profile::kPaper) {
+    config.bootstrap_with_pre_step_level = false;
+    config.bootstrap_over_illegal_actions = false;
+    config.bootstrap_terminal_steps = false;
+    config.shared_random_coin = false;
+    config.step_cap = paper_tabular_step_cap(scenario);
+  }
+  return config;
+}
+
+Rules tabular_rules(const Scenario& scenario, const TabularConfig& config) {
+  Rules rules = default_rules(scenario);
+  rules.shared_random_coin =
+      config.shared_random_coin && scenario.is_stochastic() && all_patrols_are_loops(scenario);
+  if (config.step_cap) rules.step_cap = config.step_cap;
+  return rules;
+}
+
+TabularLearner::TabularLearner(const Scenario& scenario, const TabularConfig& config)
+    : scenario_(&scenario),
+      config_(config),
+      cells_(scenario.grid().cell_count()),
+      q_((static_cast<std::size_t>(scenario.all_rewards()) + 1) * cells_ * kActionCount, 0.0),
+      epsilon_(config.epsilon_start) {}
+
+// act and observe are inlined into the training loop (run_epoch), which calls them on every step
+// (about 5% of a 9x9 random trial's time, measured).
+[[gnu::always_inline]] inline Action TabularLearner::act(const State& state, Rng& rng) {
+  const uint8_t legal = scenario_->legal_actions(state.agent);
+  if (rng.uniform01() < epsilon_) {
+    return random_action(legal, rng);
+  }
+  const double* values = &q_[slot(level_of(state), state.agent, Action::kUp)];
+  double best = -INFINITY;
+  uint8_t ties = 0;  // the legal actions with the best value so far
+  for (int a = 0; a < kActionCount; ++a) {
+    if (!((legal >> a) & 1)) continue;
+    if (values[a] > best) {
+      best = values[a];
+      ties = static_cast<uint8_t>(1u << a);
+    } else if (values[a] == best) {
+      ties = static_cast<uint8_t>(ties | (1u << a));
+    }
+  }
+  const int count = action_count(ties);  // a single best action needs no draw
+  return nth_action(ties, count == 1 ? 0 : static_cast<int>(rng.uniform_int(count)));
+}
+
+inline double TabularLearner::bootstrap(uint32_t level, int cell) const {
+  const uint8_t allowed =
+      config_.bootstrap_over_illegal_actions ? uint8_t{0b1111} : scenario_->legal_actions(cell);
+  const double* values = &q_[slot(level, cell, Action::kUp)];
+  double best = -INFINITY;
+  for (Action a : kActions) {
+    if (has_action(allowed, a)) best = std::max(best, values[static_cast<int>(a)]);
+  }
+  return best;
+}
+
+[[gnu::always_inline]] inline void TabularLearner::observe(const State& before, Action action,
+                                                           const StepResult& result) {
+  const uint32_t level = level_of(before);
+  double target = result.reward;
+  if (!result.terminated || config_.bootstrap_terminal_steps) {
+    const uint32_t next_level =
+        config_.bootstrap_with_pre_step_level ? level : level_of(result.next);
+    target += config_.gamma * bootstrap(next_level, result.next.agent);
+  }
+  double& value = q(level, before.agent, action);
+  value += config_.alpha * (target - value);
+}
+
+void TabularLearner::end_episode(const State& /*final_state*/) {
+  ++epochs_done_;
+  const double n = epochs_done_;
+  epsilon_ /= 1.0 + n * n / (config_.epsilon_beta + n);
+}
+
+Action TabularLearner::greedy_action(uint32_t level, int cell) const {
+  const uint8_t legal = scenario_->legal_actions(cell);
+  Action best = nth_action(legal, 0);
+  for (Action a : kActions) {
+    if (has_action(legal, a) && q(level, cell, a) > q(level, cell, best)) best = a;
+  }
+  return best;
+}
+
+std::vector<Action> greedy_policy(const TabularLearner& learner, const ExactModel& model) {
+  std::vector<Action> policy(model.state_count());
+  for (int s = 0; s < model.state_count(); ++s) {
+    const State state = model.state_at(s);
+    policy[s] = learner.greedy_action(level_of(state), state.agent);
+  }
+  return policy;
+}
+
+namespace {
+
+struct Verdict {
+  bool successful;
+  bool optimal;
+  bool single_award;
+};
+
+Verdict verdict_of(const PolicyEvaluation& e, double optimum) {
+  return {e.success_probability >= kSuccessThreshold,
+          e.always_terminates && std::abs(e.expected_return - optimum) <= kOptimalTolerance,
+          e.reward_probability >= kSuccessThreshold};
+}
+
+// The (flag level, cell) states the policy visits from the start, each as the list of model
+// states that share it (they differ only in the adversaries' cells), in ascending key order.
+std::vector<std::vector<int>> visited_tabular_states(const ExactModel& model,
+                                                     const std::vector<Action>& policy) {
+  const int cells = model.scenario().grid().cell_count();
+  auto key_of = [&](int s) {
+    const State state = model.state_at(s);
+    return static_cast<std::size_t>(level_of(state)) * cells + state.agent;
+  };
+  const std::size_t keys = (static_cast<std::size_t>(model.scenario().all_rewards()) + 1) * cells;
+  std::vector<bool> seen(model.state_count(), false);
+  std::vector<int> group(keys, -1);
+  std::vector<int> frontier{model.start()};
+  seen[model.start()] = true;
+  while (!frontier.empty()) {
+    const int s = frontier.back();
+    frontier.pop_back();
+    group[key_of(s)] = 0;
+    for (const auto& t : model.transitions(s, policy[s])) {
+      if (t.next >= 0 && !seen[t.next]) {
+        seen[t.next] = true;
+        frontier.push_back(t.next);
+      }
+    }
+  }
+  int count = 0;
+  for (int& g : group) g = g == 0 ? count++ : -1;
+  std::vector<std::vector<int>> groups(count);
+  for (int s = 0; s < model.state_count(); ++s) {
+    if (const int g = group[key_of(s)]; g >= 0) groups[g].push_back(s);
+  }
+  return groups;
+}
+
+}  // namespace
+
+Result<GreedyAssessment> assess_greedy_policy(const ExactModel& model, double optimum,
+                                              const std::vector<Action>& policy) {
+  GreedyAssessment assessment;
+  CASEVAC_TRY(assessment.evaluation, evaluate_policy(model, policy));
+  const Verdict base = verdict_of(assessment.evaluation, optimum);
+  assessment.successful = base.successful;
+  assessment.optimal = base.optimal;
+  assessment.single_award = base.single_award;
+  if (base.successful && base.optimal && base.single_award) return assessment;
+  std::vector<Action> changed = policy;
+  for (const std::vector<int>& group : visited_tabular_states(model, policy)) {
+    const Action current = policy[group.front()];
+    for (Action a : kActions) {
+      if (a == current || !model.legal(group.front(), a)) continue;
+      for (int s : group) changed[s] = a;
+      CASEVAC_TRY(const PolicyEvaluation e, evaluate_policy(model, changed));
+      const Verdict v = verdict_of(e, optimum);
+      assessment.one_away_from_successful |= !base.successful && v.successful;
+      assessment.one_away_from_optimal |= !base.optimal && v.optimal;
+      assessment.one_away_from_single_award |= !base.single_award && v.single_award;
+    }
+    for (int s : group) changed[s] = current;
+  }
+  return assessment;
+}
+
+TabularTraining::TabularTraining(const Scenario& scenario, const TabularConfig& config,
+                                 uint64_t seed)
+    : scenario_(&scenario),
+      config_(config),
+      rules_(tabular_rules(scenario, config)),
+      learner_(scenario, config),
+      adversary_(Rng::stream(seed, "adversary")),
+      exploration_(Rng::stream(seed, "exploration")),
+      shortest_(shortest_route(scenario)) {
+  trial_.episodes.reserve(static_cast<std::size_t>(config.epochs));
+}
+
+const TabularEpisode& TabularTraining::run_epoch(const StepObserver& on_step) {
+  CASEVAC_ASSERT(!finished());
+  const double epsilon = learner_.epsilon();
+  const int epoch = learner_.epochs_done();
+  const State end =
+      play_episode(*scenario_, rules_, learner_, adversary_, exploration_, on_step).final_state;
+  trial_.episodes.push_back({epoch, epsilon, end.t, end.score, end.status});
+  trial_.steps += end.t;
+  trial_.wins += end.status == Status::kSuccess;
+  trial_.optimal_wins += end.status == Status::kSuccess && end.t == shortest_;
+  trial_.captures += end.status == Status::kCaptured;
+  trial_.truncations += end.status == Status::kTruncated;
+  return trial_.episodes.back();
+}
+
+Result<TabularTrial> run_tabular_trial(const Scenario& scenario, const TabularConfig& config,
+                                       uint64_t seed, const ExactModel& model, double optimum) {
+  CASEVAC_CHECK_OK(check_rules(scenario, tabular_rules(scenario, config)));
+  TabularTraining training(scenario, config, seed);
+  while (!training.finished()) training.run_epoch();
+  TabularTrial trial = std::move(training.trial());
+  CASEVAC_TRY(trial.greedy,
+              assess_greedy_policy(model, optimum, greedy_policy(training.learner(), model)));
+  return trial;
+}
+
+}  // namespace casevac

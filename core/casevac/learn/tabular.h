@@ -1,0 +1,163 @@
+// Epsilon-greedy tabular Q-learning (the paper's "epsilon-greedy Tabular Q-Learning Method";
+// spec section 3) and the exact scoring of its trials (Tables 1 and 5).
+//
+// The Q table is indexed by (flag level, UAV cell, action), the flag level being the collected
+// mask (5x5: 0 or 1; 9x9: 0-3, bit 0 = the first reward of the scenario). The adversaries are not
+// part of the state (T8), so a learned policy cannot react to a random adversary.
+//
+//   Q(L,s,a) <- Q(L,s,a) + alpha [ r + gamma max_a' Q(L',s',a') - Q(L,s,a) ]
+//
+// with epsilon decayed after every epoch by the harmonic rule eps_n = eps_{n-1} / (1 + n^2/(beta+n)).
+// What L', the max and terminal steps mean is what the two profiles disagree on (T2-T4).
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include "casevac/game/exact.h"
+#include "casevac/game/method.h"
+#include "casevac/game/profile.h"
+
+namespace casevac {
+
+struct TabularConfig {
+  int epochs = 1000;
+  double alpha = 0.99;  ///< learning rate (named `beta` in the authors' code, T5)
+  double gamma = 0.99;
+  double epsilon_start = 1.0;
+  double epsilon_beta = 45'000'000;  ///< beta of the harmonic decay (spec 3.3)
+  /// T2: the bootstrap reads the flag level before the step (the post-flag value never
+  /// propagates back to pre-flag states); false: the level after the step, as the equation says.
+  bool bootstrap_with_pre_step_level = true;
+  /// T3: the max runs over all four actions, illegal ones included (they stay 0); false: legal only.
+  bool bootstrap_over_illegal_actions = true;
+  /// T4: terminal transitions (win, capture) bootstrap like any other; false: target = r.
+  bool bootstrap_terminal_steps = true;
+  /// E3: random adversaries share one coin per step (the tabular code); false: independent.
+  bool shared_random_coin = true;
+  /// T1: no step cap in the authors' code (episodes end only on capture or win).
+  std::optional<int> step_cap;
+};
+
+/// Beta of the authors' files for an epoch count (spec 3.3): 1000 -> 4.5e7, 2500 -> 1e9,
+/// 5000 -> 4.5e9. Other counts scale 4.5e7 by (epochs/1000)^3, keeping the final epsilon of the
+/// 1000-epoch schedule.
+double reference_epsilon_beta(int epochs);
+
+/// The paper profile's step cap: 10 * size^2 steps (250 on 5x5, 810 on 9x9), a truncation that
+/// only stops the endless cycling of the authors' uncapped runs.
+int paper_tabular_step_cap(const Scenario& scenario);
+
+/// The `reference` (authors' code) or `paper` configuration for `epochs` epochs.
+TabularConfig tabular_config(Profile profile, const Scenario& scenario, int epochs);
+
+/// The game rules a configuration trains on (shared coin only where the territories are loops).
+Rules tabular_rules(const Scenario& scenario, const TabularConfig& config);
+
+/// The Q-learner, played through the episode loop.
+class TabularLearner final : public Method {
+ public:
+  TabularLearner(const Scenario& scenario, const TabularConfig& config);
+
+  Action act(const State& state, Rng& rng) override;
+  void observe(const State& before, Action action, const StepResult& result) override;
+  void end_episode(const State& final_state) override;
+
+  /// Epsilon of the coming epoch.
+  double epsilon() const { return epsilon_; }
+  int epochs_done() const { return epochs_done_; }
+  double q(uint32_t level, int cell, Action action) const { return q_[slot(level, cell, action)]; }
+  double& q(uint32_t level, int cell, Action action) { return q_[slot(level, cell, action)]; }
+  /// argmax over legal actions, ties to the lowest action id.
+  Action greedy_action(uint32_t level, int cell) const;
+
+ private:
+  std::size_t slot(uint32_t level, int cell, Action action) const {
+    return (static_cast<std::size_t>(level) * cells_ + cell) * kActionCount +
+           static_cast<std::size_t>(action);
+  }
+  double bootstrap(uint32_t level, int cell) const;
+
+  const Scenario* scenario_;
+  TabularConfig config_;
+  int cells_;
+  std::vector<double> q_;
+  double epsilon_;
+  int epochs_done_ = 0;
+};
+
+/// The greedy policy over an exact model's states (the adversaries do not change the action).
+std::vector<Action> greedy_policy(const TabularLearner& learner, const ExactModel& model);
+
+/// How a trial's final greedy policy scores on the exact game.
+struct GreedyAssessment {
+  PolicyEvaluation evaluation;
+  bool successful = false;    ///< success probability >= 0.99
+  bool optimal = false;       ///< expected return equals the exact optimum
+  bool single_award = false;  ///< collects at least one reward with probability >= 0.99
+  /// For a policy without the property: changing the action of one (flag level, cell) state
+  /// gives it (found by trying every change on the states the policy reaches).
+  bool one_away_from_successful = false;
+  bool one_away_from_optimal = false;
+  bool one_away_from_single_award = false;
+};
+
+/// Scores `policy` (one action per model state) against the optimum of `model`.
+Result<GreedyAssessment> assess_greedy_policy(const ExactModel& model, double optimum,
+                                              const std::vector<Action>& policy);
+
+struct TabularEpisode {
+  int epoch = 0;
+  double epsilon = 0;
+  int steps = 0;
+  int score = 0;
+  Status status = Status::kOngoing;
+};
+
+/// One trial: a whole training run, then its greedy policy scored exactly.
+struct TabularTrial {
+  int wins = 0;
+  int optimal_wins = 0;  ///< wins in the fewest possible steps (shortest_route)
+  int captures = 0;
+  int truncations = 0;
+  long long steps = 0;   ///< environment steps over all epochs
+  std::vector<TabularEpisode> episodes;
+  GreedyAssessment greedy;
+};
+
+/// A trial's training, one epoch at a time (the web page trains in slices between frames).
+/// Randomness: streams "adversary" and "exploration" of the seed, as run_tabular_trial.
+class TabularTraining {
+ public:
+  /// `scenario` must outlive the training; its rules must pass check_rules (tabular_rules does
+  /// for every scenario whose random patrols are loops or not shared).
+  TabularTraining(const Scenario& scenario, const TabularConfig& config, uint64_t seed);
+
+  /// True once config.epochs epochs are done.
+  bool finished() const { return learner_.epochs_done() >= config_.epochs; }
+  /// Plays the next epoch (the training must not be finished) and counts it in trial().
+  const TabularEpisode& run_epoch(const StepObserver& on_step = {});
+  const TabularLearner& learner() const { return learner_; }
+  const Rules& rules() const { return rules_; }
+  /// The counts so far; `greedy` is not filled in.
+  const TabularTrial& trial() const { return trial_; }
+  TabularTrial& trial() { return trial_; }
+
+ private:
+  const Scenario* scenario_;
+  TabularConfig config_;
+  Rules rules_;
+  TabularLearner learner_;
+  Rng adversary_;
+  Rng exploration_;
+  int shortest_;
+  TabularTrial trial_;
+};
+
+/// Trains for config.epochs epochs with seed `seed` (streams "adversary" and "exploration") and
+/// scores the final greedy policy on `model` (built from the same scenario and rules without a
+/// step cap), whose optimum is `optimum`.
+Result<TabularTrial> run_tabular_trial(const Scenario& scenario, const TabularConfig& config,
+                                       uint64_t seed, const ExactModel& model, double optimum);
+
+}  // namespace casevac

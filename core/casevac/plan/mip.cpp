@@ -1,0 +1,36 @@
+#include "casevac/plan/mip.h"
+
+#include <array>
+
+namespace casevac {
+
+int MipModel::add_column(double cost, double lower, double upper, bool is_integer) {
+  objective.push_back(cost);
+  column_lower.push_back(lower);
+  column_upper.push_back(upper);
+  integer.push_back(is_integer ? 1 : 0);
+  return column_count() - 1;
+}
+
+int MipModel::add_row(double lower, double upper, const std::vector<int>& columns,
+                      const std::vector<double>& values) {
+  CASEVAC_ASSERT(columns.size() == values.size());
+  row_column.insert(row_column.end(), columns.begin(), columns.end());
+  row_value.insert(row_value.end(), values.begin(), values.end());
+  return close_row(lower, upper);
+}
+
+int MipModel::close_row(double lower, double upper) {
+  row_lower.push_back(lower);
+  row_upper.push_back(upper);
+  row_start.push_back(static_cast<int>(row_column.size()));
+  return row_count() - 1;
+}
+
+std::string_view solve_status_name(SolveStatus status) {
+  static constexpr std::array<std::string_view, 5> kNames{"optimal", "feasible", "infeasible",
+                                                          "time_limit", "error"};
+  return kNames[static_cast<int>(status)];
+}
+
+}  // namespace casevac
