@@ -12,6 +12,7 @@ add_library(casevac_game STATIC
   casevac/game/game.cpp
   casevac/game/grid.cpp
   casevac/game/method.cpp
+  casevac/game/result.cpp
   casevac/game/rng.cpp
   casevac/game/scenario.cpp
   casevac/game/scenario_json.cpp
@@ -32,7 +33,16 @@ add_library(casevac_plan STATIC
   casevac/plan/optimal_method.cpp
 )
 add_library(casevac_session STATIC
+  casevac/session/dqn_method.cpp
+  casevac/session/json_forms.cpp
+  casevac/session/manual_method.cpp
+  casevac/session/online_method.cpp
+  casevac/session/optimum_method.cpp
+  casevac/session/registry.cpp
   casevac/session/session.cpp
+  casevac/session/session_method.cpp
+  casevac/session/tabular_method.cpp
+  casevac/session/unit.cpp
 )
 foreach(_room game learn plan session)
   target_include_directories(casevac_${_room} PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")

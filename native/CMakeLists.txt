@@ -13,9 +13,9 @@ configure_file(build_info.h.in "${CMAKE_CURRENT_BINARY_DIR}/build_info.h" @ONLY)
 
 add_library(casevac_cli STATIC
   cli_support.cpp
-  method_json.cpp
   optimum_command.cpp
   replicate/manifest.cpp
+  replicate/method_column.cpp
   replicate/published.cpp
   replicate/report.cpp
   replicate/render.cpp

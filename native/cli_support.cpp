@@ -123,13 +123,9 @@ Result<Scenario> load_scenario_file(const std::filesystem::path& path) {
 }
 
 Result<Scenario> with_adversary(const Scenario& scenario, const std::string& adversary) {
-  if (adversary == "scenario") return scenario;
-  const auto movement = parse_movement(adversary);
-  if (!movement) {
-    return invalid_input("--adversary: unknown movement '" + adversary +
-                         "' (expected scenario, clockwise, counterclockwise or random)");
-  }
-  return with_movement(scenario, *movement);
+  auto movement = parse_adversary(adversary);
+  if (!movement) return invalid_input("--" + movement.error().message);
+  return casevac::with_adversary(scenario, *movement);
 }
 
 std::string assets_dir() {

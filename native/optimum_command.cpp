@@ -29,18 +29,16 @@ Result<std::vector<MovementChoice>> parse_choices(const std::string& text, bool&
   std::stringstream stream(text);
   std::string item;
   while (std::getline(stream, item, ',')) {
-    if (item == "scenario") {
-      choices.push_back(std::nullopt);
-    } else if (item == "all") {
+    if (item == "all") {
       skip_invalid = true;
       for (Movement m : {Movement::kClockwise, Movement::kCounterclockwise, Movement::kRandom}) {
         choices.push_back(m);
       }
-    } else if (auto movement = parse_movement(item)) {
+    } else if (auto movement = parse_adversary(item)) {
       choices.push_back(*movement);
     } else {
-      return invalid_input("--adversary: unknown movement '" + item +
-                           "' (expected scenario, clockwise, counterclockwise, random or all)");
+      return invalid_input("--adversary: unknown movement " + in_quotes(item) +
+                           " (expected scenario, clockwise, counterclockwise, random or all)");
     }
   }
   if (choices.empty()) return invalid_input("--adversary: must not be empty");
@@ -69,15 +67,6 @@ nlohmann::json row_json(const Row& row, const ExactModel& model, const ExactSolu
           {"seconds", seconds}};
 }
 
-std::string adversary_label(const Scenario& scenario) {
-  std::string label;
-  for (int k = 0; k < scenario.adversary_count(); ++k) {
-    const std::string name(movement_name(scenario.patrol(k).movement()));
-    if (label.find(name) == std::string::npos) label += (label.empty() ? "" : "+") + name;
-  }
-  return label.empty() ? "none" : label;
-}
-
 // Builds the (file, movement) rows; invalid combinations are errors unless `skip_invalid`.
 Result<std::vector<Row>> build_rows(const OptimumOptions& options,
                                     std::vector<std::string>& notes) {
@@ -87,7 +76,7 @@ Result<std::vector<Row>> build_rows(const OptimumOptions& options,
   for (const std::string& file : options.scenarios) {
     CASEVAC_TRY(const Scenario base, load_scenario_file(file));
     for (const MovementChoice& choice : choices) {
-      auto scenario = choice ? with_movement(base, *choice) : Result<Scenario>(base);
+      auto scenario = casevac::with_adversary(base, choice);
       Rules rules = scenario ? default_rules(*scenario) : Rules{};
       rules.shared_random_coin = options.shared_coin;
       auto valid = scenario ? check_rules(*scenario, rules) : Result<Ok>(scenario.error());
@@ -99,7 +88,7 @@ Result<std::vector<Row>> build_rows(const OptimumOptions& options,
         notes.push_back("skipped " + message);
         continue;
       }
-      rows.push_back({file, adversary_label(*scenario), *scenario, rules});
+      rows.push_back({file, movement_label(*scenario), *scenario, rules});
     }
   }
   return rows;

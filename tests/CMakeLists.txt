@@ -15,6 +15,7 @@ add_executable(casevac_tests
   core/test_scenario.cpp
   core/test_session.cpp
   core/test_tabular.cpp
+  core/test_vocabulary.cpp
 )
 target_include_directories(casevac_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(casevac_tests PRIVATE casevac_core casevac_headers)

@@ -4,11 +4,8 @@
 // in the reference profile (spec 4.4). After training, the network plays one more game greedily,
 // without exploration or learning, which shows what it learned: the published successes are the
 // exploration's wins under the frozen action set (spec 4.9), not the network's.
-#include "casevac/learn/dqn.h"
-#include "casevac/game/exact.h"
-#include "cli_support.h"
 #include "experiment.h"
-#include "method_json.h"
+#include "method_column.h"
 #include "summary.h"
 
 namespace casevac::cli {
@@ -34,44 +31,15 @@ constexpr TableShape kShapes[] = {
 
 const TableShape& shape_of(int number) { return number == 2 ? kShapes[0] : kShapes[1]; }
 
-struct Setting {
-  Scenario scenario;
-  DqnConfig config;
-};
-
 Result<Column> make_column(const TableShape& shape, const ReplicateSettings& settings,
                            const std::string& movement, std::string label) {
-  CASEVAC_TRY(const Scenario base,
-              load_scenario_file(assets_dir() + "/scenarios/" + shape.scenario + ".json"));
-  CASEVAC_TRY(Scenario scenario, with_adversary(base, movement));
-  DqnConfig config = dqn_config(settings.profile, scenario);
-  if (settings.quick && shape.quick_epochs > 0) config.epochs = shape.quick_epochs;
-  CASEVAC_CHECK_OK(check_dqn_config(scenario, config));
-  Rules exact_rules = config.rules;
-  exact_rules.lose_below_score.reset();  // the game itself, without the trainer's cutoff
-  CASEVAC_TRY(const ExactModel model, ExactModel::build(scenario, exact_rules));
-  CASEVAC_TRY(const ExactSolution optimum, solve_optimum(model));
-  auto setting = std::make_shared<const Setting>(Setting{std::move(scenario), config});
-  Column column;
-  column.key = movement;
-  column.label = std::move(label);
-  column.units = settings.replications.value_or(settings.quick ? shape.quick_replications : 50);
-  column.inputs = {{"scenario", setting->scenario.name()},
-                   {"adversary", movement},
-                   {"config", to_json(config)},
-                   {"exact_optimum", optimum.expected_return}};
-  column.run = [setting](int /*index*/, uint64_t seed) -> Result<json> {
-    CASEVAC_TRY(const DqnReplication replication,
-                run_dqn_replication(setting->scenario, setting->config, seed));
-    json outcome = to_json(replication);
-    const State greedy =
-        play_dqn_greedy(setting->scenario, setting->config, replication.network, seed);
-    outcome["greedy_game"] = {{"outcome", status_name(greedy.status)},
-                              {"reward", greedy.score},
-                              {"steps", greedy.t}};
-    return outcome;
-  };
-  return column;
+  MethodParams params;
+  params.profile = settings.profile;
+  if (settings.quick && shape.quick_epochs > 0) params.epochs = shape.quick_epochs;
+  CASEVAC_TRY(auto method, ColumnMethod::make(shape.scenario, movement, "dqn", params));
+  const int replications =
+      settings.replications.value_or(settings.quick ? shape.quick_replications : 50);
+  return method_column(std::move(method), movement, std::move(label), "", replications);
 }
 
 Result<std::vector<Column>> dqn_columns(int number, const ReplicateSettings& settings) {

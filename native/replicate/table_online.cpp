@@ -6,68 +6,14 @@
 // estimates from each game's seed.
 #include <memory>
 
-#include "casevac/game/exact.h"
-#include "casevac/plan/online.h"
-#include "cli_support.h"
 #include "experiment.h"
-#include "method_json.h"
+#include "method_column.h"
 #include "summary.h"
 
 namespace casevac::cli {
 namespace {
 
 using nlohmann::json;
-
-struct Setting {
-  Scenario scenario;
-  OnlineConfig config;
-  std::optional<TransitionEstimate> estimate;  ///< per-run; nullopt: per replication
-  double exact_optimum = 0;
-};
-
-Result<std::shared_ptr<const Setting>> make_setting(const std::string& scenario_name,
-                                                    const std::string& movement,
-                                                    const ReplicateSettings& settings,
-                                                    int observations, const std::string& seed_name) {
-  CASEVAC_TRY(const Scenario base,
-              load_scenario_file(assets_dir() + "/scenarios/" + scenario_name + ".json"));
-  CASEVAC_TRY(Scenario scenario, with_adversary(base, movement));
-  OnlineConfig config = online_config(settings.profile, scenario);
-  config.observations = observations;
-  CASEVAC_CHECK_OK(check_online_config(config));
-  std::optional<TransitionEstimate> estimate;
-  if (settings.estimate == "per-run") {
-    CASEVAC_TRY(estimate, estimate_transitions(scenario, observations, config.observed,
-                                               derive_seed(settings.seed, seed_name)));
-  }
-  Rules rules = online_rules(scenario, config);
-  rules.step_cap.reset();  // the optimum of the game itself; the cap is only a safety net
-  CASEVAC_TRY(const ExactModel model, ExactModel::build(scenario, rules));
-  CASEVAC_TRY(const ExactSolution solution, solve_optimum(model));
-  return std::make_shared<const Setting>(
-      Setting{std::move(scenario), config, std::move(estimate), solution.expected_return});
-}
-
-Column make_column(std::shared_ptr<const Setting> setting, std::string key, std::string label,
-                   int replications, const std::string& estimate_mode,
-                   const std::string& estimate_seed_name) {
-  Column column;
-  column.key = std::move(key);
-  column.label = std::move(label);
-  column.units = replications;
-  column.inputs = {{"scenario", setting->scenario.name()},
-                   {"adversary", movement_name(setting->scenario.patrol(0).movement())},
-                   {"config", to_json(setting->config)},
-                   {"estimate", estimate_mode},
-                   {"estimate_seed_name", estimate_seed_name},
-                   {"exact_optimum", setting->exact_optimum}};
-  column.run = [setting](int /*index*/, uint64_t seed) -> Result<json> {
-    CASEVAC_TRY(const Replication game, run_online_replication(setting->scenario, setting->config,
-                                                               setting->estimate, seed));
-    return to_json(game, setting->scenario);
-  };
-  return column;
-}
 
 struct TableShape {
   int number;
@@ -109,9 +55,14 @@ Result<std::vector<Column>> online_columns(int number, const ReplicateSettings& 
     const std::string seed_name =
         "table" + std::to_string(number) + "/" + std::string(profile_name(settings.profile)) + "/" +
         key + "/estimate";
-    CASEVAC_TRY(auto setting, make_setting(shape.scenario, movement, settings, observations, seed_name));
-    columns.push_back(make_column(std::move(setting), key, label, replications, settings.estimate,
-                                  seed_name));
+    MethodParams params;
+    params.profile = settings.profile;
+    params.observations = observations;
+    if (settings.estimate == "per-run") params.estimate_seed = derive_seed(settings.seed, seed_name);
+    CASEVAC_TRY(auto method, ColumnMethod::make(shape.scenario, movement, "online", params));
+    columns.push_back(method_column(std::move(method), key, label, "", replications,
+                                    {{"estimate", settings.estimate},
+                                     {"estimate_seed_name", seed_name}}));
     return Ok{};
   };
   if (shape.random) {

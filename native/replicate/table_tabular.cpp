@@ -5,10 +5,8 @@
 #include <cmath>
 #include <memory>
 
-#include "casevac/learn/tabular.h"
-#include "cli_support.h"
 #include "experiment.h"
-#include "method_json.h"
+#include "method_column.h"
 #include "summary.h"
 
 namespace casevac::cli {
@@ -16,48 +14,17 @@ namespace {
 
 using nlohmann::json;
 
-struct Setting {
-  Scenario scenario;
-  TabularConfig config;
-  ExactModel model;
-  double optimum = 0;
-};
-
 const std::pair<const char*, const char*> kMovements[] = {
     {"clockwise", "Clockwise"}, {"counterclockwise", "Counter-clockwise"}, {"random", "Random"}};
 
-Result<std::shared_ptr<const Setting>> make_setting(const std::string& scenario_name,
-                                                    const std::string& movement, Profile profile,
-                                                    int epochs) {
-  CASEVAC_TRY(const Scenario base,
-              load_scenario_file(assets_dir() + "/scenarios/" + scenario_name + ".json"));
-  CASEVAC_TRY(Scenario scenario, with_adversary(base, movement));
-  const TabularConfig config = tabular_config(profile, scenario, epochs);
-  Rules rules = tabular_rules(scenario, config);
-  rules.step_cap.reset();  // greedy policies are scored on the uncapped game
-  CASEVAC_TRY(ExactModel model, ExactModel::build(scenario, rules));
-  CASEVAC_TRY(const ExactSolution solution, solve_optimum(model));
-  return std::make_shared<const Setting>(
-      Setting{std::move(scenario), config, std::move(model), solution.expected_return});
-}
-
-Column make_column(std::shared_ptr<const Setting> setting, std::string key, std::string label,
-                   std::string block, int trials) {
-  Column column;
-  column.key = std::move(key);
-  column.label = std::move(label);
-  column.block = std::move(block);
-  column.units = trials;
-  column.inputs = {{"scenario", setting->scenario.name()},
-                   {"adversary", movement_name(setting->scenario.patrol(0).movement())},
-                   {"config", to_json(setting->config)},
-                   {"exact_optimum", setting->optimum}};
-  column.run = [setting](int /*index*/, uint64_t seed) -> Result<json> {
-    CASEVAC_TRY(const TabularTrial trial, run_tabular_trial(setting->scenario, setting->config, seed,
-                                                             setting->model, setting->optimum));
-    return to_json(trial);
-  };
-  return column;
+Result<Column> make_column(const std::string& scenario, const std::string& movement,
+                           const ReplicateSettings& settings, int epochs, std::string key,
+                           std::string label, std::string block, int trials) {
+  MethodParams params;
+  params.profile = settings.profile;
+  params.epochs = epochs;
+  CASEVAC_TRY(auto method, ColumnMethod::make(scenario, movement, "tabular", params));
+  return method_column(std::move(method), std::move(key), std::move(label), std::move(block), trials);
 }
 
 bool greedy(const UnitRecord& u, const char* property) {
@@ -108,8 +75,9 @@ Result<std::vector<Column>> table1_columns(const ReplicateSettings& settings) {
   const int trials = settings.trials.value_or(10);
   std::vector<Column> columns;
   for (const auto& [movement, label] : kMovements) {
-    CASEVAC_TRY(auto setting, make_setting("paper-5x5", movement, settings.profile, 1000));
-    columns.push_back(make_column(std::move(setting), movement, label, "", trials));
+    CASEVAC_TRY(Column column,
+                make_column("paper-5x5", movement, settings, 1000, movement, label, "", trials));
+    columns.push_back(std::move(column));
   }
   return columns;
 }
@@ -185,10 +153,10 @@ Result<std::vector<Column>> table5_columns(const ReplicateSettings& settings) {
   for (int published : {2500, 5000}) {
     const int epochs = table5_epochs(published, settings.quick);
     for (const auto& [movement, label] : kMovements) {
-      CASEVAC_TRY(auto setting, make_setting("paper-9x9", movement, settings.profile, epochs));
-      columns.push_back(make_column(std::move(setting),
-                                    std::to_string(published) + "/" + movement, label,
-                                    std::to_string(published), trials));
+      CASEVAC_TRY(Column column, make_column("paper-9x9", movement, settings, epochs,
+                                             std::to_string(published) + "/" + movement, label,
+                                             std::to_string(published), trials));
+      columns.push_back(std::move(column));
     }
   }
   return columns;

@@ -233,7 +233,6 @@ TEST_CASE("D3: adversaries carry over between epochs in the reference; reset in 
 TEST_CASE("reference 5x5 replications win in a few epochs, near the optimum (spec 4.9)") {
   const Scenario s = load_scenario("paper-5x5");
   const DqnConfig config = dqn_reference_config(s);
-  std::vector<DqnReplication> replications;
   for (uint64_t seed = 0; seed < 4; ++seed) {
     auto r = run_dqn_replication(s, config, seed);
     REQUIRE(r.ok());
@@ -245,11 +244,7 @@ TEST_CASE("reference 5x5 replications win in a few epochs, near the optimum (spe
     CHECK(r->epochs < 30);
     CHECK(r->training_steps == r->steps);  // one training step after every environment step
     CHECK(r->network.parameters().size() == 1404);
-    replications.push_back(std::move(*r));
   }
-  const DqnSummary summary = summarize_dqn(replications, 294);
-  CHECK(summary.successes == 4);
-  CHECK(summary.average_regret == doctest::Approx(294 - summary.average_reward));
 }
 
 // Spec 4.9's network-free re-simulation on our game: every move a uniform choice of {right, down},
@@ -330,23 +325,6 @@ TEST_CASE("a capture fails a paper replication at once (D6); the reference plays
     CHECK(captured_replications > 0);
     CHECK(capture_ends);
   }
-}
-
-TEST_CASE("summarize_dqn averages over successes and takes the regret from the optimum") {
-  std::vector<DqnReplication> replications(3);
-  replications[0].success = true;
-  replications[0].best_total_reward = 294;
-  replications[1].success = true;
-  replications[1].best_total_reward = 290;
-  replications[2].best_total_reward = 93;  // a failure with a positive return (D5) is left out
-  const DqnSummary summary = summarize_dqn(replications, 294);
-  CHECK(summary.replications == 3);
-  CHECK(summary.successes == 2);
-  CHECK(summary.average_reward == 292);
-  CHECK(summary.average_regret == 2);
-  const DqnSummary none = summarize_dqn(std::span<const DqnReplication>(), 475);
-  CHECK(none.average_reward == 0);
-  CHECK(none.average_regret == 475);
 }
 
 TEST_CASE("a replication depends only on its seed, on any thread") {

@@ -4,6 +4,7 @@
 #include <numeric>
 
 #include "casevac/learn/dqn.h"
+#include "casevac/learn/tabular.h"
 #include "casevac/plan/optimal_method.h"
 #include "casevac/plan/online.h"
 #include "casevac/session/session.h"
@@ -82,10 +83,17 @@ TEST_CASE("the registry lists every method, each available in this build") {
     CHECK_MESSAGE((entry.create != nullptr), entry.name);
   }
   CHECK(names == std::vector<std::string>{"tabular", "dqn", "online", "optimum", "manual"});
-  CHECK(find_method("tabular")->learns);
-  CHECK(find_method("dqn")->learns);
-  CHECK(find_method("online")->uses_observations);
-  CHECK_FALSE(find_method("manual")->has_cli);
+  CHECK(find_method("tabular").value()->learns);
+  CHECK(find_method("dqn").value()->learns);
+  CHECK(find_method("online").value()->uses(Param::kObservations));
+  CHECK_FALSE(find_method("tabular").value()->uses(Param::kObservations));
+  CHECK(find_method("dqn").value()->offers(Hook::kSaveModel));
+  CHECK_FALSE(find_method("online").value()->offers(Hook::kSaveModel));
+  CHECK(find_method("optimum").value()->profiles.empty());
+  CHECK(find_method("online").value()->has_profile(Profile::kPaper));
+  CHECK_FALSE(find_method("manual").value()->has_cli);
+  CHECK(methods_using(Param::kEpochs) == "tabular or dqn");
+  CHECK(methods_offering(Hook::kTrace) == "tabular, dqn, online or optimum");
   Session session;
   load(session, "paper-5x5", "tabular");
   CHECK(session.set_method("sarsa", {}).error().message ==
@@ -116,8 +124,9 @@ TEST_CASE("tabular training in slices is the CLI's trial, epoch for epoch") {
     while (session.epochs_done() < session.epochs()) {
       const auto slice = session.train(7);
       REQUIRE(slice.ok());
-      CHECK(slice->size() <= 7);
-      episodes.insert(episodes.end(), slice->begin(), slice->end());
+      CHECK(slice->episodes.size() <= 7);
+      CHECK(slice->epochs_done == session.epochs_done());
+      episodes.insert(episodes.end(), slice->episodes.begin(), slice->episodes.end());
     }
     REQUIRE(episodes.size() == trial->episodes.size());
     long long steps = 0;
@@ -128,7 +137,7 @@ TEST_CASE("tabular training in slices is the CLI's trial, epoch for epoch") {
       steps += episodes[i].steps;
     }
     CHECK(steps == trial->steps);
-    CHECK(session.train(5)->empty());  // the trial is over
+    CHECK(session.train(5)->episodes.empty());  // the trial is over
     // Visits count every cell entered, plus the start of each epoch.
     const auto& visits = session.visits();
     CHECK(std::accumulate(visits.begin(), visits.end(), int64_t{0}) ==
@@ -194,7 +203,7 @@ TEST_CASE("action values: the optimum's Q and the tabular table, with their gree
   REQUIRE(values->has_value());
   const ActionValues& v = **values;
   const int start = session.scenario().start();
-  const Action optimal = v.greedy[start];
+  const Action optimal = static_cast<Action>(v.greedy[start]);
   CHECK(v.values[start][static_cast<int>(optimal)] == doctest::Approx(475.0));
   CHECK(std::isnan(v.values[start][static_cast<int>(Action::kUp)]));  // off the grid
   REQUIRE(session.step(std::nullopt).ok());
@@ -217,9 +226,14 @@ TEST_CASE("action values: the optimum's Q and the tabular table, with their gree
 TEST_CASE("the forecast overlay is the true model's for methods without an estimate") {
   Session session;
   load(session, "ace", "optimum");
-  const std::vector<double> forecast = session.forecast(4);
-  CHECK(forecast == forecast_risk(session.scenario(), exact_estimate(session.scenario()),
-                                 session.state().adversaries, 4));
+  const std::vector<std::vector<double>> forecast = session.forecast(4);
+  const std::vector<double> flat = forecast_risk(session.scenario(), exact_estimate(session.scenario()),
+                                                 session.state().adversaries, 4);
+  const std::size_t cells = session.scenario().grid().cell_count();
+  REQUIRE(forecast.size() == 4);
+  for (std::size_t s = 0; s < 4; ++s) {
+    CHECK(forecast[s] == std::vector<double>(flat.begin() + s * cells, flat.begin() + (s + 1) * cells));
+  }
   CHECK(session.planned_path().empty());
   CHECK(session.transitions().empty());
 }
@@ -234,7 +248,7 @@ TEST_CASE("replication i is the game of its unit seed, as `casevac run --seed` p
     REQUIRE(unit.ok());
     CHECK(unit->seed == derive_seed(3, "replication/" + std::to_string(i)));
   }
-  const std::vector<ReplicationUnit> units = session.replications();
+  const std::vector<UnitOutcome> units = session.replications();
   REQUIRE(units.size() == 6);
   // Unit 2 replayed by hand.
   const auto game = casevac::testing::solve_game(session.scenario(), default_rules(session.scenario()));
@@ -246,14 +260,13 @@ TEST_CASE("replication i is the game of its unit seed, as `casevac run --seed` p
           .final_state;
   CHECK(units[2].reward == end.score);
   CHECK(units[2].steps == end.t);
-  const ReplicationSummary summary = session.replication_summary();
-  CHECK(summary.replications == 6);
+  const UnitSummary summary = session.replication_summary();
+  CHECK(summary.units == 6);
   CHECK(summary.successes == 6);  // the optimum never gets caught on the 5x5 ring
   double reward = 0;
-  for (const auto& u : units) reward += u.reward;
-  CHECK(summary.mean_reward == doctest::Approx(reward / 6));
-  CHECK(summary.mean_regret == doctest::Approx(units[0].optimum - reward / 6));
-  CHECK(std::isnan(summarize_replications({}).mean_reward));
+  for (const auto& u : units) reward += *u.reward;
+  CHECK(*summary.mean_reward == doctest::Approx(reward / 6));
+  CHECK(*summary.mean_regret == doctest::Approx(*units[0].optimum - reward / 6));
   REQUIRE(session.reset(3).ok());
   CHECK(session.replications().empty());
 }
@@ -306,13 +319,38 @@ TEST_CASE("the online planner in a session: its game, plan, estimate and forecas
   const std::vector<PlannedStep> path = session.planned_path();
   REQUIRE(path.size() == 5);  // leg by leg (O2): the plan ends on the reward at t = 4
   CHECK(path.front().t == 0);
-  CHECK(path.front().cell == session.scenario().start());
-  CHECK(path[1].cell == session.state().agent);
-  CHECK(path.back().cell == session.scenario().reward_cell(0));
-  CHECK(session.forecast(3) == forecast_risk(session.scenario(), exact_estimate(session.scenario()),
-                                             session.state().adversaries, 3));
+  const Grid& grid = session.scenario().grid();
+  CHECK(path.front().cell == grid.cell(session.scenario().start()));
+  CHECK(path[1].cell == grid.cell(session.state().agent));
+  CHECK(path.back().cell == grid.cell(session.scenario().reward_cell(0)));
+  const std::vector<double> truth = forecast_risk(session.scenario(), exact_estimate(session.scenario()),
+                                                  session.state().adversaries, 3);
+  CHECK(session.forecast(3).back() ==
+        std::vector<double>(truth.end() - grid.cell_count(), truth.end()));
   while (session.state().status == Status::kOngoing) REQUIRE(session.step(std::nullopt).ok());
   CHECK(session.state().score == 294);
+}
+
+TEST_CASE("a planner without a plan ends the shown game as its unit does") {
+  // The reference horizon T = n^2 = 9 runs out before the third reward's leg reaches the exit.
+  const std::string text = R"({"name": "short horizon", "size": 3, "start": [1, 0],
+      "exits": [[0, 0]], "rewards": [{"cell": [2, 2]}, {"cell": [2, 0]}, {"cell": [0, 2]}],
+      "adversaries": []})";
+  Session session;
+  REQUIRE(session.load(text).ok());
+  REQUIRE(session.set_method("online", {}).ok());
+  while (session.snapshot().status == "ongoing") REQUIRE(session.step(std::nullopt).ok());
+  const Snapshot end = session.snapshot();
+  CHECK(end.status == "infeasible");
+  CHECK(end.message.find("no plan reaches the destination") != std::string::npos);
+  CHECK(session.step(std::nullopt).error().message ==
+        "the game is over (infeasible): reset to play again");
+  const auto unit = session.replicate_next();
+  REQUIRE(unit.ok());
+  CHECK(unit->outcome == "infeasible");
+  CHECK(unit->steps == end.t);
+  session.new_game();
+  CHECK(session.snapshot().status == "ongoing");
 }
 
 TEST_CASE("an online replication in a session is the CLI's game of its unit seed") {
@@ -350,7 +388,7 @@ TEST_CASE("DQN training in a session is the CLI's replication, game for game") {
     while (session.epochs_done() < session.epochs()) {
       const auto slice = session.train(5);
       REQUIRE(slice.ok());
-      episodes.insert(episodes.end(), slice->begin(), slice->end());
+      episodes.insert(episodes.end(), slice->episodes.begin(), slice->episodes.end());
     }
     REQUIRE(episodes.size() == ends.size());
     for (std::size_t i = 0; i < episodes.size(); ++i) {
@@ -361,7 +399,7 @@ TEST_CASE("DQN training in a session is the CLI's replication, game for game") {
     }
     // A replication that stopped at its first win is a trial of that many epochs.
     CHECK(session.epochs() == replication->epochs);
-    CHECK(session.train(3)->empty());
+    CHECK(session.train(3)->episodes.empty());
   }
 }
 
@@ -371,7 +409,9 @@ TEST_CASE("DQN overlays: the reference network chooses only right or down (D1)")
   const auto values = reference.action_values();
   REQUIRE(values.ok());
   REQUIRE(values->has_value());
-  for (Action a : (*values)->greedy) CHECK((a == Action::kRight || a == Action::kDown));
+  for (int a : (*values)->greedy) {
+    CHECK((a == static_cast<int>(Action::kRight) || a == static_cast<int>(Action::kDown)));
+  }
   CHECK(std::isnan((*values)->values[0][static_cast<int>(Action::kUp)]));  // illegal at (0, 0)
   // The frozen set makes it choose an illegal move at the right border: no stationary policy.
   const auto frozen = reference.evaluation();
@@ -413,7 +453,7 @@ TEST_CASE("a saved DQN network loads into another session and plays the same gam
   load(replay, "paper-5x5", "dqn", learner_params(Profile::kPaper, 1000));
   REQUIRE(replay.load_network(*json).ok());
   CHECK(replay.epochs() == replay.epochs_done());  // training is over
-  CHECK(replay.train(1)->empty());
+  CHECK(replay.train(1)->episodes.empty());
   CHECK(*replay.network_json() == *json);
   trained.new_game();
   while (trained.state().status == Status::kOngoing) {

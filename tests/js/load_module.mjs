@@ -17,6 +17,17 @@ export async function loadCasevac() {
   return createCasevac({ wasmBinary: readFileSync(path.join(webDir, 'casevac.wasm')) });
 }
 
+/// A new Session of the module whose calls return plain values or throw (web/static/replies.mjs).
+export async function newSession(casevac) {
+  const { sessionApi } = await import(pathToFileURL(path.join(webDir, 'replies.mjs')));
+  return sessionApi(new casevac.Session());
+}
+
+/// The module's reply helpers (web/static/replies.mjs).
+export async function moduleHelpers() {
+  return import(pathToFileURL(path.join(webDir, 'replies.mjs')));
+}
+
 export function scenarioText(name) {
   return readFileSync(path.join(assetsDir, 'scenarios', `${name}.json`), 'utf8');
 }

@@ -5,7 +5,7 @@ import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import { existsSync, readdirSync, readFileSync } from 'node:fs';
 import path from 'node:path';
-import { assetsDir, loadCasevac } from './load_module.mjs';
+import { assetsDir, loadCasevac, newSession } from './load_module.mjs';
 
 const cli = process.env.CASEVAC_NATIVE_CLI;
 const casevac = await loadCasevac();
@@ -16,7 +16,7 @@ test('native CLI is built', () => {
 
 const files = readdirSync(path.join(assetsDir, 'scenarios')).filter((f) => f.endsWith('.json'));
 for (const file of files) {
-  test(`optimum of ${file} agrees natively and in WebAssembly`, () => {
+  test(`optimum of ${file} agrees natively and in WebAssembly`, async () => {
     const scenarioPath = path.join(assetsDir, 'scenarios', file);
     const lines = execFileSync(cli, ['optimum', '--scenario', scenarioPath, '--adversary', 'all', '--json'],
       { encoding: 'utf8', stdio: ['ignore', 'pipe', 'ignore'] }).trim().split('\n');
@@ -25,9 +25,9 @@ for (const file of files) {
       const native = JSON.parse(line);
       const json = JSON.parse(readFileSync(scenarioPath, 'utf8'));
       for (const adversary of json.adversaries) adversary.movement = native.adversary;
-      const session = new casevac.Session();
+      const session = await newSession(casevac);
       try {
-        assert.equal(session.load(JSON.stringify(json)), '');
+        session.load(JSON.stringify(json));
         const wasm = session.optimum();
         assert.equal(wasm.states, native.states);
         assert.equal(wasm.expected_return, native.expected_return, `${file} ${native.adversary}`);

@@ -1,78 +1,104 @@
-// The JavaScript surface of the WebAssembly module: the Session the worker drives.
+// The JavaScript surface of the WebAssembly module: the Session the worker drives, through the
+// one reply convention (every call returns {error, value}; web/static/replies.mjs unwraps it).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { loadCasevac, scenarioText } from './load_module.mjs';
+import { loadCasevac, moduleHelpers, newSession, scenarioText } from './load_module.mjs';
 
 const casevac = await loadCasevac();
+const { unwrap } = await moduleHelpers();
 
-function withSession(fn) {
-  const session = new casevac.Session();
+async function withSession(fn) {
+  const session = await newSession(casevac);
   try {
-    return fn(session);
+    return await fn(session);
   } finally {
     session.delete();
   }
 }
 
+test('every call replies {error, value}', () => {
+  const raw = new casevac.Session();
+  try {
+    assert.deepEqual(raw.load(scenarioText('paper-5x5')), { error: '', value: null });
+    const refused = raw.step(0);
+    assert.equal(refused.error, "action 'up' leaves the grid at (0, 0)");
+    assert.equal(refused.value, null);
+    assert.equal(raw.snapshot().error, '');
+    assert.throws(() => unwrap(raw.reset('x1')), {
+      message: "seed: must be an integer 0..18446744073709551615 (got 'x1')",
+    });
+  } finally {
+    raw.delete();
+  }
+});
+
 test('the initial snapshot shows the scenario start', () => withSession((session) => {
-  assert.equal(session.load(scenarioText('paper-9x9')), '');
+  session.load(scenarioText('paper-9x9'));
   const snapshot = session.snapshot();
   assert.deepEqual(snapshot.agent, [0, 0]);
   assert.deepEqual(snapshot.adversaries, [[0, 6], [6, 0]]);
   assert.deepEqual(snapshot.collected, [false, false]);
   assert.equal(snapshot.status, 'ongoing');
   assert.equal(snapshot.t, 0);
+  assert.equal(snapshot.seed, '0');
   const scenario = JSON.parse(session.scenarioJson());
   assert.equal(scenario.size, 9);
   assert.equal(scenario.adversaries[0].territory.cells.length, 8);
 }));
 
 test('optimal play wins the clockwise 5x5 game with 294 in 8 steps', () => withSession((session) => {
-  assert.equal(session.load(scenarioText('paper-5x5')), '');
+  session.load(scenarioText('paper-5x5'));
   assert.equal(session.optimum().expected_return, 294);
-  while (session.snapshot().status === 'ongoing') assert.equal(session.step(-1), '');
+  while (session.snapshot().status === 'ongoing') session.step(-1);
   const end = session.snapshot();
   assert.equal(end.status, 'success');
   assert.equal(end.score, 294);
   assert.equal(end.t, 8);
-  assert.match(session.step(1), /the game is over/);
+  assert.throws(() => session.step(1), /the game is over/);
 }));
 
 test('bad scenarios and moves come back as the validator\'s messages', () => withSession((session) => {
-  assert.match(session.load('{"name": '), /^malformed JSON/);
+  assert.throws(() => session.load('{"name": '), { message: /^malformed JSON/ });
   const json = JSON.parse(scenarioText('paper-5x5'));
   json.rewards[0].cell = [4, 4];
-  assert.equal(session.load(JSON.stringify(json)), 'rewards[0].cell: (4, 4) is an exit');
-  assert.equal(session.load(scenarioText('paper-5x5')), '');
-  assert.equal(session.step(0), "action 'up' leaves the grid at (0, 0)");
-  assert.equal(session.step(7), 'action: must be -1 (the method\'s move) or 0-3');
-  assert.match(casevac.Session.validate('{"name": "x"}'), /size/);
-  assert.equal(casevac.Session.validate(scenarioText('ace')), '');
-  assert.equal(session.reset('x1'), 'seed: must be an integer 0..18446744073709551615');
+  assert.throws(() => session.load(JSON.stringify(json)), { message: 'rewards[0].cell: (4, 4) is an exit' });
+  session.load(scenarioText('paper-5x5'));
+  assert.throws(() => session.step(0), { message: "action 'up' leaves the grid at (0, 0)" });
+  assert.throws(() => session.step(7), { message: 'action: must be -1 (the method\'s move) or 0-3' });
+  assert.throws(() => unwrap(casevac.Session.validate('{"name": "x"}')), { message: /size/ });
+  assert.equal(unwrap(casevac.Session.validate(scenarioText('ace'))), null);
+  assert.throws(() => session.reset('-1'), { message: /^seed: must be an integer/ });
+  assert.throws(() => session.setAdversary('sideways'), { message: /^adversary: unknown movement 'sideways'/ });
 }));
 
-test('the same seed replays the same game', () => {
+test('the same seed replays the same game', async () => {
   const play = (seed) => withSession((session) => {
     session.load(scenarioText('ace'));
     session.setMethod('manual', { profile: 'reference', epochs: 1, observations: 0, phi: 0 });
     session.reset(String(seed));
     const moves = [2, 1, 2, 1, 2, 1, 2, 1];
-    for (const move of moves) session.step(move);
+    for (const move of moves) {
+      if (session.snapshot().status === 'ongoing') session.step(move);
+    }
     return JSON.stringify(session.snapshot());
   });
-  assert.equal(play(5), play(5));
-  assert.notEqual(play(5), play(6));
+  assert.equal(await play(5), await play(5));
+  assert.notEqual(await play(5), await play(6));
 });
 
-test('the registry: every method listed and available', () => {
-  const methods = casevac.Session.methods();
+test('the registry: every method listed with what it reads', () => {
+  const methods = unwrap(casevac.Session.methods());
   assert.deepEqual(methods.map((m) => m.name), ['tabular', 'dqn', 'online', 'optimum', 'manual']);
-  assert.deepEqual(methods.filter((m) => !m.available).map((m) => m.name), []);
-  assert.equal(methods.find((m) => m.name === 'online').usesObservations, true);
+  const online = methods.find((m) => m.name === 'online');
+  assert.equal(online.usesObservations, true);
+  assert.deepEqual(online.profiles, ['reference', 'paper']);
+  assert.equal(methods.find((m) => m.name === 'optimum').usesProfile, false);
+  assert.equal(methods.find((m) => m.name === 'manual').hasCli, false);
+  assert.ok(methods.every((m) => m.help.length > 0));
 });
 
 test('overlays: action values, forecast rows, visits; replications with unit seeds', () => withSession((session) => {
-  assert.equal(session.load(scenarioText('paper-5x5')), '');
+  session.load(scenarioText('paper-5x5'));
   const values = session.actionValues();
   assert.equal(values.values.length, 25);
   assert.equal(values.values[0][0], null);  // up from (0, 0) leaves the grid
@@ -82,21 +108,58 @@ test('overlays: action values, forecast rows, visits; replications with unit see
   assert.equal(forecast[0][7], 1);  // clockwise from (1, 1) to (1, 2)
   assert.deepEqual(session.plannedPath(), []);
   assert.deepEqual(session.transitions(), []);
-  assert.equal(session.step(-1), '');
+  session.step(-1);
   assert.equal(session.visits().reduce((a, b) => a + b, 0), 2);
   const unit = session.replicateNext();
   assert.equal(unit.seed, session.replicationSeed(0));
   assert.equal(unit.success, true);
   assert.equal(unit.reward, 294);
+  assert.equal(unit.outcome, 'success');
   assert.deepEqual(session.replicationSummary(), { replications: 1, successes: 1, mean_reward: 294, mean_regret: 0 });
 }));
 
+test('a summary without successes has no mean (null), as in the CLI', () => withSession((session) => {
+  session.load(scenarioText('paper-5x5'));
+  session.setMethod('tabular', { profile: 'reference', epochs: 1, observations: 8, phi: 1e5 });
+  session.replicateNext();
+  const summary = session.replicationSummary();
+  assert.equal(summary.successes, 0);
+  assert.equal(summary.mean_reward, null);
+  assert.equal(summary.mean_regret, null);
+}));
+
+test('the planner without a plan ends the shown game as the CLI does', () => withSession((session) => {
+  session.load(JSON.stringify({
+    name: 'short horizon', size: 3, start: [1, 0], exits: [[0, 0]],
+    rewards: [{ cell: [2, 2] }, { cell: [2, 0] }, { cell: [0, 2] }], adversaries: [],
+  }));
+  session.setMethod('online', { profile: 'reference', epochs: 1, observations: 8, phi: 1e5 });
+  while (session.snapshot().status === 'ongoing') session.step(-1);
+  const end = session.snapshot();
+  assert.equal(end.status, 'infeasible');
+  assert.match(end.message, /no plan reaches the destination/);
+  assert.equal(session.replicateNext().outcome, 'infeasible');
+}));
+
+test('online overlays: the plan and the estimated beside the true matrix', () => withSession((session) => {
+  session.load(scenarioText('paper-5x5'));
+  session.setMethod('online', { profile: 'reference', epochs: 1, observations: 8, phi: 1e5 });
+  session.step(-1);
+  const path = session.plannedPath();
+  assert.deepEqual(path[0], { t: 0, cell: [0, 0] });
+  const [view] = session.transitions();
+  assert.equal(view.territory.length, 8);
+  assert.equal(view.estimated.length, 8);
+  assert.deepEqual(view.estimated, view.truth);  // 8 clockwise moves visit every ring cell once
+}));
+
 test('DQN in WebAssembly: the reference network trains, stops at its first win, chooses right or down', () => withSession((session) => {
-  assert.equal(session.load(scenarioText('paper-5x5')), '');
-  assert.equal(session.setMethod('dqn', { profile: 'reference', epochs: 1000, observations: 8, phi: 1e5 }), '');
+  session.load(scenarioText('paper-5x5'));
+  session.setMethod('dqn', { profile: 'reference', epochs: 1000, observations: 8, phi: 1e5 });
   let trained = session.train(50);
   while (trained.epochsDone < trained.epochs) trained = session.train(50);
   assert.ok(trained.epochs < 1000, `the replication stops at its first win (${trained.epochs} epochs)`);
+  assert.ok(trained.episodes.every((e) => typeof e.status === 'string'));
   const values = session.actionValues();
   assert.equal(values.values.length, 25);
   assert.ok(values.greedy.every((a) => a === 1 || a === 2), `greedy moves ${values.greedy}`);

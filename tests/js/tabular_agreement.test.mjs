@@ -5,7 +5,7 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
 import path from 'node:path';
-import { assetsDir, loadCasevac, scenarioText } from './load_module.mjs';
+import { assetsDir, loadCasevac, newSession, scenarioText } from './load_module.mjs';
 
 const cli = process.env.CASEVAC_NATIVE_CLI;
 const casevac = await loadCasevac();
@@ -17,26 +17,25 @@ const settings = [
 ];
 
 for (const s of settings) {
-  test(`tabular ${s.scenario} ${s.adversary} ${s.profile} seed ${s.seed}: WebAssembly = CLI`, () => {
+  test(`tabular ${s.scenario} ${s.adversary} ${s.profile} seed ${s.seed}: WebAssembly = CLI`, async () => {
     const native = JSON.parse(execFileSync(cli, ['run', '--scenario', path.join(assetsDir, 'scenarios', `${s.scenario}.json`),
       '--method', 'tabular', '--profile', s.profile, '--adversary', s.adversary, '--epochs', String(s.epochs),
       '--seed', s.seed, '--json'], { encoding: 'utf8' }));
-    const session = new casevac.Session();
+    const session = await newSession(casevac);
     try {
-      assert.equal(session.load(scenarioText(s.scenario)), '');
-      assert.equal(session.setAdversary(s.adversary), '');
-      assert.equal(session.setMethod('tabular', { profile: s.profile, epochs: s.epochs, observations: 8, phi: 1e5 }), '');
-      assert.equal(session.reset(s.seed), '');
+      session.load(scenarioText(s.scenario));
+      session.setAdversary(s.adversary);
+      session.setMethod('tabular', { profile: s.profile, epochs: s.epochs, observations: 8, phi: 1e5 });
+      session.reset(s.seed);
       const counts = { wins: 0, captures: 0, truncations: 0, steps: 0 };
       for (;;) {
         const slice = session.train(17);
-        assert.equal(slice.error, undefined);
-        slice.status.forEach((status, i) => {
-          counts.wins += status === 'success';
-          counts.captures += status === 'captured';
-          counts.truncations += status === 'truncated';
-          counts.steps += slice.steps[i];
-        });
+        for (const episode of slice.episodes) {
+          counts.wins += episode.status === 'success';
+          counts.captures += episode.status === 'captured';
+          counts.truncations += episode.status === 'truncated';
+          counts.steps += episode.steps;
+        }
         if (slice.epochsDone === slice.epochs) break;
       }
       assert.deepEqual(counts, {

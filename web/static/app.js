@@ -171,7 +171,8 @@ function render() {
   const s = app.snapshot;
   const stopped = s.epochs && s.epochs < app.setting?.epochs ? ' (stopped at the first win)' : '';
   const training = s.epochs ? ` · trained ${s.epochsDone} of ${s.epochs} epochs${stopped}` : '';
-  $('status').textContent = `t = ${s.t} · score ${s.score} · ${s.status}${training}`;
+  const why = s.message ? ` (${s.message})` : '';
+  $('status').textContent = `t = ${s.t} · score ${s.score} · ${s.status}${why}${training}`;
   const notes = [];
   if (show.values && !app.overlays.actionValues) notes.push('This method has no action values.');
   if (show.forecast) notes.push(app.overlays.transitions?.length
@@ -234,10 +235,10 @@ async function train() {
   stop();
   setBusy(true, 'training...');
   let pendingFrame = false;
-  const reply = await call('train', { view: 'main' }, ({ episodes }) => {
-    charts.append(episodes);
-    $('progress').value = episodes.epochsDone / episodes.epochs;
-    $('progress-text').textContent = `epoch ${episodes.epochsDone} of ${episodes.epochs}`;
+  const reply = await call('train', { view: 'main' }, ({ slice }) => {
+    charts.append(slice);
+    $('progress').value = slice.epochsDone / slice.epochs;
+    $('progress-text').textContent = `epoch ${slice.epochsDone} of ${slice.epochs}`;
     if (!pendingFrame) {
       pendingFrame = true;
       requestAnimationFrame(() => { pendingFrame = false; charts.redraw(); });
@@ -416,12 +417,7 @@ function wire() {
 
 function fillMethods() {
   const select = $('method');
-  for (const m of app.methods) {
-    const option = new Option(m.available ? m.label : `${m.label} (not in this build)`, m.name);
-    option.disabled = !m.available;
-    if (!m.available) option.title = 'not in this build';
-    select.add(option);
-  }
+  for (const m of app.methods) select.add(new Option(m.label, m.name));
 }
 
 async function main() {

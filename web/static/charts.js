@@ -38,14 +38,14 @@ export class TrainingCharts {
     this.redraw();
   }
 
-  /// Appends a slice of episodes as the worker's train() reports it.
+  /// Appends a training slice as the worker's train() reports it ({episodes: [...]}).
   append(slice) {
     const d = this.data;
-    for (let i = 0; i < slice.epoch.length; ++i) {
-      d.epoch.push(slice.epoch[i] + 1);
-      d.score.push(slice.score[i]);
-      d.wins.push(slice.status[i] === 'success' ? 1 : 0);
-      d.epsilon.push(slice.epsilon[i]);
+    for (const episode of slice.episodes) {
+      d.epoch.push(episode.epoch + 1);
+      d.score.push(episode.score);
+      d.wins.push(episode.status === 'success' ? 1 : 0);
+      d.epsilon.push(episode.epsilon);
       const from = Math.max(0, d.score.length - kWindow);
       const last = d.score.slice(from);
       d.mean.push(last.reduce((a, b) => a + b, 0) / last.length);

@@ -15,10 +15,8 @@ export class Compare {
       const input = document.createElement('input');
       input.type = 'checkbox';
       input.value = m.name;
-      input.disabled = !m.available;
-      input.checked = m.available;
-      label.append(input, ` ${m.label}${m.available ? '' : ' (not in this build)'}`);
-      if (!m.available) label.title = 'not in this build';
+      input.checked = true;
+      label.append(input, ` ${m.label}`);
       box.append(label);
     }
     $('compare-start').addEventListener('click', () => this.prepare());
@@ -71,8 +69,8 @@ export class Compare {
       if (reply.error) { v.caption.textContent = `${v.label}: ${reply.error}`; continue; }
       v.scenario = reply.scenario;
       if (v.learns) {
-        await this.call('train', { view: v.view }, ({ episodes }) => {
-          v.caption.textContent = `${v.label}: training ${episodes.epochsDone}/${episodes.epochs}`;
+        await this.call('train', { view: v.view }, ({ slice }) => {
+          v.caption.textContent = `${v.label}: training ${slice.epochsDone}/${slice.epochs}`;
         });
         await this.call('newGame', { view: v.view });
       }

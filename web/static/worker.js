@@ -1,8 +1,10 @@
 // The WebAssembly module lives here, off the page's main thread. Messages: {id, cmd, args}; every
 // reply carries the same id: {id, progress} any number of times for long jobs (training,
-// replications), then {id, done: true, ...result}. 'cancel' stops the running long job at its next
-// slice. Commands run one at a time in arrival order. One Session per view ('main', 'side-0'...).
+// replications), then {id, done: true, ...result}, with {error} when the core refused (its
+// one-line message). 'cancel' stops the running long job at its next slice. Commands run one at a
+// time in arrival order. One Session per view ('main', 'side-0'...).
 import createCasevac from './casevac.mjs';
+import { sessionApi, unwrap } from './replies.mjs';
 
 const ready = createCasevac();
 let Module = null;
@@ -10,21 +12,30 @@ const sessions = new Map();
 let queue = Promise.resolve();
 let cancelled = false;
 
+/// The view's session, as an object whose methods return plain values or throw.
 function session(view = 'main') {
   let s = sessions.get(view);
   if (!s) {
-    s = new Module.Session();
+    s = sessionApi(new Module.Session());
     sessions.set(view, s);
   }
   return s;
 }
 
 const nextTurn = () => new Promise((resolve) => setTimeout(resolve, 0));
-const errorOrUndefined = (message) => message || undefined;
+
+/// fn()'s result, or {error} with the message it threw.
+function attempt(fn) {
+  try {
+    return fn();
+  } catch (error) {
+    return { error: error.message };
+  }
+}
 
 function overlays(s, steps) {
   return {
-    actionValues: s.actionValues(),
+    actionValues: attempt(() => s.actionValues()),
     forecast: s.forecast(steps),
     plannedPath: s.plannedPath(),
     transitions: s.transitions(),
@@ -34,23 +45,21 @@ function overlays(s, steps) {
 
 // The setting of a view: scenario JSON, adversary override, method and parameters, seed.
 function configure(s, { json, adversary, method, params, seed }) {
-  if (json !== undefined) {
-    const error = s.load(json);
-    if (error) return { error };
-  }
-  const error = s.setAdversary(adversary) || s.setMethod(method, params) || s.reset(String(seed));
-  if (error) return { error };
+  if (json !== undefined) s.load(json);
+  s.setAdversary(adversary);
+  s.setMethod(method, params);
+  s.reset(String(seed));
   return { scenario: JSON.parse(s.scenarioJson()), snapshot: s.snapshot() };
 }
 
 const commands = {
-  hello: () => ({ methods: Module.Session.methods() }),
-  validate: ({ json }) => ({ error: errorOrUndefined(Module.Session.validate(json)) }),
+  hello: () => ({ methods: unwrap(Module.Session.methods()) }),
+  validate: ({ json }) => attempt(() => (unwrap(Module.Session.validate(json)), {})),
   // A scenario file as the editor needs it (territories as explicit cells), or the error.
   normalize: ({ json }) => {
     const s = session('editor');
-    const error = s.load(json);
-    return error ? { error } : { json: s.scenarioJson() };
+    s.load(json);
+    return { json: s.scenarioJson() };
   },
   configure: (args) => configure(session(args.view), args),
   newGame: ({ view }) => {
@@ -59,7 +68,7 @@ const commands = {
   },
   step: ({ view, action }) => {
     const s = session(view);
-    return { error: errorOrUndefined(s.step(action)), snapshot: s.snapshot() };
+    return { ...attempt(() => (s.step(action), {})), snapshot: s.snapshot() };
   },
   // One lockstep tick of several views: each ongoing game plays its method's move.
   stepAll: ({ views }) => ({
@@ -71,31 +80,30 @@ const commands = {
   }),
   snapshot: ({ view }) => ({ snapshot: session(view).snapshot() }),
   overlays: ({ view, steps }) => overlays(session(view), steps),
-  optimum: ({ view }) => session(view).optimum(),
-  evaluation: ({ view }) => ({ evaluation: session(view).evaluation() }),
+  optimum: ({ view }) => attempt(() => session(view).optimum()),
+  evaluation: ({ view }) => ({ evaluation: attempt(() => session(view).evaluation()) }),
   replicationSeed: ({ view, index }) => ({ seed: session(view).replicationSeed(index) }),
-  networkJson: ({ view }) => session(view).networkJson(),
-  loadNetwork: ({ view, json }) => ({ error: errorOrUndefined(session(view).loadNetwork(json)) }),
+  networkJson: ({ view }) => ({ json: session(view).networkJson() }),
+  loadNetwork: ({ view, json }) => (session(view).loadNetwork(json), {}),
   dispose: ({ view }) => {
     sessions.get(view)?.delete();
     sessions.delete(view);
     return {};
   },
 
-  // Trains in slices of about 30 ms, reporting each slice's episodes.
+  // Trains in slices of about 30 ms, reporting each slice ({episodes, epochs, epochsDone}).
   async train({ view }, progress) {
     const s = session(view);
-    let slice = 1;
+    let size = 1;
     for (;;) {
       const started = performance.now();
-      const episodes = s.train(slice);
-      if (episodes.error) return { error: episodes.error };
-      progress({ episodes });
-      if (episodes.epochsDone >= episodes.epochs) return { epochsDone: episodes.epochsDone };
+      const slice = s.train(size);
+      progress({ slice });
+      if (slice.epochsDone >= slice.epochs) return { epochsDone: slice.epochsDone };
       const elapsed = performance.now() - started;
-      slice = elapsed < 15 ? Math.min(slice * 2, 4096) : elapsed > 60 ? Math.max(1, slice >> 1) : slice;
+      size = elapsed < 15 ? Math.min(size * 2, 4096) : elapsed > 60 ? Math.max(1, size >> 1) : size;
       await nextTurn();
-      if (cancelled) return { cancelled: true, epochsDone: episodes.epochsDone };
+      if (cancelled) return { cancelled: true, epochsDone: slice.epochsDone };
     }
   },
 
@@ -104,7 +112,6 @@ const commands = {
     const s = session(view);
     for (let i = 0; i < count; ++i) {
       const unit = s.replicateNext();
-      if (unit.error) return { error: unit.error };
       progress({ unit, summary: s.replicationSummary() });
       await nextTurn();
       if (cancelled) return { cancelled: true, summary: s.replicationSummary() };
@@ -124,7 +131,7 @@ async function run({ id, cmd, args }) {
     const reply = await handler(args ?? {}, (progress) => self.postMessage({ id, progress }));
     self.postMessage({ id, done: true, ...reply });
   } catch (error) {
-    self.postMessage({ id, done: true, error: `internal error in '${cmd}': ${error}` });
+    self.postMessage({ id, done: true, error: error.message });
   }
 }
 

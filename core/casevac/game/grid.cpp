@@ -22,13 +22,6 @@ std::string to_string(Cell cell) {
 
 std::string_view action_name(Action action) { return kActionNames[static_cast<int>(action)]; }
 
-std::optional<Action> parse_action(std::string_view name) {
-  for (Action a : kActions) {
-    if (action_name(a) == name) return a;
-  }
-  return std::nullopt;
-}
-
 int Grid::move(int index, Action action) const {
   const Cell from = cell(index);
   const Cell to{from.row + kRowDelta[static_cast<int>(action)],

@@ -10,7 +10,6 @@
 
 #include <array>
 #include <cstdint>
-#include <optional>
 #include <string>
 #include <string_view>
 
@@ -33,9 +32,6 @@ inline constexpr std::array<Action, kActionCount> kActions{Action::kUp, Action::
 
 /// "up", "right", "down" or "left".
 std::string_view action_name(Action action);
-
-/// The action named `name` ("up", "right", "down", "left"), if any.
-std::optional<Action> parse_action(std::string_view name);
 
 /// kActionCounts[mask]: the number of actions in a 4-bit action mask.
 inline constexpr std::array<int8_t, 16> kActionCounts{0, 1, 1, 2, 1, 2, 2, 3,

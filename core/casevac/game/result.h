@@ -7,6 +7,7 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <utility>
 #include <variant>
 
@@ -30,6 +31,10 @@ struct Error {
 inline Error invalid_input(std::string message) {
   return Error{ErrorCode::kInvalidInput, std::move(message)};
 }
+
+/// User text for a one-line message: in single quotes, control characters escaped (\n, \t,
+/// \xNN) and cut after 80 bytes ("...").
+std::string in_quotes(std::string_view text);
 
 /// The value of a `Result` that carries no payload.
 struct Ok {};

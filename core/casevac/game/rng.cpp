@@ -1,5 +1,8 @@
 #include "casevac/game/rng.h"
 
+#include <charconv>
+#include <cstdint>
+#include <string>
 #include <utility>
 
 #include "casevac/game/check.h"
@@ -47,6 +50,18 @@ void partial_shuffle(std::span<int> values, size_t count, Rng& rng) {
   for (size_t i = 0; i < count; ++i) {
     std::swap(values[i], values[i + static_cast<size_t>(rng.uniform_int(values.size() - i))]);
   }
+}
+
+Result<uint64_t> parse_seed(std::string_view text, std::string_view field) {
+  uint64_t seed = 0;
+  const char* end = text.data() + text.size();
+  const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string_view::npos;
+  const auto [stop, ec] = std::from_chars(text.data(), end, seed);
+  if (!digits || ec != std::errc() || stop != end) {
+    return invalid_input(std::string(field) + ": must be an integer 0.." + std::to_string(UINT64_MAX) +
+                         " (got " + in_quotes(text) + ")");
+  }
+  return seed;
 }
 
 }  // namespace casevac

@@ -13,11 +13,17 @@
 #include <string_view>
 
 #include "casevac/game/check.h"
+#include "casevac/game/result.h"
 
 namespace casevac {
 
 /// A 64-bit seed derived from `root` and a name (e.g. "adversary", "trial/3"); stable forever.
 uint64_t derive_seed(uint64_t root, std::string_view name);
+
+/// A seed as the CLI and the page take it: decimal digits only (no sign, space or other text),
+/// 0 .. 2^64 - 1. The error names `field`, e.g. "seed: must be an integer 0..18446744073709551615
+/// (got '-1')".
+Result<uint64_t> parse_seed(std::string_view text, std::string_view field = "seed");
 
 class Rng {
  public:

@@ -363,4 +363,25 @@ Result<Scenario> with_movement(const Scenario& scenario, Movement movement) {
   return make_scenario(std::move(spec));
 }
 
+Result<std::optional<Movement>> parse_adversary(std::string_view keyword) {
+  if (keyword == "scenario") return std::optional<Movement>();
+  if (const auto movement = parse_movement(keyword)) return std::optional<Movement>(*movement);
+  return invalid_input("adversary: unknown movement " + in_quotes(keyword) +
+                       " (expected scenario, clockwise, counterclockwise or random)");
+}
+
+Result<Scenario> with_adversary(const Scenario& scenario, std::optional<Movement> movement) {
+  if (!movement) return scenario;
+  return with_movement(scenario, *movement);
+}
+
+std::string movement_label(const Scenario& scenario) {
+  std::string label;
+  for (int k = 0; k < scenario.adversary_count(); ++k) {
+    const std::string name(movement_name(scenario.patrol(k).movement()));
+    if (label.find(name) == std::string::npos) label += (label.empty() ? "" : "+") + name;
+  }
+  return label.empty() ? "none" : label;
+}
+
 }  // namespace casevac

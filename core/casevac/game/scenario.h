@@ -173,4 +173,16 @@ int shortest_route(const Scenario& scenario);
 /// The same scenario with every adversary's movement replaced by `movement`.
 Result<Scenario> with_movement(const Scenario& scenario, Movement movement);
 
+/// The adversary keyword of the CLI's --adversary and the page: "scenario" (nullopt: each
+/// adversary keeps its own movement) or a movement name; anything else is an error naming the
+/// accepted words.
+Result<std::optional<Movement>> parse_adversary(std::string_view keyword);
+
+/// The scenario as played under an adversary keyword's choice (nullopt: unchanged).
+Result<Scenario> with_adversary(const Scenario& scenario, std::optional<Movement> movement);
+
+/// The adversaries' movement as outputs label a game: the movement they share, the different
+/// ones joined by '+' in adversary order ("clockwise+random"), "none" without adversaries.
+std::string movement_label(const Scenario& scenario);
+
 }  // namespace casevac

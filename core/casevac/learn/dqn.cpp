@@ -285,15 +285,15 @@ DqnTraining::DqnTraining(const Scenario& scenario, const DqnConfig& config, uint
       config_(config),
       agent_(scenario, config, seed),
       adversary_rng_(Rng::stream(seed, "adversary")),
-      unused_method_rng_(Rng::stream(seed, "method")),
       start_(initial_state(scenario)),
       finished_(config.epochs == 0) {}
 
 State DqnTraining::run_epoch(const StepObserver& on_step) {
   CASEVAC_ASSERT(!finished_);
-  const State final_state = play_episode_from(*scenario_, config_.rules, start_, agent_,
-                                              adversary_rng_, unused_method_rng_, on_step)
-                                .final_state;
+  Rng no_draws;  // the agent draws from its own streams, never from the loop's method stream
+  const State final_state =
+      play_episode_from(*scenario_, config_.rules, start_, agent_, adversary_rng_, no_draws, on_step)
+          .final_state;
   DqnReplication& r = replication_;
   ++r.epochs;
   r.steps += final_state.t;
@@ -328,20 +328,6 @@ Result<DqnReplication> run_dqn_replication(const Scenario& scenario, const DqnCo
   DqnReplication replication = training.replication();
   replication.network = training.agent().network();
   return replication;
-}
-
-DqnSummary summarize_dqn(std::span<const DqnReplication> replications, double optimum) {
-  DqnSummary summary;
-  summary.replications = static_cast<int>(replications.size());
-  double total = 0;
-  for (const DqnReplication& r : replications) {
-    if (!r.success) continue;
-    ++summary.successes;
-    total += r.best_total_reward;
-  }
-  summary.average_reward = summary.successes > 0 ? total / summary.successes : 0.0;
-  summary.average_regret = optimum - summary.average_reward;
-  return summary;
 }
 
 }  // namespace casevac

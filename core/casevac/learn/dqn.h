@@ -26,7 +26,6 @@
 
 #include <cstdint>
 #include <functional>
-#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -235,7 +234,6 @@ class DqnTraining {
   DqnConfig config_;
   DqnAgent agent_;
   Rng adversary_rng_;
-  Rng unused_method_rng_;  ///< the agent draws from its own streams
   State start_;
   DqnReplication replication_;
   bool finished_ = false;
@@ -245,17 +243,5 @@ class DqnTraining {
 /// "adversary" of `seed`. Fails only on an invalid config.
 Result<DqnReplication> run_dqn_replication(const Scenario& scenario, const DqnConfig& config,
                                            uint64_t seed, const DqnEpochObserver& on_epoch = {});
-
-/// A table column as the paper reports it (spec 4.5, D7).
-struct DqnSummary {
-  int replications = 0;
-  int successes = 0;
-  double average_reward = 0;  ///< mean best_total_reward over successful replications (0 if none)
-  double average_regret = 0;  ///< optimum - average_reward
-};
-
-/// The paper's metrics; `optimum` is the deterministic game's (294 on 5x5, 475 on 9x9), which the
-/// paper uses for the random columns too.
-DqnSummary summarize_dqn(std::span<const DqnReplication> replications, double optimum);
 
 }  // namespace casevac

@@ -193,6 +193,11 @@ std::string_view replication_outcome_name(ReplicationOutcome outcome) {
   return kNames[static_cast<int>(outcome)];
 }
 
+ReplicationOutcome no_plan_outcome(const Plan& plan) {
+  return plan.stats.status == SolveStatus::kInfeasible ? ReplicationOutcome::kInfeasible
+                                                       : ReplicationOutcome::kSolverError;
+}
+
 namespace {
 
 Result<Ok> check_estimate(const Scenario& scenario, const TransitionEstimate& estimate) {
@@ -251,9 +256,7 @@ Result<Replication> run_online_replication(const Scenario& scenario, const Onlin
     const Plan plan = planner.plan(state);
     replication.solves.push_back(plan.stats);
     if (!plan.action) {
-      replication.outcome = plan.stats.status == SolveStatus::kInfeasible
-                                ? ReplicationOutcome::kInfeasible
-                                : ReplicationOutcome::kSolverError;
+      replication.outcome = no_plan_outcome(plan);
       replication.message = plan.message;
       break;
     }

@@ -252,7 +252,8 @@ class OnlinePlanner final : public Method {
 
   /// Builds and solves the model of `state` and reads its first move.
   Plan plan(const State& state);
-  /// plan(state)'s move; without one (check last_plan()), the lowest legal action.
+  /// plan(state)'s move; without one, the lowest legal action (the front ends do not play it:
+  /// they end the game with no_plan_outcome, as run_online_replication does).
   Action act(const State& state, Rng& rng) override;
   /// Counts the adversaries' moves when the config refreshes the estimate.
   void observe(const State& before, Action action, const StepResult& result) override;
@@ -290,6 +291,10 @@ enum class ReplicationOutcome : uint8_t {
 
 /// "success", "captured", "failed", "truncated", "infeasible" or "solver_error".
 std::string_view replication_outcome_name(ReplicationOutcome outcome);
+
+/// How a game ends when the planner has no move (`plan.action` is empty): kInfeasible when the
+/// step's model has no solution, else kSolverError.
+ReplicationOutcome no_plan_outcome(const Plan& plan);
 
 struct Replication {
   ReplicationOutcome outcome = ReplicationOutcome::kSolverError;

@@ -1,0 +1,213 @@
+// The online planner as the front ends use it: it watches the adversaries for k steps, then
+// plans every move with GLPK. A shown game estimates from the trial seed's "observation" stream
+// (or the shared estimate's seed), as `casevac run --method online --seed S` does; the overlays
+// show the planner's estimate, forecast and plan. When the planner finds no plan, the shown game
+// ends as the unit would ("infeasible" or "solver_error"), never with a substitute move.
+#include <algorithm>
+#include <bit>
+#include <map>
+
+#include "casevac/plan/online.h"
+#include "casevac/session/json_forms.h"
+#include "casevac/session/session_method.h"
+
+namespace casevac {
+namespace {
+
+using nlohmann::json;
+
+std::string_view formulation_name(OnlineFormulation f) {
+  return f == OnlineFormulation::kLegByLeg ? "leg_by_leg" : "whole_route";
+}
+
+json to_json(const OnlineConfig& c) {
+  return {{"formulation", formulation_name(c.formulation)},
+          {"phi", c.phi},
+          {"planning_reward", optional_json(c.planning_reward)},
+          {"time_offset", c.time_offset},
+          {"horizon_rule", c.horizon_rule == HorizonRule::kAbsolute ? "absolute" : "relative"},
+          {"horizon", c.horizon},
+          {"observations", c.observations},
+          {"observed", c.observed == ObservedAdversaries::kFirstForAll ? "first_for_all" : "each"},
+          {"refresh_estimate", c.refresh_estimate},
+          {"early_exit", early_exit_name(c.early_exit)},
+          {"step_cap", optional_json(c.step_cap)},
+          {"prune", c.prune},
+          {"prune_by_bound", c.prune_by_bound}};
+}
+
+json to_json(const PlanStats& s) {
+  return {{"status", solve_status_name(s.status)}, {"rows", s.rows},
+          {"columns", s.columns},                  {"nonzeros", s.nonzeros},
+          {"nodes", s.nodes},                      {"seconds", s.seconds},
+          {"objective", finite_or_null(s.objective)}, {"solves", s.solves}};
+}
+
+// A game: outcome, reward, steps, moves (as letters u/r/d/l), counts of the solve statuses and
+// the solve statistics summed over the game.
+json to_json(const Replication& r, const Scenario& scenario) {
+  std::string moves;
+  for (Action a : r.moves) moves += action_name(a).front();
+  json statuses = json::object();
+  double seconds = 0;
+  double max_seconds = 0;
+  int64_t nodes = 0;
+  int max_columns = 0;
+  for (const PlanStats& s : r.solves) {
+    statuses[std::string(solve_status_name(s.status))] =
+        statuses.value(std::string(solve_status_name(s.status)), 0) + 1;
+    seconds += s.seconds;
+    max_seconds = std::max(max_seconds, s.seconds);
+    nodes += s.nodes;
+    max_columns = std::max(max_columns, s.columns);
+  }
+  return {{"outcome", replication_outcome_name(r.outcome)},
+          {"total_reward", r.total_reward},
+          {"steps", r.steps},
+          {"collected", std::popcount(r.final_state.collected)},
+          {"early_exit", r.outcome == ReplicationOutcome::kSuccess &&
+                             r.final_state.collected != scenario.all_rewards()},
+          {"moves", moves},
+          {"solve_statuses", statuses},
+          {"solve_seconds", seconds},
+          {"max_solve_seconds", max_seconds},
+          {"nodes", nodes},
+          {"max_columns", max_columns},
+          {"message", r.message}};
+}
+
+std::vector<std::vector<double>> rows(const TransitionMatrix& matrix) {
+  std::vector<std::vector<double>> out(matrix.size);
+  for (int from = 0; from < matrix.size; ++from) {
+    for (int to = 0; to < matrix.size; ++to) out[from].push_back(matrix.at(from, to));
+  }
+  return out;
+}
+
+class OnlineSessionMethod final : public SessionMethod {
+ public:
+  OnlineSessionMethod(const Scenario& scenario, const OnlineConfig& config,
+                      std::optional<TransitionEstimate> shared, std::optional<uint64_t> shared_seed,
+                      TransitionEstimate shown)
+      : SessionMethod(scenario),
+        config_(config),
+        rules_(online_rules(scenario, config)),
+        shared_(std::move(shared)),
+        shared_seed_(shared_seed),
+        estimate_(std::move(shown)),
+        exact_(std::make_unique<ExactOptimum>(scenario, uncapped(rules_))) {}
+
+  const Rules& rules() const override { return rules_; }
+  std::string config_json() const override { return dump(to_json(config_)); }
+  Result<std::optional<double>> unit_optimum() const override { return exact_->expected_return(); }
+
+  // One game, with the shared estimate or one from its own seed.
+  Result<UnitOutcome> run_unit(uint64_t seed, const UnitHooks& hooks) const override {
+    ModelObserver observer;
+    if (hooks.model) {
+      observer = [&hooks, models = std::map<int, int>()](const State& state,
+                                                          const OnlineModel& model) mutable {
+        hooks.model(state.t, ++models[state.t], model.mip);
+      };
+    }
+    CASEVAC_TRY(const Replication game,
+                run_online_replication(scenario(), config_, shared_, seed, observer));
+    if (hooks.trace) {
+      for (std::size_t i = 0; i < game.solves.size(); ++i) {
+        json line = {{"t", i}, {"solve", to_json(game.solves[i])}};
+        if (i < game.moves.size()) line["action"] = action_name(game.moves[i]);
+        hooks.trace(dump(line));
+      }
+    }
+    CASEVAC_TRY(const std::optional<double> optimum, exact_->expected_return());
+    UnitOutcome unit;
+    unit.seed = seed;
+    unit.success = game.outcome == ReplicationOutcome::kSuccess;
+    unit.reward = game.total_reward;
+    unit.optimum = optimum;
+    unit.steps = game.steps;
+    unit.outcome = std::string(replication_outcome_name(game.outcome));
+    const json record = to_json(game, scenario());
+    unit.record = dump(record);
+    unit.report = dump({{"config", to_json(config_)},
+                        {"estimate", shared_seed_ ? "seed " + std::to_string(*shared_seed_)
+                                                  : std::string("from the game's seed")},
+                        {"game", record}});
+    return unit;
+  }
+
+  Method* player() override { return planner_.get(); }
+  void new_game() override {
+    planner_ = std::make_unique<OnlinePlanner>(scenario(), config_, estimate_);
+  }
+  MethodMove next_move(const State& state, Rng& /*method_rng*/) override {
+    const Plan plan = planner_->plan(state);
+    if (plan.action) return {plan.action, "", ""};
+    return {std::nullopt, std::string(replication_outcome_name(no_plan_outcome(plan))), plan.message};
+  }
+
+  std::vector<double> forecast(const State& state, int steps) const override {
+    return forecast_risk(scenario(), current_estimate(), state.adversaries, steps);
+  }
+
+  std::vector<PlannedStep> planned_path() const override {
+    std::vector<PlannedStep> path;
+    if (!planner_) return path;
+    for (const auto& [t, cell] : planner_->last_plan().path) {
+      path.push_back({t, scenario().grid().cell(cell)});
+    }
+    return path;
+  }
+
+  std::vector<TransitionView> transitions() const override {
+    const TransitionEstimate& estimate = current_estimate();
+    std::vector<TransitionView> views;
+    for (int k = 0; k < scenario().adversary_count(); ++k) {
+      const Patrol& patrol = scenario().patrol(k);
+      double seen = 0;
+      for (double count : estimate.counts[k].weights) seen += count;
+      TransitionView view{{}, rows(estimate.matrix(k)), rows(exact_transitions(patrol)),
+                          static_cast<int>(seen)};
+      for (int cell : patrol.territory()) view.territory.push_back(scenario().grid().cell(cell));
+      views.push_back(std::move(view));
+    }
+    return views;
+  }
+
+ private:
+  const TransitionEstimate& current_estimate() const {
+    return planner_ ? planner_->estimate() : estimate_;
+  }
+
+  OnlineConfig config_;
+  Rules rules_;
+  std::optional<TransitionEstimate> shared_;  ///< every unit's, when a seed was given
+  std::optional<uint64_t> shared_seed_;
+  TransitionEstimate estimate_;  ///< the shown games'
+  std::unique_ptr<ExactOptimum> exact_;
+  std::unique_ptr<OnlinePlanner> planner_;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<SessionMethod>> make_online_method(const MethodContext& c) {
+  OnlineConfig config = online_config(c.params.profile, c.scenario);
+  if (c.params.observations) config.observations = *c.params.observations;
+  if (c.params.phi) config.phi = *c.params.phi;
+  CASEVAC_CHECK_OK(check_online_config(config));
+  std::optional<TransitionEstimate> shared;
+  if (c.params.estimate_seed) {
+    CASEVAC_TRY(shared, estimate_transitions(c.scenario, config.observations, config.observed,
+                                             *c.params.estimate_seed));
+  }
+  TransitionEstimate shown;
+  if (shared) {
+    shown = *shared;
+  } else {
+    CASEVAC_TRY(shown, estimate_transitions(c.scenario, config.observations, config.observed, c.seed));
+  }
+  return std::unique_ptr<SessionMethod>(std::make_unique<OnlineSessionMethod>(
+      c.scenario, config, std::move(shared), c.params.estimate_seed, std::move(shown)));
+}
+
+}  // namespace casevac

@@ -1,0 +1,84 @@
+// The method registry: the one place that names every method and its profiles, says which
+// parameters each reads and which extras it offers, explains it, and builds it. `casevac run`,
+// `casevac replicate`, the web page and the tests all construct methods here, so no front end
+// names a concrete method type (OpenSpiel's registry, as one table).
+//
+// Adding a method: write its adaptor, a SessionMethod in session/<name>_method.cpp with a
+// factory, and add its entry to the table in registry.cpp. Adding a profile to a method: add the
+// name to `Profile` (game/profile.h) once, give the method's config function its case, and list
+// it in the method's entry. No front end changes: their flags, menus and checks come from here.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "casevac/game/profile.h"
+#include "casevac/session/session_method.h"
+
+namespace casevac {
+
+/// A parameter a method may read (MethodParams' fields; `casevac run --<name>`).
+enum class Param : uint8_t {
+  kEpochs = 1,
+  kObservations = 2,
+  kPhi = 4,
+  kEstimateSeed = 8,
+  kAllEpochs = 16,
+};
+
+/// An extra a method's units offer (UnitHooks; `casevac run --<name>`).
+enum class Hook : uint8_t {
+  kTrace = 1,
+  kSaveModel = 2,
+  kDumpLp = 4,
+};
+
+/// A parameter's or hook's name (the CLI flag without "--") and help.
+struct OptionInfo {
+  std::string_view name;
+  std::string_view help;
+};
+
+/// "epochs", "observations", "phi", "estimate-seed" or "all-epochs", with its help.
+OptionInfo param_info(Param param);
+/// "trace", "save-model" or "dump-lp", with its help.
+OptionInfo hook_info(Hook hook);
+
+struct MethodEntry {
+  std::string_view name;   ///< as `casevac run --method` takes it
+  std::string_view label;  ///< for menus
+  std::string_view help;   ///< one paragraph: what the method does and what a unit is
+  std::span<const Profile> profiles;  ///< empty: the method has no profiles
+  uint8_t params = 0;                 ///< Param bits it reads
+  uint8_t hooks = 0;                  ///< Hook bits its units offer
+  bool learns = false;                ///< has a training phase (epochs)
+  bool has_cli = true;                ///< `casevac run --method NAME` plays it
+  MethodFactory create = nullptr;
+
+  bool uses(Param param) const { return (params & static_cast<uint8_t>(param)) != 0; }
+  bool offers(Hook hook) const { return (hooks & static_cast<uint8_t>(hook)) != 0; }
+  bool has_profile(Profile profile) const;
+  /// The profile a front end uses when none is chosen (the first listed).
+  Profile default_profile() const { return profiles.empty() ? Profile::kReference : profiles[0]; }
+};
+
+/// Every method, in menu order.
+std::span<const MethodEntry> method_registry();
+
+/// The entry named `name`; the error lists the names there are.
+Result<const MethodEntry*> find_method(std::string_view name);
+
+/// The names of the methods that read `param` (or offer `hook`), e.g. "tabular or dqn".
+std::string methods_using(Param param);
+std::string methods_offering(Hook hook);
+
+/// The parameters' ranges, and the profile against the entry (errors name the field).
+Result<Ok> check_params(const MethodEntry& entry, const MethodParams& params);
+
+/// The method of `entry` for the context (check_params, then the factory).
+Result<std::unique_ptr<SessionMethod>> make_method(const MethodEntry& entry,
+                                                   const MethodContext& context);
+
+}  // namespace casevac

@@ -1,0 +1,67 @@
+#include "casevac/session/session_method.h"
+
+#include "casevac/plan/online.h"
+
+namespace casevac {
+
+Rules uncapped(Rules rules) {
+  rules.step_cap.reset();
+  return rules;
+}
+
+Result<Ok> ExactOptimum::ensure() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (solution_) return Ok{};
+  if (error_) return *error_;
+  auto model = ExactModel::build(*scenario_, rules_);
+  if (!model) {
+    error_ = model.error();
+    return *error_;
+  }
+  auto solution = solve_optimum(*model);
+  if (!solution) {
+    error_ = solution.error();
+    return *error_;
+  }
+  model_ = std::make_unique<ExactModel>(std::move(model).value());
+  solution_ = std::make_unique<ExactSolution>(std::move(solution).value());
+  return Ok{};
+}
+
+Result<std::optional<double>> ExactOptimum::expected_return() {
+  auto ready = ensure();
+  if (!ready) {
+    if (ready.error().code == ErrorCode::kLimitExceeded) return std::optional<double>();
+    return ready.error();
+  }
+  return std::optional<double>(solution_->expected_return);
+}
+
+TrainingEpisode SessionMethod::train_epoch(const StepObserver& /*on_step*/) {
+  CASEVAC_ASSERT(false && "train_epoch on a method without training");
+  return {};
+}
+
+MethodMove SessionMethod::next_move(const State& state, Rng& method_rng) {
+  Method* method = player();
+  CASEVAC_ASSERT(method != nullptr);
+  return {method->act(state, method_rng), "", ""};
+}
+
+Result<std::optional<ActionValues>> SessionMethod::action_values(const State& /*state*/) {
+  return std::optional<ActionValues>();
+}
+
+std::vector<double> SessionMethod::forecast(const State& state, int steps) const {
+  return forecast_risk(scenario(), exact_estimate(scenario()), state.adversaries, steps);
+}
+
+Result<std::string> SessionMethod::network_json() const {
+  return invalid_input("network: only the DQN has a network");
+}
+
+Result<Ok> SessionMethod::load_network(std::string_view /*json*/) {
+  return invalid_input("network: only the DQN has a network");
+}
+
+}  // namespace casevac

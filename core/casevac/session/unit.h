@@ -1,0 +1,46 @@
+// One unit of a method, and the summary of many: the vocabulary every front end reports in.
+//
+// A unit is what `casevac run` plays once, what a table column replicates and what the page's
+// Replications panel counts: a tabular trial (trained, then its greedy policy scored exactly), a
+// DQN replication (as Tables 2 and 6 count it) or a planner's game. Whatever the method, a unit
+// says whether it succeeded, how it ended, its return, the exact optimum of its game and its
+// environment steps; the method's own record of it travels beside as JSON.
+//
+// The one summary rule (spec 5.6, D7): reward and regret are averaged over the successful units
+// only, and over none they have no value (nullopt, which every front end prints as "-" or null).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+
+namespace casevac {
+
+struct UnitOutcome {
+  uint64_t seed = 0;  ///< `casevac run --seed` of this unit
+  bool success = false;
+  /// How it ended: "success" or "failure" (a trial, a replication), or the game's end
+  /// ("captured", "truncated", "infeasible", "solver_error", ...).
+  std::string outcome;
+  /// The game's score (planners), the greedy policy's expected return (tabular; none when the
+  /// policy may run forever, or no exact model) or the best game's return (DQN).
+  std::optional<double> reward;
+  /// The exact optimum of the unit's game (none when its exact model is too large to build).
+  std::optional<double> optimum;
+  int64_t steps = 0;  ///< environment steps (a trial or replication: over all its games)
+  std::string record;  ///< the method's record of the unit, a JSON object (units.jsonl "outcome")
+  std::string report;  ///< the fields `casevac run --json` prints for it, a JSON object
+};
+
+struct UnitSummary {
+  int units = 0;
+  int successes = 0;
+  std::optional<double> mean_reward;  ///< over the successful units with a reward
+  std::optional<double> mean_regret;  ///< optimum - reward over those with an optimum too
+};
+
+/// Successes, mean reward and mean regret of `units`, by the rule above.
+UnitSummary summarize_units(std::span<const UnitOutcome> units);
+
+}  // namespace casevac
