@@ -111,7 +111,7 @@ int run_replicate(const ReplicateOptions& options) {
   settings.estimate = options.estimate;
   auto plan = make_plan(request.tables, request.profiles, settings);
   if (!plan) return fail(plan.error());
-  RunOptions run;
+  RunnerOptions run;
   run.jobs = options.jobs;
   run.shard = *shard;
   run.out_dir = options.out;

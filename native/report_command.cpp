@@ -22,7 +22,7 @@ int fail(const char* command, const Error& error) {
 }
 
 // Summarises `records` of `plan`, writes DIR/report.{md,html} and prints the tables.
-int report_to(const char* command, const std::string& dir, const Plan& plan,
+int report_to(const char* command, const std::string& dir, const ReplicationPlan& plan,
               const std::vector<UnitRecord>& records, const json& manifest) {
   auto summaries = summarize_plan(plan, records);
   if (!summaries) return fail(command, summaries.error());

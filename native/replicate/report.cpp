@@ -69,7 +69,7 @@ const char* const kIntervalNote =
 
 }  // namespace
 
-Result<std::vector<TableSummary>> summarize_plan(const Plan& plan,
+Result<std::vector<TableSummary>> summarize_plan(const ReplicationPlan& plan,
                                                  const std::vector<UnitRecord>& records) {
   CASEVAC_TRY(const Published published, Published::load(assets_dir() + "/paper-results.json"));
   const auto grouped = records_by_column(plan, records);

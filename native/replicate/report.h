@@ -14,7 +14,7 @@
 namespace casevac::cli {
 
 /// Every planned table summarised from `records` beside assets/paper-results.json.
-Result<std::vector<TableSummary>> summarize_plan(const Plan& plan,
+Result<std::vector<TableSummary>> summarize_plan(const ReplicationPlan& plan,
                                                  const std::vector<UnitRecord>& records);
 
 std::string report_markdown(const std::vector<TableSummary>& summaries,
@@ -28,7 +28,7 @@ std::string chart_svg(const Chart& chart);
 /// A replication directory: its manifest, the plan it describes and its finished units.
 struct LoadedRun {
   nlohmann::json manifest;
-  Plan plan;
+  ReplicationPlan plan;
   std::vector<UnitRecord> records;
   std::size_t skipped_lines = 0;
 };

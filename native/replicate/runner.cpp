@@ -38,7 +38,7 @@ Result<UnitRecord> record_from_json(const json& j) {
 
 class Progress {
  public:
-  Progress(const Plan& plan, std::size_t total, ProgressStyle style)
+  Progress(const ReplicationPlan& plan, std::size_t total, ProgressStyle style)
       : plan_(&plan), total_(total), style_(style), start_(std::chrono::steady_clock::now()) {}
 
   void finished(const PlannedUnit& unit, double seconds) {
@@ -73,7 +73,7 @@ class Progress {
     return buffer;
   }
 
-  const Plan* plan_;
+  const ReplicationPlan* plan_;
   std::size_t total_;
   ProgressStyle style_;
   std::size_t done_ = 0;
@@ -83,7 +83,7 @@ class Progress {
 };
 
 // Checks out_dir: empty/new, or a run of the same identity (then returns its units).
-Result<std::vector<UnitRecord>> prepare_out_dir(const RunOptions& options, std::size_t& skipped) {
+Result<std::vector<UnitRecord>> prepare_out_dir(const RunnerOptions& options, std::size_t& skipped) {
   const fs::path dir(options.out_dir);
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -170,9 +170,9 @@ Result<Shard> parse_shard(const std::string& text) {
   return invalid_input("--shard: expected K/N with 0 <= K < N (got '" + text + "')");
 }
 
-Result<Plan> make_plan(const std::vector<int>& tables, const std::vector<Profile>& profiles,
+Result<ReplicationPlan> make_plan(const std::vector<int>& tables, const std::vector<Profile>& profiles,
                        const ReplicateSettings& settings) {
-  Plan plan;
+  ReplicationPlan plan;
   for (int number : tables) {
     const TableDefinition* definition = nullptr;
     for (const TableDefinition& d : table_definitions()) {
@@ -208,7 +208,7 @@ Result<Plan> make_plan(const std::vector<int>& tables, const std::vector<Profile
   return plan;
 }
 
-Result<RunOutcome> run_plan(const Plan& plan, const RunOptions& options) {
+Result<RunOutcome> run_plan(const ReplicationPlan& plan, const RunnerOptions& options) {
   RunOutcome outcome;
   std::map<std::string, UnitRecord> finished;
   std::string units_path;
@@ -285,7 +285,7 @@ Result<RunOutcome> run_plan(const Plan& plan, const RunOptions& options) {
 }
 
 std::vector<std::vector<std::vector<UnitRecord>>> records_by_column(
-    const Plan& plan, const std::vector<UnitRecord>& records) {
+    const ReplicationPlan& plan, const std::vector<UnitRecord>& records) {
   std::map<std::string, const UnitRecord*> by_name;
   for (const UnitRecord& r : records) by_name.emplace(r.name, &r);
   std::vector<std::vector<std::vector<UnitRecord>>> grouped(plan.tables.size());

@@ -28,13 +28,13 @@ struct PlannedUnit {
   std::size_t global_index = 0;
 };
 
-struct Plan {
+struct ReplicationPlan {
   std::vector<PlannedTable> tables;
   std::vector<PlannedUnit> units;
 };
 
 /// Builds the columns of `tables` for every profile in `profiles` and lists their units.
-Result<Plan> make_plan(const std::vector<int>& tables, const std::vector<Profile>& profiles,
+Result<ReplicationPlan> make_plan(const std::vector<int>& tables, const std::vector<Profile>& profiles,
                        const ReplicateSettings& settings);
 
 struct Shard {
@@ -47,7 +47,7 @@ Result<Shard> parse_shard(const std::string& text);
 
 enum class ProgressStyle { kNone, kLines, kBar };
 
-struct RunOptions {
+struct RunnerOptions {
   int jobs = 1;
   Shard shard;
   std::string out_dir;   ///< "" keeps everything in memory
@@ -68,11 +68,11 @@ struct RunOutcome {
 std::atomic<bool>& interrupt_flag();
 
 /// Runs the plan's units of `options.shard` (resuming from out_dir/units.jsonl).
-Result<RunOutcome> run_plan(const Plan& plan, const RunOptions& options);
+Result<RunOutcome> run_plan(const ReplicationPlan& plan, const RunnerOptions& options);
 
 /// The records of each planned table's columns, from `records` (any order).
 std::vector<std::vector<std::vector<UnitRecord>>> records_by_column(
-    const Plan& plan, const std::vector<UnitRecord>& records);
+    const ReplicationPlan& plan, const std::vector<UnitRecord>& records);
 
 /// Reads a units.jsonl file; corrupt lines are counted (or, with strict, an error naming them).
 Result<std::vector<UnitRecord>> read_units(const std::string& path, bool strict,
