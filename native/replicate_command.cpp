@@ -1,11 +1,13 @@
 // `casevac replicate`: the paper's tables, ours beside the published figures.
 #include <unistd.h>
 
+#include <algorithm>
 #include <csignal>
 #include <iostream>
 #include <memory>
 #include <sstream>
 
+#include "casevac/game/rng.h"
 #include "cli_support.h"
 #include "commands.h"
 #include "replicate/manifest.h"
@@ -22,7 +24,7 @@ struct ReplicateOptions {
   std::string out;
   std::optional<int> trials;
   std::optional<int> reps;
-  uint64_t seed = 1;
+  std::string seed = "1";
   int jobs = 1;
   bool quick = false;
   bool json = false;
@@ -47,16 +49,33 @@ Result<std::vector<int>> parse_tables(const std::string& text) {
       return invalid_input("--tables: unknown table '" + item + "' (the paper has tables 1-8; " +
                            "give a comma list or all)");
     }
-    tables.push_back(std::stoi(item));
+    if (std::find(tables.begin(), tables.end(), std::stoi(item)) == tables.end()) {
+      tables.push_back(std::stoi(item));  // a table listed twice is one table
+    }
   }
   if (tables.empty()) return invalid_input("--tables: must not be empty");
   return tables;
 }
 
+// A comma list of profile names, "both" (reference and paper) or "all"; each profile once.
 Result<std::vector<Profile>> parse_profiles(const std::string& text) {
   if (text == "both") return std::vector<Profile>{Profile::kReference, Profile::kPaper};
-  if (const auto profile = parse_profile(text)) return std::vector<Profile>{*profile};
-  return invalid_input("--profile: must be reference, paper or both (got '" + text + "')");
+  if (text == "all") return std::vector<Profile>{Profile::kReference, Profile::kPaper, Profile::kImproved};
+  std::vector<Profile> profiles;
+  std::stringstream stream(text);
+  std::string item;
+  while (std::getline(stream, item, ',')) {
+    const auto profile = parse_profile(item);
+    if (!profile) {
+      return invalid_input("--profile: unknown profile " + in_quotes(item) + " (expected " +
+                           profile_names() + ", a comma list of them, both or all)");
+    }
+    if (std::find(profiles.begin(), profiles.end(), *profile) == profiles.end()) {
+      profiles.push_back(*profile);
+    }
+  }
+  if (profiles.empty()) return invalid_input("--profile: must not be empty");
+  return profiles;
 }
 
 Result<std::vector<int>> parse_observations(const std::string& text) {
@@ -92,6 +111,8 @@ int run_replicate(const ReplicateOptions& options) {
   if (!profiles) return fail(profiles.error());
   auto observations = parse_observations(options.observations);
   if (!observations) return fail(observations.error());
+  auto seed = parse_seed(options.seed, "--seed");
+  if (!seed) return fail(seed.error());
   auto shard = parse_shard(options.shard);
   if (!shard) return fail(shard.error());
   if (options.estimate != "per-run" && options.estimate != "per-replication") {
@@ -103,7 +124,7 @@ int run_replicate(const ReplicateOptions& options) {
   request.profiles = *profiles;
   request.shard = *shard;
   ReplicateSettings& settings = request.settings;
-  settings.seed = options.seed;
+  settings.seed = *seed;
   settings.trials = options.trials;
   settings.replications = options.reps;
   settings.quick = options.quick;
@@ -153,7 +174,7 @@ void add_replicate_command(CLI::App& app, std::function<int()>& run) {
       "replicate", "The paper's tables (1-8): ours beside the published figures");
   command->add_option("--tables", options->tables, "Tables to run: a comma list (e.g. 1,5) or all")
       ->capture_default_str();
-  command->add_option("--profile", options->profile, "reference (the authors' code), paper, or both")
+  command->add_option("--profile", options->profile, "reference (the authors' code), paper, improved, a comma list, both (reference,paper) or all")
       ->capture_default_str();
   command->add_option("--out", options->out,
                       "Directory for units.jsonl and manifest.json (rerunning resumes)");

@@ -76,7 +76,7 @@ Result<MethodParams> params_of(const RunFlags& flags, const MethodEntry& entry) 
     const auto profile = parse_profile(*flags.profile);
     if (!profile) {
       return invalid_input("--profile: unknown profile " + in_quotes(*flags.profile) +
-                           " (expected reference or paper)");
+                           " (expected one of " + profile_names() + ")");
     }
     params.profile = *profile;
   }
@@ -209,7 +209,8 @@ void add_run_command(CLI::App& app, std::function<int()>& run) {
   command->add_option("--scenario", flags->scenario, "Scenario file (JSON)")->required();
   command->add_option("--method", flags->method, method_names())->required();
   command->add_option("--profile", flags->profile,
-                      "reference (the authors' code, the default) or paper (as the paper describes it)");
+                      "reference (the authors' code, the default), paper (as the paper describes "
+                      "it) or improved (as a careful practitioner builds it), where the method has it");
   command->add_option("--adversary", flags->adversary,
                       "scenario (its own), clockwise, counterclockwise or random")
       ->capture_default_str();

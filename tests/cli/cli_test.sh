@@ -96,7 +96,7 @@ expect 0 '"seed":"18446744073709551615"' -- run --scenario "$assets/scenarios/pa
 [ ! -e "$work/x.json" ] || fail "a refused run must not write its model"
 expect 2 "--method: unknown method 'magic'" -- run --scenario "$assets/scenarios/paper-5x5.json" --method magic
 expect 2 "^casevac run: --epochs: applies to --method tabular or dqn only, not to --method optimum$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method optimum --epochs 5
-expect 2 "^casevac run: --profile: unknown profile 'best' \(expected reference or paper\)$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --profile best
+expect 2 "^casevac run: --profile: unknown profile 'best' \(expected one of reference, paper, improved\)$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --profile best
 expect 2 "ace.json: adversaries\[0\].movement: clockwise needs" -- run --scenario "$assets/scenarios/ace.json" --method tabular --adversary clockwise
 
 # Result files never replace what their path names unless it is a regular file (or new): a

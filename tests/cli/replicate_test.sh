@@ -10,10 +10,16 @@ source "$(dirname "$0")/lib.sh"
 expect 2 "unknown table '9'" -- replicate --tables 9
 expect 2 "unknown table 'x'" -- replicate --tables 1,x
 expect 2 "--shard: expected K/N with 0 <= K < N \(got '5/4'\)" -- replicate --tables 1 --shard 5/4
-expect 2 "--profile: must be reference, paper or both" -- replicate --tables 1 --profile best
+expect 2 "^casevac replicate: --profile: unknown profile 'best' \(expected reference, paper, improved, a comma list of them, both or all\)$" -- replicate --tables 1 --profile best
+expect 2 "^casevac replicate: --seed: must be an integer 0..18446744073709551615 \(got '-1'\)$" -- replicate --tables 3 --quick --seed -1
 expect 2 "--observations: expected a comma list" -- replicate --tables 1 --observations 10,a
 expect 2 "--estimate: must be per-run or per-replication" -- replicate --tables 1 --estimate daily
 expect 2 "--jobs" -- replicate --tables 1 --jobs 0
+
+# A table or profile listed twice is run once.
+"$casevac" replicate --tables 3,3 --quick --reps 2 --profile reference,reference --out "$work/twice" --quiet >/dev/null ||
+  fail "--tables 3,3 run"
+[ "$(wc -l <"$work/twice/units.jsonl")" -eq 4 ] || fail "--tables 3,3 should run Table 3 once (2 columns x 2 games)"
 
 # The table beside the published figures.
 expect 0 "Table 1\. 5x5 Environment.*profile: reference" -- replicate --tables 1 --trials 2 --quiet

@@ -17,8 +17,10 @@ namespace {
 constexpr int kMaxEpochs = 10'000'000;
 constexpr int kMaxObservations = 1'000'000;
 
-constexpr std::array kLearnerProfiles{Profile::kReference, Profile::kPaper};
-constexpr std::array kPlannerProfiles{Profile::kReference, Profile::kPaper};
+// Each method's profiles, the default first.
+constexpr std::array kTabularProfiles{Profile::kReference, Profile::kPaper};
+constexpr std::array kDqnProfiles{Profile::kReference, Profile::kPaper};
+constexpr std::array kOnlineProfiles{Profile::kReference, Profile::kPaper};
 
 constexpr uint8_t bits(Param a) { return static_cast<uint8_t>(a); }
 constexpr uint8_t bits(Hook a) { return static_cast<uint8_t>(a); }
@@ -31,17 +33,17 @@ const std::array<MethodEntry, 5> kRegistry{{
     {"tabular", "Tabular Q-learning",
      "Epsilon-greedy tabular Q-learning (spec 3): a unit is a trial, a whole training run, after "
      "which the greedy policy is scored exactly on the game.",
-     kLearnerProfiles, bits(Param::kEpochs), bits(Hook::kTrace), true, true, &make_tabular_method},
+     kTabularProfiles, bits(Param::kEpochs), bits(Hook::kTrace), true, true, &make_tabular_method},
     {"dqn", "Deep Q-learning (DQN)",
      "Deep Q-learning (spec 4): a unit is a replication, a new network trained for up to "
      "--epochs games (stopping at the first win in the reference profile), then played greedily "
      "once.",
-     kLearnerProfiles, bits(Param::kEpochs, Param::kAllEpochs), bits(Hook::kTrace, Hook::kSaveModel),
+     kDqnProfiles, bits(Param::kEpochs, Param::kAllEpochs), bits(Hook::kTrace, Hook::kSaveModel),
      true, true, &make_dqn_method},
     {"online", "Online optimization",
      "The online-optimization planner (spec 5): the adversaries watched for k steps, then a MIP "
      "solved with GLPK at every step; a unit is one game.",
-     kPlannerProfiles, bits(Param::kObservations, Param::kPhi, Param::kEstimateSeed),
+     kOnlineProfiles, bits(Param::kObservations, Param::kPhi, Param::kEstimateSeed),
      bits(Hook::kTrace, Hook::kDumpLp), false, true, &make_online_method},
     {"optimum", "Exact optimum",
      "The exact optimum (value iteration over the whole game), played against the seed's "
