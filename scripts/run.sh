@@ -3,13 +3,54 @@
 # of every scenario in assets/, replicates every available table of the paper at reduced size
 # (beside the published figures, with build/replication/report.html), then serves the web page
 # on http://127.0.0.1:8080 (Ctrl-C stops).
+#
+# Each stage prints one line with its progress and elapsed time (updated in place on a terminal);
+# its full output goes to build/logs/<stage>.log, whose end is shown if the stage fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scripts/setup.sh
+started=$SECONDS
+mkdir -p build/logs
+
+elapsed() {
+  local s=$((SECONDS - $1))
+  printf '%dm%02ds' $((s / 60)) $((s % 60))
+}
+
+# stage NAME COMMAND...: runs COMMAND with its output in build/logs/NAME.log, showing the last
+# "[ NN%]" build percentage it printed.
+stage() {
+  local name=$1 log="build/logs/$1.log" begin=$SECONDS shown=""
+  shift
+  "$@" >"$log" 2>&1 &
+  local pid=$!
+  while kill -0 "$pid" 2>/dev/null; do
+    local percent
+    percent=$(grep -o '^\[ *[0-9]*%\]' "$log" 2>/dev/null | tail -n 1 | tr -d '[] ' || true)
+    local line="$name: ${percent:-working} ($(elapsed "$begin"))"
+    if [ -t 1 ]; then
+      printf '\r%-60s' "$line"
+    elif [ -n "$percent" ] && [ "${percent%\%}" -ge "$(( ${shown:-0} + 10 ))" ]; then
+      echo "$line"
+      shown=${percent%\%}
+    fi
+    sleep 1
+  done
+  if ! wait "$pid"; then
+    [ -t 1 ] && echo
+    echo "$name: failed after $(elapsed "$begin"); the end of $log:" >&2
+    tail -n 30 "$log" >&2
+    exit 1
+  fi
+  [ -t 1 ] && printf '\r%-60s\r' ""
+  echo "$name: done ($(elapsed "$begin"))"
+}
+
+echo "casevac: the first run on a fresh machine installs packages and compiles everything (about"
+echo "15 minutes on 2 cores, most of it the two builds); later runs take seconds. Logs: build/logs/"
+stage setup scripts/setup.sh
 export NODE_PATH=/usr/share/nodejs
 for preset in native-release wasm-release; do
-  cmake --preset "$preset" >/dev/null
-  cmake --build --preset "$preset" >/dev/null
+  stage "$preset" bash -c "cmake --preset $preset && cmake --build --preset $preset"
 done
 
 build/native-release/native/casevac optimum --scenario assets/scenarios/*.json --adversary all
@@ -22,5 +63,5 @@ echo "Report: build/replication/report.html"
 
 port=${CASEVAC_PORT:-8080}
 echo
-echo "Serving the web page on http://127.0.0.1:$port/ (Ctrl-C stops)"
+echo "Ready in $(elapsed "$started"). Serving the web page on http://127.0.0.1:$port/ (Ctrl-C stops)"
 exec python3 -m http.server "$port" --bind 127.0.0.1 --directory build/wasm-release/web

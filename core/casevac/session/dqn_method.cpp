@@ -139,8 +139,8 @@ class DqnSessionMethod final : public SessionMethod {
     return save_mlp(loaded_ ? *loaded_ : training_.agent().network());
   }
 
-  Result<Ok> load_network(std::string_view json) override {
-    CASEVAC_TRY(Mlp network, load_mlp(json));
+  Result<Ok> load_network(std::string_view text) override {
+    CASEVAC_TRY(Mlp network, load_mlp(text));
     const int cells = scenario().grid().cell_count();
     if (network.input_size() != cells || network.output_size() != kActionCount) {
       return invalid_input("network: has " + std::to_string(network.input_size()) + " inputs and " +
