@@ -37,6 +37,7 @@ TabularConfig tabular_config(Profile profile, const Scenario& scenario, int epoc
   if (profile == Profile::kPaper) {
     config.bootstrap_with_pre_step_level = false;
     config.bootstrap_over_illegal_actions = false;
+    config.bootstrap_row_union = false;
     config.bootstrap_terminal_steps = false;
     config.shared_random_coin = false;
     config.step_cap = paper_tabular_step_cap(scenario);
@@ -57,6 +58,10 @@ TabularLearner::TabularLearner(const Scenario& scenario, const TabularConfig& co
       config_(config),
       cells_(scenario.grid().cell_count()),
       q_((static_cast<std::size_t>(scenario.all_rewards()) + 1) * cells_ * kActionCount, 0.0),
+      row_max_(config.bootstrap_row_union
+                   ? (static_cast<std::size_t>(scenario.all_rewards()) + 1) * scenario.size()
+                   : 0,
+               0.0),
       epsilon_(config.epsilon_start) {}
 
 // act and observe are inlined into the training loop (run_epoch), which calls them on every step
@@ -66,7 +71,7 @@ TabularLearner::TabularLearner(const Scenario& scenario, const TabularConfig& co
   if (rng.uniform01() < epsilon_) {
     return random_action(legal, rng);
   }
-  const double* values = &q_[slot(level_of(state), state.agent, Action::kUp)];
+  const double* values = &q_[slot(state, Action::kUp)];
   double best = -INFINITY;
   uint8_t ties = 0;  // the legal actions with the best value so far
   for (int a = 0; a < kActionCount; ++a) {
@@ -83,9 +88,14 @@ TabularLearner::TabularLearner(const Scenario& scenario, const TabularConfig& co
 }
 
 inline double TabularLearner::bootstrap(uint32_t level, int cell) const {
+  if (config_.bootstrap_row_union) {  // rows r' and c' of the level (the grid is square)
+    const int size = scenario_->size();
+    const double* rows = &row_max_[static_cast<std::size_t>(level) * size];
+    return std::max(rows[cell / size], rows[cell % size]);
+  }
   const uint8_t allowed =
       config_.bootstrap_over_illegal_actions ? uint8_t{0b1111} : scenario_->legal_actions(cell);
-  const double* values = &q_[slot(level, cell, Action::kUp)];
+  const double* values = &q_[(static_cast<std::size_t>(level) * cells_ + cell) * kActionCount];
   double best = -INFINITY;
   for (Action a : kActions) {
     if (has_action(allowed, a)) best = std::max(best, values[static_cast<int>(a)]);
@@ -102,8 +112,27 @@ inline double TabularLearner::bootstrap(uint32_t level, int cell) const {
         config_.bootstrap_with_pre_step_level ? level : level_of(result.next);
     target += config_.gamma * bootstrap(next_level, result.next.agent);
   }
-  double& value = q(level, before.agent, action);
-  value += config_.alpha * (target - value);
+  const std::size_t at = slot(before, action);
+  store(at, q_[at] + config_.alpha * (target - q_[at]));
+}
+
+inline void TabularLearner::store(std::size_t slot, double value) {
+  const double old = q_[slot];
+  q_[slot] = value;
+  if (row_max_.empty()) return;
+  const std::size_t row_length = static_cast<std::size_t>(scenario_->size()) * kActionCount;
+  const std::size_t row = slot / row_length;  // level * size + grid row
+  double& best = row_max_[row];
+  if (value >= best) {
+    best = value;
+  } else if (old == best) {  // the row's max went down: find the new one
+    const double* values = &q_[row * row_length];
+    best = *std::max_element(values, values + row_length);
+  }
+}
+
+void TabularLearner::set_q(const State& state, Action action, double value) {
+  store(slot(state, action), value);
 }
 
 void TabularLearner::end_episode(const State& /*final_state*/) {
@@ -112,22 +141,37 @@ void TabularLearner::end_episode(const State& /*final_state*/) {
   epsilon_ /= 1.0 + n * n / (config_.epsilon_beta + n);
 }
 
-Action TabularLearner::greedy_action(uint32_t level, int cell) const {
-  const uint8_t legal = scenario_->legal_actions(cell);
-  Action best = nth_action(legal, 0);
+namespace {
+
+// argmax of `state`'s Q over the actions of `mask`, ties to the lowest action id.
+Action argmax(const TabularLearner& learner, const State& state, uint8_t mask) {
+  Action best = nth_action(mask, 0);
   for (Action a : kActions) {
-    if (has_action(legal, a) && q(level, cell, a) > q(level, cell, best)) best = a;
+    if (has_action(mask, a) && learner.q(state, a) > learner.q(state, best)) best = a;
   }
   return best;
 }
 
-std::vector<Action> greedy_policy(const TabularLearner& learner, const ExactModel& model) {
+// One action per model state.
+template <class Choose>
+std::vector<Action> policy_over(const ExactModel& model, Choose&& choose) {
   std::vector<Action> policy(model.state_count());
-  for (int s = 0; s < model.state_count(); ++s) {
-    const State state = model.state_at(s);
-    policy[s] = learner.greedy_action(level_of(state), state.agent);
-  }
+  for (int s = 0; s < model.state_count(); ++s) policy[s] = choose(model.state_at(s));
   return policy;
+}
+
+}  // namespace
+
+Action TabularLearner::greedy_action(const State& state) const {
+  return argmax(*this, state, scenario_->legal_actions(state.agent));
+}
+
+Action TabularLearner::printed_action(const State& state) const {
+  return argmax(*this, state, 0b1111);
+}
+
+std::vector<Action> greedy_policy(const TabularLearner& learner, const ExactModel& model) {
+  return policy_over(model, [&](const State& s) { return learner.greedy_action(s); });
 }
 
 namespace {
@@ -178,17 +222,11 @@ std::vector<std::vector<int>> visited_tabular_states(const ExactModel& model,
   return groups;
 }
 
-}  // namespace
-
-Result<GreedyAssessment> assess_greedy_policy(const ExactModel& model, double optimum,
-                                              const std::vector<Action>& policy) {
-  GreedyAssessment assessment;
-  CASEVAC_TRY(assessment.evaluation, evaluate_policy(model, policy));
-  const Verdict base = verdict_of(assessment.evaluation, optimum);
-  assessment.successful = base.successful;
-  assessment.optimal = base.optimal;
-  assessment.single_award = base.single_award;
-  if (base.successful && base.optimal && base.single_award) return assessment;
+// Sets the one-Q-value-away properties `base` lacks: tries every single change of the greedy
+// policy on the (flag level, cell) states it visits.
+Result<Ok> find_one_away(const ExactModel& model, double optimum, const std::vector<Action>& policy,
+                         const Verdict& base, GreedyAssessment& assessment) {
+  if (base.successful && base.optimal && base.single_award) return Ok{};
   std::vector<Action> changed = policy;
   for (const std::vector<int>& group : visited_tabular_states(model, policy)) {
     const Action current = policy[group.front()];
@@ -203,6 +241,68 @@ Result<GreedyAssessment> assess_greedy_policy(const ExactModel& model, double op
     }
     for (int s : group) changed[s] = current;
   }
+  return Ok{};
+}
+
+// Where the printed arrows (T7) lead from the start. A table over flag levels and cells cannot
+// see the adversaries, so its path does not depend on them (a capture only cuts it short).
+struct PrintedPath {
+  bool exits = false;     ///< reaches the exit with every reward, every arrow on the grid
+  bool collects = false;  ///< collects a reward before any arrow points off the grid
+};
+
+PrintedPath follow_printed_arrows(const ExactModel& model, const TabularLearner& learner) {
+  const Scenario& scenario = model.scenario();
+  const int cells = scenario.grid().cell_count();
+  const AdversaryCells nobody{-1, -1, -1, -1};
+  std::vector<bool> seen((static_cast<std::size_t>(scenario.all_rewards()) + 1) * cells, false);
+  PrintedPath path;
+  State state = initial_state(scenario);
+  while (state.status == Status::kOngoing) {
+    const std::size_t key = static_cast<std::size_t>(level_of(state)) * cells + state.agent;
+    if (seen[key]) break;  // a loop
+    seen[key] = true;
+    const int next = scenario.move(state.agent, learner.printed_action(state));
+    if (next < 0) break;  // an arrow off the grid
+    const StepResult result = resolve_step(scenario, model.rules(), state, next, nobody);
+    path.collects |= (result.events & kEventCollected) != 0;
+    path.exits = result.next.status == Status::kSuccess;
+    state = result.next;
+  }
+  return path;
+}
+
+// The printed policy scored like the greedy one, wherever its path stays on the grid: the
+// printed arrows there, the greedy ones off the path (never reached).
+Result<Ok> score_printed(const ExactModel& model, double optimum, const TabularLearner& learner,
+                         const std::vector<Action>& greedy, GreedyAssessment& assessment) {
+  const PrintedPath path = follow_printed_arrows(model, learner);
+  if (!path.exits && !path.collects) return Ok{};
+  std::vector<Action> playable = greedy;
+  for (int s = 0; s < model.state_count(); ++s) {
+    const Action printed = learner.printed_action(model.state_at(s));
+    if (model.legal(s, printed)) playable[s] = printed;
+  }
+  CASEVAC_TRY(const PolicyEvaluation e, evaluate_policy(model, playable));
+  const Verdict v = verdict_of(e, optimum);
+  assessment.printed_successful = path.exits && v.successful;
+  assessment.printed_single_award = path.collects && v.single_award;
+  return Ok{};
+}
+
+}  // namespace
+
+Result<GreedyAssessment> assess_greedy_policy(const ExactModel& model, double optimum,
+                                              const TabularLearner& learner) {
+  const std::vector<Action> policy = greedy_policy(learner, model);
+  GreedyAssessment assessment;
+  CASEVAC_TRY(assessment.evaluation, evaluate_policy(model, policy));
+  const Verdict base = verdict_of(assessment.evaluation, optimum);
+  assessment.successful = base.successful;
+  assessment.optimal = base.optimal;
+  assessment.single_award = base.single_award;
+  CASEVAC_CHECK_OK(find_one_away(model, optimum, policy, base, assessment));
+  CASEVAC_CHECK_OK(score_printed(model, optimum, learner, policy, assessment));
   return assessment;
 }
 
@@ -239,8 +339,7 @@ Result<TabularTrial> run_tabular_trial(const Scenario& scenario, const TabularCo
   TabularTraining training(scenario, config, seed);
   while (!training.finished()) training.run_epoch();
   TabularTrial trial = std::move(training.trial());
-  CASEVAC_TRY(trial.greedy,
-              assess_greedy_policy(model, optimum, greedy_policy(training.learner(), model)));
+  CASEVAC_TRY(trial.greedy, assess_greedy_policy(model, optimum, training.learner()));
   return trial;
 }
 

@@ -8,7 +8,8 @@
 //   Q(L,s,a) <- Q(L,s,a) + alpha [ r + gamma max_a' Q(L',s',a') - Q(L,s,a) ]
 //
 // with epsilon decayed after every epoch by the harmonic rule eps_n = eps_{n-1} / (1 + n^2/(beta+n)).
-// What L', the max and terminal steps mean is what the two profiles disagree on (T2-T4).
+// What L', the max and terminal steps mean is what the profiles disagree on (T2-T4, T9): the
+// authors' max reads every cell of rows r' and c' of the level, not the next cell (T9).
 #pragma once
 
 #include <optional>
@@ -31,6 +32,10 @@ struct TabularConfig {
   bool bootstrap_with_pre_step_level = true;
   /// T3: the max runs over all four actions, illegal ones included (they stay 0); false: legal only.
   bool bootstrap_over_illegal_actions = true;
+  /// T9 (contains T3, which it makes moot): numpy's `np.max(Q[L, (r', c')])` reads the tuple as two
+  /// row indices, so the max runs over every cell of rows r' and c' of the level, all four actions,
+  /// instead of the four actions of the next cell (r', c'); false: the next cell's actions.
+  bool bootstrap_row_union = true;
   /// T4: terminal transitions (win, capture) bootstrap like any other; false: target = r.
   bool bootstrap_terminal_steps = true;
   /// E3: random adversaries share one coin per step (the tabular code); false: independent.
@@ -66,22 +71,31 @@ class TabularLearner final : public Method {
   /// Epsilon of the coming epoch.
   double epsilon() const { return epsilon_; }
   int epochs_done() const { return epochs_done_; }
-  double q(uint32_t level, int cell, Action action) const { return q_[slot(level, cell, action)]; }
-  double& q(uint32_t level, int cell, Action action) { return q_[slot(level, cell, action)]; }
+  /// Q of `action` in the table's state of `state` (its flag level and UAV cell).
+  double q(const State& state, Action action) const { return q_[slot(state, action)]; }
+  /// Sets one Q-value (a hand-built table).
+  void set_q(const State& state, Action action, double value);
   /// argmax over legal actions, ties to the lowest action id.
-  Action greedy_action(uint32_t level, int cell) const;
+  Action greedy_action(const State& state) const;
+  /// The policy as the authors printed it (T7): argmax over all four actions, illegal ones
+  /// included, the first index winning ties.
+  Action printed_action(const State& state) const;
 
  private:
-  std::size_t slot(uint32_t level, int cell, Action action) const {
-    return (static_cast<std::size_t>(level) * cells_ + cell) * kActionCount +
+  std::size_t slot(const State& state, Action action) const {
+    return (static_cast<std::size_t>(state.collected) * cells_ + state.agent) * kActionCount +
            static_cast<std::size_t>(action);
   }
   double bootstrap(uint32_t level, int cell) const;
+  /// Q[slot] = value, keeping row_max_ (T9) the max of its row.
+  void store(std::size_t slot, double value);
 
   const Scenario* scenario_;
   TabularConfig config_;
   int cells_;
   std::vector<double> q_;
+  /// T9: the max of every (level, grid row) of q_, so that the row-union max reads two numbers.
+  std::vector<double> row_max_;
   double epsilon_;
   int epochs_done_ = 0;
 };
@@ -100,11 +114,16 @@ struct GreedyAssessment {
   bool one_away_from_successful = false;
   bool one_away_from_optimal = false;
   bool one_away_from_single_award = false;
+  /// The scoring the authors could see: the policy as printed (T7, printed_action), followed
+  /// from the start against the adversary, never points off the grid on its way and is
+  /// successful (or collects a reward) with probability >= 0.99.
+  bool printed_successful = false;
+  bool printed_single_award = false;
 };
 
-/// Scores `policy` (one action per model state) against the optimum of `model`.
+/// Scores the learner's greedy policy and its printed policy against the optimum of `model`.
 Result<GreedyAssessment> assess_greedy_policy(const ExactModel& model, double optimum,
-                                              const std::vector<Action>& policy);
+                                              const TabularLearner& learner);
 
 struct TabularEpisode {
   int epoch = 0;

@@ -18,7 +18,9 @@ json to_json(const GreedyAssessment& a) {
           {"single_award", a.single_award},
           {"one_away_from_successful", a.one_away_from_successful},
           {"one_away_from_optimal", a.one_away_from_optimal},
-          {"one_away_from_single_award", a.one_away_from_single_award}};
+          {"one_away_from_single_award", a.one_away_from_single_award},
+          {"printed_successful", a.printed_successful},
+          {"printed_single_award", a.printed_single_award}};
 }
 
 json to_json(const TabularConfig& c) {
@@ -29,6 +31,7 @@ json to_json(const TabularConfig& c) {
           {"epsilon_beta", c.epsilon_beta},
           {"bootstrap_with_pre_step_level", c.bootstrap_with_pre_step_level},
           {"bootstrap_over_illegal_actions", c.bootstrap_over_illegal_actions},
+          {"bootstrap_row_union", c.bootstrap_row_union},
           {"bootstrap_terminal_steps", c.bootstrap_terminal_steps},
           {"shared_random_coin", c.shared_random_coin},
           {"step_cap", optional_json(c.step_cap)}};
@@ -57,7 +60,7 @@ class TabularGreedyPlayer final : public Method {
  public:
   explicit TabularGreedyPlayer(const TabularLearner& learner) : learner_(&learner) {}
   Action act(const State& state, Rng& /*rng*/) override {
-    return learner_->greedy_action(state.collected, state.agent);
+    return learner_->greedy_action(state);
   }
 
  private:
@@ -113,8 +116,8 @@ class TabularSessionMethod final : public SessionMethod {
     const TabularLearner& learner = training_.learner();
     return std::optional<ActionValues>(action_values_around(
         scenario(), state,
-        [&](const State& s, Action a) { return learner.q(s.collected, s.agent, a); },
-        [&](const State& s) { return learner.greedy_action(s.collected, s.agent); }));
+        [&](const State& s, Action a) { return learner.q(s, a); },
+        [&](const State& s) { return learner.greedy_action(s); }));
   }
 
   Result<std::optional<PolicyEvaluation>> evaluation() override {
