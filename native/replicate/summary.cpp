@@ -17,6 +17,25 @@ Interval wilson_interval(int successes, int n) {
   return {std::max(0.0, centre - half) * n, std::min(1.0, centre + half) * n};
 }
 
+Interval binomial_range(int n, double p) {
+  Interval range{0, static_cast<double>(n)};
+  double cumulative = 0;
+  bool low_found = false;
+  for (int k = 0; k <= n; ++k) {
+    cumulative += std::exp(std::lgamma(n + 1.0) - std::lgamma(k + 1.0) - std::lgamma(n - k + 1.0) +
+                           k * std::log(p) + (n - k) * std::log1p(-p));
+    if (!low_found && cumulative >= 0.025) {
+      range.low = k;
+      low_found = true;
+    }
+    if (cumulative >= 0.975) {
+      range.high = k;
+      break;
+    }
+  }
+  return range;
+}
+
 Interval bootstrap_interval(const std::vector<double>& sample, uint64_t seed) {
   constexpr int kResamples = 2000;
   if (sample.empty()) return {0, 0};

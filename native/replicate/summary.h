@@ -14,6 +14,9 @@ using UnitValue = std::function<double(const UnitRecord&)>;
 /// Wilson score interval (95%) of `successes` out of `n` trials, in counts (0 .. n).
 Interval wilson_interval(int successes, int n);
 
+/// The central 95% range of a Binomial(n, p) count: its 2.5% and 97.5% quantiles (0 .. n).
+Interval binomial_range(int n, double p);
+
 /// Percentile bootstrap interval (95%) of the mean of `sample`, with a fixed seed.
 Interval bootstrap_interval(const std::vector<double>& sample, uint64_t seed);
 

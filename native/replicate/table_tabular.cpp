@@ -1,18 +1,24 @@
 // Tables 1 and 5: epsilon-greedy tabular Q-learning on the 5x5 and 9x9 games.
 //
 // A unit is a trial: one whole training run, after which the final greedy policy is scored
-// exactly on the game (the paper scored its printouts by hand, spec 3.4).
+// exactly on the game, and so is the policy as the authors printed it (T7, spec 3.4).
 #include <cmath>
 #include <memory>
 
 #include "experiment.h"
 #include "method_column.h"
+#include "render.h"
 #include "summary.h"
 
 namespace casevac::cli {
 namespace {
 
 using nlohmann::json;
+
+// The authors' code, seeded, 1000 epochs on 5x5: the rate of successful greedy policies (spec 3.2,
+// measured over 100 seeds per movement).
+constexpr double kAuthorsClockwiseRate = 0.78;
+constexpr double kAuthorsCounterclockwiseRate = 0.48;
 
 const std::pair<const char*, const char*> kMovements[] = {
     {"clockwise", "Clockwise"}, {"counterclockwise", "Counter-clockwise"}, {"random", "Random"}};
@@ -52,6 +58,10 @@ std::vector<std::string> setup_lines(const ReplicateSettings& settings,
       "action id) is evaluated on the whole game; successful = success probability >= 0.99, "
       "optimal = expected return equals the exact optimum, one Q-value away = some single "
       "(flag level, cell) change gives the property",
+      "as printed (T7, what the authors could see): the policy of their printout (argmax over "
+      "all four actions, illegal ones included, the first index winning ties) followed from the "
+      "start against the adversary; it counts when no arrow on its way points off the grid and "
+      "it has the property as above",
       "rules: " + std::string(first["config"]["shared_random_coin"].get<bool>()
                                   ? "random adversaries share one coin (E3)"
                                   : "random adversaries move independently") +
@@ -60,6 +70,39 @@ std::vector<std::string> setup_lines(const ReplicateSettings& settings,
                : ", training truncated at " + first["config"]["step_cap"].dump() + " steps")};
   if (settings.quick) lines.push_back("quick run: reduced sizes, not the paper's");
   return lines;
+}
+
+bool has_row_union(const std::vector<Column>& columns) {
+  return columns.front().inputs["config"]["bootstrap_row_union"].get<bool>();
+}
+
+// What T9 does, and whether this profile has it.
+std::string row_union_sentence(const std::vector<Column>& columns) {
+  return "Failures: the authors' bootstrap max reads every cell of rows r' and c' of the flag "
+         "level (T9: numpy takes Q[L, (r', c')] as two row indices), so the +200 flag entries "
+         "feed back into themselves, Q climbs towards 200 / (1 - gamma) = 20,000, captures "
+         "barely register and loops never correct themselves. That is why the paper's trials "
+         "fail; " +
+         std::string(has_row_union(columns)
+                         ? "ours has T9 and fails the same way."
+                         : "this profile takes the max over the next cell's actions instead.");
+}
+
+// The exact optimum of the random column, as printed.
+std::string random_optimum(const std::vector<Column>& columns) {
+  std::optional<double> optimum;
+  for (const Column& column : columns) {
+    if (column.key == "random") optimum = column.inputs["exact_optimum"].get<double>();
+  }
+  return format_value(optimum, 2);
+}
+
+std::string percent(double rate) { return std::to_string(std::lround(rate * 100)) + "%"; }
+
+std::string range_text(int n, double rate) {
+  const Interval range = binomial_range(n, rate);
+  return std::to_string(static_cast<int>(range.low)) + "-" +
+         std::to_string(static_cast<int>(range.high));
 }
 
 TableSummary start_summary(int number, std::string title, const ReplicateSettings& settings,
@@ -98,6 +141,8 @@ TableSummary table1_summary(const ReplicateSettings& settings, const std::vector
   Block block = b.block("");
   block.lines = {
       b.count("# of Successes", "successes", successful),
+      b.count("# of Successes as printed (T7)", "",
+              [](const UnitRecord& u) { return greedy(u, "printed_successful"); }),
       b.mean("Avg. # of Wins if Successful", "avg_wins_if_successful", successful, wins, 1),
       b.count("Optimal Successes", "optimal_successes", optimal),
       b.mean("Avg. # of Optimal Wins if Optimal", "avg_optimal_wins_if_optimal", optimal,
@@ -127,11 +172,25 @@ TableSummary table1_summary(const ReplicateSettings& settings, const std::vector
   };
   summary.charts.push_back(wins_chart(b, block, "Table 1: training wins per trial"));
   summary.blocks.push_back(std::move(block));
+  const int trials = columns.front().units;
   summary.differences = {
-      "Counts: ours are scored exactly; the paper judged printed policies by hand and its Python "
-      "runs were unseeded (spec 3.4, T7), so counts differ by criterion and by chance.",
+      row_union_sentence(columns),
+      "The authors' code, seeded, 1000 epochs: " + percent(kAuthorsClockwiseRate) +
+          " of trials successful clockwise, " + percent(kAuthorsCounterclockwiseRate) +
+          " counterclockwise (spec 3.2); at those rates 95% of columns of " +
+          std::to_string(trials) +
+          " trials count " + range_text(trials, kAuthorsClockwiseRate) + " and " +
+          range_text(trials, kAuthorsCounterclockwiseRate) + " successes (binomial).",
+      "Clockwise and counterclockwise are mirror images (E4), but rows r' and c' are not the "
+      "mirror of the mirrored cell's rows, so under T9 the two columns differ.",
       "Random column: a policy that ignores the adversary (T8) cannot be safe against it, so there "
       "are no successes in either; the long unsuccessful runs come from cycling (T1).",
+      "Random column's \"optimal\": the exact optimum (" + random_optimum(columns) +
+          ") dodges the adversary, which a policy that ignores it cannot, so \"one Q-value away "
+          "from optimal\" is 0 by construction; the paper's 6 of 10 count against some other "
+          "idea of optimal.",
+      "Adversary start (E1): the paper's Game Setup puts it lower-left of the reward, its code "
+      "and Computational Results upper-left; ours starts upper-left, as the code.",
       "Times: C++ against the authors' Python; only the ratio between columns is comparable."};
   if (settings.profile == Profile::kPaper) {
     summary.differences.push_back(
@@ -177,6 +236,8 @@ TableSummary table5_summary(const ReplicateSettings& settings, const std::vector
     auto award = [](const UnitRecord& u) { return greedy(u, "single_award"); };
     block.lines = {
         b.count("Number of successful single award policies", "single_award_successes", award),
+        b.count("Successful single award policies as printed (T7)", "",
+                [](const UnitRecord& u) { return greedy(u, "printed_single_award"); }),
         b.count("One Q-value away from a successful single award policy",
                 "one_q_value_away_from_single_award",
                 [](const UnitRecord& u) {
@@ -207,14 +268,17 @@ TableSummary table5_summary(const ReplicateSettings& settings, const std::vector
     summary.blocks.push_back(std::move(block));
   }
   summary.differences = {
+      row_union_sentence(columns),
       "Both rewards: " + std::to_string(full_successes) + " of " + std::to_string(trials) +
           " of our trials end with a greedy policy that collects both rewards and exits; the "
-          "paper says none of its trials did. Our learner follows spec 3 step by step (T1-T4, "
-          "E3); the authors' hand scoring and unseeded runs are the unknowns (spec 3.4).",
-      "Single award: ours is exact (probability >= 0.99 of collecting a reward); the paper's was "
-      "judged by hand from printed policies.",
-      "Times: C++ against the authors' Python (7,537 s per 5,000-epoch trial); the long random "
-      "runs come from cycling without a step cap (T1)."};
+          "paper says none of its trials did.",
+      "Single award: ours is exact (probability >= 0.99 of collecting a reward), and the row as "
+      "printed scores the printout the authors could see (T7). Under T9, by 5000 epochs Q has "
+      "saturated near its bound and our greedy policies loop near the start, while the paper "
+      "counts more single awards at 5000 epochs than at 2500; the 9x9 file has the same "
+      "expression, but spec 3.2's bit-for-bit replay is of 5x5 runs only.",
+      "Times: C++ against the authors' Python (7,537 s per 5,000-epoch trial); the long runs "
+      "come from cycling without a step cap (T1)."};
   if (settings.profile == Profile::kPaper) {
     summary.differences.push_back(
         "Profile paper: post-step flag level, max over legal actions, no bootstrap at terminal "
