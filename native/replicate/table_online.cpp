@@ -45,6 +45,15 @@ const TableShape& shape_of(int number) {
   return kShapes[0];
 }
 
+// Spec 5.9: Table 8's 75-observation column (50 successes, 453.4, 8.75 h) is consistent with two
+// pooled runs of 25 replications, each with its own estimate (the stored 9x9 random run is 25
+// replications, 4.58 h, 454.76). The reference profile's column with shared estimates runs so.
+int estimate_runs(const TableShape& shape, const ReplicateSettings& settings, int observations) {
+  const bool pooled = shape.number == 8 && observations == 75 &&
+                      settings.profile == Profile::kReference && settings.estimate == "per-run";
+  return pooled ? 2 : 1;
+}
+
 Result<std::vector<Column>> online_columns(int number, const ReplicateSettings& settings) {
   const TableShape& shape = shape_of(number);
   const int replications =
@@ -55,14 +64,27 @@ Result<std::vector<Column>> online_columns(int number, const ReplicateSettings& 
     const std::string seed_name =
         "table" + std::to_string(number) + "/" + std::string(profile_name(settings.profile)) + "/" +
         key + "/estimate";
-    MethodParams params;
-    params.profile = settings.profile;
-    params.observations = observations;
-    if (settings.estimate == "per-run") params.estimate_seed = derive_seed(settings.seed, seed_name);
-    CASEVAC_TRY(auto method, ColumnMethod::make(shape.scenario, movement, "online", params));
-    columns.push_back(method_column(std::move(method), key, label, "", replications,
-                                    {{"estimate", settings.estimate},
-                                     {"estimate_seed_name", seed_name}}));
+    std::vector<std::shared_ptr<const ColumnMethod>> runs;  // one per shared estimate
+    json seed_names = json::array();
+    for (int run = 0; run < estimate_runs(shape, settings, observations); ++run) {
+      const std::string name = seed_name + (run == 0 ? "" : "/" + std::to_string(run + 1));
+      MethodParams params;
+      params.profile = settings.profile;
+      params.observations = observations;
+      if (settings.estimate == "per-run") params.estimate_seed = derive_seed(settings.seed, name);
+      CASEVAC_TRY(auto method, ColumnMethod::make(shape.scenario, movement, "online", params));
+      runs.push_back(std::move(method));
+      seed_names.push_back(name);
+    }
+    Column column = method_column(runs.front(), key, label, "", replications,
+                                  {{"estimate", settings.estimate},
+                                   {"estimate_seed_name", runs.size() == 1 ? seed_names[0] : seed_names}});
+    if (runs.size() > 1) {  // pooled runs: replications in consecutive equal shares
+      column.run = [runs, replications](int index, uint64_t seed) {
+        return runs[static_cast<std::size_t>(index) * runs.size() / replications]->run(seed);
+      };
+    }
+    columns.push_back(std::move(column));
     return Ok{};
   };
   if (shape.random) {
@@ -150,6 +172,14 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
           ", planning reward " + config["planning_reward"].dump() + ", horizon " +
           config["horizon_rule"].get<std::string>() + " " + config["horizon"].dump() +
           ", early exit " + config["early_exit"].get<std::string>() + "; solved with GLPK"});
+  for (const Column& column : columns) {
+    if (column.inputs["estimate_seed_name"].is_array()) {
+      summary.setup.push_back(
+          "column " + column.label + ": " + std::to_string(column.inputs["estimate_seed_name"].size()) +
+          " pooled runs of equal shares of the replications, each with its own estimate (spec 5.9's "
+          "reading of the published column; --estimate per-replication runs one estimate per game)");
+    }
+  }
   if (settings.quick) summary.setup.push_back("quick run: reduced replications, not the paper's");
   SummaryBuilder b(number, "", columns, units, published);
   Block block = b.block(shape.random ? "Observations" : "Adversary movement");
@@ -210,7 +240,7 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
       "the random columns' rewards by a few points; the deterministic columns are 294 / 475 in "
       "either.",
       "Estimates: the authors' one per run comes from one k-step trajectory, so a column's "
-      "successes depend strongly on that trajectory; ours is one such draw (--estimate "
+      "successes depend strongly on that trajectory; ours is one such draw per run (--estimate "
       "per-replication averages over draws).",
       "Infeasible models: the authors' code crashes where the shrinking horizon T runs out (O4); "
       "here such a game is counted as a failure with status infeasible.",
