@@ -65,32 +65,57 @@ TEST_CASE("forward: dense layers, LeakyReLU(alpha) on hidden layers, linear outp
   CHECK(y(0, 1) == doctest::Approx(0.02f));
 }
 
-TEST_CASE("loss_gradient matches finite differences (double network)") {
-  Rng rng(11);
-  MlpD mlp = random_network(rng);
-  const Eigen::MatrixXd x = random_matrix(5, 3, rng);
-  const Eigen::MatrixXd targets = random_matrix(4, 3, rng);
-  MlpD::Workspace work;
-  Eigen::VectorXd gradient(mlp.parameters().size());
-  const double loss = mlp.loss_gradient(x, targets, work, gradient);
-  const Eigen::MatrixXd outputs = mlp.forward(x, work);
-  CHECK(loss == doctest::Approx((outputs - targets).squaredNorm() / 12));  // mean over 4 x 3
+TEST_CASE("loss_gradient matches finite differences (double network), for both losses") {
+  for (Loss kind : {Loss::kMeanSquared, Loss::kHuber}) {
+    CAPTURE(static_cast<int>(kind));
+    Rng rng(11);
+    MlpD mlp = random_network(rng);
+    const Eigen::MatrixXd x = random_matrix(5, 3, rng);
+    const Eigen::MatrixXd targets = random_matrix(4, 3, rng);
+    MlpD::Workspace work;
+    Eigen::VectorXd gradient(mlp.parameters().size());
+    const double loss = mlp.loss_gradient(x, targets, work, gradient, kind);
+    const Eigen::MatrixXd outputs = mlp.forward(x, work);
+    const Eigen::ArrayXXd e = (outputs - targets).array().abs();
+    const double huber = (e <= 1).select(0.5 * e.square(), e - 0.5).sum() / 12;
+    CHECK((e > 1).any());  // both of Huber's pieces are exercised
+    CHECK((e <= 1).any());
+    // the mean over 4 x 3
+    CHECK(loss == doctest::Approx(kind == Loss::kHuber ? huber : e.square().sum() / 12));
 
-  const double h = 1e-6;
-  Eigen::VectorXd numeric(gradient.size());
-  Eigen::VectorXd scratch(gradient.size());
-  for (Eigen::Index i = 0; i < gradient.size(); ++i) {
-    const double saved = mlp.parameters()[i];
-    mlp.parameters()[i] = saved + h;
-    const double up = mlp.loss_gradient(x, targets, work, scratch);
-    mlp.parameters()[i] = saved - h;
-    const double down = mlp.loss_gradient(x, targets, work, scratch);
-    mlp.parameters()[i] = saved;
-    numeric[i] = (up - down) / (2 * h);
+    const double h = 1e-6;
+    Eigen::VectorXd numeric(gradient.size());
+    Eigen::VectorXd scratch(gradient.size());
+    for (Eigen::Index i = 0; i < gradient.size(); ++i) {
+      const double saved = mlp.parameters()[i];
+      mlp.parameters()[i] = saved + h;
+      const double up = mlp.loss_gradient(x, targets, work, scratch, kind);
+      mlp.parameters()[i] = saved - h;
+      const double down = mlp.loss_gradient(x, targets, work, scratch, kind);
+      mlp.parameters()[i] = saved;
+      numeric[i] = (up - down) / (2 * h);
+    }
+    const double relative = (numeric - gradient).norm() / (numeric.norm() + gradient.norm());
+    CHECK(relative < 1e-7);
+    CHECK((numeric - gradient).cwiseAbs().maxCoeff() < 1e-6);
   }
-  const double relative = (numeric - gradient).norm() / (numeric.norm() + gradient.norm());
-  CHECK(relative < 1e-7);
-  CHECK((numeric - gradient).cwiseAbs().maxCoeff() < 1e-6);
+}
+
+TEST_CASE("the Huber loss: squared within 1 of the target, linear beyond; its gradient clipped") {
+  // One linear unit with zero weight and bias: outputs 0 against targets 0.5 and -3, so errors
+  // -0.5 and 3. Huber: (0.125 + 2.5) / 2; its bias gradient (-0.5 + 1) / 2, the large error
+  // clipped to 1. The squared error: (0.25 + 9) / 2, gradient 2 (-0.5 + 3) / 2.
+  MlpD mlp = *MlpD::from_parameters({1, 1}, 0.24, Eigen::VectorXd::Zero(2));
+  Eigen::MatrixXd x(1, 2);
+  x << 1, 1;
+  Eigen::MatrixXd targets(1, 2);
+  targets << 0.5, -3;
+  MlpD::Workspace work;
+  Eigen::VectorXd gradient(2);
+  CHECK(mlp.loss_gradient(x, targets, work, gradient, Loss::kHuber) == doctest::Approx(1.3125));
+  CHECK(gradient[1] == doctest::Approx(0.25));
+  CHECK(mlp.loss_gradient(x, targets, work, gradient, Loss::kMeanSquared) == doctest::Approx(4.625));
+  CHECK(gradient[1] == doctest::Approx(2.5));
 }
 
 TEST_CASE("the float network's gradient agrees with the double one to float precision") {

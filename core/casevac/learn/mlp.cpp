@@ -169,7 +169,7 @@ Eigen::Ref<const typename BasicMlp<Scalar>::Matrix> BasicMlp<Scalar>::forward(
 template <class Scalar>
 Scalar BasicMlp<Scalar>::loss_gradient(const Eigen::Ref<const Matrix>& inputs,
                                        const Eigen::Ref<const Matrix>& targets, Workspace& work,
-                                       Eigen::Ref<Vector> gradient) const {
+                                       Eigen::Ref<Vector> gradient, Loss loss) const {
   CASEVAC_ASSERT(targets.rows() == output_size() && targets.cols() == inputs.cols());
   CASEVAC_ASSERT(gradient.size() == parameters_.size());
   const Eigen::Index batch = inputs.cols();
@@ -178,8 +178,15 @@ Scalar BasicMlp<Scalar>::loss_gradient(const Eigen::Ref<const Matrix>& inputs,
   auto delta = work.delta_[last % 2].topLeftCorner(output_size(), batch);
   delta = outputs - targets;
   const Scalar count = static_cast<Scalar>(batch * output_size());
-  const Scalar loss = delta.squaredNorm() / count;
-  delta *= Scalar(2) / count;  // d(mean of squares) / d(outputs)
+  Scalar mean_loss = 0;
+  if (loss == Loss::kMeanSquared) {
+    mean_loss = delta.squaredNorm() / count;
+    delta *= Scalar(2) / count;  // d(mean of squares) / d(outputs)
+  } else {
+    const auto e = delta.array().abs();
+    mean_loss = (e <= Scalar(1)).select(Scalar(0.5) * e.square(), e - Scalar(0.5)).sum() / count;
+    delta = delta.array().max(Scalar(-1)).min(Scalar(1)).matrix() / count;  // the error, clipped
+  }
   for (int l = last; l >= 0; --l) {
     const Eigen::Index rows = widths_[l + 1];
     auto error = work.delta_[l % 2].topLeftCorner(rows, batch);  // dLoss/dz of layer l
@@ -197,7 +204,7 @@ Scalar BasicMlp<Scalar>::loss_gradient(const Eigen::Ref<const Matrix>& inputs,
     const auto activation = work.activations_[l - 1].leftCols(batch).array();
     below = (activation > Scalar(0)).select(below.array(), alpha_ * below.array()).matrix();
   }
-  return loss;
+  return mean_loss;
 }
 
 template <class Scalar>

@@ -3,8 +3,9 @@
 //   input (n^2) -> Dense(n^2) -> LeakyReLU(0.24) -> Dense(n^2) -> LeakyReLU(0.24) -> Dense(4)
 //
 // with a linear output, Glorot-uniform weights and zero biases (Keras defaults), trained on the
-// mean squared error (Keras 'mse': the mean over outputs and samples). It knows nothing of the
-// game. Batches are matrices whose columns are samples. All parameters live in one flat vector
+// mean squared error (Keras 'mse': the mean over outputs and samples) or the Huber loss (Keras
+// 'huber', delta 1: squared within 1 of the target, linear beyond, so that one large error does
+// not dominate a batch; also a mean over outputs and samples). It knows nothing of the game. Batches are matrices whose columns are samples. All parameters live in one flat vector
 // (layer by layer: the weights, an outputs x inputs column-major matrix, then the biases), so an
 // optimizer updates them in one pass and a gradient has the same layout.
 //
@@ -12,6 +13,7 @@
 // Once a workspace has seen the largest batch, forward and gradient passes allocate nothing.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -25,6 +27,12 @@ namespace casevac {
 
 template <class Scalar>
 class BasicMlp;
+
+/// The loss a batch is fitted on, per output: e = output - target.
+enum class Loss : uint8_t {
+  kMeanSquared,  ///< e^2 (Keras 'mse')
+  kHuber,        ///< e^2 / 2 when |e| <= 1, else |e| - 1/2 (Keras 'huber', delta 1)
+};
 
 /// Activations and back-propagated errors of one batch, reused between calls.
 template <class Scalar>
@@ -79,11 +87,12 @@ class BasicMlp {
   /// stays valid until the workspace is used again.
   Eigen::Ref<const Matrix> forward(const Eigen::Ref<const Matrix>& inputs, Workspace& work) const;
 
-  /// The MSE loss of a batch against `targets` (output_size x batch); writes its gradient with
-  /// respect to parameters() into `gradient` (same size as parameters()).
+  /// The loss of a batch against `targets` (output_size x batch), the mean over outputs and
+  /// samples; writes its gradient with respect to parameters() into `gradient` (same size as
+  /// parameters()).
   Scalar loss_gradient(const Eigen::Ref<const Matrix>& inputs,
                        const Eigen::Ref<const Matrix>& targets, Workspace& work,
-                       Eigen::Ref<Vector> gradient) const;
+                       Eigen::Ref<Vector> gradient, Loss loss = Loss::kMeanSquared) const;
 
   /// Multiply-add FLOPs (2 per multiply-add) of forward() for one sample.
   double forward_flops() const;
