@@ -2,6 +2,7 @@
 // set, the epoch protocol, replications, learning, and native / WebAssembly agreement.
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <thread>
 
 #include "casevac/learn/dqn.h"
@@ -113,17 +114,26 @@ TEST_CASE("check_dqn_config names the bad field") {
   CHECK(message([](DqnConfig& c) { c.batch_size = 0; }) == "dqn.batch_size: must be at least 1");
   CHECK(message([](DqnConfig& c) { c.hidden_width = 0; }).rfind("dqn.hidden_width", 0) == 0);
   CHECK(message([](DqnConfig& c) { c.rules.step_cap = 0; }).rfind("rules.step_cap", 0) == 0);
+  CHECK(message([](DqnConfig& c) { c.double_dqn = true; }) ==
+        "dqn.double_dqn: needs a target network (target_sync_steps > 0)");
+  CHECK(message([](DqnConfig& c) { c.value_scale = 0; }) ==
+        "dqn.value_scale: must be a positive number");
+  CHECK(message([](DqnConfig& c) { c.epsilon_anneal_steps = -1; }) ==
+        "dqn.epsilon_anneal_steps: must be >= 0");
+  CHECK(message([](DqnConfig& c) { c.unit_score = UnitScore::kGreedyPolicy; }) ==
+        "dqn.unit_score: a greedy policy is scored only over the legal actions");
 }
 
 TEST_CASE("epsilon: 0.8 with no win (D2), Zafrany's decay to 0.08; the paper's constant 0.2") {
   const Scenario s = load_scenario("paper-5x5");
   const DqnConfig reference = dqn_reference_config(s);
-  CHECK(dqn_epsilon(reference, 0) == doctest::Approx(0.8));
-  CHECK(dqn_epsilon(reference, 1) == doctest::Approx(0.08 + 0.72 / 1.1));
-  CHECK(dqn_epsilon(reference, 9) == doctest::Approx(0.08 + 0.72 / 1.3));
-  CHECK(dqn_epsilon(reference, 10) == doctest::Approx(0.08));
-  CHECK(dqn_epsilon(dqn_paper_config(s), 0) == 0.2);
-  CHECK(dqn_epsilon(dqn_paper_config(s), 50) == 0.2);
+  CHECK(dqn_epsilon(reference, 0, 0) == doctest::Approx(0.8));
+  CHECK(dqn_epsilon(reference, 0, 5000) == doctest::Approx(0.8));  // steps do not count
+  CHECK(dqn_epsilon(reference, 1, 0) == doctest::Approx(0.08 + 0.72 / 1.1));
+  CHECK(dqn_epsilon(reference, 9, 0) == doctest::Approx(0.08 + 0.72 / 1.3));
+  CHECK(dqn_epsilon(reference, 10, 0) == doctest::Approx(0.08));
+  CHECK(dqn_epsilon(dqn_paper_config(s), 0, 0) == 0.2);
+  CHECK(dqn_epsilon(dqn_paper_config(s), 50, 100) == 0.2);
 }
 
 TEST_CASE("the observation: 1.0 cells, 0.65 on rewards, 0.55 on the UAV (spec 4.1, D4)") {
@@ -422,4 +432,203 @@ TEST_CASE("the paper profile learns the clockwise 5x5 game once a capture costs 
   MESSAGE("wins in epochs 0-99: " << first << " of 200; in epochs 900-999: " << last << " of 200");
   CHECK(first <= 40);
   CHECK(last >= 100);
+}
+
+// ---- The improved profile ---------------------------------------------------------------------
+
+namespace {
+
+// The exact value of `network`'s greedy policy on the game without the trainer's step cap.
+PolicyEvaluation greedy_evaluation(const Scenario& s, const DqnConfig& config, const Mlp& network) {
+  const ExactModel model = *ExactModel::build(s, default_rules(s));
+  DqnPolicy player(s, config, network);
+  const auto policy = player.stationary_policy(model);
+  REQUIRE(policy.has_value());
+  return *evaluate_policy(model, *policy);
+}
+
+Eigen::VectorXf observed(const Scenario& s, const DqnConfig& config, const State& state) {
+  Eigen::VectorXf input(dqn_input_size(s, config));
+  encode_observation(s, config, state, input);
+  return input;
+}
+
+}  // namespace
+
+TEST_CASE("the improved profile: the whole state, masked moves, stable targets, the game as it is") {
+  for (const char* name : {"paper-5x5", "paper-9x9", "ace"}) {
+    CAPTURE(name);
+    const Scenario s = load_scenario(name);
+    const DqnConfig c = dqn_improved_config(s);
+    CHECK(check_dqn_config(s, c).ok());
+    CHECK(c.observation == Observation::kPlanes);
+    CHECK(c.action_set == ActionSet::kLegal);
+    CHECK_FALSE(c.bootstrap_over_all_actions);
+    CHECK(c.target_sync_steps > 0);
+    CHECK(c.double_dqn);
+    CHECK(c.loss == Loss::kHuber);
+    CHECK(c.memory_capacity >= 10'000);
+    CHECK(c.memory_capacity <= 100'000);
+    CHECK(c.exploration == Exploration::kLinear);
+    CHECK_FALSE(c.stop_at_first_win);
+    CHECK_FALSE(c.capture_fails_replication);
+    CHECK_FALSE(c.carry_over_adversaries);
+    CHECK_FALSE(c.rules.lose_below_score.has_value());  // truncation instead of the cutoff
+    CHECK(c.rules.step_cap.has_value());
+    CHECK(c.unit_score == UnitScore::kGreedyPolicy);
+    // The scheme's rewards as they are: the profile changes the rules, never the scenario.
+    CHECK(c.rules.early_exit == EarlyExit::kContinue);
+    CHECK(dqn_config(Profile::kImproved, s).hidden_width == c.hidden_width);
+  }
+}
+
+TEST_CASE("epsilon annealed linearly over environment steps, then constant") {
+  DqnConfig c;
+  c.exploration = Exploration::kLinear;
+  c.epsilon_start = 1;
+  c.epsilon = 0.1;
+  c.epsilon_anneal_steps = 1000;
+  CHECK(dqn_epsilon(c, 0, 0) == 1);
+  CHECK(dqn_epsilon(c, 5, 500) == doctest::Approx(0.55));  // wins do not count
+  CHECK(dqn_epsilon(c, 0, 999) == doctest::Approx(0.1009));
+  CHECK(dqn_epsilon(c, 0, 1000) == 0.1);
+  CHECK(dqn_epsilon(c, 0, 50'000) == 0.1);
+}
+
+TEST_CASE("the learning rate: constant (Keras's), or annealed linearly over training steps") {
+  DqnConfig c;
+  CHECK(dqn_learning_rate(c, 0) == 1e-3);
+  CHECK(dqn_learning_rate(c, 1'000'000) == 1e-3);
+  c.learning_rate_anneal_steps = 100;
+  c.learning_rate_end = 1e-4;
+  CHECK(dqn_learning_rate(c, 0) == 1e-3);
+  CHECK(dqn_learning_rate(c, 50) == doctest::Approx(5.5e-4));
+  CHECK(dqn_learning_rate(c, 100) == 1e-4);
+  CHECK(dqn_learning_rate(c, 5000) == 1e-4);
+  c.learning_rate_end = 0;
+  CHECK(check_dqn_config(load_scenario("paper-5x5"), c).error().message ==
+        "dqn.learning_rate_end: must be > 0");
+}
+
+TEST_CASE("the planes: the UAV's cell, each adversary in its territory, the uncollected rewards") {
+  const Scenario s = load_scenario("paper-9x9");
+  const DqnConfig c = dqn_improved_config(s);
+  REQUIRE(dqn_input_size(s, c) == 81 + 8 + 8 + 2);
+  State state = initial_state(s);
+  Eigen::VectorXf input = observed(s, c, state);
+  CHECK(input.sum() == 1 + 2 + 2);  // one-hot: the UAV, two adversaries, two uncollected rewards
+  CHECK(input[0] == 1);             // the UAV on (0, 0)
+  const int a0 = s.patrol(0).position(s.grid().index({0, 6}));
+  const int a1 = s.patrol(1).position(s.grid().index({6, 0}));
+  CHECK(input[81 + a0] == 1);
+  CHECK(input[81 + 8 + a1] == 1);
+  CHECK(input[97] == 1);
+  CHECK(input[98] == 1);
+  state.agent = static_cast<int16_t>(s.grid().index({4, 4}));
+  state.adversaries[0] = static_cast<int16_t>(s.grid().index({2, 8}));
+  state.collected = 0b10;  // the second reward is collected
+  input = observed(s, c, state);
+  CHECK(input.sum() == 4);
+  CHECK(input[40] == 1);
+  CHECK(input[81 + s.patrol(0).position(state.adversaries[0])] == 1);
+  CHECK(input[97] == 1);
+  CHECK(input[98] == 0);
+}
+
+TEST_CASE("masking in acting: the greedy move is the best legal one, wherever an illegal one looks best") {
+  const Scenario s = load_scenario("paper-5x5", Movement::kRandom);
+  DqnConfig c = dqn_improved_config(s);
+  c.exploration = Exploration::kConstant;
+  c.epsilon = 0;
+  const ExactModel model = *ExactModel::build(s, default_rules(s));
+  int illegal_looked_best = 0;
+  for (uint64_t seed = 1; seed <= 3; ++seed) {
+    DqnAgent agent(s, c, seed);  // untrained: its Q-values are arbitrary
+    Mlp::Workspace work;
+    Rng unused(0);
+    for (int i = 0; i < model.state_count(); ++i) {
+      const State state = model.state_at(i);
+      const Eigen::Vector4f q = agent.network().forward(observed(s, c, state), work);
+      const uint8_t legal = legal_action_mask(s, state);
+      Eigen::Index best_any = 0;
+      q.maxCoeff(&best_any);
+      illegal_looked_best += !has_action(legal, static_cast<Action>(best_any));
+      Action best_legal = Action::kUp;
+      float best = -std::numeric_limits<float>::infinity();
+      for (Action a : kActions) {
+        if (has_action(legal, a) && q[static_cast<int>(a)] > best) {
+          best = q[static_cast<int>(a)];
+          best_legal = a;
+        }
+      }
+      const Action executed = agent.act(state, unused);
+      REQUIRE(executed == agent.chosen_action());  // nothing substituted
+      REQUIRE(executed == best_legal);
+    }
+  }
+  CHECK(illegal_looked_best > 0);  // the mask was exercised
+}
+
+TEST_CASE("the target: masked max, Double DQN's decoupled choice, nothing after the game's end") {
+  constexpr uint32_t kRightDownMask = kRightDown;
+  const Eigen::Vector4f online(100, 3, 1, 50);  // Q(s') of the network being trained
+  const Eigen::Vector4f target(10, 1, 2, 8);    // Q(s') of the target network
+  DqnConfig c;
+  c.discount = 0.5;
+  // The reference's max runs over all four outputs.
+  CHECK(dqn_target(c, -1, false, ~0u, target, target) == -1 + 0.5f * 10);
+  // Masked: the largest target value among right and down (up and left are illegal).
+  CHECK(dqn_target(c, -1, false, kRightDownMask, online, target) == -1 + 0.5f * 2);
+  // Double DQN: the online network picks right (3 > 1), the target network values it (1), not
+  // the target's own max (2) nor the online value (3).
+  c.double_dqn = true;
+  CHECK(dqn_target(c, -1, false, kRightDownMask, online, target) == -1 + 0.5f * 1);
+  // Ties go to the lowest action id: right before down.
+  CHECK(dqn_target(c, -1, false, kRightDownMask, Eigen::Vector4f(0, 4, 4, 0), target) == -1 + 0.5f * 1);
+  // A transition that ended the game is not bootstrapped.
+  CHECK(dqn_target(c, -10, true, kRightDownMask, online, target) == -10);
+}
+
+TEST_CASE("the target network: a copy of the trained one, taken every C training steps") {
+  const Scenario s = load_scenario("paper-5x5");
+  DqnConfig c = dqn_improved_config(s);
+  c.train_start = 10;
+  c.target_sync_steps = 7;
+  DqnAgent agent(s, c, 9);
+  Eigen::VectorXf synced = agent.network().parameters();  // the copy taken at construction
+  CHECK(agent.target_network().parameters() == synced);
+  Rng adversary(3);
+  Rng unused(0);
+  State state = initial_state(s);
+  int checked_stale = 0;
+  while (agent.training_steps() < 30) {
+    state = play_step(s, c.rules, state, agent, adversary, unused).result.next;
+    if (state.status != Status::kOngoing) state = initial_state(s);
+    if (agent.training_steps() > 0 && agent.training_steps() % 7 == 0) {
+      synced = agent.network().parameters();
+    }
+    REQUIRE(agent.target_network().parameters() == synced);
+    if (agent.training_steps() % 7 != 0) {
+      checked_stale += agent.network().parameters() != synced;  // trained since the copy
+    }
+  }
+  CHECK(agent.steps() == agent.training_steps() + 9);  // train_start: no training before 10
+  CHECK(checked_stale > 20);
+}
+
+TEST_CASE("improved: a fixed-seed DQN learns the clockwise 5x5 game exactly" *
+          doctest::skip(casevac::testing::kSanitizerBuild)) {
+  // The profile, seed 1, trained for 1000 of its 3000 games (a third of the time): the trained
+  // network's greedy policy, scored exactly on the game, wins with probability 1, natively and
+  // in WebAssembly (whose float sums differ). Measured natively, seeds 1-6, a check every 100
+  // games: the greedy policy wins at every check from game 500 on but one (seed 5, game 1300).
+  const Scenario s = load_scenario("paper-5x5");
+  DqnConfig c = dqn_improved_config(s);
+  c.epochs = 1000;
+  const DqnReplication r = *run_dqn_replication(s, c, 1);
+  CHECK(r.epochs == 1000);
+  const PolicyEvaluation e = greedy_evaluation(s, c, r.network);
+  MESSAGE("expected return " << e.expected_return << ", success probability " << e.success_probability);
+  CHECK(e.success_probability == 1);
+  CHECK(e.expected_return >= 0.99 * 294);
 }

@@ -35,6 +35,9 @@ class BasicAdam {
   /// One step: moves `parameters` against `gradient` (both of parameter_count entries).
   void update(Eigen::Ref<Vector> parameters, const Eigen::Ref<const Vector>& gradient);
 
+  /// Sets the learning rate of the updates from now on (a schedule's; the moments stay).
+  void set_learning_rate(double learning_rate) { config_.learning_rate = learning_rate; }
+
   /// The number of updates so far (t).
   int64_t steps() const { return steps_; }
   const AdamConfig& config() const { return config_; }

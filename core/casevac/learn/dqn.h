@@ -8,7 +8,7 @@
 // Adam on the squared error. A replication plays up to 1000 games (epochs) and stops at its
 // first win.
 //
-// Two profiles (spec 4.8), each a DqnConfig whose switches name what differs:
+// Three profiles (spec 4.8 for the first two), each a DqnConfig whose switches name what differs:
 //   reference  the authors' code, bugs included: the action set frozen at the start cell's
 //              {right, down}, an illegal choice replaced by a random legal move (D1); epsilon
 //              0.8 from the win-count rule (D2); adversaries carried over between epochs (D3);
@@ -18,6 +18,14 @@
 //              input shows the remaining rewards, a capture fails the replication.
 // Both keep the code's cutoff: a game is lost once its score drops below -100 (Zafrany's
 // min_reward; the paper does not say how a game that wanders ends).
+//   improved   the method as a practitioner builds it today, on the game as it is: the input is
+//              the whole state as one-hot planes (the UAV, each adversary, the uncollected
+//              rewards), the four moves with illegal ones masked in acting and in the target, a
+//              target network and the Double-DQN target, the Huber loss, a replay memory of tens
+//              of thousands of steps, epsilon annealed linearly, every game played (a capture
+//              ends only its game), wandering games truncated (bootstrapped, not terminal)
+//              instead of the -100 cutoff, and the unit scored by the greedy network's exact
+//              value on the game. The scheme's rewards are used as they are.
 //
 // Everything is a value: no globals, so replications may run on any number of threads. A
 // replication's result depends only on (scenario, config, seed) and the build: Eigen's
@@ -26,11 +34,13 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "casevac/learn/adam.h"
+#include "casevac/game/exact.h"
 #include "casevac/game/method.h"
 #include "casevac/learn/mlp.h"
 #include "casevac/game/profile.h"
@@ -48,6 +58,27 @@ enum class ActionSet : uint8_t {
 enum class Exploration : uint8_t {
   kWinDecay,  ///< 0.08 + 0.72 / (1 + 0.1 sqrt(wins)) below 10 wins, then 0.08 (Zafrany's; D2)
   kConstant,  ///< DqnConfig::epsilon
+  /// From DqnConfig::epsilon_start down to DqnConfig::epsilon, linearly over the first
+  /// DqnConfig::epsilon_anneal_steps environment steps, then DqnConfig::epsilon
+  kLinear,
+};
+
+/// What the network sees of a state.
+enum class Observation : uint8_t {
+  kGrid,  ///< n^2 grey levels, row-major: free 1.0, rewards 0.65, the UAV 0.55 (spec 4.1)
+  /// One-hot planes, each over the cells its object can occupy: the UAV's cell (n^2 inputs),
+  /// each adversary's cell in its territory (one input per territory cell), and one input per
+  /// reward, 1 while it is uncollected. The full state of the exact model, nothing else.
+  kPlanes,
+};
+
+/// How a unit (a replication) is scored.
+enum class UnitScore : uint8_t {
+  /// By its training games (spec 4.5): success = a game won, reward = the best game's return.
+  kTrainingGames,
+  /// By the trained network's greedy policy, evaluated exactly on the game: success = success
+  /// probability >= 0.99 (as the tabular trials), reward = its expected return.
+  kGreedyPolicy,
 };
 
 /// Every parameter of the method. The defaults are the reference profile on the 5x5 game;
@@ -67,7 +98,25 @@ struct DqnConfig {
   bool bootstrap_over_all_actions = true;
   int fit_epochs = 5;  ///< passes over the drawn transitions per step: n, the grid side
   int batch_size = 16;
+  Loss loss = Loss::kMeanSquared;  ///< Keras 'mse' (4.2)
+  /// 0: targets come from the network being trained (4.3). C > 0: from a target network, a copy
+  /// of it taken every C training steps (Mnih et al. 2015).
+  int target_sync_steps = 0;
+  /// The target's next action is the trained network's greedy legal action, valued by the target
+  /// network (Double DQN, van Hasselt et al. 2016); needs target_sync_steps > 0.
+  bool double_dqn = false;
+  /// The network's output unit, in points: it learns Q / value_scale from rewards divided by
+  /// value_scale (every reward alike, so the game and its optimal policies are unchanged); the
+  /// Q-values it reports are in points.
+  double value_scale = 1;
+  /// Transitions in memory before training starts (0: train from the first step, 4.3).
+  int train_start = 0;
+  /// With N > 0, Adam's learning rate falls linearly from adam.learning_rate to
+  /// learning_rate_end over the first N training steps, then stays (0: constant, 4.2).
+  int64_t learning_rate_anneal_steps = 0;
+  double learning_rate_end = 0;
   // The observation (4.1).
+  Observation observation = Observation::kGrid;
   float free_mark = 1.0f;
   float reward_mark = 0.65f;
   float agent_mark = 0.55f;            ///< drawn over a reward mark
@@ -75,12 +124,15 @@ struct DqnConfig {
   // Acting.
   ActionSet action_set = ActionSet::kFrozenAtStart;  ///< D1 (paper: kLegal)
   Exploration exploration = Exploration::kWinDecay;  ///< D2 (paper: kConstant)
-  double epsilon = 0.2;  ///< for Exploration::kConstant: the paper's exploration factor
+  double epsilon = 0.2;  ///< kConstant: the paper's exploration factor; kLinear: the final value
+  double epsilon_start = 1;          ///< kLinear: epsilon at the first step
+  int64_t epsilon_anneal_steps = 0;  ///< kLinear: environment steps from epsilon_start to epsilon
   // The replication (4.4).
   int epochs = 1000;
   bool stop_at_first_win = true;
   bool carry_over_adversaries = true;      ///< D3: an epoch starts where the last one left them
   bool capture_fails_replication = false;  ///< D6 (paper: true)
+  UnitScore unit_score = UnitScore::kTrainingGames;  ///< 4.5
   Rules rules;  ///< the game's variants: the -100 cutoff (4.1), the random files' exit rule (D5)
 };
 
@@ -90,18 +142,39 @@ DqnConfig dqn_reference_config(const Scenario& scenario);
 /// The method as the paper's text describes it, sized for `scenario`.
 DqnConfig dqn_paper_config(const Scenario& scenario);
 
-/// dqn_reference_config or dqn_paper_config.
+/// The improved profile sized for `scenario` (see the top of this file; each switch's reason
+/// is beside it in dqn.cpp).
+DqnConfig dqn_improved_config(const Scenario& scenario);
+
+/// dqn_reference_config, dqn_paper_config or dqn_improved_config.
 DqnConfig dqn_config(Profile profile, const Scenario& scenario);
 
 /// Checks every field of `config` (and its rules) against `scenario`; names the bad field.
 Result<Ok> check_dqn_config(const Scenario& scenario, const DqnConfig& config);
 
-/// Epsilon after `wins` won games.
-double dqn_epsilon(const DqnConfig& config, int wins);
+/// Epsilon after `wins` won games and `steps` environment steps.
+double dqn_epsilon(const DqnConfig& config, int wins, int64_t steps);
 
-/// Writes the network input for `state` (scenario.grid().cell_count() values) into `out`.
+/// Adam's learning rate at training step `step` (0-based).
+double dqn_learning_rate(const DqnConfig& config, int64_t step);
+
+/// The network's input width: n^2 (kGrid), or n^2 + the territory sizes + the reward count
+/// (kPlanes).
+int dqn_input_size(const Scenario& scenario, const DqnConfig& config);
+
+/// Writes the network input for `state` (dqn_input_size values) into `out`.
 void encode_observation(const Scenario& scenario, const DqnConfig& config, const State& state,
                         Eigen::Ref<Eigen::VectorXf> out);
+
+/// The fitted value of one drawn transition (spec 4.3): `reward` when the game ended; else
+/// reward + discount x the next state's value, which is the largest `q_target_next` among the
+/// actions of `next_actions` (bit a: action a counts), or with config.double_dqn the
+/// `q_target_next` of the action with the largest `q_next` among them (ties to the lowest id).
+/// `q_next` is the trained network's Q of the next state, `q_target_next` the target network's
+/// (the same when there is none).
+float dqn_target(const DqnConfig& config, float reward, bool game_over, uint32_t next_actions,
+                 const Eigen::Ref<const Eigen::VectorXf>& q_next,
+                 const Eigen::Ref<const Eigen::VectorXf>& q_target_next);
 
 /// A fresh network for the scenario: Glorot-uniform weights from `init_rng`, zero biases.
 Mlp make_dqn_network(const Scenario& scenario, const DqnConfig& config, Rng& init_rng);
@@ -114,7 +187,8 @@ State dqn_epoch_start(const Scenario& scenario, const DqnConfig& config,
 /// The learning agent. Its randomness comes from its own streams of the seed: "dqn/weights"
 /// (initial network), "dqn/explore" (epsilon draws and random actions), "dqn/replay" (sampling),
 /// "dqn/shuffle" (minibatch order) and "dqn/substitute" (D1's random legal move); act() ignores
-/// the episode loop's method stream.
+/// the episode loop's method stream. With a target network, its copy is taken at construction
+/// and after every target_sync_steps-th training step.
 class DqnAgent final : public Method {
  public:
   /// A fresh network and an empty memory. `config` must pass check_dqn_config; `scenario` must
@@ -129,16 +203,24 @@ class DqnAgent final : public Method {
   /// Counts a won game (for epsilon).
   void end_episode(const State& final_state) override;
 
-  /// One training step on the memory: draw, build targets, fit (spec 4.3).
+  /// One training step on the memory: draw, build targets, fit (spec 4.3); nothing while the
+  /// memory holds fewer than config.train_start transitions.
   void train();
 
   const Mlp& network() const { return network_; }
+  /// The network the targets' bootstrap values come from: a synced copy, or network() itself
+  /// when config.target_sync_steps is 0.
+  const Mlp& target_network() const {
+    return config_.target_sync_steps > 0 ? target_network_ : network_;
+  }
   const ReplayMemory& memory() const { return memory_; }
   const DqnConfig& config() const { return config_; }
   int wins() const { return wins_; }
-  double epsilon() const { return dqn_epsilon(config_, wins_); }
+  double epsilon() const { return dqn_epsilon(config_, wins_, steps_); }
   /// The action the last act() chose, before any substitution.
   Action chosen_action() const { return chosen_; }
+  /// Environment steps observed.
+  int64_t steps() const { return steps_; }
   int64_t training_steps() const { return training_steps_; }
 
  private:
@@ -150,9 +232,11 @@ class DqnAgent final : public Method {
   Rng shuffle_rng_;
   Rng substitute_rng_;
   Mlp network_;
+  Mlp target_network_;  ///< with target_sync_steps > 0
   Adam adam_;
   ReplayMemory memory_;
   Mlp::Workspace predict_work_;
+  Mlp::Workspace target_work_;
   Mlp::Workspace fit_work_;
   Eigen::VectorXf observation_;  ///< of the state act() was given
   Eigen::VectorXf next_observation_;
@@ -165,6 +249,7 @@ class DqnAgent final : public Method {
   std::vector<int> order_;
   Action chosen_ = Action::kUp;
   int wins_ = 0;
+  int64_t steps_ = 0;
   int64_t training_steps_ = 0;
 };
 
@@ -173,13 +258,16 @@ class DqnAgent final : public Method {
 /// the episode loop's method stream (D1).
 class DqnPolicy final : public Method {
  public:
-  /// `scenario` must outlive the policy; the network's input must be the grid's cell count.
+  /// `scenario` must outlive the policy; the network's input must be dqn_input_size wide.
   DqnPolicy(const Scenario& scenario, const DqnConfig& config, Mlp network);
   Action act(const State& state, Rng& rng) override;
-  /// The network's Q-values of `state`'s observation.
+  /// The network's Q-values of `state`'s observation, in points (times config.value_scale).
   Eigen::Vector4f q_values(const State& state);
   /// The greedy choice over the action set, before any substitution (D1).
   Action choose(const State& state);
+  /// choose() in every state of `model`, a stationary policy for evaluate_policy; none when it
+  /// is illegal somewhere (D1's random substitute is no stationary policy).
+  std::optional<std::vector<Action>> stationary_policy(const ExactModel& model);
 
  private:
   const Scenario* scenario_;
