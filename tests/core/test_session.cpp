@@ -443,6 +443,37 @@ TEST_CASE("a DQN replication in a session is the CLI's replication of its unit s
   CHECK(unit->optimum == 294);
 }
 
+TEST_CASE("an improved DQN unit is scored by its greedy network's exact value on the game") {
+  Session session;
+  load(session, "paper-5x5", "dqn", learner_params(Profile::kImproved, 150));
+  const auto unit = session.replicate_next();
+  REQUIRE(unit.ok());
+  const Scenario scenario = casevac::testing::load_scenario("paper-5x5");
+  DqnConfig config = dqn_improved_config(scenario);
+  config.epochs = 150;
+  const auto cli = run_dqn_replication(scenario, config, session.replication_seed(0));
+  REQUIRE(cli.ok());
+  CHECK(cli->epochs == 150);  // every game played: no stop at the first win
+  const ExactModel model = *ExactModel::build(scenario, default_rules(scenario));
+  DqnPolicy player(scenario, config, cli->network);
+  const PolicyEvaluation e = *evaluate_policy(model, *player.stationary_policy(model));
+  CHECK(unit->success == (e.success_probability >= 0.99));
+  CHECK(unit->reward == (std::isfinite(e.expected_return) ? std::optional(e.expected_return)
+                                                          : std::nullopt));
+  CHECK(unit->outcome == (unit->success ? "success" : "failure"));
+  CHECK(unit->optimum == 294);
+  CHECK(unit->record.find("\"greedy_policy\":{\"evaluation\":") != std::string::npos);
+  CHECK(unit->report.find("\"exact_optimum\":294.0") != std::string::npos);
+  CHECK(unit->report.find("\"observation\":\"planes\"") != std::string::npos);
+  // The reference profile's unit is scored by its training games, as before.
+  Session reference;
+  load(reference, "paper-5x5", "dqn", learner_params(Profile::kReference, 1000));
+  const auto reference_unit = reference.replicate_next();
+  REQUIRE(reference_unit.ok());
+  CHECK(reference_unit->record.find("greedy_policy") == std::string::npos);
+  CHECK(reference_unit->report.find("observation") == std::string::npos);
+}
+
 TEST_CASE("a saved DQN network loads into another session and plays the same game") {
   Session trained;
   load(trained, "paper-5x5", "dqn", learner_params(Profile::kPaper, 15));
@@ -469,7 +500,7 @@ TEST_CASE("a saved DQN network loads into another session and plays the same gam
   const auto nine_json = nine.network_json();
   REQUIRE(nine_json.ok());
   CHECK(replay.load_network(*nine_json).error().message ==
-        "network: has 81 inputs and 4 outputs; this scenario needs 25 and 4");
+        "network: has 81 inputs and 4 outputs; this scenario and profile need 25 and 4");
   CHECK_FALSE(replay.load_network("{\"format\": 1}").ok());
   CHECK(*replay.network_json() == *json);
   Session tabular;

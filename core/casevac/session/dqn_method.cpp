@@ -2,6 +2,8 @@
 // whole (a unit); shown games play the network greedily (DqnPolicy, a copy of the network as it
 // is when the game moves). A replication that stops at its first win (reference profile) is a
 // trial of that many epochs.
+#include <cmath>
+
 #include "casevac/learn/dqn.h"
 #include "casevac/session/json_forms.h"
 #include "casevac/session/session_method.h"
@@ -11,8 +13,36 @@ namespace {
 
 using nlohmann::json;
 
+constexpr double kSuccessful = 0.99;  // a greedy policy's success probability, as the tabular trials'
+
+std::string_view exploration_name(Exploration e) {
+  switch (e) {
+    case Exploration::kWinDecay: return "win_decay";
+    case Exploration::kConstant: return "constant";
+    case Exploration::kLinear: return "linear";
+  }
+  return "";
+}
+
+// The switches the reference and paper profiles leave off, printed when on (so that those
+// profiles' outputs stay as they were).
+void add_improvements(const DqnConfig& c, json& out) {
+  const DqnConfig off;
+  if (c.observation != off.observation) out["observation"] = "planes";
+  if (c.loss != off.loss) out["loss"] = "huber";
+  if (c.target_sync_steps != off.target_sync_steps) out["target_sync_steps"] = c.target_sync_steps;
+  if (c.double_dqn != off.double_dqn) out["double_dqn"] = c.double_dqn;
+  if (c.value_scale != off.value_scale) out["value_scale"] = c.value_scale;
+  if (c.train_start != off.train_start) out["train_start"] = c.train_start;
+  if (c.exploration == Exploration::kLinear) {
+    out["epsilon_start"] = c.epsilon_start;
+    out["epsilon_anneal_steps"] = c.epsilon_anneal_steps;
+  }
+  if (c.unit_score != off.unit_score) out["unit_score"] = "greedy_policy";
+}
+
 json to_json(const DqnConfig& c) {
-  return {{"hidden_layers", c.hidden_layers},
+  json out = {{"hidden_layers", c.hidden_layers},
           {"hidden_width", c.hidden_width},
           {"leaky_alpha", float_json(c.leaky_alpha)},
           {"learning_rate", c.adam.learning_rate},
@@ -24,13 +54,24 @@ json to_json(const DqnConfig& c) {
           {"batch_size", c.batch_size},
           {"draw_collected_rewards", c.draw_collected_rewards},
           {"action_set", c.action_set == ActionSet::kFrozenAtStart ? "frozen_at_start" : "legal"},
-          {"exploration", c.exploration == Exploration::kWinDecay ? "win_decay" : "constant"},
+          {"exploration", exploration_name(c.exploration)},
           {"epsilon", c.epsilon},
           {"epochs", c.epochs},
           {"stop_at_first_win", c.stop_at_first_win},
           {"carry_over_adversaries", c.carry_over_adversaries},
           {"capture_fails_replication", c.capture_fails_replication},
           {"rules", casevac::to_json(c.rules)}};
+  add_improvements(c, out);
+  return out;
+}
+
+// The greedy network as a stationary policy of the exact model, scored exactly; none when it
+// chooses an illegal move somewhere (D1's random substitute), which a policy cannot express.
+Result<std::optional<PolicyEvaluation>> evaluate_greedy(const ExactModel& model, DqnPolicy& player) {
+  const std::optional<std::vector<Action>> policy = player.stationary_policy(model);
+  if (!policy) return std::optional<PolicyEvaluation>();
+  CASEVAC_TRY(PolicyEvaluation e, evaluate_policy(model, *policy));
+  return std::optional<PolicyEvaluation>(e);
 }
 
 // A replication without its network.
@@ -81,9 +122,21 @@ class DqnSessionMethod final : public SessionMethod {
     unit.reward = r.best_total_reward;
     unit.optimum = optimum;
     unit.steps = r.steps;
-    unit.outcome = r.success ? "success" : "failure";
     json record = to_json(r);
-    unit.report = dump({{"config", to_json(config_)}, {"replication", record}, {"greedy_game", greedy_game}});
+    json report = {{"config", to_json(config_)}};
+    if (config_.unit_score == UnitScore::kGreedyPolicy) {
+      CASEVAC_TRY(const PolicyEvaluation e, score_greedy_policy(r.network));
+      unit.success = e.success_probability >= kSuccessful;
+      unit.reward = std::isfinite(e.expected_return) ? std::optional<double>(e.expected_return)
+                                                     : std::nullopt;
+      record["outcome"] = unit.success ? "success" : "failure";
+      record["greedy_policy"] = {{"evaluation", casevac::to_json(e)}, {"successful", unit.success}};
+      report["exact_optimum"] = optional_json(optimum);
+    }
+    unit.outcome = unit.success ? "success" : "failure";
+    report["replication"] = record;
+    report["greedy_game"] = greedy_game;
+    unit.report = dump(report);
     record["greedy_game"] = greedy_game;
     unit.record = dump(record);
     return unit;
@@ -117,35 +170,24 @@ class DqnSessionMethod final : public SessionMethod {
         [&](const State& s) { return policy_->choose(s); }));
   }
 
-  // The greedy network is a stationary policy of the exact model's states unless it chooses an
-  // illegal move somewhere (D1's random substitute), which the evaluation cannot express.
   Result<std::optional<PolicyEvaluation>> evaluation() override {
     CASEVAC_CHECK_OK(prepare());
     CASEVAC_CHECK_OK(exact_->ensure());
-    const ExactModel& model = exact_->model();
-    std::vector<Action> policy(model.state_count());
-    for (int s = 0; s < model.state_count(); ++s) {
-      const State state = model.state_at(s);
-      policy[s] = policy_->choose(state);
-      if (!has_action(legal_action_mask(scenario(), state), policy[s])) {
-        return std::optional<PolicyEvaluation>();
-      }
-    }
-    CASEVAC_TRY(PolicyEvaluation e, evaluate_policy(model, policy));
-    return std::optional<PolicyEvaluation>(e);
+    return evaluate_greedy(exact_->model(), *policy_);
   }
 
   Result<std::string> network_json() const override {
     return save_mlp(loaded_ ? *loaded_ : training_.agent().network());
   }
 
-  Result<Ok> load_network(std::string_view json) override {
-    CASEVAC_TRY(Mlp network, load_mlp(json));
-    const int cells = scenario().grid().cell_count();
-    if (network.input_size() != cells || network.output_size() != kActionCount) {
+  Result<Ok> load_network(std::string_view text) override {
+    CASEVAC_TRY(Mlp network, load_mlp(text));
+    const int inputs = dqn_input_size(scenario(), config_);
+    if (network.input_size() != inputs || network.output_size() != kActionCount) {
       return invalid_input("network: has " + std::to_string(network.input_size()) + " inputs and " +
-                           std::to_string(network.output_size()) + " outputs; this scenario needs " +
-                           std::to_string(cells) + " and " + std::to_string(kActionCount));
+                           std::to_string(network.output_size()) + " outputs; this scenario and " +
+                           "profile need " + std::to_string(inputs) + " and " +
+                           std::to_string(kActionCount));
     }
     loaded_ = std::move(network);
     policy_ = std::make_unique<DqnPolicy>(scenario(), config_, *loaded_);
@@ -153,6 +195,16 @@ class DqnSessionMethod final : public SessionMethod {
   }
 
  private:
+  // A trained network's greedy policy, scored exactly (check_dqn_config makes kGreedyPolicy
+  // units choose among the legal moves only).
+  Result<PolicyEvaluation> score_greedy_policy(const Mlp& network) const {
+    CASEVAC_CHECK_OK(exact_->ensure());
+    DqnPolicy player(scenario(), config_, network);
+    CASEVAC_TRY(const std::optional<PolicyEvaluation> e, evaluate_greedy(exact_->model(), player));
+    CASEVAC_ASSERT(e.has_value());
+    return *e;
+  }
+
   static Rules exact_rules(const DqnConfig& config) {  // the game, without the trainer's cutoff
     Rules rules = uncapped(config.rules);
     rules.lose_below_score.reset();
