@@ -1,7 +1,9 @@
-// Deep Q-learning: the time of one training step (the work after every environment step: Q of
-// 2 x 100 drawn states, then n epochs of 7 minibatches with Adam) beside a large Eigen float GEMM
-// measured in the same run (this machine's practical roof), and whole reference replications,
-// from which the Table 2 and Table 6 run times are projected (2 threads, one replication each).
+// Deep Q-learning: the time of one training step (the work after every environment step) beside
+// a large Eigen float GEMM measured in the same run (this machine's practical roof), for the
+// reference network (Q of 2 x 100 drawn states, then n epochs of 7 minibatches with Adam) and the
+// improved one (Q of 2 x 64 drawn states and the target network's Q of 64, then one minibatch of
+// 64 on the Huber loss); and whole reference replications, from which the Table 2 and Table 6
+// run times are projected (2 threads, one replication each).
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
@@ -32,9 +34,12 @@ double gemm_roof() {
   return 2.0 * n * n * n / seconds / 1e9;
 }
 
-// FLOPs of one training step with `drawn` transitions.
+// FLOPs of one training step with `drawn` transitions: Q(s) and Q(s') from the trained network,
+// Q(s') from the target network when there is one, then the fit.
 double training_step_flops(const Mlp& mlp, const DqnConfig& config, int drawn) {
-  return 2.0 * drawn * mlp.forward_flops() + config.fit_epochs * drawn * mlp.gradient_flops();
+  const double predictions = config.target_sync_steps > 0 ? 3 : 2;
+  return predictions * drawn * mlp.forward_flops() +
+         config.fit_epochs * drawn * mlp.gradient_flops();
 }
 
 Scenario paper_scenario(const std::string& name, Movement movement) {
@@ -43,13 +48,13 @@ Scenario paper_scenario(const std::string& name, Movement movement) {
   return *with_movement(*scenario, movement);
 }
 
-// A reference agent whose memory holds at least data_size transitions of real play.
+// An agent whose memory holds enough transitions of real play to train on.
 DqnAgent filled_agent(const Scenario& scenario, const DqnConfig& config) {
   DqnAgent agent(scenario, config, 1);
   Rng adversary_rng = Rng::stream(1, "adversary");
   Rng method_rng = Rng::stream(1, "method");
   State start = initial_state(scenario);
-  while (agent.memory().size() < config.data_size) {
+  while (agent.memory().size() < std::max(config.data_size, config.train_start)) {
     start = dqn_epoch_start(
         scenario, config,
         play_episode_from(scenario, config.rules, start, agent, adversary_rng, method_rng)
@@ -58,10 +63,10 @@ DqnAgent filled_agent(const Scenario& scenario, const DqnConfig& config) {
   return agent;
 }
 
-// Step time, its GFLOP/s and its share of the roof; returns seconds per training step.
-double training_step(const std::string& name, int steps, double roof) {
+// A profile's step time, its GFLOP/s and its share of the roof; returns seconds per step.
+double profile_training_step(const std::string& name, Profile profile, int steps, double roof) {
   const Scenario scenario = paper_scenario(name, Movement::kClockwise);
-  const DqnConfig config = dqn_reference_config(scenario);
+  const DqnConfig config = dqn_config(profile, scenario);
   DqnAgent agent = filled_agent(scenario, config);
   const double seconds = best_seconds([&] {
                            for (int i = 0; i < steps; ++i) agent.train();
@@ -69,9 +74,18 @@ double training_step(const std::string& name, int steps, double roof) {
                          steps;
   const double gflops =
       training_step_flops(agent.network(), config, config.data_size) / seconds / 1e9;
-  report("dqn", name + " training step", seconds * 1e3, "ms");
-  report("dqn", name + " training step", gflops, "GFLOP/s");
-  report("dqn", name + " training step share of the roof", 100 * gflops / roof, "%");
+  const std::string label = name + " " + std::string(profile_name(profile)) + " training step";
+  report("dqn", label, seconds * 1e3, "ms");
+  report("dqn", label, gflops, "GFLOP/s");
+  report("dqn", label + " share of the roof", 100 * gflops / roof, "%");
+  return seconds;
+}
+
+// The reference step, and its prediction of 2 x 100 states batched and one at a time.
+double training_step(const std::string& name, int steps, double roof) {
+  const double seconds = profile_training_step(name, Profile::kReference, steps, roof);
+  const Scenario scenario = paper_scenario(name, Movement::kClockwise);
+  DqnAgent agent = filled_agent(scenario, dqn_reference_config(scenario));
 
   Mlp::Workspace work;
   const Eigen::MatrixXf states = Eigen::MatrixXf::Random(scenario.grid().cell_count(), 200);
@@ -157,6 +171,8 @@ Section dqn_section() {
             report("dqn", "float GEMM 1024^3 (the roof)", roof, "GFLOP/s");
             training_step("paper-5x5", 400, roof);
             const double step9 = training_step("paper-9x9", 40, roof);
+            profile_training_step("paper-5x5", Profile::kImproved, 4000, roof);
+            profile_training_step("paper-9x9", Profile::kImproved, 2000, roof);
             table2_projection();
             table6_projection(step9, roof);
           }};

@@ -3,7 +3,9 @@
 // A unit is a replication: a new network trained for up to 1000 games, stopping at its first win
 // in the reference profile (spec 4.4). After training, the network plays one more game greedily,
 // without exploration or learning, which shows what it learned: the published successes are the
-// exploration's wins under the frozen action set (spec 4.9), not the network's.
+// exploration's wins under the frozen action set (spec 4.9), not the network's. The improved
+// profile plays all its games and scores the trained network's greedy policy exactly on the game
+// instead (success = success probability >= 0.99, reward = its expected return).
 #include "experiment.h"
 #include "method_column.h"
 #include "summary.h"
@@ -60,6 +62,66 @@ double best_reward(const UnitRecord& u) { return u.outcome["best_total_reward"].
 UnitValue field(const char* name) {
   return [name](const UnitRecord& u) { return u.outcome[name].get<double>(); };
 }
+const json& greedy_evaluation(const UnitRecord& u) {
+  return u.outcome["greedy_policy"]["evaluation"];
+}
+// The greedy policy's exact expected return (a successful policy ends, so it is finite).
+double expected_return(const UnitRecord& u) {
+  return greedy_evaluation(u)["expected_return"].get<double>();
+}
+double success_probability(const UnitRecord& u) {
+  return greedy_evaluation(u)["success_probability"].get<double>();
+}
+
+bool scores_greedy_policy(const json& config) {
+  return config.value("unit_score", "") == "greedy_policy";
+}
+
+// The setup line of the improved profile's switches.
+std::string improved_setup(const json& config) {
+  return "input: one-hot planes (UAV, each adversary, uncollected rewards); illegal moves masked "
+         "in acting and in the target; target network synced every " +
+         config["target_sync_steps"].dump() + " training steps, Double DQN, Huber loss, minibatch " +
+         config["batch_size"].dump() + " per step, replay memory " +
+         config["memory_capacity"].dump() + ", epsilon " + config["epsilon_start"].dump() + " -> " +
+         config["epsilon"].dump() + " over " + config["epsilon_anneal_steps"].dump() +
+         " steps, discount " + config["discount"].dump() + ", games truncated at " +
+         config["rules"]["step_cap"].dump() +
+         " steps; scored exactly: the trained network's greedy policy evaluated on the whole game, "
+         "successful = success probability >= 0.99, reward = its expected return";
+}
+
+// The rows of a profile whose units are scored by their training games (spec 4.5).
+std::vector<Line> training_game_lines(const SummaryBuilder& b, const TableShape& shape,
+                                      const Line& time) {
+  const double optimum = shape.published_optimum;
+  return {
+      b.count("# of Successes", "successes", succeeded),
+      b.mean("Average Reward (over successes)", "average_reward", succeeded, best_reward, 2, true),
+      b.mean("Average Regret (vs " + std::to_string(shape.published_optimum) + ")",
+             "average_regret", succeeded,
+             [optimum](const UnitRecord& u) { return optimum - best_reward(u); }, 2),
+      time,
+  };
+}
+
+// The rows of a profile whose units are scored by their greedy policy's exact value.
+std::vector<Line> greedy_policy_lines(const SummaryBuilder& b, const TableShape& shape,
+                                      const Line& time) {
+  const double optimum = shape.published_optimum;
+  return {
+      b.count("# of Successes (greedy policy, success probability >= 0.99)", "successes",
+              succeeded),
+      b.mean("Average Reward (greedy policy's expected return, over successes)",
+             "average_reward", succeeded, expected_return, 2, true),
+      b.mean("Average Regret (vs " + std::to_string(shape.published_optimum) + ")",
+             "average_regret", succeeded,
+             [optimum](const UnitRecord& u) { return optimum - expected_return(u); }, 2),
+      time,
+      b.mean("Mean success probability of the greedy policy", "", every_unit,
+             success_probability, 4),
+  };
+}
 
 TableSummary dqn_summary(int number, const ReplicateSettings& settings,
                          const std::vector<Column>& columns,
@@ -68,8 +130,9 @@ TableSummary dqn_summary(int number, const ReplicateSettings& settings,
   const TableShape& shape = shape_of(number);
   TableSummary summary = begin_summary(number, shape.title, settings, columns, "replications");
   const json& config = columns.front().inputs["config"];
+  const bool exact_score = scores_greedy_policy(config);
   summary.setup.front() +=
-      ", up to " + config["epochs"].dump() + " games each" +
+      (exact_score ? ", " : ", up to ") + config["epochs"].dump() + " games each" +
       (config["stop_at_first_win"].get<bool>() ? ", stopping at the first win" : "");
   summary.setup.insert(summary.setup.end(), {
       "network " + config["hidden_width"].dump() + "-wide x " + config["hidden_layers"].dump() +
@@ -80,6 +143,7 @@ TableSummary dqn_summary(int number, const ReplicateSettings& settings,
           ", adversaries carried over between games: " +
           config["carry_over_adversaries"].dump(),
       "after training, the network plays one greedy game without learning (the greedy row)"});
+  if (exact_score) summary.setup.push_back(improved_setup(config));
   if (settings.quick) {
     summary.setup.push_back("quick run: reduced replications" +
                             std::string(shape.quick_epochs > 0 ? " and games" : "") +
@@ -89,24 +153,19 @@ TableSummary dqn_summary(int number, const ReplicateSettings& settings,
   Block block = b.block("Adversary movement");
   const Line time = b.column_time("Time (" + std::string(shape.time_row) + ")", shape.time_row,
                                   shape.time_divisor, shape.time_divisor > 1 ? 6 : 2);
-  const double optimum = shape.published_optimum;
-  block.lines = {
-      b.count("# of Successes", "successes", succeeded),
-      b.mean("Average Reward (over successes)", "average_reward", succeeded, best_reward, 2, true),
-      b.mean("Average Regret (vs " + std::to_string(shape.published_optimum) + ")",
-             "average_regret", succeeded,
-             [optimum](const UnitRecord& u) { return optimum - best_reward(u); }, 2),
-      time,
+  block.lines = exact_score ? greedy_policy_lines(b, shape, time) : training_game_lines(b, shape, time);
+  block.lines.insert(block.lines.end(), {
       b.count("Greedy game of the trained network won", "", greedy_won),
       b.mean("Mean games played", "", every_unit, field("epochs"), 1),
       b.mean("Mean captures", "", every_unit, field("captures"), 1),
       b.mean("Mean training steps", "", every_unit, field("training_steps"), 0),
       b.input("Exact optimum of the game", "exact_optimum", 2),
-  };
+  });
   summary.blocks.push_back(std::move(block));
   Chart rewards_chart{"Table " + std::to_string(number) + ": rewards of the successful replications",
-                      "histogram", "best total reward", "replications", {}, ""};
-  const auto rewards = b.values(succeeded, best_reward);
+                      "histogram", exact_score ? "expected return" : "best total reward",
+                      "replications", {}, ""};
+  const auto rewards = b.values(succeeded, exact_score ? expected_return : best_reward);
   for (std::size_t c = 0; c < columns.size(); ++c) {
     rewards_chart.series.push_back({columns[c].label, {}, rewards[c]});
   }
@@ -118,12 +177,19 @@ TableSummary dqn_summary(int number, const ReplicateSettings& settings,
         "moves, with random substitutions at the borders, wins the 5x5 game within a few games "
         "and the 9x9 game rarely. The greedy row shows how seldom the trained network itself "
         "wins.");
-  } else {
+  } else if (settings.profile == Profile::kPaper) {
     summary.differences.push_back(
         "Profile paper: true legal actions, epsilon 0.2, adversaries reset every game, the input "
         "shows the remaining rewards, and a capture fails the replication. The input does not "
         "show the adversary and the first game starts untrained, so most replications end with "
         "a capture in their first game.");
+  } else {
+    summary.differences.push_back(
+        "Profile improved: not the paper's method but a DQN built to learn the game (the setup "
+        "line lists its switches), every game played, a capture ending only its game. Its "
+        "successes count trained networks whose greedy policy wins with probability >= 0.99, "
+        "scored exactly; the published successes count replications with one won training game "
+        "(from the reference code), a different and much weaker criterion.");
   }
   summary.differences.push_back(
       "Metrics as the paper's (D7): the average reward is over successful replications; the "
