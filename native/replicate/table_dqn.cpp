@@ -72,6 +72,8 @@ double expected_return(const UnitRecord& u) {
 double success_probability(const UnitRecord& u) {
   return greedy_evaluation(u)["success_probability"].get<double>();
 }
+// False when the evaluation did not converge (the unit failed without a score).
+bool evaluated(const UnitRecord& u) { return !greedy_evaluation(u).is_null(); }
 
 bool scores_greedy_policy(const json& config) {
   return config.value("unit_score", "") == "greedy_policy";
@@ -118,8 +120,10 @@ std::vector<Line> greedy_policy_lines(const SummaryBuilder& b, const TableShape&
              "average_regret", succeeded,
              [optimum](const UnitRecord& u) { return optimum - expected_return(u); }, 2),
       time,
-      b.mean("Mean success probability of the greedy policy", "", every_unit,
-             success_probability, 4),
+      b.mean("Mean success probability of the greedy policy", "", evaluated, success_probability,
+             4),
+      b.count("Greedy policy not evaluated (its evaluation did not converge)", "",
+              [](const UnitRecord& u) { return !evaluated(u); }),
   };
 }
 

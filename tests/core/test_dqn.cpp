@@ -632,3 +632,30 @@ TEST_CASE("improved: a fixed-seed DQN learns the clockwise 5x5 game exactly" *
   CHECK(e.success_probability == 1);
   CHECK(e.expected_return >= 0.99 * 294);
 }
+
+TEST_CASE("golden: a short improved training run gives the same Q-values natively and in WebAssembly") {
+  // As the reference golden above, for the improved trainer: every move random, 1,099 steps, so
+  // 600 training steps from the 500th (one target-network sync), each one minibatch
+  // of 64 with Double-DQN targets on the Huber loss and an annealed learning rate. Golden values
+  // from the portable native build; the WebAssembly build sums in another order.
+  const Scenario s = load_scenario("paper-5x5", Movement::kRandom);
+  DqnConfig config = dqn_improved_config(s);
+  config.exploration = Exploration::kConstant;
+  config.epsilon = 1;
+  DqnAgent agent(s, config, 2026);
+  Rng adversary = Rng::stream(2026, "adversary");
+  Rng unused(0);
+  State state = initial_state(s);
+  for (int t = 0; t < 1099; ++t) {
+    state = play_step(s, config.rules, state, agent, adversary, unused).result.next;
+    if (state.status != Status::kOngoing) state = dqn_epoch_start(s, config, state);
+  }
+  REQUIRE(agent.training_steps() == 600);
+  Mlp::Workspace work;
+  const Eigen::Vector4f q = agent.network().forward(observed(s, config, initial_state(s)), work);
+  const Eigen::Vector4f golden(-0.145670295f, 0.0394608304f, 0.0943595171f, -0.332051039f);
+  for (int a = 0; a < 4; ++a) {  // in the network's unit, value_scale points
+    CHECK_MESSAGE(std::abs(q[a] - golden[a]) <= 1e-4f,
+                  "Q[" << a << "] = " << std::setprecision(9) << q[a]);
+  }
+}

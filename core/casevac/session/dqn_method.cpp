@@ -125,12 +125,8 @@ class DqnSessionMethod final : public SessionMethod {
     json record = to_json(r);
     json report = {{"config", to_json(config_)}};
     if (config_.unit_score == UnitScore::kGreedyPolicy) {
-      CASEVAC_TRY(const PolicyEvaluation e, score_greedy_policy(r.network));
-      unit.success = e.success_probability >= kSuccessful;
-      unit.reward = std::isfinite(e.expected_return) ? std::optional<double>(e.expected_return)
-                                                     : std::nullopt;
+      CASEVAC_TRY(record["greedy_policy"], score_unit(r.network, unit));
       record["outcome"] = unit.success ? "success" : "failure";
-      record["greedy_policy"] = {{"evaluation", casevac::to_json(e)}, {"successful", unit.success}};
       report["exact_optimum"] = optional_json(optimum);
     }
     unit.outcome = unit.success ? "success" : "failure";
@@ -195,14 +191,28 @@ class DqnSessionMethod final : public SessionMethod {
   }
 
  private:
-  // A trained network's greedy policy, scored exactly (check_dqn_config makes kGreedyPolicy
-  // units choose among the legal moves only).
-  Result<PolicyEvaluation> score_greedy_policy(const Mlp& network) const {
+  // Scores `unit` by the trained network's greedy policy, evaluated exactly (check_dqn_config
+  // makes kGreedyPolicy units choose among the legal moves only): success = success
+  // probability >= 0.99, reward = its expected return. A policy whose evaluation does not
+  // converge (it can circle for very long before it ends) is a failure without a reward, and
+  // says why. Returns the record's greedy_policy.
+  Result<json> score_unit(const Mlp& network, UnitOutcome& unit) const {
     CASEVAC_CHECK_OK(exact_->ensure());
     DqnPolicy player(scenario(), config_, network);
-    CASEVAC_TRY(const std::optional<PolicyEvaluation> e, evaluate_greedy(exact_->model(), player));
-    CASEVAC_ASSERT(e.has_value());
-    return *e;
+    const auto e = evaluate_greedy(exact_->model(), player);
+    if (!e && e.error().code == ErrorCode::kNotConverged) {
+      unit.success = false;
+      unit.reward.reset();
+      return json{{"evaluation", nullptr}, {"successful", false}, {"message", e.error().message}};
+    }
+    CASEVAC_CHECK_OK(e);
+    CASEVAC_ASSERT(e->has_value());
+    const PolicyEvaluation& evaluation = **e;
+    unit.success = evaluation.success_probability >= kSuccessful;
+    unit.reward = std::isfinite(evaluation.expected_return)
+                      ? std::optional<double>(evaluation.expected_return)
+                      : std::nullopt;
+    return json{{"evaluation", casevac::to_json(evaluation)}, {"successful", unit.success}};
   }
 
   static Rules exact_rules(const DqnConfig& config) {  // the game, without the trainer's cutoff
