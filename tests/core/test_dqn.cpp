@@ -482,6 +482,57 @@ TEST_CASE("the improved profile: the whole state, masked moves, stable targets, 
   }
 }
 
+namespace {
+
+// The optimal policy of the game discounted by `discount` (value iteration on the exact model;
+// ties to the lowest action id).
+std::vector<Action> discounted_optimal_policy(const ExactModel& model, double discount) {
+  std::vector<double> values(model.state_count(), 0.0);
+  std::vector<Action> policy(model.state_count(), Action::kUp);
+  for (double change = 1; change > 1e-9;) {
+    change = 0;
+    for (int s = 0; s < model.state_count(); ++s) {
+      double best = -std::numeric_limits<double>::infinity();
+      for (Action a : kActions) {
+        if (!model.legal(s, a)) continue;
+        double q = 0;
+        for (const auto& t : model.transitions(s, a)) {
+          q += t.probability * (t.reward + (t.next >= 0 ? discount * values[t.next] : 0));
+        }
+        if (q > best) {
+          best = q;
+          policy[s] = a;
+        }
+      }
+      change = std::max(change, std::abs(best - values[s]));
+      values[s] = best;
+    }
+  }
+  return policy;
+}
+
+}  // namespace
+
+TEST_CASE("the improved profile's discount keeps the optimal policy of the shipped games") {
+  // The game is scored undiscounted; the learner discounts (0.95), which makes a longer path
+  // visibly worse. It must not change which policy is best: the discounted game's optimal
+  // policy, evaluated undiscounted, reaches the exact optimum's expected return on every game.
+  for (const char* name : {"paper-5x5", "paper-9x9", "ace"}) {
+    for (Movement movement : {Movement::kClockwise, Movement::kRandom}) {
+      if (std::string(name) == "ace" && movement == Movement::kClockwise) continue;  // a band
+      CAPTURE(name);
+      CAPTURE(movement_name(movement));
+      const Scenario s = load_scenario(name, movement);
+      const ExactModel model = *ExactModel::build(s, default_rules(s));
+      const double optimum = solve_optimum(model)->expected_return;
+      const auto policy = discounted_optimal_policy(model, dqn_improved_config(s).discount);
+      const PolicyEvaluation e = *evaluate_policy(model, policy);
+      CHECK(e.expected_return == doctest::Approx(optimum).epsilon(1e-6));
+      CHECK(e.success_probability == doctest::Approx(1));
+    }
+  }
+}
+
 TEST_CASE("epsilon annealed linearly over environment steps, then constant") {
   DqnConfig c;
   c.exploration = Exploration::kLinear;
