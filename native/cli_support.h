@@ -6,8 +6,6 @@
 #include <string>
 #include <string_view>
 
-#include <CLI/CLI.hpp>
-
 #include "casevac/game/scenario.h"
 
 namespace casevac::cli {

@@ -3,6 +3,8 @@
 #include <functional>
 #include <iostream>
 
+#include <CLI/CLI.hpp>
+
 #include "cli_support.h"
 #include "commands.h"
 

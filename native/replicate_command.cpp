@@ -7,6 +7,8 @@
 #include <memory>
 #include <sstream>
 
+#include <CLI/CLI.hpp>
+
 #include "casevac/game/rng.h"
 #include "cli_support.h"
 #include "commands.h"

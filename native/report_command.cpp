@@ -4,6 +4,8 @@
 #include <map>
 #include <memory>
 
+#include <CLI/CLI.hpp>
+
 #include "cli_support.h"
 #include "commands.h"
 #include "replicate/manifest.h"

@@ -8,6 +8,8 @@
 #include <iostream>
 #include <memory>
 
+#include <CLI/CLI.hpp>
+
 #include "casevac/session/json_forms.h"
 #include "casevac/session/registry.h"
 #include "cli_support.h"
