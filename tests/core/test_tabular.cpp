@@ -261,25 +261,26 @@ TEST_CASE("one Q-value away: a hand-built Q table with a single wrong action") {
   auto assess = [&] {
     auto result = assess_greedy_policy(exact.model, exact.optimum, learner);
     REQUIRE(result.ok());
+    REQUIRE(result->table);
     return *result;
   };
   const GreedyAssessment good = assess();
   CHECK(good.optimal);
   CHECK(good.successful);
-  CHECK_FALSE(good.one_away_from_optimal);  // only set for policies without the property
-  CHECK(good.printed_successful);            // as printed (T7), the same arrows
+  CHECK_FALSE(good.table->one_away_from_optimal);  // only set for policies without the property
+  CHECK(good.table->printed_successful);            // as printed (T7), the same arrows
   // ... with one wrong action: at (1, 0) go right instead of down, into a loop along row 1/0.
   learner.set_q(at(s, {1, 0}, 0), Action::kRight, 2.0);
   const GreedyAssessment bad = assess();
   CHECK_FALSE(bad.successful);
   CHECK_FALSE(bad.optimal);
-  CHECK(bad.one_away_from_successful);
-  CHECK(bad.one_away_from_optimal);
-  CHECK_FALSE(bad.printed_successful);
+  CHECK(bad.table->one_away_from_successful);
+  CHECK(bad.table->one_away_from_optimal);
+  CHECK_FALSE(bad.table->printed_successful);
   // Two wrong actions are not one Q-value away from the optimum.
   learner.set_q(at(s, {3, 3}, 1), Action::kLeft, 2.0);
   const GreedyAssessment worse = assess();
-  CHECK_FALSE(worse.one_away_from_optimal);
+  CHECK_FALSE(worse.table->one_away_from_optimal);
 }
 
 TEST_CASE("single award: collecting one 9x9 reward safely") {
@@ -294,21 +295,22 @@ TEST_CASE("single award: collecting one 9x9 reward safely") {
   const auto assessment =
       assess_greedy_policy(exact.model, exact.optimum, learner);
   REQUIRE(assessment.ok());
+  REQUIRE(assessment->table);
   CHECK(assessment->evaluation.reward_probability == 1.0);
   CHECK(assessment->single_award);
   CHECK_FALSE(assessment->successful);
   // Printed (T7), level 1's ties go up, off the grid at (0, 7): after the reward, so it counts.
-  CHECK(assessment->printed_single_award);
-  CHECK_FALSE(assessment->printed_successful);
+  CHECK(assessment->table->printed_single_award);
+  CHECK_FALSE(assessment->table->printed_successful);
   // Negative legal values at (0, 3), the never-updated illegal "up" at 0: the greedy route is
   // the same, the printed arrow points off the grid before the reward.
   learner.set_q(at(s, {0, 3}, 0), Action::kRight, -1.0);
   learner.set_q(at(s, {0, 3}, 0), Action::kDown, -2.0);
   learner.set_q(at(s, {0, 3}, 0), Action::kLeft, -2.0);
   const auto negative = assess_greedy_policy(exact.model, exact.optimum, learner);
-  REQUIRE(negative.ok());
+  REQUIRE((negative.ok() && negative->table));
   CHECK(negative->single_award);
-  CHECK_FALSE(negative->printed_single_award);
+  CHECK_FALSE(negative->table->printed_single_award);
 }
 
 TEST_CASE("T9 on a fixed seed: Q inflates, captures do not register, the trial cycles and fails") {
@@ -333,7 +335,7 @@ TEST_CASE("T9 on a fixed seed: Q inflates, captures do not register, the trial c
       }
     }
     auto greedy = assess_greedy_policy(exact.model, exact.optimum, training.learner());
-    REQUIRE(greedy.ok());
+    REQUIRE((greedy.ok() && greedy->table));
     return std::tuple{training.trial(), *greedy, low, high};
   };
   const auto [t9, t9_greedy, t9_low, t9_high] = trained(true);
@@ -342,11 +344,67 @@ TEST_CASE("T9 on a fixed seed: Q inflates, captures do not register, the trial c
   CHECK(t9.captures > 500);
   CHECK(t9.steps > 100'000);
   CHECK_FALSE(t9_greedy.successful);
-  CHECK_FALSE(t9_greedy.printed_successful);
+  CHECK_FALSE(t9_greedy.table->printed_successful);
   const auto [cell_max, cell_greedy, cell_low, cell_high] = trained(false);
   CHECK(cell_high == doctest::Approx(200.0));
   CHECK(cell_low < -500);
   CHECK(cell_max.steps < 20'000);
   CHECK(cell_max.wins > t9.wins + 100);
   CHECK(cell_greedy.successful);
+}
+
+TEST_CASE("improved: the table sees the adversaries, and epsilon falls linearly to 0") {
+  const Scenario s = load_scenario("paper-5x5", Movement::kRandom);
+  const TabularConfig config = tabular_config(Profile::kImproved, s, 1000);
+  CHECK(config.full_game_state);
+  CHECK(config.alpha_decay == kImprovedAlphaDecay);  // random adversaries: a decaying rate
+  CHECK(tabular_config(Profile::kImproved, load_scenario("paper-5x5", Movement::kClockwise), 1000)
+            .alpha_decay == 0.0);  // deterministic ones: the last target wins
+  TabularLearner learner(s, config);
+  State here = at(s, {1, 1});
+  State other = here;
+  other.adversaries[0] = static_cast<int16_t>(s.patrol(0).territory().back());
+  REQUIRE(other.adversaries[0] != here.adversaries[0]);
+  learner.set_q(here, Action::kRight, 5.0);
+  CHECK(learner.q(here, Action::kRight) == 5.0);
+  CHECK(learner.q(other, Action::kRight) == 0.0);  // another row: the adversary is elsewhere
+  const double span = kImprovedEpsilonFraction * 1000;
+  CHECK(epsilon_of_episode(s, config, 1) == 1.0);
+  CHECK(epsilon_of_episode(s, config, static_cast<int>(span / 2) + 1) ==
+        doctest::Approx(0.5));
+  CHECK(epsilon_of_episode(s, config, static_cast<int>(span) + 1) == 0.0);
+  CHECK(epsilon_of_episode(s, config, 1000) == 0.0);
+}
+
+TEST_CASE("improved: a capture is not bootstrapped, a truncated step is, the max is over legal moves") {
+  const Scenario s = load_scenario("paper-5x5", Movement::kClockwise);
+  TabularLearner learner(s, tabular_config(Profile::kImproved, s, 1000));  // alpha 1
+  const State from = at(s, {0, 1});
+  const State next = at(s, {0, 0});
+  // The next state's legal moves are worth -3 and -2; its illegal "up" stays at 0.
+  learner.set_q(next, Action::kRight, -3.0);
+  learner.set_q(next, Action::kDown, -2.0);
+  learner.observe(from, Action::kLeft, transition(s, from, {0, 0}, -1, false, 0));
+  CHECK(learner.q(from, Action::kLeft) == -3.0);  // -1 + max(-3, -2), gamma 1
+  learner.observe(from, Action::kLeft, transition(s, from, {0, 0}, -1000, true, 0));
+  CHECK(learner.q(from, Action::kLeft) == -1000.0);  // terminal: the reward alone
+}
+
+TEST_CASE("improved: a fixed-seed 5x5 random trial reaches the exact optimum within 0.5%") {
+  const Scenario s = load_scenario("paper-5x5", Movement::kRandom);
+  const TabularConfig config = tabular_config(Profile::kImproved, s, improved_tabular_epochs(s));
+  const Exact exact = exact_for(s, config);
+  auto trial = run_tabular_trial(s, config, 1, exact.model, exact.optimum);
+  REQUIRE(trial.ok());
+  const PolicyEvaluation& e = trial->greedy.evaluation;
+  CHECK(e.success_probability >= 0.99);
+  CHECK(e.expected_return >= exact.optimum - 0.005 * std::abs(exact.optimum));
+  CHECK(e.expected_return <= exact.optimum + 1e-9);
+  CHECK_FALSE(trial->greedy.table);  // the paper's per-cell criteria do not apply
+  // The same budget with the paper's table (flag level, cell) cannot be safe against it.
+  const TabularConfig paper = tabular_config(Profile::kPaper, s, improved_tabular_epochs(s));
+  const Exact paper_exact = exact_for(s, paper);
+  auto blind = run_tabular_trial(s, paper, 1, paper_exact.model, paper_exact.optimum);
+  REQUIRE(blind.ok());
+  CHECK(blind->greedy.evaluation.success_probability < 0.99);
 }

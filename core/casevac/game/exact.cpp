@@ -176,6 +176,31 @@ PolicyEvaluation evaluate_with_horizon(const ExactModel& model, const ExactPolic
   return result;
 }
 
+// The probability that the game ends, from the start. From a state that cannot reach a
+// never-ending part of the chain the game ends with probability 1 (a finite chain); sweeps run
+// only over the states that can (so a loop that leaks out slowly does not hold them up).
+Result<double> termination_probability(const ExactModel& model, const ExactPolicy& policy,
+                                       std::span<const int> states,
+                                       const std::vector<bool>& forever,
+                                       const ExactOptions& options) {
+  const int n = model.state_count();
+  if (!forever[model.start()]) return 1.0;
+  std::vector<double> values(n, 1.0);
+  std::vector<int> open;
+  for (int s : states) {
+    if (forever[s]) {
+      open.push_back(s);
+      values[s] = 0.0;
+    }
+  }
+  CASEVAC_CHECK_OK(sweep_to_convergence(open, values, options, "termination-probability evaluation",
+                                        [&](int s) {
+                                          return expectation(model, policy.at(s, 0, n), s, values,
+                                                             end_term);
+                                        }));
+  return values[model.start()];
+}
+
 Result<PolicyEvaluation> evaluate(const ExactModel& model, const ExactPolicy& policy,
                                   const ExactOptions& options) {
   if (model.horizon()) return evaluate_with_horizon(model, policy);
@@ -193,8 +218,7 @@ Result<PolicyEvaluation> evaluate(const ExactModel& model, const ExactPolicy& po
   PolicyEvaluation result;
   CASEVAC_TRY(result.success_probability,
               fixed_point(success_term, states, "success-probability evaluation"));
-  CASEVAC_TRY(result.termination_probability,
-              fixed_point(end_term, states, "termination-probability evaluation"));
+  CASEVAC_TRY(result.termination_probability, termination_probability(model, policy, states, forever, options));
   if (model.scenario().reward_count() > 0) {
     CASEVAC_TRY(result.reward_probability,
                 fixed_point(reward_term, states, "reward-probability evaluation"));
@@ -210,6 +234,26 @@ Result<PolicyEvaluation> evaluate(const ExactModel& model, const ExactPolicy& po
 
 }  // namespace
 
+int64_t game_state_count(const Scenario& scenario) {
+  int64_t joint = 1;
+  for (int k = 0; k < scenario.adversary_count(); ++k) {
+    joint *= static_cast<int64_t>(scenario.patrol(k).territory().size());
+  }
+  return (int64_t{1} << scenario.reward_count()) * joint * scenario.grid().cell_count();
+}
+
+int game_state_index(const Scenario& scenario, uint32_t collected, int agent,
+                     const AdversaryCells& adversaries) {
+  int joint = 0;
+  int radix = 1;
+  for (int k = 0; k < scenario.adversary_count(); ++k) {
+    const Patrol& patrol = scenario.patrol(k);
+    joint += patrol.position(adversaries[k]) * radix;
+    radix *= static_cast<int>(patrol.territory().size());
+  }
+  return (static_cast<int>(collected) * radix + joint) * scenario.grid().cell_count() + agent;
+}
+
 Result<ExactModel> ExactModel::build(const Scenario& scenario, const Rules& rules,
                                      const ExactOptions& options) {
   CASEVAC_CHECK_OK(check_rules(scenario, rules));
@@ -222,11 +266,8 @@ Result<ExactModel> ExactModel::build(const Scenario& scenario, const Rules& rule
   model.scenario_ = scenario;
   model.rules_ = rules;
   model.cells_ = scenario.grid().cell_count();
-  int64_t joint = 1;
-  for (int k = 0; k < scenario.adversary_count(); ++k) {
-    joint *= static_cast<int64_t>(scenario.patrol(k).territory().size());
-  }
-  const int64_t states = (int64_t{1} << scenario.reward_count()) * joint * model.cells_;
+  const int64_t states = game_state_count(scenario);
+  const int64_t joint = states / ((int64_t{1} << scenario.reward_count()) * model.cells_);
   if (states > options.max_states) {
     return Error{ErrorCode::kLimitExceeded,
                  "the exact model of '" + scenario.name() + "' has " + std::to_string(states) +
@@ -261,14 +302,7 @@ Result<ExactModel> ExactModel::build(const Scenario& scenario, const Rules& rule
 }
 
 int ExactModel::index_of(const State& state) const {
-  int joint = 0;
-  int radix = 1;
-  for (int k = 0; k < scenario_.adversary_count(); ++k) {
-    const Patrol& patrol = scenario_.patrol(k);
-    joint += patrol.position(state.adversaries[k]) * radix;
-    radix *= static_cast<int>(patrol.territory().size());
-  }
-  return (static_cast<int>(state.collected) * joint_positions_ + joint) * cells_ + state.agent;
+  return game_state_index(scenario_, state.collected, state.agent, state.adversaries);
 }
 
 State ExactModel::state_at(int index) const {

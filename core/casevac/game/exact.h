@@ -23,6 +23,15 @@
 
 namespace casevac {
 
+/// The number of game states the exact model enumerates: collected masks x joint adversary
+/// positions x cells.
+int64_t game_state_count(const Scenario& scenario);
+
+/// The model index of an ongoing game state (UAV on `agent`, adversaries on `adversaries`,
+/// rewards `collected`): (collected * J + joint adversary position) * cells + agent.
+int game_state_index(const Scenario& scenario, uint32_t collected, int agent,
+                     const AdversaryCells& adversaries);
+
 /// Bounds on the exact computations.
 struct ExactOptions {
   int64_t max_states = 4'000'000;        ///< model size limit (kLimitExceeded beyond)

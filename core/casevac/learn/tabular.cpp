@@ -30,10 +30,49 @@ double reference_epsilon_beta(int epochs) {
 
 int paper_tabular_step_cap(const Scenario& scenario) { return 10 * scenario.size() * scenario.size(); }
 
+int improved_tabular_epochs(const Scenario& scenario) {
+  return scenario.grid().cell_count() <= 25 ? 5000 : 20000;
+}
+
 TabularConfig tabular_config(Profile profile, const Scenario& scenario, int epochs) {
   TabularConfig config;
   config.epochs = epochs;
   config.epsilon_beta = reference_epsilon_beta(epochs);
+  if (profile == Profile::kImproved) {
+    // The method as a practitioner would build it (issue 15). Schedule chosen by scoring the
+    // final greedy policy exactly (5 seeds each) on paper-9x9 random and counterclockwise and
+    // on ace, then checked on every scenario and movement (README, "Improved tabular profile"):
+    //  - learning rate: a decaying rate alpha / n^0.8 per entry where adversaries move at
+    //    random (a sample mean of noisy targets). Final expected return on 9x9 random
+    //    (optimum 470.25, aim >= 467.90), 5 seeds: 10,000 epochs, epsilon over 50%: n^-1 (the
+    //    plain sample mean) 467.6-468.8, n^-0.8 467.7-469.0, 10/(9+n) 465.8-467.3 (3 seeds);
+    //    epsilon over 80%: n^-0.8 468.3-468.9, n^-0.6 467.7-468.9; 20,000 epochs, over 80%:
+    //    n^-0.8 468.7-469.4, n^-0.6 468.3-469.2, all within 0.5%; n^-0.5 (over 90%) 466.4-468.3.
+    //    Where every adversary is deterministic the target of an update is exact given the
+    //    next row, so alpha stays 1 (the last target wins): with n^-0.8 or n^-0.6 some 9x9
+    //    counterclockwise seeds ended on a 471 route (optimum 475; stale early estimates fade
+    //    slowly), with alpha = 1 all five reached 475.
+    //  - exploration: epsilon from 1 down linearly to 0 over the first 80% of the epochs, then
+    //    greedy. On 9x9 random at 10,000 epochs (n^-0.8) 50% gave 467.7-469.0 and 80%
+    //    468.3-468.9; with the sample mean 30% gave 464.5-467.2 (3 seeds); 95% was no better
+    //    on counterclockwise.
+    //  - Q starts at 0: an optimistic start (500) left greedy loops on 9x9 (expected return
+    //    -inf) at 10,000 epochs.
+    //  - undiscounted (gamma 1): the game's return is undiscounted and every policy that
+    //    matters ends; training games are truncated at 10 n^2 steps and bootstrapped there.
+    config.gamma = 1.0;
+    config.alpha = 1.0;
+    config.alpha_decay = scenario.is_stochastic() ? kImprovedAlphaDecay : 0.0;
+    config.bootstrap_with_pre_step_level = false;
+    config.bootstrap_over_illegal_actions = false;
+    config.bootstrap_row_union = false;
+    config.bootstrap_terminal_steps = false;
+    config.shared_random_coin = false;
+    config.step_cap = paper_tabular_step_cap(scenario);
+    config.full_game_state = true;
+    config.epsilon_start = 1.0;
+    config.epsilon_linear_fraction = kImprovedEpsilonFraction;
+  }
   if (profile == Profile::kPaper) {
     config.bootstrap_with_pre_step_level = false;
     config.bootstrap_over_illegal_actions = false;
@@ -53,16 +92,30 @@ Rules tabular_rules(const Scenario& scenario, const TabularConfig& config) {
   return rules;
 }
 
+namespace {
+
+// Rows of the table: one per (flag level, cell), or one per game state.
+std::size_t table_rows(const Scenario& scenario, const TabularConfig& config) {
+  return config.full_game_state
+             ? static_cast<std::size_t>(game_state_count(scenario))
+             : (static_cast<std::size_t>(scenario.all_rewards()) + 1) * scenario.grid().cell_count();
+}
+
+}  // namespace
+
 TabularLearner::TabularLearner(const Scenario& scenario, const TabularConfig& config)
     : scenario_(&scenario),
       config_(config),
       cells_(scenario.grid().cell_count()),
-      q_((static_cast<std::size_t>(scenario.all_rewards()) + 1) * cells_ * kActionCount, 0.0),
+      q_(table_rows(scenario, config) * kActionCount, 0.0),
       row_max_(config.bootstrap_row_union
                    ? (static_cast<std::size_t>(scenario.all_rewards()) + 1) * scenario.size()
                    : 0,
                0.0),
-      epsilon_(config.epsilon_start) {}
+      updates_(config.alpha_decay != 0 ? q_.size() : 0, 0),
+      epsilon_(config.epsilon_start) {
+  CASEVAC_ASSERT(!(config.full_game_state && config.bootstrap_row_union));
+}
 
 // act and observe are inlined into the training loop (run_epoch), which calls them on every step
 // (about 5% of a 9x9 random trial's time, measured).
@@ -87,7 +140,8 @@ TabularLearner::TabularLearner(const Scenario& scenario, const TabularConfig& co
   return nth_action(ties, count == 1 ? 0 : static_cast<int>(rng.uniform_int(count)));
 }
 
-inline double TabularLearner::bootstrap(uint32_t level, int cell) const {
+inline double TabularLearner::bootstrap(uint32_t level, const State& next) const {
+  const int cell = next.agent;
   if (config_.bootstrap_row_union) {  // rows r' and c' of the level (the grid is square)
     const int size = scenario_->size();
     const double* rows = &row_max_[static_cast<std::size_t>(level) * size];
@@ -95,7 +149,7 @@ inline double TabularLearner::bootstrap(uint32_t level, int cell) const {
   }
   const uint8_t allowed =
       config_.bootstrap_over_illegal_actions ? uint8_t{0b1111} : scenario_->legal_actions(cell);
-  const double* values = &q_[(static_cast<std::size_t>(level) * cells_ + cell) * kActionCount];
+  const double* values = &q_[row(level, next)];
   double best = -INFINITY;
   for (Action a : kActions) {
     if (has_action(allowed, a)) best = std::max(best, values[static_cast<int>(a)]);
@@ -110,10 +164,17 @@ inline double TabularLearner::bootstrap(uint32_t level, int cell) const {
   if (!result.terminated || config_.bootstrap_terminal_steps) {
     const uint32_t next_level =
         config_.bootstrap_with_pre_step_level ? level : level_of(result.next);
-    target += config_.gamma * bootstrap(next_level, result.next.agent);
+    target += config_.gamma * bootstrap(next_level, result.next);
   }
   const std::size_t at = slot(before, action);
-  store(at, q_[at] + config_.alpha * (target - q_[at]));
+  store(at, q_[at] + learning_rate(at) * (target - q_[at]));
+}
+
+inline double TabularLearner::learning_rate(std::size_t slot) {
+  if (updates_.empty()) return config_.alpha;
+  const double n = ++updates_[slot];
+  return config_.alpha_decay == 1 ? config_.alpha / n
+                                  : config_.alpha * std::pow(n, -config_.alpha_decay);
 }
 
 inline void TabularLearner::store(std::size_t slot, double value) {
@@ -138,7 +199,12 @@ void TabularLearner::set_q(const State& state, Action action, double value) {
 void TabularLearner::end_episode(const State& /*final_state*/) {
   ++epochs_done_;
   const double n = epochs_done_;
-  epsilon_ /= 1.0 + n * n / (config_.epsilon_beta + n);
+  if (config_.epsilon_linear_fraction) {
+    const double span = *config_.epsilon_linear_fraction * config_.epochs;
+    epsilon_ = config_.epsilon_start * std::max(0.0, 1.0 - n / span);
+  } else {
+    epsilon_ /= 1.0 + n * n / (config_.epsilon_beta + n);
+  }
 }
 
 namespace {
@@ -225,7 +291,7 @@ std::vector<std::vector<int>> visited_tabular_states(const ExactModel& model,
 // Sets the one-Q-value-away properties `base` lacks: tries every single change of the greedy
 // policy on the (flag level, cell) states it visits.
 Result<Ok> find_one_away(const ExactModel& model, double optimum, const std::vector<Action>& policy,
-                         const Verdict& base, GreedyAssessment& assessment) {
+                         const Verdict& base, TableCriteria& criteria) {
   if (base.successful && base.optimal && base.single_award) return Ok{};
   std::vector<Action> changed = policy;
   for (const std::vector<int>& group : visited_tabular_states(model, policy)) {
@@ -235,9 +301,9 @@ Result<Ok> find_one_away(const ExactModel& model, double optimum, const std::vec
       for (int s : group) changed[s] = a;
       CASEVAC_TRY(const PolicyEvaluation e, evaluate_policy(model, changed));
       const Verdict v = verdict_of(e, optimum);
-      assessment.one_away_from_successful |= !base.successful && v.successful;
-      assessment.one_away_from_optimal |= !base.optimal && v.optimal;
-      assessment.one_away_from_single_award |= !base.single_award && v.single_award;
+      criteria.one_away_from_successful |= !base.successful && v.successful;
+      criteria.one_away_from_optimal |= !base.optimal && v.optimal;
+      criteria.one_away_from_single_award |= !base.single_award && v.single_award;
     }
     for (int s : group) changed[s] = current;
   }
@@ -275,7 +341,7 @@ PrintedPath follow_printed_arrows(const ExactModel& model, const TabularLearner&
 // The printed policy scored like the greedy one, wherever its path stays on the grid: the
 // printed arrows there, the greedy ones off the path (never reached).
 Result<Ok> score_printed(const ExactModel& model, double optimum, const TabularLearner& learner,
-                         const std::vector<Action>& greedy, GreedyAssessment& assessment) {
+                         const std::vector<Action>& greedy, TableCriteria& criteria) {
   const PrintedPath path = follow_printed_arrows(model, learner);
   if (!path.exits && !path.collects) return Ok{};
   std::vector<Action> playable = greedy;
@@ -285,8 +351,8 @@ Result<Ok> score_printed(const ExactModel& model, double optimum, const TabularL
   }
   CASEVAC_TRY(const PolicyEvaluation e, evaluate_policy(model, playable));
   const Verdict v = verdict_of(e, optimum);
-  assessment.printed_successful = path.exits && v.successful;
-  assessment.printed_single_award = path.collects && v.single_award;
+  criteria.printed_successful = path.exits && v.successful;
+  criteria.printed_single_award = path.collects && v.single_award;
   return Ok{};
 }
 
@@ -301,8 +367,11 @@ Result<GreedyAssessment> assess_greedy_policy(const ExactModel& model, double op
   assessment.successful = base.successful;
   assessment.optimal = base.optimal;
   assessment.single_award = base.single_award;
-  CASEVAC_CHECK_OK(find_one_away(model, optimum, policy, base, assessment));
-  CASEVAC_CHECK_OK(score_printed(model, optimum, learner, policy, assessment));
+  if (learner.config().full_game_state) return assessment;
+  TableCriteria criteria;
+  CASEVAC_CHECK_OK(find_one_away(model, optimum, policy, base, criteria));
+  CASEVAC_CHECK_OK(score_printed(model, optimum, learner, policy, criteria));
+  assessment.table = criteria;
   return assessment;
 }
 
@@ -334,13 +403,29 @@ const TabularEpisode& TabularTraining::run_epoch(const StepObserver& on_step) {
 }
 
 Result<TabularTrial> run_tabular_trial(const Scenario& scenario, const TabularConfig& config,
-                                       uint64_t seed, const ExactModel& model, double optimum) {
+                                       uint64_t seed, const ExactModel& model, double optimum,
+                                       const EpochObserver& after_epoch) {
   CASEVAC_CHECK_OK(check_rules(scenario, tabular_rules(scenario, config)));
   TabularTraining training(scenario, config, seed);
-  while (!training.finished()) training.run_epoch();
+  while (!training.finished()) {
+    training.run_epoch();
+    if (after_epoch) after_epoch(training);
+  }
   TabularTrial trial = std::move(training.trial());
   CASEVAC_TRY(trial.greedy, assess_greedy_policy(model, optimum, training.learner()));
   return trial;
+}
+
+int curve_interval(int epochs) { return std::max(1, epochs / 100); }
+
+bool is_curve_epoch(const TabularTraining& training) {
+  const int done = training.learner().epochs_done();
+  return training.finished() || done % curve_interval(training.learner().config().epochs) == 0;
+}
+
+Result<PolicyEvaluation> evaluate_greedy(const TabularLearner& learner, const ExactModel& model,
+                                         const ExactOptions& options) {
+  return evaluate_policy(model, greedy_policy(learner, model), options);
 }
 
 }  // namespace casevac

@@ -12,6 +12,7 @@
 // authors' max reads every cell of rows r' and c' of the level, not the next cell (T9).
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -42,6 +43,15 @@ struct TabularConfig {
   bool shared_random_coin = true;
   /// T1: no step cap in the authors' code (episodes end only on capture or win).
   std::optional<int> step_cap;
+  /// T8 off: the table's state is the whole game state the exact model enumerates (UAV cell,
+  /// every adversary's cell, the collected rewards); false: (flag level, UAV cell), as the
+  /// authors'. Needs bootstrap_row_union off (rows of a flag level exist only without adversaries).
+  bool full_game_state = false;
+  /// The n-th update of an entry uses the learning rate alpha / n^alpha_decay (0: alpha always).
+  double alpha_decay = 0;
+  /// When set, epsilon falls linearly from epsilon_start to 0 over this fraction of the epochs
+  /// (then stays 0) instead of the harmonic decay.
+  std::optional<double> epsilon_linear_fraction;
 };
 
 /// Beta of the authors' files for an epoch count (spec 3.3): 1000 -> 4.5e7, 2500 -> 1e9,
@@ -53,7 +63,16 @@ double reference_epsilon_beta(int epochs);
 /// only stops the endless cycling of the authors' uncapped runs.
 int paper_tabular_step_cap(const Scenario& scenario);
 
-/// The `reference` (authors' code) or `paper` configuration for `epochs` epochs.
+/// The improved profile's learning-rate decay where adversaries move at random, and the fraction
+/// of the epochs over which its epsilon falls to 0 (tabular.cpp says what was tried).
+inline constexpr double kImprovedAlphaDecay = 0.8;
+inline constexpr double kImprovedEpsilonFraction = 0.8;
+
+/// The improved profile's training budget: 5,000 epochs on 5x5 (25 cells or fewer), 20,000 on
+/// larger grids (9x9, ace), where its greedy policy reached the aim on every seed measured.
+int improved_tabular_epochs(const Scenario& scenario);
+
+/// The `reference` (authors' code), `paper` or `improved` configuration for `epochs` epochs.
 TabularConfig tabular_config(Profile profile, const Scenario& scenario, int epochs);
 
 /// The game rules a configuration trains on (shared coin only where the territories are loops).
@@ -68,10 +87,12 @@ class TabularLearner final : public Method {
   void observe(const State& before, Action action, const StepResult& result) override;
   void end_episode(const State& final_state) override;
 
+  const TabularConfig& config() const { return config_; }
   /// Epsilon of the coming epoch.
   double epsilon() const { return epsilon_; }
   int epochs_done() const { return epochs_done_; }
-  /// Q of `action` in the table's state of `state` (its flag level and UAV cell).
+  /// Q of `action` in the table's state of `state` (its flag level and UAV cell, or the whole
+  /// game state).
   double q(const State& state, Action action) const { return q_[slot(state, action)]; }
   /// Sets one Q-value (a hand-built table).
   void set_q(const State& state, Action action, double value);
@@ -82,13 +103,23 @@ class TabularLearner final : public Method {
   Action printed_action(const State& state) const;
 
  private:
-  std::size_t slot(const State& state, Action action) const {
-    return (static_cast<std::size_t>(state.collected) * cells_ + state.agent) * kActionCount +
-           static_cast<std::size_t>(action);
+  /// The first slot of `state`'s row of the table, read at flag level `level`.
+  std::size_t row(uint32_t level, const State& state) const {
+    const std::size_t index =
+        config_.full_game_state
+            ? static_cast<std::size_t>(
+                  game_state_index(*scenario_, level, state.agent, state.adversaries))
+            : static_cast<std::size_t>(level) * cells_ + state.agent;
+    return index * kActionCount;
   }
-  double bootstrap(uint32_t level, int cell) const;
+  std::size_t slot(const State& state, Action action) const {
+    return row(state.collected, state) + static_cast<std::size_t>(action);
+  }
+  double bootstrap(uint32_t level, const State& next) const;
   /// Q[slot] = value, keeping row_max_ (T9) the max of its row.
   void store(std::size_t slot, double value);
+  /// The learning rate of the next update of `slot` (counts it).
+  double learning_rate(std::size_t slot);
 
   const Scenario* scenario_;
   TabularConfig config_;
@@ -96,6 +127,8 @@ class TabularLearner final : public Method {
   std::vector<double> q_;
   /// T9: the max of every (level, grid row) of q_, so that the row-union max reads two numbers.
   std::vector<double> row_max_;
+  /// Updates of every slot, when the learning rate decays with them.
+  std::vector<uint32_t> updates_;
   double epsilon_;
   int epochs_done_ = 0;
 };
@@ -103,12 +136,9 @@ class TabularLearner final : public Method {
 /// The greedy policy over an exact model's states (the adversaries do not change the action).
 std::vector<Action> greedy_policy(const TabularLearner& learner, const ExactModel& model);
 
-/// How a trial's final greedy policy scores on the exact game.
-struct GreedyAssessment {
-  PolicyEvaluation evaluation;
-  bool successful = false;    ///< success probability >= 0.99
-  bool optimal = false;       ///< expected return equals the exact optimum
-  bool single_award = false;  ///< collects at least one reward with probability >= 0.99
+/// The paper's criteria, which need a table over (flag level, cell): there one state's action is
+/// one Q-value, and the path of the printed arrows does not depend on the adversaries.
+struct TableCriteria {
   /// For a policy without the property: changing the action of one (flag level, cell) state
   /// gives it (found by trying every change on the states the policy reaches).
   bool one_away_from_successful = false;
@@ -119,6 +149,16 @@ struct GreedyAssessment {
   /// successful (or collects a reward) with probability >= 0.99.
   bool printed_successful = false;
   bool printed_single_award = false;
+};
+
+/// How a trial's final greedy policy scores on the exact game.
+struct GreedyAssessment {
+  PolicyEvaluation evaluation;
+  bool successful = false;    ///< success probability >= 0.99
+  bool optimal = false;       ///< expected return equals the exact optimum
+  bool single_award = false;  ///< collects at least one reward with probability >= 0.99
+  /// Absent for a table over whole game states (TabularConfig::full_game_state).
+  std::optional<TableCriteria> table;
 };
 
 /// Scores the learner's greedy policy and its printed policy against the optimum of `model`.
@@ -173,10 +213,26 @@ class TabularTraining {
   TabularTrial trial_;
 };
 
+/// Called after every epoch of a trial.
+using EpochObserver = std::function<void(const TabularTraining&)>;
+
 /// Trains for config.epochs epochs with seed `seed` (streams "adversary" and "exploration") and
 /// scores the final greedy policy on `model` (built from the same scenario and rules without a
 /// step cap), whose optimum is `optimum`.
 Result<TabularTrial> run_tabular_trial(const Scenario& scenario, const TabularConfig& config,
-                                       uint64_t seed, const ExactModel& model, double optimum);
+                                       uint64_t seed, const ExactModel& model, double optimum,
+                                       const EpochObserver& after_epoch = {});
+
+/// A learning curve evaluates the greedy policy after every curve_interval(epochs)-th epoch
+/// (epochs / 100, at least 1) and after the last.
+int curve_interval(int epochs);
+bool is_curve_epoch(const TabularTraining& training);
+
+/// The learner's greedy policy evaluated exactly on `model`. A learning curve bounds the sweeps
+/// (kCurveSweeps): an undertrained policy may loop with a tiny chance of leaving, whose value
+/// the sweeps approach too slowly (then kNotConverged).
+Result<PolicyEvaluation> evaluate_greedy(const TabularLearner& learner, const ExactModel& model,
+                                         const ExactOptions& options = {});
+inline constexpr int kCurveSweeps = 5000;
 
 }  // namespace casevac

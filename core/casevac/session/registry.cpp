@@ -18,7 +18,7 @@ constexpr int kMaxEpochs = 10'000'000;
 constexpr int kMaxObservations = 1'000'000;
 
 // Each method's profiles, the default first.
-constexpr std::array kTabularProfiles{Profile::kReference, Profile::kPaper};
+constexpr std::array kTabularProfiles{Profile::kReference, Profile::kPaper, Profile::kImproved};
 constexpr std::array kDqnProfiles{Profile::kReference, Profile::kPaper, Profile::kImproved};
 constexpr std::array kOnlineProfiles{Profile::kReference, Profile::kPaper};
 
@@ -32,7 +32,9 @@ constexpr uint8_t bits(Hook a, Rest... rest) { return bits(a) | bits(rest...); }
 const std::array<MethodEntry, 5> kRegistry{{
     {"tabular", "Tabular Q-learning",
      "Epsilon-greedy tabular Q-learning (spec 3): a unit is a trial, a whole training run, after "
-     "which the greedy policy is scored exactly on the game.",
+     "which the greedy policy is scored exactly on the game. Profile improved learns over the "
+     "whole game state (adversaries included); its default budget is 5,000 epochs on 5x5 and "
+     "20,000 on larger grids.",
      kTabularProfiles, bits(Param::kEpochs), bits(Hook::kTrace), true, true, &make_tabular_method},
     {"dqn", "Deep Q-learning (DQN)",
      "Deep Q-learning (spec 4): a unit is a replication, a new network trained for up to "

@@ -11,20 +11,26 @@ namespace {
 
 using nlohmann::json;
 
+// The table criteria's keys are null where they do not apply (a table over game states).
 json to_json(const GreedyAssessment& a) {
+  auto criterion = [&](bool TableCriteria::*field) {
+    return a.table ? json(*a.table.*field) : json(nullptr);
+  };
   return {{"evaluation", casevac::to_json(a.evaluation)},
           {"successful", a.successful},
           {"optimal", a.optimal},
           {"single_award", a.single_award},
-          {"one_away_from_successful", a.one_away_from_successful},
-          {"one_away_from_optimal", a.one_away_from_optimal},
-          {"one_away_from_single_award", a.one_away_from_single_award},
-          {"printed_successful", a.printed_successful},
-          {"printed_single_award", a.printed_single_award}};
+          {"one_away_from_successful", criterion(&TableCriteria::one_away_from_successful)},
+          {"one_away_from_optimal", criterion(&TableCriteria::one_away_from_optimal)},
+          {"one_away_from_single_award", criterion(&TableCriteria::one_away_from_single_award)},
+          {"printed_successful", criterion(&TableCriteria::printed_successful)},
+          {"printed_single_award", criterion(&TableCriteria::printed_single_award)}};
 }
 
+// The improved profile's switches appear only when it is on, so that the reference and paper
+// profiles' JSON stays as it was.
 json to_json(const TabularConfig& c) {
-  return {{"epochs", c.epochs},
+  json out{{"epochs", c.epochs},
           {"alpha", c.alpha},
           {"gamma", c.gamma},
           {"epsilon_start", c.epsilon_start},
@@ -35,6 +41,12 @@ json to_json(const TabularConfig& c) {
           {"bootstrap_terminal_steps", c.bootstrap_terminal_steps},
           {"shared_random_coin", c.shared_random_coin},
           {"step_cap", optional_json(c.step_cap)}};
+  if (c.full_game_state) {
+    out["full_game_state"] = true;
+    out["alpha_decay"] = c.alpha_decay;
+    out["epsilon_linear_fraction"] = optional_json(c.epsilon_linear_fraction);
+  }
+  return out;
 }
 
 // A trial without its episode log.
@@ -81,15 +93,27 @@ class TabularSessionMethod final : public SessionMethod {
 
   Result<std::optional<double>> unit_optimum() const override { return exact_->expected_return(); }
 
-  // A trial, its greedy policy scored exactly on the game without the safety step cap.
+  // A trial, its greedy policy scored exactly on the game without the safety step cap. The
+  // trace has a line per epoch, and on the learning curve's epochs the greedy policy's exact
+  // evaluation ("greedy": null when its sweeps did not converge within kCurveSweeps).
   Result<UnitOutcome> run_unit(uint64_t seed, const UnitHooks& hooks) const override {
     CASEVAC_CHECK_OK(exact_->ensure());
     const double optimum = exact_->solution().expected_return;
-    CASEVAC_TRY(const TabularTrial trial,
-                run_tabular_trial(scenario(), config_, seed, exact_->model(), optimum));
+    EpochObserver trace;
     if (hooks.trace) {
-      for (const TabularEpisode& episode : trial.episodes) hooks.trace(dump(to_json(episode)));
+      trace = [&](const TabularTraining& training) {
+        json line = to_json(training.trial().episodes.back());
+        if (is_curve_epoch(training)) {
+          ExactOptions options;
+          options.max_sweeps = kCurveSweeps;
+          const auto greedy = evaluate_greedy(training.learner(), exact_->model(), options);
+          line["greedy"] = greedy.ok() ? casevac::to_json(*greedy) : json(nullptr);
+        }
+        hooks.trace(dump(line));
+      };
     }
+    CASEVAC_TRY(const TabularTrial trial,
+                run_tabular_trial(scenario(), config_, seed, exact_->model(), optimum, trace));
     const double expected = trial.greedy.evaluation.expected_return;
     UnitOutcome unit;
     unit.seed = seed;
@@ -122,8 +146,7 @@ class TabularSessionMethod final : public SessionMethod {
 
   Result<std::optional<PolicyEvaluation>> evaluation() override {
     CASEVAC_CHECK_OK(exact_->ensure());
-    CASEVAC_TRY(PolicyEvaluation e, evaluate_policy(exact_->model(),
-                                                    greedy_policy(training_.learner(), exact_->model())));
+    CASEVAC_TRY(PolicyEvaluation e, evaluate_greedy(training_.learner(), exact_->model()));
     return std::optional<PolicyEvaluation>(e);
   }
 
@@ -137,9 +160,16 @@ class TabularSessionMethod final : public SessionMethod {
 }  // namespace
 
 Result<std::unique_ptr<SessionMethod>> make_tabular_method(const MethodContext& c) {
-  const TabularConfig config =
-      tabular_config(c.params.profile, c.scenario, c.params.epochs.value_or(1000));
+  const int epochs = c.params.epochs.value_or(
+      c.params.profile == Profile::kImproved ? improved_tabular_epochs(c.scenario) : 1000);
+  const TabularConfig config = tabular_config(c.params.profile, c.scenario, epochs);
   CASEVAC_CHECK_OK(check_rules(c.scenario, tabular_rules(c.scenario, config)));
+  if (const int64_t states = game_state_count(c.scenario);
+      config.full_game_state && states > ExactOptions{}.max_states) {
+    return invalid_input("profile " + std::string(profile_name(c.params.profile)) + ": a table over " +
+                         std::to_string(states) + " game states is more than the " +
+                         std::to_string(ExactOptions{}.max_states) + " the exact model allows");
+  }
   return std::unique_ptr<SessionMethod>(
       std::make_unique<TabularSessionMethod>(c.scenario, config, c.seed));
 }
