@@ -1,10 +1,14 @@
 // Tables 1 and 5: epsilon-greedy tabular Q-learning on the 5x5 and 9x9 games.
 //
 // A unit is a trial: one whole training run, after which the final greedy policy is scored
-// exactly on the game, and so is the policy as the authors printed it (T7, spec 3.4).
+// exactly on the game, and so is the policy as the authors printed it (T7, spec 3.4). The
+// improved profile's table is over whole game states, where the printed and one-Q-value-away
+// criteria do not apply: its rows are the greedy policy's exact value against the optimum.
 #include <cmath>
+#include <map>
 #include <memory>
 
+#include "casevac/learn/tabular.h"
 #include "experiment.h"
 #include "method_column.h"
 #include "render.h"
@@ -39,6 +43,77 @@ bool greedy(const UnitRecord& u, const char* property) {
 
 double number(const UnitRecord& u, const char* field) { return u.outcome[field].get<double>(); }
 
+const json& evaluation(const UnitRecord& u) { return u.outcome["greedy"]["evaluation"]; }
+
+// The improved profile's aim (issue 15): success probability >= 0.99 and the expected return
+// within 0.5% of the exact optimum.
+constexpr double kImprovedTolerance = 0.005;
+UnitFilter near_optimal(const std::vector<Column>& columns) {
+  std::map<std::string, double> optimum;
+  for (const Column& c : columns) optimum[c.key] = c.inputs["exact_optimum"].get<double>();
+  return [optimum](const UnitRecord& u) {
+    const double best = optimum.at(u.column);
+    return u.outcome["greedy"]["successful"].get<bool>() &&
+           evaluation(u)["expected_return"].get<double>() >=
+               best - kImprovedTolerance * std::abs(best);
+  };
+}
+
+bool is_improved(const std::vector<Column>& columns) {
+  return columns.front().inputs["config"].value("full_game_state", false);
+}
+
+// The epochs of a trial: the paper's count, or the improved profile's budget.
+int epochs_for(const ReplicateSettings& settings, const std::string& scenario, int published) {
+  if (settings.profile != Profile::kImproved) return published;
+  return scenario == "paper-5x5" ? 5000 : 20000;
+}
+
+// The improved profile's rows (`with_reward`: also the probability of collecting a reward).
+std::vector<Line> improved_lines(const SummaryBuilder& b, const std::vector<Column>& columns,
+                                 bool with_reward) {
+  auto successful = [](const UnitRecord& u) { return greedy(u, "successful"); };
+  std::vector<Line> lines{
+      b.count("# of Successes (greedy policy, success probability >= 0.99)", "successes",
+              successful),
+      b.count("Within 0.5% of the exact optimum and successful", "", near_optimal(columns)),
+      b.count("Optimal (expected return equals the exact optimum)", "",
+              [](const UnitRecord& u) { return greedy(u, "optimal"); }),
+      b.mean("Mean expected return of the greedy policy", "", every_unit,
+             [](const UnitRecord& u) { return evaluation(u)["expected_return"].get<double>(); }, 2),
+      b.mean("Mean success probability of the greedy policy", "", every_unit,
+             [](const UnitRecord& u) { return evaluation(u)["success_probability"].get<double>(); },
+             4),
+      b.mean("Avg. time(secs.)", "", every_unit, [](const UnitRecord& u) { return u.seconds; }, 3),
+      b.mean("Mean environment steps per trial", "", every_unit,
+             [](const UnitRecord& u) { return number(u, "steps"); }, 0),
+      b.input("Exact optimum of the game", "exact_optimum", 2),
+  };
+  if (with_reward) {
+    lines.insert(lines.begin() + 5,
+                 b.mean("Mean probability of collecting a reward", "", every_unit,
+                        [](const UnitRecord& u) {
+                          return evaluation(u)["reward_probability"].get<double>();
+                        }, 3));
+  }
+  return lines;
+}
+
+// What the improved profile is, for the differences.
+std::string improved_sentence(const json& config) {
+  return "Profile improved: not the paper's method but tabular Q-learning built to learn the game "
+         "(README, \"Improved tabular profile\"): the table's state is the whole game state (UAV "
+         "cell, adversary cells, collected rewards), the max runs over legal moves of the next "
+         "state, wins and captures are not bootstrapped, truncation at the step cap is, gamma 1, "
+         "epsilon falls linearly from 1 to 0 over " +
+         format_value(config["epsilon_linear_fraction"].get<double>() * 100, 0) +
+         "% of the epochs, learning rate 1 / n^" + format_value(kImprovedAlphaDecay, 1) +
+         " for an entry's n-th update against random adversaries, 1 against deterministic ones. "
+         "It trains " +
+         config["epochs"].dump() + " epochs, not the paper's count, and its successes are scored "
+         "exactly, so they are not comparable with the published counts.";
+}
+
 // Histogram of the training wins of every trial, one series per column of `b`.
 Chart wins_chart(const SummaryBuilder& b, const Block& block, const std::string& title) {
   Chart chart{title, "histogram", "training wins per trial", "trials", {}, ""};
@@ -53,7 +128,17 @@ Chart wins_chart(const SummaryBuilder& b, const Block& block, const std::string&
 std::vector<std::string> setup_lines(const ReplicateSettings& settings,
                                      const std::vector<Column>& columns) {
   const json& first = columns.front().inputs;
-  std::vector<std::string> lines{
+  const bool improved = first["config"].value("full_game_state", false);
+  std::vector<std::string> lines;
+  if (improved) {
+    lines.push_back(
+        "profile improved, scored exactly: the final greedy policy over whole game states "
+        "(argmax over legal actions, ties to the lowest action id) is evaluated on the whole "
+        "game; successful = success probability >= 0.99, within 0.5% = also an expected return "
+        "at least 99.5% of the exact optimum; " + first["config"]["epochs"].dump() +
+        " epochs per trial");
+  } else {
+    lines = {
       "scored exactly: the final greedy policy (argmax over legal actions, ties to the lowest "
       "action id) is evaluated on the whole game; successful = success probability >= 0.99, "
       "optimal = expected return equals the exact optimum, one Q-value away = some single "
@@ -61,13 +146,15 @@ std::vector<std::string> setup_lines(const ReplicateSettings& settings,
       "as printed (T7, what the authors could see): the policy of their printout (argmax over "
       "all four actions, illegal ones included, the first index winning ties) followed from the "
       "start against the adversary; it counts when no arrow on its way points off the grid and "
-      "it has the property as above",
+      "it has the property as above"};
+  }
+  lines.push_back(
       "rules: " + std::string(first["config"]["shared_random_coin"].get<bool>()
                                   ? "random adversaries share one coin (E3)"
                                   : "random adversaries move independently") +
           (first["config"]["step_cap"].is_null()
                ? ", no step cap (T1)"
-               : ", training truncated at " + first["config"]["step_cap"].dump() + " steps")};
+               : ", training truncated at " + first["config"]["step_cap"].dump() + " steps"));
   if (settings.quick) lines.push_back("quick run: reduced sizes, not the paper's");
   return lines;
 }
@@ -119,7 +206,9 @@ Result<std::vector<Column>> table1_columns(const ReplicateSettings& settings) {
   std::vector<Column> columns;
   for (const auto& [movement, label] : kMovements) {
     CASEVAC_TRY(Column column,
-                make_column("paper-5x5", movement, settings, 1000, movement, label, "", trials));
+                make_column("paper-5x5", movement, settings,
+                                            epochs_for(settings, "paper-5x5", 1000), movement,
+                                            label, "", trials));
     columns.push_back(std::move(column));
   }
   return columns;
@@ -128,10 +217,21 @@ Result<std::vector<Column>> table1_columns(const ReplicateSettings& settings) {
 TableSummary table1_summary(const ReplicateSettings& settings, const std::vector<Column>& columns,
                             const std::vector<std::vector<UnitRecord>>& units,
                             const Published& published) {
+  const bool improved = is_improved(columns);
   TableSummary summary = start_summary(
-      1, "5x5 Environment, epsilon-Greedy Tabular Method (trials x 1000 epochs per column)",
+      1, "5x5 Environment, epsilon-Greedy Tabular Method (trials x " +
+             columns.front().inputs["config"]["epochs"].dump() + " epochs per column)",
       settings, columns);
   SummaryBuilder b(1, "", columns, units, published);
+  if (improved) {
+    Block block = b.block("");
+    block.lines = improved_lines(b, columns, false);
+    summary.charts.push_back(wins_chart(b, block, "Table 1: training wins per trial"));
+    summary.blocks.push_back(std::move(block));
+    summary.differences = {improved_sentence(columns.front().inputs["config"]),
+                           "Times: C++ against the authors' Python."};
+    return summary;
+  }
   auto successful = [](const UnitRecord& u) { return greedy(u, "successful"); };
   auto optimal = [](const UnitRecord& u) { return greedy(u, "optimal"); };
   auto unsuccessful = [](const UnitRecord& u) { return !greedy(u, "successful"); };
@@ -204,13 +304,18 @@ TableSummary table1_summary(const ReplicateSettings& settings, const std::vector
 // ---- Table 5 ---------------------------------------------------------------------------------
 
 // The paper's epoch counts; a quick run uses a tenth of each.
-int table5_epochs(int published, bool quick) { return quick ? published / 10 : published; }
+int table5_epochs(const ReplicateSettings& settings, int published) {
+  const int epochs = settings.profile == Profile::kImproved
+                         ? epochs_for(settings, "paper-9x9", 0) * published / 5000
+                         : published;
+  return settings.quick ? epochs / 10 : epochs;
+}
 
 Result<std::vector<Column>> table5_columns(const ReplicateSettings& settings) {
   const int trials = settings.trials.value_or(settings.quick ? 3 : 10);
   std::vector<Column> columns;
   for (int published : {2500, 5000}) {
-    const int epochs = table5_epochs(published, settings.quick);
+    const int epochs = table5_epochs(settings, published);
     for (const auto& [movement, label] : kMovements) {
       CASEVAC_TRY(Column column, make_column("paper-9x9", movement, settings, epochs,
                                              std::to_string(published) + "/" + movement, label,
@@ -231,8 +336,15 @@ TableSummary table5_summary(const ReplicateSettings& settings, const std::vector
   for (int published_epochs : {2500, 5000}) {
     const std::string key = std::to_string(published_epochs);
     SummaryBuilder b(5, key, columns, units, published);
-    const int epochs = table5_epochs(published_epochs, settings.quick);
+    const int epochs = table5_epochs(settings, published_epochs);
     Block block = b.block("Total number of training epochs: " + std::to_string(epochs));
+    if (is_improved(columns)) {
+      block.lines = improved_lines(b, columns, true);
+      summary.charts.push_back(wins_chart(
+          b, block, "Table 5, " + std::to_string(epochs) + " epochs: training wins per trial"));
+      summary.blocks.push_back(std::move(block));
+      continue;
+    }
     auto award = [](const UnitRecord& u) { return greedy(u, "single_award"); };
     block.lines = {
         b.count("Number of successful single award policies", "single_award_successes", award),
@@ -266,6 +378,14 @@ TableSummary table5_summary(const ReplicateSettings& settings, const std::vector
     summary.charts.push_back(
         wins_chart(b, block, "Table 5, " + std::to_string(epochs) + " epochs: training wins per trial"));
     summary.blocks.push_back(std::move(block));
+  }
+  if (is_improved(columns)) {
+    summary.differences = {
+        improved_sentence(columns.front().inputs["config"]),
+        "Blocks: the paper's 2,500 and 5,000 epochs become half the improved budget and all of "
+        "it, so that the two blocks still compare a shorter and a longer training.",
+        "Times: C++ against the authors' Python."};
+    return summary;
   }
   summary.differences = {
       row_union_sentence(columns),

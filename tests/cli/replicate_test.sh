@@ -24,6 +24,10 @@ expect 2 "--jobs" -- replicate --tables 1 --jobs 0
 # The table beside the published figures.
 expect 0 "Table 1\. 5x5 Environment.*profile: reference" -- replicate --tables 1 --trials 2 --quiet
 expect 0 '"table":1' -- replicate --tables 1 --trials 2 --quiet --json
+# The improved tabular profile: its own budget and rows, and it says which profile ran.
+expect 0 "trials x 5000 epochs per column\)  \[profile: improved\]" -- replicate --tables 1 --trials 1 --profile improved --quiet
+expect 0 "^Within 0\.5% of the exact optimum and successful +1 " -- replicate --tables 1 --trials 1 --profile improved --quiet
+expect 0 "^Total number of training epochs: 2000$" -- replicate --tables 5 --quick --trials 1 --profile improved --quiet
 
 # Same units for any --jobs.
 "$casevac" replicate --tables 1 --trials 3 --seed 7 --jobs 1 --out "$work/one" --quiet >/dev/null || fail "jobs 1 run"
