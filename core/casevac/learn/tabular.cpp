@@ -49,9 +49,9 @@ TabularConfig tabular_config(Profile profile, const Scenario& scenario, int epoc
     //    epsilon over 80%: n^-0.8 468.3-468.9, n^-0.6 467.7-468.9; 20,000 epochs, over 80%:
     //    n^-0.8 468.7-469.4, n^-0.6 468.3-469.2, all within 0.5%; n^-0.5 (over 90%) 466.4-468.3.
     //    Where every adversary is deterministic the target of an update is exact given the
-    //    next row, so alpha stays 1 (the last target wins): with n^-0.8 or n^-0.6 some 9x9
-    //    counterclockwise seeds ended on a 471 route (optimum 475; stale early estimates fade
-    //    slowly), with alpha = 1 all five reached 475.
+    //    next row, so alpha stays 1 (the last target wins): on 9x9 counterclockwise (optimum
+    //    475, aim >= 472.63) at 20,000 epochs n^-0.8 left one seed of five at 471 and n^-0.6
+    //    three at 469-471 (stale early estimates fade slowly); alpha = 1 reached 475 on all.
     //  - exploration: epsilon from 1 down linearly to 0 over the first 80% of the epochs, then
     //    greedy. On 9x9 random at 10,000 epochs (n^-0.8) 50% gave 467.7-469.0 and 80%
     //    468.3-468.9; with the sample mean 30% gave 464.5-467.2 (3 seeds); 95% was no better
