@@ -80,6 +80,23 @@ assert not config["stop_at_first_win"] and not config["capture_fails_replication
 assert len(epochs) == 30 == summary["replication"]["epochs"], len(epochs)
 assert sum(e["outcome"] == "captured" for e in epochs) >= 2, [e["outcome"] for e in epochs]
 PY
+# The improved tabular profile: its budget by default, and --trace's learning curve (the greedy
+# policy's exact evaluation every epochs / 100 epochs and after the last).
+expect 0 '"epochs":5000,.*"full_game_state":true.*"profile":"improved"' -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --profile improved --json
+"$casevac" run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --profile improved \
+  --adversary random --epochs 300 --seed 2 --json --trace "$work/tabular-curve.jsonl" >"$work/tabular-curve.json" ||
+  fail "tabular improved --trace run"
+python3 - "$work/tabular-curve.json" "$work/tabular-curve.jsonl" <<'PY' || fail "tabular improved --trace outputs"
+import json, sys
+summary = json.load(open(sys.argv[1]))
+epochs = [json.loads(l) for l in open(sys.argv[2])]
+assert summary["profile"] == "improved" and summary["config"]["full_game_state"], summary["config"]
+assert summary["trial"]["greedy"]["printed_successful"] is None  # a per-cell criterion
+assert len(epochs) == 300, len(epochs)
+curve = [e for e in epochs if "greedy" in e]
+assert [e["epoch"] + 1 for e in curve] == list(range(3, 301, 3)), [e["epoch"] for e in curve]
+assert curve[-1]["greedy"] == summary["trial"]["greedy"]["evaluation"], (curve[-1], summary["trial"])
+PY
 expect 2 "^casevac run: --save-model: applies to --method dqn only, not to --method tabular$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --save-model "$work/x.json"
 expect 2 "^casevac run: --all-epochs: applies to --method dqn only, not to --method online$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method online --all-epochs
 expect 2 "^casevac run: --epochs: must be 1..10000000 \(got 0\)$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method dqn --epochs 0
