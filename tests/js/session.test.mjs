@@ -93,6 +93,7 @@ test('the registry: every method listed with what it reads', () => {
   assert.equal(online.usesObservations, true);
   assert.deepEqual(online.profiles, ['reference', 'paper']);
   assert.deepEqual(methods.find((m) => m.name === 'dqn').profiles, ['reference', 'paper', 'improved']);
+  assert.deepEqual(methods.find((m) => m.name === 'tabular').profiles, ['reference', 'paper', 'improved']);
   assert.equal(methods.find((m) => m.name === 'optimum').usesProfile, false);
   assert.equal(methods.find((m) => m.name === 'manual').hasCli, false);
   assert.ok(methods.every((m) => m.help.length > 0));
