@@ -26,6 +26,16 @@ inline constexpr bool kSanitizerBuild = true;
 inline constexpr bool kSanitizerBuild = false;
 #endif
 
+/// True where long learning runs are several times slower than the native release build: the
+/// sanitizer build, and WebAssembly (a DQN training step about seven times slower, measured under
+/// node). Tests that measure learning over a thousand games or more run in the native release
+/// build only; the golden tests hold the WebAssembly build to the same numbers on short runs.
+#ifdef __EMSCRIPTEN__
+inline constexpr bool kSlowLearningBuild = true;
+#else
+inline constexpr bool kSlowLearningBuild = kSanitizerBuild;
+#endif
+
 inline std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   REQUIRE_MESSAGE(in.good(), "cannot open " << path);

@@ -403,7 +403,7 @@ TEST_CASE("golden: a short training run gives the same Q-values natively and in 
 }
 
 TEST_CASE("the paper profile learns the clockwise 5x5 game once a capture costs -100, not -1000" *
-          doctest::skip(casevac::testing::kSanitizerBuild)) {
+          doctest::skip(casevac::testing::kSlowLearningBuild)) {
   // With the paper's -1000 for a capture the paper profile does not learn the clockwise 5x5 game:
   // it learns to wander until the -100 score cutoff ends the game, far cheaper than a capture
   // (measured, seeds 1-5, 1000 epochs, captures ending only the game: 0-3 wins in the last 100
