@@ -16,17 +16,23 @@ done
 scripts/setup.sh "${slurm[@]}"
 export NODE_PATH=/usr/share/nodejs
 
+# stage NAME COMMAND...: runs COMMAND and says how long it took (the CI log's time budget).
+stage() {
+  local name=$1 begin=$SECONDS
+  shift
+  echo "== $name"
+  "$@"
+  echo "== $name: $((SECONDS - begin)) s"
+}
 for preset in native-release native-debug wasm-release; do
-  echo "== $preset: configure and build"
   cmake --preset "$preset" >/dev/null
-  cmake --build --preset "$preset"
+  stage "$preset: build" cmake --build --preset "$preset"
 done
 for preset in native-release native-debug wasm-release; do
-  echo "== $preset: tests"
-  ctest --preset "$preset"
+  stage "$preset: tests" ctest --preset "$preset"
 done
 if [ ${#slurm[@]} -gt 0 ]; then
   echo "== Slurm: job array and dependent merge on a single-node cluster"
   bash tests/slurm/slurm_test.sh build/native-release/native/casevac
 fi
-echo "== all tests passed"
+echo "== all tests passed in $SECONDS s"
