@@ -69,6 +69,52 @@ TEST_CASE("a tiny knapsack MIP has its known optimum, with and without presolve"
   }
 }
 
+TEST_CASE("an incumbent: checked, taken as GLPK's first, kept on ties, replaced by a better one") {
+  // Two items of value 5 fit one at a time: (1, 0) and (0, 1) tie; (0, 0) is worse.
+  MipModel tie;
+  tie.add_binary(-5.0);
+  tie.add_binary(-5.0);
+  tie.add_row(-kInfinity, 1.0, {0, 1}, {1.0, 1.0});
+  const SolveResult first = solve_mip(tie);
+  REQUIRE(first.status == SolveStatus::kOptimal);
+  for (const std::vector<double>& start : {std::vector<double>{1, 0}, std::vector<double>{0, 1}}) {
+    const SolveResult kept = solve_mip(tie, {}, start);
+    REQUIRE(kept.status == SolveStatus::kOptimal);
+    CHECK(kept.values == start);  // GLPK replaces it only by a strictly better solution
+  }
+  const SolveResult better = solve_mip(knapsack(), {}, std::vector<double>{1, 0, 0, 0});
+  REQUIRE(better.status == SolveStatus::kOptimal);
+  CHECK(better.values == std::vector<double>{0, 1, 1, 1});
+  CHECK(violation(knapsack(), std::vector<double>{0, 1, 1, 1}) == 0.0);
+  CHECK(violation(knapsack(), std::vector<double>{1, 1, 1, 0}) == doctest::Approx(2.0));  // 16 > 14
+  const SolveResult infeasible = solve_mip(knapsack(), {}, std::vector<double>{1, 1, 1, 0});
+  CHECK(infeasible.status == SolveStatus::kError);
+  CHECK(infeasible.message.find("not a feasible solution") != std::string::npos);
+  const SolveResult fractional = solve_mip(knapsack(), {}, std::vector<double>{0.5, 0, 0, 0});
+  CHECK(fractional.status == SolveStatus::kError);
+  const SolveResult short_one = solve_mip(knapsack(), {}, std::vector<double>{1, 0});
+  CHECK(short_one.status == SolveStatus::kError);
+  CHECK(short_one.message.find("2 values for 4 columns") != std::string::npos);
+  SolveOptions target;  // a target the incumbent meets stops the search at it
+  target.objective_target = -8.0;
+  const SolveResult stopped = solve_mip(knapsack(), target, std::vector<double>{1, 0, 0, 0});
+  CHECK(stopped.status == SolveStatus::kFeasible);
+  CHECK(stopped.values == std::vector<double>{1, 0, 0, 0});
+}
+
+TEST_CASE("GLPK's cuts and heuristics, one by one, leave the optimum where it is") {
+  const double optimum = solve_mip(multi_knapsack()).objective;
+  for (int option = 0; option < 7; ++option) {
+    SolveOptions o;
+    o.cuts = {option == 0, option == 1, option == 2, option == 3};
+    o.heuristics = {option == 4, option == 5, option != 6};
+    CAPTURE(option);
+    const SolveResult r = solve_mip(multi_knapsack(), o);
+    CHECK(r.status == SolveStatus::kOptimal);
+    CHECK(r.objective == doctest::Approx(optimum));
+  }
+}
+
 TEST_CASE("an LP, an offset and bounds of every kind") {
   MipModel m;
   const int x = m.add_column(1.0, -kInfinity, kInfinity, false);  // free

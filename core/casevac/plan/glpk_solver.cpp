@@ -45,10 +45,20 @@ struct Search {
   int64_t nodes = 0;
   const std::optional<double>* target = nullptr;
   bool reached_target = false;
+  const double* incumbent = nullptr;  // x[1..n], GLPK's first incumbent; nullptr: none
+  bool incumbent_given = false;
 };
 
 void on_search_event(glp_tree* tree, void* info) {
   Search& search = *static_cast<Search*>(info);
+  // The incumbent goes in at the first callback that may take one: the root's preprocessing,
+  // before its LP (GLPK does not check feasibility; solve_mip has).
+  const int reason = glp_ios_reason(tree);
+  if (search.incumbent != nullptr && !search.incumbent_given &&
+      (reason == GLP_IPREPRO || reason == GLP_IHEUR)) {
+    search.incumbent_given = true;
+    glp_ios_heur_sol(tree, search.incumbent);
+  }
   int total = 0;
   glp_ios_tree_size(tree, nullptr, nullptr, &total);
   search.nodes = total;
@@ -129,13 +139,17 @@ void load(glp_prob* problem, const Work& work) {
   }
 }
 
+int on_off(bool on) { return on ? GLP_ON : GLP_OFF; }
+
 void solve(glp_prob* problem, Work& work) {
   const SolveOptions& options = *work.options;
   const int message_level = options.verbose ? GLP_MSG_ON : GLP_MSG_ERR;
-  if (!options.presolve) {  // glp_intopt then needs an optimal basis of the relaxation
+  const bool presolve = options.presolve && work.search.incumbent == nullptr;
+  if (!presolve) {  // glp_intopt then needs an optimal basis of the relaxation
     glp_smcp simplex;
     glp_init_smcp(&simplex);
     simplex.msg_lev = message_level;
+    simplex.presolve = on_off(options.presolve);  // the LP presolver keeps the columns
     simplex.tm_lim = milliseconds(options.time_limit_seconds);
     work.simplex_code = glp_simplex(problem, &simplex);
     work.lp_status = glp_get_status(problem);
@@ -144,10 +158,17 @@ void solve(glp_prob* problem, Work& work) {
   glp_iocp parameters;
   glp_init_iocp(&parameters);
   parameters.msg_lev = message_level;
-  parameters.presolve = options.presolve ? GLP_ON : GLP_OFF;
+  parameters.presolve = on_off(presolve);
   parameters.tm_lim = milliseconds(options.time_limit_seconds);
   parameters.mip_gap = options.relative_gap;
   parameters.br_tech = branching_technique(options.branching);
+  parameters.gmi_cuts = on_off(options.cuts.gomory);
+  parameters.mir_cuts = on_off(options.cuts.mir);
+  parameters.cov_cuts = on_off(options.cuts.cover);
+  parameters.clq_cuts = on_off(options.cuts.clique);
+  parameters.fp_heur = on_off(options.heuristics.feasibility_pump);
+  parameters.ps_heur = on_off(options.heuristics.proximity_search);
+  parameters.sr_heur = on_off(options.heuristics.simple_rounding);
   parameters.cb_func = on_search_event;
   work.search.target = &options.objective_target;
   parameters.cb_info = &work.search;
@@ -265,9 +286,11 @@ SolveStatus intopt_status(const Work& work, std::string& message) {
 }
 
 SolveStatus simplex_status(const Work& work, std::string& message) {
-  if (work.simplex_code == 0 && work.lp_status == GLP_NOFEAS) return SolveStatus::kInfeasible;
+  // With the LP presolver, an infeasible or unbounded relaxation comes back as a return code.
+  if ((work.simplex_code == 0 && work.lp_status == GLP_NOFEAS) || work.simplex_code == GLP_ENOPFS)
+    return SolveStatus::kInfeasible;
   if (work.simplex_code == GLP_ETMLIM) return SolveStatus::kTimeLimit;
-  message = work.lp_status == GLP_UNBND
+  message = work.lp_status == GLP_UNBND || work.simplex_code == GLP_ENODFS
                 ? "the LP relaxation is unbounded"
                 : "glp_simplex failed (code " + std::to_string(work.simplex_code) + ")";
   return SolveStatus::kError;
@@ -275,13 +298,30 @@ SolveStatus simplex_status(const Work& work, std::string& message) {
 
 }  // namespace
 
-SolveResult solve_mip(const MipModel& model, const SolveOptions& options) {
+SolveResult solve_mip(const MipModel& model, const SolveOptions& options,
+                      std::span<const double> incumbent) {
   SolveResult result;
   std::vector<double> values(model.column_count());
   Work work;
   work.model = &model;
   work.options = &options;
   work.values = values.data();
+  std::vector<double> first;  // the incumbent as GLPK reads it: x[1..n]
+  if (!incumbent.empty()) {
+    if (static_cast<int>(incumbent.size()) != model.column_count()) {
+      result.message = "the incumbent has " + std::to_string(incumbent.size()) +
+                       " values for " + std::to_string(model.column_count()) + " columns";
+      return result;
+    }
+    if (const double by = violation(model, incumbent); by > 1e-9) {
+      result.message = "the incumbent is not a feasible solution (violation " +
+                       std::to_string(by) + ")";
+      return result;
+    }
+    first.assign(1, 0.0);
+    first.insert(first.end(), incumbent.begin(), incumbent.end());
+    work.search.incumbent = first.data();
+  }
   const Outcome outcome = run(work, options);
   if (!outcome.completed) {
     result.message = "GLPK fatal error" + glpk_said(outcome.output, 2);
@@ -289,8 +329,8 @@ SolveResult solve_mip(const MipModel& model, const SolveOptions& options) {
   }
   result.nodes = work.search.nodes;
   result.seconds = work.milliseconds / 1000.0;
-  const bool relaxation_solved =
-      options.presolve || (work.simplex_code == 0 && work.lp_status == GLP_OPT);
+  const bool relaxation_solved = (options.presolve && incumbent.empty()) ||
+                                 (work.simplex_code == 0 && work.lp_status == GLP_OPT);
   result.status = relaxation_solved ? intopt_status(work, result.message)
                                     : simplex_status(work, result.message);
   if (result.status == SolveStatus::kError) result.message += glpk_said(outcome.output);

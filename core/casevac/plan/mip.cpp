@@ -1,6 +1,8 @@
 #include "casevac/plan/mip.h"
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 
 namespace casevac {
 
@@ -25,6 +27,24 @@ int MipModel::close_row(double lower, double upper) {
   row_upper.push_back(upper);
   row_start.push_back(static_cast<int>(row_column.size()));
   return row_count() - 1;
+}
+
+double violation(const MipModel& model, std::span<const double> values) {
+  CASEVAC_ASSERT(static_cast<int>(values.size()) == model.column_count());
+  double worst = 0.0;
+  for (int j = 0; j < model.column_count(); ++j) {
+    const double v = values[j];
+    worst = std::max({worst, model.column_lower[j] - v, v - model.column_upper[j]});
+    if (model.integer[j]) worst = std::max(worst, std::abs(v - std::round(v)));
+  }
+  for (int r = 0; r < model.row_count(); ++r) {
+    double activity = 0.0;
+    for (int k = model.row_start[r]; k < model.row_start[r + 1]; ++k) {
+      activity += model.row_value[k] * values[model.row_column[k]];
+    }
+    worst = std::max({worst, model.row_lower[r] - activity, activity - model.row_upper[r]});
+  }
+  return worst;
 }
 
 std::string_view solve_status_name(SolveStatus status) {

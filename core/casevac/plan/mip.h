@@ -18,6 +18,7 @@
 #include <functional>
 #include <limits>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -89,13 +90,30 @@ enum class Branching : uint8_t {
 /// Receives GLPK's terminal output, one chunk at a time, when SolveOptions::verbose is set.
 using LogSink = std::function<void(std::string_view text)>;
 
+/// GLPK's cutting planes (glp_iocp's *_cuts), all off by default as in GLPK.
+struct Cuts {
+  bool gomory = false;  ///< Gomory's mixed integer cuts
+  bool mir = false;     ///< mixed integer rounding cuts
+  bool cover = false;   ///< mixed cover cuts
+  bool clique = false;  ///< clique cuts
+};
+
+/// GLPK's primal heuristics (glp_iocp's *_heur), GLPK's defaults.
+struct Heuristics {
+  bool feasibility_pump = false;
+  bool proximity_search = false;
+  bool simple_rounding = true;
+};
+
 struct SolveOptions {
   double time_limit_seconds = kInfinity;  ///< per solve; GLPK counts milliseconds
   double relative_gap = 0.0;              ///< stop once (incumbent - bound) / |incumbent| <= gap
   /// Stop at the first solution whose objective is at most this (e.g. a known lower bound).
   std::optional<double> objective_target;
-  bool presolve = true;  ///< GLPK's MIP presolver (else: simplex, then B&B)
+  bool presolve = true;  ///< GLPK's MIP presolver (else: simplex, then B&B); off with an incumbent
   Branching branching = Branching::kDriebeckTomlin;
+  Cuts cuts;
+  Heuristics heuristics;
   bool verbose = false;  ///< route GLPK's output to `log` (else silent)
   LogSink log;
 };
@@ -112,7 +130,16 @@ struct SolveResult {
 };
 
 /// Solves `model` (minimise) with GLPK. Never aborts: GLPK fatal errors come back as kError.
-SolveResult solve_mip(const MipModel& model, const SolveOptions& options = {});
+/// `incumbent`, when given (one value per column), is checked to be a feasible solution (kError
+/// if not) and becomes GLPK's first incumbent, installed before the root's LP; the MIP presolver
+/// is then off, since GLPK's callbacks see its transformed columns. Ties go to the incumbent:
+/// GLPK replaces it only by a strictly better solution.
+SolveResult solve_mip(const MipModel& model, const SolveOptions& options = {},
+                      std::span<const double> incumbent = {});
+
+/// The largest amount by which `values` (one per column) violate the model's column bounds, rows
+/// or integrality; 0 for a feasible solution.
+double violation(const MipModel& model, std::span<const double> values);
 
 /// Writes `model` in CPLEX LP format to the file `path` (GLPK's glp_write_lp, which can only
 /// write to a path; this is the one core function that takes a file path, for cross-checking
