@@ -30,6 +30,7 @@ add_library(casevac_plan STATIC
   casevac/plan/online.cpp
   casevac/plan/online_estimate.cpp
   casevac/plan/online_model.cpp
+  casevac/plan/online_walks.cpp
   casevac/plan/optimal_method.cpp
 )
 add_library(casevac_session STATIC

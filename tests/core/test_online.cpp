@@ -1,7 +1,9 @@
-// The online-optimization planner: estimation, the risk forecast against the game's own adversary
-// model, the MIPs of both formulations (sizes, pruning that keeps the optimum), the clockwise games
-// won with 294 / 475, infeasibility near the reference horizon, and a golden hash of the moves
-// played that must be the same natively and in WebAssembly.
+// The online-optimization planner: estimation (with and without a prior), the risk forecast
+// against the game's own adversary model, the MIPs of the three formulations (sizes, pruning that
+// keeps the optimum), the DP that certifies GLPK's optimum on every step of 264 games, the
+// clockwise games won with 294 / 475, infeasibility near the reference horizon, the improved
+// profile's switches and layouts, and a golden hash of the moves played that must be the same
+// natively and in WebAssembly.
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -163,6 +165,36 @@ TEST_CASE("9x9: adversary 0's estimate is carried to adversary 1 by the offset o
   CHECK(estimate_transitions(odd, 8, ObservedAdversaries::kEach, 1).ok());
 }
 
+TEST_CASE("a Laplace prior: one pseudo-count on every move a territory allows") {
+  const Scenario s = load_scenario("ace");  // a band two cells wide: 2 to 4 moves per cell
+  auto none = estimate_transitions(s, 0, ObservedAdversaries::kEach, 3, 1.0);
+  REQUIRE(none.ok());
+  const TransitionMatrix uniform = none->matrix(0);
+  const Patrol& patrol = s.patrol(0);
+  for (int cell : patrol.territory()) {  // nothing seen: uniform over the cell's moves
+    const std::span<const int> next = patrol.neighbours(cell);
+    for (int to : next) {
+      CHECK(uniform.at(patrol.position(cell), patrol.position(to)) ==
+            doctest::Approx(1.0 / static_cast<double>(next.size())));
+    }
+  }
+  CHECK(none->observed_moves(s, 0) == 0);
+  auto seen = estimate_transitions(s, 40, ObservedAdversaries::kEach, 3, 1.0);
+  auto raw = estimate_transitions(s, 40, ObservedAdversaries::kEach, 3, 0.0);
+  REQUIRE((seen.ok() && raw.ok()));
+  CHECK(seen->observed_moves(s, 0) == 40);
+  CHECK(raw->observed_moves(s, 0) == 40);
+  const int from = patrol.position(patrol.start());
+  double row = 0;  // the start's row: (count + 1) / (seen + moves)
+  for (int to = 0; to < raw->counts[0].size; ++to) row += raw->counts[0].at(from, to);
+  const int moves = static_cast<int>(patrol.neighbours(patrol.start()).size());
+  for (int to : patrol.neighbours(patrol.start())) {
+    const int p = patrol.position(to);
+    CHECK(seen->matrix(0).at(from, p) == doctest::Approx((raw->counts[0].at(from, p) + 1) / (row + moves)));
+  }
+  CHECK_FALSE(estimate_transitions(s, 4, ObservedAdversaries::kEach, 3, -1.0).ok());
+}
+
 TEST_CASE("profiles: the reference horizon is n^2 (91 for 9x9 random), the paper's is relative") {
   CHECK(reference_online_config(load_scenario("paper-5x5", Movement::kRandom)).horizon == 25);
   CHECK(reference_online_config(load_scenario("paper-9x9", Movement::kClockwise)).horizon == 81);
@@ -186,6 +218,56 @@ TEST_CASE("profiles: the reference horizon is n^2 (91 for 9x9 random), the paper
   bad = ref;
   bad.observations = -2;
   CHECK(check_online_config(bad).error().message.find("online.observations") == 0);
+  bad = ref;
+  bad.prior = -0.5;
+  CHECK(check_online_config(bad).error().message.find("online.prior") == 0);
+}
+
+TEST_CASE("the improved profile, switch by switch") {
+  const Scenario s = load_scenario("paper-9x9", Movement::kRandom);
+  const OnlineConfig improved = online_config(Profile::kImproved, s);
+  CHECK(improved.formulation == OnlineFormulation::kExpectedReturn);  // whole route, every reward
+  CHECK(improved.phi == 999.0);  // step - capture: the objective is the expected return
+  CHECK_FALSE(improved.planning_reward.has_value());
+  CHECK(improved.horizon_rule == HorizonRule::kRelative);
+  CHECK(improved.horizon == 18);
+  CHECK(improved.observed == ObservedAdversaries::kEach);
+  CHECK(improved.prior == 1.0);
+  CHECK(improved.refresh_estimate);
+  CHECK(improved.early_exit == EarlyExit::kContinue);
+  CHECK(improved.step_cap == 324);
+  CHECK(check_online_config(improved).ok());
+  CHECK(check_online_scenario(s, improved).ok());
+  CHECK(paper_online_config(s).prior == 0.0);  // 5.2: no smoothing in the other profiles
+  CHECK(reference_online_config(s).prior == 0.0);
+}
+
+TEST_CASE("the improved profile plays any layout; the reference's shared estimate refuses some") {
+  const Scenario odd = casevac::testing::scenario_from(R"({
+    "name": "odd", "size": 6, "start": [0, 0], "exits": [[5, 5]], "rewards": [{"cell": [2, 2]}],
+    "adversaries": [
+      {"start": [1, 1], "territory": {"ring": {"center": [2, 2]}}, "movement": "random"},
+      {"start": [4, 4], "territory": {"cells": [[4, 4], [4, 5], [3, 5]]}, "movement": "random"}]})");
+  auto refused = run_online_replication(odd, reference_online_config(odd), std::nullopt, 1);
+  REQUIRE_FALSE(refused.ok());
+  CHECK(refused.error().message.find("--profile improved") != std::string::npos);
+  for (uint64_t seed = 1; seed <= 5; ++seed) {
+    auto game = run_online_replication(odd, improved_online_config(odd), std::nullopt, seed);
+    REQUIRE(game.ok());
+    CHECK(game->outcome == ReplicationOutcome::kSuccess);
+    CHECK(game->final_state.collected == odd.all_rewards());
+  }
+  // Too many (time, cell, rewards) states: refused, naming the field.
+  std::string rewards;
+  for (int c = 0; c < 16; ++c) {
+    rewards += std::string(c ? ", " : "") + "{\"cell\": [10, " + std::to_string(c + 5) + "]}";
+  }
+  const Scenario crowded = casevac::testing::scenario_from(
+      R"({"name": "crowded", "size": 32, "start": [0, 0], "exits": [[31, 31]], "rewards": [)" +
+      rewards + R"(], "adversaries": []})");
+  const Result<Ok> check = check_online_scenario(crowded, improved_online_config(crowded));
+  REQUIRE_FALSE(check.ok());
+  CHECK(check.error().message.find("rewards:") == 0);
 }
 
 TEST_CASE("unpruned reference models have the sizes of spec 5.4 at t0 = 0") {
@@ -229,7 +311,7 @@ bool teleport_may_pay(const Scenario& s, const OnlineConfig& config, const State
 
 }  // namespace
 
-TEST_CASE("pruning (reachability and the relaxation bound) keeps the optimum") {
+TEST_CASE("pruning (reachability and the DP's bound) keeps the optimum") {
   struct Case {
     const char* name;
     Movement movement;
@@ -244,11 +326,14 @@ TEST_CASE("pruning (reachability and the relaxation bound) keeps the optimum") {
                         Case{"paper-5x5", Movement::kClockwise, Profile::kPaper, 10, 8, 0},
                         Case{"paper-5x5", Movement::kRandom, Profile::kPaper, 6, 25, 0},
                         Case{"paper-9x9", Movement::kRandom, Profile::kReference, 24, 50, 6},
-                        Case{"paper-9x9", Movement::kClockwise, Profile::kPaper, 2, 8, 9}}) {
+                        Case{"paper-9x9", Movement::kClockwise, Profile::kPaper, 2, 8, 9},
+                        Case{"paper-5x5", Movement::kRandom, Profile::kImproved, 4, 10, 0},
+                        Case{"paper-9x9", Movement::kRandom, Profile::kImproved, 1, 25, 0}}) {
     const Scenario s = load_scenario(c.name, c.movement);
     OnlineConfig config = online_config(c.profile, s);
     config.horizon = c.horizon;
-    auto estimate = estimate_transitions(s, c.observations, config.observed, 5);
+    config.observations = c.observations;
+    auto estimate = observe_adversaries(s, config, 5);
     REQUIRE(estimate.ok());
     for (const State& state : states_along_a_game(s, config, *estimate, 12, 9)) {
       if (state.t % 4 != 0 || state.t < c.first_t || teleport_may_pay(s, config, state)) continue;
@@ -274,6 +359,88 @@ TEST_CASE("pruning (reachability and the relaxation bound) keeps the optimum") {
     }
   }
   CHECK(compared >= 10);
+}
+
+namespace {
+
+struct Tally {
+  int games = 0;
+  int steps = 0;
+  int infeasible = 0;
+};
+
+// Plays `games` games with the planner. At every step GLPK also solves the model pruned by
+// reachability only, without the DP's bound or plan, and its optimum must be the DP's (the same
+// objective, or both find no plan); the planner's own solve, seeded with the DP's plan, agrees.
+void certify(const Scenario& s, const OnlineConfig& config, int games, Tally& tally) {
+  OnlineConfig unbounded = config;
+  unbounded.prune_by_bound = false;
+  const Rules rules = online_rules(s, config);
+  for (uint64_t seed = 1; seed <= static_cast<uint64_t>(games); ++seed) {
+    auto estimate = observe_adversaries(s, config, seed);
+    REQUIRE(estimate.ok());
+    OnlinePlanner planner(s, config, *estimate);
+    Rng adversary = Rng::stream(seed, "adversary");
+    State state = initial_state(s);
+    while (state.status == Status::kOngoing) {
+      CAPTURE(seed);
+      CAPTURE(state.t);
+      const OnlineModel model = build_online_model(s, unbounded, planner.estimate(), state);
+      REQUIRE(model.incumbent_optimal == !model.incumbent.empty());  // the DP decided
+      const SolveResult glpk = solve_mip(model.mip, config.solve);
+      const Plan plan = planner.plan(state);
+      ++tally.steps;
+      if (model.incumbent.empty()) {
+        CHECK(glpk.status == SolveStatus::kInfeasible);
+        CHECK(plan.stats.status == SolveStatus::kInfeasible);
+        ++tally.infeasible;
+        break;
+      }
+      REQUIRE(glpk.status == SolveStatus::kOptimal);
+      CHECK(glpk.objective == doctest::Approx(model.incumbent_objective).epsilon(1e-9));
+      CHECK(plan.stats.objective == doctest::Approx(glpk.objective).epsilon(1e-9));
+      CHECK(plan.stats.dp_optimal);
+      REQUIRE(plan.action.has_value());
+      const StepResult result = step(s, rules, state, *plan.action, adversary);
+      planner.observe(state, *plan.action, result);
+      state = result.next;
+    }
+    ++tally.games;
+  }
+}
+
+}  // namespace
+
+TEST_CASE("the DP certifies GLPK: the same optimum on every step of 264 games") {
+  // Small budgets keep GLPK's unbounded models small: short horizons (the improved and paper
+  // profiles' slack beyond the shortest route; the reference's T on 9x9).
+  struct Case {
+    const char* name;
+    Movement movement;
+    Profile profile;
+    int observations;
+    int horizon;
+    int games;
+  };
+  Tally tally;
+  for (const Case& c : {Case{"paper-5x5", Movement::kRandom, Profile::kImproved, 10, 2, 100},
+                        Case{"paper-5x5", Movement::kClockwise, Profile::kImproved, 8, 2, 20},
+                        Case{"paper-9x9", Movement::kRandom, Profile::kImproved, 25, 2, 20},
+                        Case{"ace", Movement::kRandom, Profile::kImproved, 25, 2, 20},
+                        Case{"paper-5x5", Movement::kRandom, Profile::kReference, 25, 12, 60},
+                        Case{"paper-9x9", Movement::kRandom, Profile::kReference, 50, 29, 4},
+                        Case{"paper-5x5", Movement::kRandom, Profile::kPaper, 10, 2, 40}}) {
+    CAPTURE(c.name);
+    CAPTURE(profile_name(c.profile));
+    const Scenario s = load_scenario(c.name, c.movement);
+    OnlineConfig config = online_config(c.profile, s);
+    config.observations = c.observations;
+    config.horizon = c.horizon;
+    certify(s, config, c.games, tally);
+  }
+  CHECK(tally.games == 264);
+  CHECK(tally.steps > 2500);
+  MESSAGE("certified " << tally.steps << " steps, " << tally.infeasible << " without a plan");
 }
 
 TEST_CASE("5.4's free arcs out of the current cell: a teleport through the other reward") {
@@ -438,7 +605,9 @@ TEST_CASE("golden hash of the moves played (the same natively and in WebAssembly
        {Case{"paper-5x5", Movement::kRandom, Profile::kReference, 25, 6},
         Case{"paper-5x5", Movement::kRandom, Profile::kPaper, 10, 4},
         Case{"paper-9x9", Movement::kRandom, Profile::kPaper, 50, 2},
-        Case{"paper-9x9", Movement::kCounterclockwise, Profile::kReference, 8, 1}}) {
+        Case{"paper-9x9", Movement::kCounterclockwise, Profile::kReference, 8, 1},
+        Case{"paper-9x9", Movement::kRandom, Profile::kImproved, 25, 2},
+        Case{"ace", Movement::kRandom, Profile::kImproved, 25, 1}}) {
     const Scenario s = load_scenario(c.name, c.movement);
     OnlineConfig config = online_config(c.profile, s);
     config.observations = c.observations;
@@ -450,7 +619,7 @@ TEST_CASE("golden hash of the moves played (the same natively and in WebAssembly
       hash = mix(hash, static_cast<uint64_t>(game->total_reward));
     }
   }
-  CHECK(hash == 0xc3331c481a8a7961ULL);
+  CHECK(hash == 0xe7a999222f55008eULL);
 }
 
 TEST_CASE("the true-model forecast is each adversary's exact marginal, shared coin or not") {

@@ -1,6 +1,8 @@
 // Online optimization: profiles, the planner and one replication (spec 5.3).
 #include "casevac/plan/online.h"
 
+#include "casevac/plan/online_walks.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -31,9 +33,39 @@ OnlineConfig paper_online_config(const Scenario& scenario) {
   return config;
 }
 
+OnlineConfig improved_online_config(const Scenario& scenario) {
+  const int n = scenario.size();
+  const RewardScheme& scheme = scenario.scheme();
+  OnlineConfig config;
+  // Whole route to an exit through every remaining reward (against O2's legs), revisits allowed
+  // (against (b2) / (1c): waiting by stepping back and forth is a move like any other), each
+  // move priced as the game pays it (against 5.5.3's time term and O3's r = 100).
+  config.formulation = OnlineFormulation::kExpectedReturn;
+  config.planning_reward = std::nullopt;
+  // A meeting costs what a capture costs in place of the step (against 5.4's 1e5): the objective
+  // is minus the plan's expected return under the forecast.
+  config.phi = static_cast<double>(scheme.step) - scheme.capture;
+  config.horizon_rule = HorizonRule::kRelative;  // against O4's shrinking T
+  config.horizon = 2 * n;                        // room to wait for a patrol to pass
+  config.observed = ObservedAdversaries::kEach;  // against O5: every adversary watched, any layout
+  config.prior = 1;                              // against O5's raw counts: Laplace's rule
+  config.refresh_estimate = true;                // against O6: every move seen during play counts
+  config.early_exit = EarlyExit::kContinue;      // against O10: the game's own rule
+  config.step_cap = 4 * n * n;                   // a safety net; the forecast is from the current
+                                                 // cells, as in every profile (5.3.5)
+  return config;
+}
+
 OnlineConfig online_config(Profile profile, const Scenario& scenario) {
-  return profile == Profile::kReference ? reference_online_config(scenario)
-                                        : paper_online_config(scenario);
+  switch (profile) {
+    case Profile::kReference:
+      return reference_online_config(scenario);
+    case Profile::kPaper:
+      return paper_online_config(scenario);
+    case Profile::kImproved:
+      return improved_online_config(scenario);
+  }
+  return reference_online_config(scenario);
 }
 
 Result<Ok> check_online_config(const OnlineConfig& config) {
@@ -56,7 +88,28 @@ Result<Ok> check_online_config(const OnlineConfig& config) {
   if (!(config.solve.relative_gap >= 0)) {
     return invalid_input("online.solve.relative_gap: must be >= 0");
   }
+  if (!std::isfinite(config.prior) || config.prior < 0) {
+    return invalid_input("online.prior: must be a finite number >= 0");
+  }
   return Ok{};
+}
+
+Result<Ok> check_online_scenario(const Scenario& scenario, const OnlineConfig& config) {
+  if (config.formulation != OnlineFormulation::kExpectedReturn) return Ok{};
+  const int64_t states = walks::route_states(scenario, config);
+  if (states <= kMaxRouteStates) return Ok{};
+  return invalid_input(
+      "rewards: the improved planner tracks which rewards a route has collected, and this "
+      "scenario's " + std::to_string(scenario.reward_count()) + " rewards on " +
+      std::to_string(scenario.grid().cell_count()) + " cells make " + std::to_string(states) +
+      " (time, cell, rewards) states, more than the " + std::to_string(kMaxRouteStates) +
+      " it plans over (fewer rewards or a smaller grid; the reference and paper profiles plan "
+      "without them)");
+}
+
+Result<TransitionEstimate> observe_adversaries(const Scenario& scenario, const OnlineConfig& config,
+                                               uint64_t seed) {
+  return estimate_transitions(scenario, config.observations, config.observed, seed, config.prior);
 }
 
 Rules online_rules(const Scenario& scenario, const OnlineConfig& config) {
@@ -74,27 +127,18 @@ OnlinePlanner::OnlinePlanner(const Scenario& scenario, OnlineConfig config,
   CASEVAC_ASSERT(static_cast<int>(estimate_.counts.size()) == scenario.adversary_count());
 }
 
-namespace {
-
-// Without any plan at the relaxation's bound, a first plan on walks at most this many moves
-// longer than the shortest gives the bound.
-constexpr int kFirstDetour = 4;
-
-}  // namespace
-
 SolveResult OnlinePlanner::solve_model(const State& state, const OnlineModel& model,
-                                       const SolveOptions& options, PlanStats& stats) {
+                                       const SolveOptions& options,
+                                       std::span<const double> incumbent, PlanStats& stats) {
   if (model_observer_) model_observer_(state, model);
-  SolveResult solved = solve_mip(model.mip, options);
+  SolveResult solved = solve_mip(model.mip, options, incumbent);
   stats.status = solved.status;
   stats.rows = model.mip.row_count();
   stats.columns = model.mip.column_count();
   stats.nonzeros = model.mip.nonzero_count();
-  stats.nodes += solved.nodes;
-  stats.seconds += solved.seconds;
+  stats.nodes = solved.nodes;
+  stats.seconds = solved.seconds;
   stats.objective = solved.objective;
-  stats.latest_arrival = model.latest_arrival;
-  ++stats.solves;
   return solved;
 }
 
@@ -121,33 +165,25 @@ Plan OnlinePlanner::plan(const State& state) {
   Plan plan;
   ModelOptions options;
   options.with_names = model_observer_names_;
-  const bool bounding = config_.prune && config_.prune_by_bound;
-  options.bound_by_relaxation = bounding;  // plans at the relaxation's bound are optimal
-  OnlineModel model = build_online_model(*scenario_, config_, estimate_, state, options);
-  const double lower = model.relaxation_bound;
-  const double at_lower = lower + 1e-7 * std::max(1.0, std::abs(lower));
-  SolveOptions until_lower = config_.solve;
-  if (bounding && lower < kInfinity) until_lower.objective_target = at_lower;
-  SolveResult solved = solve_model(state, model, until_lower, plan.stats);
-  const bool at_bound =
-      solved.has_solution() && solved.objective <= at_lower &&
-      (solved.status == SolveStatus::kOptimal || solved.status == SolveStatus::kFeasible);
-  if (at_bound) plan.stats.status = SolveStatus::kOptimal;  // no plan can cost less
-  if (bounding && !at_bound && lower < kInfinity) {
-    options.bound_by_relaxation = false;
-    bool proven = false;
-    if (!solved.has_solution()) {  // no plan reaches the bound: find one on a short horizon
-      options.max_detour = kFirstDetour;
-      model = build_online_model(*scenario_, config_, estimate_, state, options);
-      solved = solve_model(state, model, config_.solve, plan.stats);
-      options.max_detour.reset();
-      proven = model.latest_arrival == model.horizon_end;  // that was the whole horizon
-    }
-    if (!proven) {  // every plan that could beat the one found (or all, without one)
-      if (solved.status == SolveStatus::kOptimal) options.bound = solved.objective;
-      model = build_online_model(*scenario_, config_, estimate_, state, options);
-      solved = solve_model(state, model, config_.solve, plan.stats);
-    }
+  const OnlineModel model = build_online_model(*scenario_, config_, estimate_, state, options);
+  const bool seeded = config_.prune && config_.prune_by_bound && !model.incumbent.empty();
+  SolveOptions solve = config_.solve;
+  // The simple-walk formulations' LP relaxation is fractional: GLPK would branch to prove what
+  // the DP's search has proven already, so it stops at the DP's plan. kExpectedReturn's is
+  // integral, and GLPK's root LP proves the plan itself.
+  const bool stop_at_plan =
+      seeded && model.incumbent_optimal && config_.formulation != OnlineFormulation::kExpectedReturn;
+  if (stop_at_plan) {
+    solve.objective_target =
+        model.incumbent_objective + 1e-7 * std::max(1.0, std::abs(model.incumbent_objective));
+  }
+  plan.stats.search_nodes = model.search_nodes;
+  plan.stats.dp_optimal = seeded && model.incumbent_optimal;
+  const SolveResult solved =
+      solve_model(state, model, solve, seeded ? std::span<const double>(model.incumbent)
+                                              : std::span<const double>(), plan.stats);
+  if (stop_at_plan && solved.status == SolveStatus::kFeasible) {
+    plan.stats.status = SolveStatus::kOptimal;  // the DP proved that no plan costs less
   }
   if (solved.has_solution()) {
     for (Action a : kActions) {
@@ -237,6 +273,7 @@ Result<Replication> run_online_replication(const Scenario& scenario, const Onlin
                                            const std::optional<TransitionEstimate>& estimate,
                                            uint64_t seed, const ModelObserver& observer) {
   CASEVAC_CHECK_OK(check_online_config(config));
+  CASEVAC_CHECK_OK(check_online_scenario(scenario, config));
   const Rules rules = online_rules(scenario, config);
   CASEVAC_CHECK_OK(check_rules(scenario, rules));
   TransitionEstimate initial;
@@ -244,8 +281,7 @@ Result<Replication> run_online_replication(const Scenario& scenario, const Onlin
     CASEVAC_CHECK_OK(check_estimate(scenario, *estimate));
     initial = *estimate;
   } else {
-    CASEVAC_TRY(initial,
-                estimate_transitions(scenario, config.observations, config.observed, seed));
+    CASEVAC_TRY(initial, observe_adversaries(scenario, config, seed));
   }
   OnlinePlanner planner(scenario, config, std::move(initial));
   if (observer) planner.set_model_observer(observer);

@@ -9,7 +9,7 @@
 //   t0      t0+1     t0+2          x_ij^t = 1: move i -> j during step t (arriving at t+1)
 //   cur --> (j) ---> (k) ---> ...  y_i^t  = 1: on node i at time t
 //
-// Two formulations, chosen by the profile:
+// Three formulations, chosen by the profile:
 //   kLegByLeg   (reference, 5.4, the authors' code): plan only to the next target, i.e. the first
 //               uncollected reward in the scenario's order, then the exits; absolute horizon T that
 //               shrinks every step; node cost (t - 1) - r_i + phi * p_i^t with r = 100.
@@ -20,23 +20,43 @@
 //               cell, (1d) pairs presence at t with departure at t (as printed, x^{t+1}, which
 //               would make every move take two time units against (1e)), and nothing leaves an exit
 //               ("they no longer need to move") except the current cell at t0.
-// Both are minimum-cost simple walks with one move per time step (no waiting, no revisits).
+//   kExpectedReturn (improved): one route to an exit that collects every remaining reward on the
+//               way, revisits allowed (waiting by stepping back and forth is a move like any
+//               other), as a shortest path over (time, cell, collected rewards): x_{(i,m)(j,m')}^t
+//               moves from cell i with rewards m to j with m' during step t. Each move costs what
+//               the game pays for it (minus the step reward, a reward's value on its first entry,
+//               the exit's on the last) plus phi * p_j^{t+1}; with phi = step - capture (999 in
+//               the paper's scheme) the objective is minus the plan's expected return under the
+//               forecast, a meeting counted as a capture's cost in place of the step's (exact when
+//               the plan meets no adversary, first order in the meeting probabilities otherwise).
+// kLegByLeg and kWholeRoute are minimum-cost simple walks with one move per time step (no
+// waiting, no revisits); kExpectedReturn is a minimum-cost walk.
+//
+// Every model is also solved by a dynamic program over (time, cell, came, collected rewards)
+// (online_walks.h): exact for kExpectedReturn; for the simple-walk formulations a relaxation (it
+// forbids only turning straight back) followed by a search for the cheapest simple walk within its
+// bound. The DP's plan is GLPK's first incumbent, and every column through which even the DP pays
+// more than that plan is left out of the model (`prune_by_bound`); when the DP has proven the plan
+// optimal GLPK stops at it (objective_target), else GLPK's branch-and-bound proves or improves it.
+// Tests check GLPK's optimum against the DP's on models built without its help.
 //
 // Model size: with `prune` the builder leaves out every x and y that no feasible walk can use
 // (node i at time t needs distance(current, i) <= t - t0 of the right parity and
-// distance(i, destination) <= T - t), and with `prune_by_bound` also every x and y that no
-// optimal plan can use (a (node, time) relaxation bound against a known plan). Neither changes
-// the optimum (tests compare with the unpruned model); the one exception is a defect of 5.4's
-// model, free arcs out of the current cell, documented in online_model.cpp.
+// distance(i, destination) <= T - t; kExpectedReturn: every (time, cell, rewards) state that no
+// walk from the current state to an exit with every reward passes). Pruning does not change the
+// optimum (tests compare with the unpruned model); the one exception is a defect of 5.4's model,
+// free arcs out of the current cell, documented in online_model.cpp.
 //
-// Ties between equal-cost plans go wherever GLPK's branch-and-bound lands (deterministic for the
-// same model, which is built in a fixed order); Gurobi's choices are not reproducible (O13).
+// Ties between equal-cost plans go to the DP's plan when GLPK stops at it, else wherever GLPK's
+// branch-and-bound lands (deterministic for the same model, which is built in a fixed order);
+// Gurobi's choices are not reproducible (O13).
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -66,7 +86,8 @@ TransitionMatrix zero_transitions(int size);
 /// The patrol's true movement as a matrix (from adversary_moves, the game's own model).
 TransitionMatrix exact_transitions(const Patrol& patrol);
 
-/// Rows divided by their sums; a row never observed stays all zero (5.2: no smoothing).
+/// Rows divided by their sums; a row never observed stays all zero (5.2: no smoothing, unless
+/// the counts hold a prior's pseudo-counts).
 TransitionMatrix normalised(const TransitionMatrix& counts);
 
 /// The distribution over territory positions after 1..steps moves from `position` under
@@ -81,23 +102,31 @@ enum class ObservedAdversaries : uint8_t {
 };
 
 /// What the UAV knows of the adversaries' movement: per adversary, counts of observed moves
-/// between its territory positions.
+/// between its territory positions, plus a Dirichlet prior's pseudo-counts when it has one.
 struct TransitionEstimate {
-  std::vector<TransitionMatrix> counts;  ///< one per adversary
+  std::vector<TransitionMatrix> counts;  ///< one per adversary, pseudo-counts included
   int observations = 0;                  ///< steps watched per observed adversary
+  /// The pseudo-count the counts started with on every move a territory allows (0: none, 5.2).
+  double prior = 0;
 
-  /// Adversary k's estimated matrix (normalised counts).
+  /// Adversary k's estimated matrix: normalised counts, i.e. the posterior mean under the
+  /// Dirichlet prior (the raw frequencies without one).
   TransitionMatrix matrix(int adversary) const { return normalised(counts[adversary]); }
   /// Counts one observed move of adversary k between two cells of its territory.
   void observe(const Scenario& scenario, int adversary, int from_cell, int to_cell);
+  /// The moves of adversary k counted so far (its counts without the prior's pseudo-counts).
+  int observed_moves(const Scenario& scenario, int adversary) const;
 };
 
 /// Watches the adversaries for `observations` steps each from their start cells, moving by their
-/// true movement (one uniform01 per step from stream "observation" of `seed`), and counts.
-/// kFirstForAll maps adversary 0's counts onto adversary k by offset from the start cells; it
-/// fails when a territory is not a translate of adversary 0's.
+/// true movement (one uniform01 per step from stream "observation" of `seed`), and counts, on
+/// top of `prior` pseudo-counts on every move each territory allows (a symmetric Dirichlet prior
+/// per territory cell: 1 is Laplace's rule of succession). kFirstForAll maps adversary 0's counts
+/// onto adversary k by offset from the start cells; it fails when a territory is not a translate
+/// of adversary 0's.
 Result<TransitionEstimate> estimate_transitions(const Scenario& scenario, int observations,
-                                                ObservedAdversaries observed, uint64_t seed);
+                                                ObservedAdversaries observed, uint64_t seed,
+                                                double prior = 0);
 
 /// The true model as an estimate: each adversary's exact matrix (the "true matrix" runs, 5.6).
 TransitionEstimate exact_estimate(const Scenario& scenario);
@@ -112,8 +141,10 @@ std::vector<double> forecast_risk(const Scenario& scenario, const TransitionEsti
 // Configuration (profiles)
 
 enum class OnlineFormulation : uint8_t {
-  kLegByLeg,    ///< 5.4: the next target only, in the fixed order (O2)
-  kWholeRoute,  ///< (1a)-(1h): one route to an exit, rewards as bonuses (5.5)
+  kLegByLeg,        ///< 5.4: the next target only, in the fixed order (O2)
+  kWholeRoute,      ///< (1a)-(1h): one route to an exit, rewards as bonuses (5.5)
+  kExpectedReturn,  ///< improved: one route to an exit through every reward, revisits allowed,
+                    ///< each move priced as the game pays it (the plan's expected return)
 };
 
 enum class HorizonRule : uint8_t {
@@ -126,20 +157,25 @@ struct OnlineConfig {
   OnlineFormulation formulation = OnlineFormulation::kLegByLeg;  ///< O2 / 5.5.1
   double phi = 100000;  ///< importance of avoiding adversaries (5.4 `importance`; paper: unset)
   /// r_i of an uncollected reward in the objective (O3: 100); nullopt: the reward's own value.
+  /// (kExpectedReturn prices rewards as the game pays them and ignores it.)
   std::optional<int> planning_reward = 100;
   /// Node cost counts time as (t - time_offset): the code's (t - 1) = 1 (5.5.3), the paper's t = 0.
+  /// (kExpectedReturn counts the scheme's step reward per move instead.)
   int time_offset = 1;
   HorizonRule horizon_rule = HorizonRule::kAbsolute;  ///< O4
   int horizon = 25;      ///< T (absolute) or the slack beyond the shortest route (relative)
   int observations = 8;  ///< k, steps watched before the game (5.2; Tables 3, 7: 8)
   ObservedAdversaries observed = ObservedAdversaries::kFirstForAll;  ///< O5
+  /// Dirichlet pseudo-count on every move a territory allows before anything is watched (O5: 0,
+  /// no smoothing; 1: Laplace's rule).
+  double prior = 0;
   bool refresh_estimate = false;  ///< O6: count every adversary move seen during play
   EarlyExit early_exit = EarlyExit::kEndAsSuccess;  ///< O10: entering the exit ends the game
   std::optional<int> step_cap;                      ///< games are truncated after this many steps
   bool prune = true;  ///< leave out the x and y no feasible walk can use
-  /// With pruning: also leave out every x and y through which even the (node, time) relaxation
-  /// costs more than the optimum could: first solve for plans at the relaxation's own bound
-  /// (usually the optimum), else against the best plan found. The optimum is unchanged.
+  /// With pruning: also leave out every x and y through which even the DP (online_walks.h) pays
+  /// more than its best plan, give GLPK that plan as its first incumbent and, when the DP has
+  /// proven it optimal, stop GLPK there. The optimum is unchanged.
   bool prune_by_bound = true;
   /// Most-fractional branching: about 3x faster than GLPK's default on these models (the
   /// relaxation is usually tight but fractional), with the same optimum.
@@ -160,11 +196,27 @@ OnlineConfig reference_online_config(const Scenario& scenario);
 /// have effectively exited the grid"), step cap 4 n^2 as a safety net.
 OnlineConfig paper_online_config(const Scenario& scenario);
 
+/// The method as a careful practitioner builds it (online.cpp lists the switches): the plan's
+/// expected return over whole routes with revisits, every adversary watched, a Laplace prior, the
+/// estimate refreshed from every move seen, phi = step - capture.
+OnlineConfig improved_online_config(const Scenario& scenario);
+
 /// The config of `profile`.
 OnlineConfig online_config(Profile profile, const Scenario& scenario);
 
 /// Checks the config's fields (errors name the field).
 Result<Ok> check_online_config(const OnlineConfig& config);
+
+/// Checks that the config can plan on `scenario`: kExpectedReturn's (time, cell, collected
+/// rewards) states must stay within kMaxRouteStates (errors name the field).
+Result<Ok> check_online_scenario(const Scenario& scenario, const OnlineConfig& config);
+
+/// The most (time, cell, collected rewards) states a kExpectedReturn model may have.
+inline constexpr int64_t kMaxRouteStates = int64_t{1} << 21;
+
+/// Watches the adversaries as the config says (its observations, observed adversaries and prior).
+Result<TransitionEstimate> observe_adversaries(const Scenario& scenario, const OnlineConfig& config,
+                                               uint64_t seed);
 
 /// The game rules a config plays under: the scenario's, with its early-exit rule and step cap.
 Rules online_rules(const Scenario& scenario, const OnlineConfig& config);
@@ -177,7 +229,6 @@ struct OnlineModel {
   MipModel mip;
   int t0 = 0;
   int horizon_end = 0;            ///< the last time of the plan (T)
-  int latest_arrival = 0;         ///< walks reach a destination by then (T, or less: max_detour)
   int shortest_walk = 0;          ///< fewest moves to a destination (Manhattan)
   std::vector<int> destinations;  ///< the cells a plan must reach (a reward, or the exits)
   std::array<int, kActionCount> first_move{-1, -1, -1, -1};  ///< column of x_{cur,j}^{t0}
@@ -189,26 +240,27 @@ struct OnlineModel {
     int to;
   };
   std::vector<ArcColumn> arcs;
-  /// With pruning: no solution has a lower objective (the (node, time) relaxation, which lets
-  /// walks revisit cells; +infinity when no walk reaches a destination in time).
+  // The DP's answer (online_walks.h), with pruning only.
+  /// No plan has a lower objective (the DP's least cost: the optimum for kExpectedReturn, the
+  /// (node, time) relaxation's for the simple-walk formulations; +infinity when no walk reaches
+  /// a destination in time).
   double relaxation_bound = kInfinity;
-  /// The relaxation's cheapest walk is simple, hence a plan, and relaxation_bound the optimum.
-  bool relaxed_walk_is_plan = false;
+  /// The DP's best plan as one value per column (empty: none found), a feasible solution of `mip`.
+  std::vector<double> incumbent;
+  double incumbent_objective = kInfinity;  ///< its objective
+  /// No plan costs less than the incumbent: the DP is exact (kExpectedReturn), or the simple walk
+  /// meets the relaxation's bound, or the search for it was exhaustive.
+  bool incumbent_optimal = false;
+  int64_t search_nodes = 0;  ///< partial walks the simple-walk search extended
   /// The objective the columns were pruned against (nullopt: none).
   std::optional<double> bound;
 };
 
 struct ModelOptions {
   bool with_names = false;  ///< name columns and rows (for write_cplex_lp)
-  /// With pruning: also leave out walks longer than the shortest by more than this many moves
-  /// (nullopt: walks may use the whole horizon).
-  std::optional<int> max_detour;
-  /// With pruning: leave out every x and y through which even the relaxation costs more than
-  /// this objective, a known plan's (the optimal plans survive).
+  /// With pruning: leave out every x and y through which even the DP costs more than this
+  /// objective, a known plan's (the optimal plans survive), when it is lower than the DP's own plan.
   std::optional<double> bound;
-  /// With pruning: bound by the relaxation's own optimum instead (or as well). The model then
-  /// holds a plan only if some plan reaches that lower bound, and such a plan is optimal.
-  bool bound_by_relaxation = false;
 };
 
 /// The time-expanded MIP for the ongoing `state`.
@@ -219,17 +271,17 @@ OnlineModel build_online_model(const Scenario& scenario, const OnlineConfig& con
 // ---------------------------------------------------------------------------------------------
 // The planner and one replication
 
-/// Statistics of one step's solves (status, size and objective of the last model solved).
+/// Statistics of one step's solve (status, size and objective of its model).
 struct PlanStats {
   SolveStatus status = SolveStatus::kError;
   int rows = 0;  ///< after pruning
   int columns = 0;
   int64_t nonzeros = 0;
-  int64_t nodes = 0;   ///< branch-and-bound nodes, summed over the step's solves
-  double seconds = 0;  ///< GLPK's clock, summed over the step's solves
+  int64_t nodes = 0;   ///< branch-and-bound nodes
+  double seconds = 0;  ///< GLPK's clock
   double objective = 0;
-  int solves = 0;          ///< models solved for the step (the horizon cut may take two)
-  int latest_arrival = 0;  ///< of the last model
+  int64_t search_nodes = 0;  ///< partial walks the DP's simple-walk search extended
+  bool dp_optimal = false;   ///< the DP had proven its plan (GLPK's first incumbent) optimal
 };
 
 struct Plan {
@@ -270,7 +322,7 @@ class OnlinePlanner final : public Method {
 
  private:
   SolveResult solve_model(const State& state, const OnlineModel& model, const SolveOptions& options,
-                          PlanStats& stats);
+                          std::span<const double> incumbent, PlanStats& stats);
 
   const Scenario* scenario_;
   OnlineConfig config_;

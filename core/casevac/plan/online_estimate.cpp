@@ -1,6 +1,8 @@
 // Transition matrices, their estimation from observed moves (5.2) and the risk forecast (5.3.5).
 #include "casevac/plan/online.h"
 
+#include <cmath>
+
 namespace casevac {
 namespace {
 
@@ -18,8 +20,20 @@ int sample_move(const AdversaryMoves& moves, double u) {
   return moves.cells[moves.count - 1];
 }
 
-TransitionMatrix observe_patrol(const Patrol& patrol, int observations, Rng& rng) {
+// `prior` on every move the territory allows: a cell's territory neighbours.
+TransitionMatrix prior_counts(const Patrol& patrol, double prior) {
   TransitionMatrix counts = zero_transitions(territory_size(patrol));
+  if (prior == 0.0) return counts;
+  for (int cell : patrol.territory()) {
+    for (int next : patrol.neighbours(cell)) {
+      counts.at(patrol.position(cell), patrol.position(next)) = prior;
+    }
+  }
+  return counts;
+}
+
+TransitionMatrix observe_patrol(const Patrol& patrol, int observations, double prior, Rng& rng) {
+  TransitionMatrix counts = prior_counts(patrol, prior);
   int cell = patrol.start();
   for (int s = 0; s < observations; ++s) {
     const int next = sample_move(adversary_moves(patrol, cell), rng.uniform01());
@@ -48,8 +62,9 @@ Result<TransitionMatrix> translated(const Scenario& scenario, const TransitionMa
   if (!translate) {
     return invalid_input(
         "observations: adversaries[" + std::to_string(target) +
-        "].territory is not a translate of adversaries[0].territory (relative "
-        "to their start cells), so adversary 0's estimate cannot be applied to it");
+        "].territory is not a translate of adversaries[0].territory (relative to their start "
+        "cells), so adversary 0's estimate cannot be applied to it (the reference profile watches "
+        "adversary 0 only, spec O5; --profile improved watches every adversary, on any layout)");
   }
   TransitionMatrix mapped = zero_transitions(territory_size(patrol));
   for (int a = 0; a < mapped.size; ++a) {
@@ -110,15 +125,25 @@ void TransitionEstimate::observe(const Scenario& scenario, int adversary, int fr
   counts[adversary].at(patrol.position(from_cell), patrol.position(to_cell)) += 1.0;
 }
 
+int TransitionEstimate::observed_moves(const Scenario& scenario, int adversary) const {
+  double total = 0;
+  for (double count : counts[adversary].weights) total += count;
+  for (double pseudo : prior_counts(scenario.patrol(adversary), prior).weights) total -= pseudo;
+  return static_cast<int>(std::lround(total));
+}
+
 Result<TransitionEstimate> estimate_transitions(const Scenario& scenario, int observations,
-                                                ObservedAdversaries observed, uint64_t seed) {
+                                                ObservedAdversaries observed, uint64_t seed,
+                                                double prior) {
   if (observations < 0) return invalid_input("observations: must be >= 0");
+  if (!std::isfinite(prior) || prior < 0) return invalid_input("prior: must be a finite number >= 0");
   Rng rng = Rng::stream(seed, "observation");
   TransitionEstimate estimate;
   estimate.observations = observations;
+  estimate.prior = prior;
   for (int k = 0; k < scenario.adversary_count(); ++k) {
     if (observed == ObservedAdversaries::kEach || k == 0) {
-      estimate.counts.push_back(observe_patrol(scenario.patrol(k), observations, rng));
+      estimate.counts.push_back(observe_patrol(scenario.patrol(k), observations, prior, rng));
     } else {
       CASEVAC_TRY(TransitionMatrix mapped, translated(scenario, estimate.counts[0], k));
       estimate.counts.push_back(std::move(mapped));

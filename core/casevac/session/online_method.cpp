@@ -17,7 +17,15 @@ namespace {
 using nlohmann::json;
 
 std::string_view formulation_name(OnlineFormulation f) {
-  return f == OnlineFormulation::kLegByLeg ? "leg_by_leg" : "whole_route";
+  switch (f) {
+    case OnlineFormulation::kLegByLeg:
+      return "leg_by_leg";
+    case OnlineFormulation::kWholeRoute:
+      return "whole_route";
+    case OnlineFormulation::kExpectedReturn:
+      return "expected_return";
+  }
+  return "";
 }
 
 json to_json(const OnlineConfig& c) {
@@ -29,6 +37,7 @@ json to_json(const OnlineConfig& c) {
           {"horizon", c.horizon},
           {"observations", c.observations},
           {"observed", c.observed == ObservedAdversaries::kFirstForAll ? "first_for_all" : "each"},
+          {"prior", c.prior},
           {"refresh_estimate", c.refresh_estimate},
           {"early_exit", early_exit_name(c.early_exit)},
           {"step_cap", optional_json(c.step_cap)},
@@ -40,7 +49,8 @@ json to_json(const PlanStats& s) {
   return {{"status", solve_status_name(s.status)}, {"rows", s.rows},
           {"columns", s.columns},                  {"nonzeros", s.nonzeros},
           {"nodes", s.nodes},                      {"seconds", s.seconds},
-          {"objective", finite_or_null(s.objective)}, {"solves", s.solves}};
+          {"objective", finite_or_null(s.objective)}, {"search_nodes", s.search_nodes},
+          {"dp_optimal", s.dp_optimal}};
 }
 
 // A game: outcome, reward, steps, moves (as letters u/r/d/l), counts of the solve statuses and
@@ -164,10 +174,8 @@ class OnlineSessionMethod final : public SessionMethod {
     std::vector<TransitionView> views;
     for (int k = 0; k < scenario().adversary_count(); ++k) {
       const Patrol& patrol = scenario().patrol(k);
-      double seen = 0;
-      for (double count : estimate.counts[k].weights) seen += count;
       TransitionView view{{}, rows(estimate.matrix(k)), rows(exact_transitions(patrol)),
-                          static_cast<int>(seen)};
+                          estimate.observed_moves(scenario(), k)};
       for (int cell : patrol.territory()) view.territory.push_back(scenario().grid().cell(cell));
       views.push_back(std::move(view));
     }
@@ -195,16 +203,16 @@ Result<std::unique_ptr<SessionMethod>> make_online_method(const MethodContext& c
   if (c.params.observations) config.observations = *c.params.observations;
   if (c.params.phi) config.phi = *c.params.phi;
   CASEVAC_CHECK_OK(check_online_config(config));
+  CASEVAC_CHECK_OK(check_online_scenario(c.scenario, config));
   std::optional<TransitionEstimate> shared;
   if (c.params.estimate_seed) {
-    CASEVAC_TRY(shared, estimate_transitions(c.scenario, config.observations, config.observed,
-                                             *c.params.estimate_seed));
+    CASEVAC_TRY(shared, observe_adversaries(c.scenario, config, *c.params.estimate_seed));
   }
   TransitionEstimate shown;
   if (shared) {
     shown = *shared;
   } else {
-    CASEVAC_TRY(shown, estimate_transitions(c.scenario, config.observations, config.observed, c.seed));
+    CASEVAC_TRY(shown, observe_adversaries(c.scenario, config, c.seed));
   }
   return std::unique_ptr<SessionMethod>(std::make_unique<OnlineSessionMethod>(
       c.scenario, config, std::move(shared), c.params.estimate_seed, std::move(shown)));

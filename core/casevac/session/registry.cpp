@@ -20,7 +20,7 @@ constexpr int kMaxObservations = 1'000'000;
 // Each method's profiles, the default first.
 constexpr std::array kTabularProfiles{Profile::kReference, Profile::kPaper};
 constexpr std::array kDqnProfiles{Profile::kReference, Profile::kPaper};
-constexpr std::array kOnlineProfiles{Profile::kReference, Profile::kPaper};
+constexpr std::array kOnlineProfiles{Profile::kReference, Profile::kPaper, Profile::kImproved};
 
 constexpr uint8_t bits(Param a) { return static_cast<uint8_t>(a); }
 constexpr uint8_t bits(Hook a) { return static_cast<uint8_t>(a); }
