@@ -1,7 +1,10 @@
 // Online optimization: model size and solve time of one step (5x5 and 9x9, at t0 = 0 and
 // mid-game; unpruned, pruned by reachability, and the planner's default that also prunes by the
 // relaxation bound), then whole games and the time a full Table 3, 4, 7 or 8 would take.
+#include <algorithm>
+#include <chrono>
 #include <string>
+#include <vector>
 
 #include "bench.h"
 #include "casevac/plan/online.h"
@@ -79,6 +82,71 @@ double seconds_per_game(const Scenario& s, const OnlineConfig& config, int games
   return seconds / games;
 }
 
+// Every step's solve of a set of games: the planner's wall time (model, DP and GLPK) and GLPK's
+// own clock, and the games' outcomes.
+struct Steps {
+  std::vector<double> plan;  // seconds per step, the whole plan() call
+  std::vector<double> glpk;  // seconds per step, GLPK's clock
+  int games = 0;
+  int successes = 0;
+  double total_return = 0;  // every game's score, captures included
+};
+
+// Plays game `seed` with an estimate from its own seed (--estimate per-replication), timing
+// every step.
+void play(const Scenario& s, const OnlineConfig& config, uint64_t seed, Steps& steps) {
+  auto estimate = observe_adversaries(s, config, seed);
+  CASEVAC_ASSERT(estimate.ok());
+  OnlinePlanner planner(s, config, *estimate);
+  Rng adversary = Rng::stream(seed, "adversary");
+  const Rules rules = online_rules(s, config);
+  State state = initial_state(s);
+  while (state.status == Status::kOngoing) {
+    const auto start = std::chrono::steady_clock::now();
+    const Plan plan = planner.plan(state);
+    steps.plan.push_back(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    steps.glpk.push_back(plan.stats.seconds);
+    if (!plan.action) break;
+    const StepResult result = step(s, rules, state, *plan.action, adversary);
+    planner.observe(state, *plan.action, result);
+    state = result.next;
+  }
+  ++steps.games;
+  steps.successes += state.status == Status::kSuccess;
+  steps.total_return += state.score;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : (v[v.size() / 2 - 1] + v[v.size() / 2]) / 2;
+}
+
+void report_steps(const std::string& label, const Steps& steps) {
+  report("online", label + " games", steps.games, "");
+  report("online", label + " successes", steps.successes, "of " + std::to_string(steps.games));
+  report("online", label + " mean return", steps.total_return / std::max(1, steps.games), "");
+  report("online", label + " steps", static_cast<double>(steps.plan.size()), "");
+  report("online", label + " worst step", *std::max_element(steps.plan.begin(), steps.plan.end()) * 1e3, "ms");
+  report("online", label + " median step", median(steps.plan) * 1e3, "ms");
+  report("online", label + " worst glpk solve", *std::max_element(steps.glpk.begin(), steps.glpk.end()) * 1e3, "ms");
+  report("online", label + " median glpk solve", median(steps.glpk) * 1e3, "ms");
+}
+
+// The random-adversary tables' games with per-replication estimates (Table 4 on 5x5, Table 8 on
+// 9x9: k = 10, 25, 50, 75, `games` each), in a profile.
+void worst_steps(const char* name, Profile profile, int games, const std::string& label) {
+  const Scenario s = scenario(name, Movement::kRandom);
+  Steps all;
+  for (int k : {10, 25, 50, 75}) {
+    OnlineConfig config = online_config(profile, s);
+    config.observations = k;
+    for (int g = 0; g < games; ++g) play(s, config, kSeed + static_cast<uint64_t>(g), all);
+  }
+  report_steps(label, all);
+}
+
 void run() {
   report("online", "solver " + solver_version() + " thread-safe", solver_is_thread_safe(), "");
   for (const char* name : {"paper-5x5", "paper-9x9"}) {
@@ -115,6 +183,19 @@ void run() {
   report("online", "table 4 projected (one thread)", table4, "s");
   report("online", "table 7 projected (one thread)", table7, "s");
   report("online", "table 8 projected (one thread)", table8, "s");
+  // Worst and median solve over the random tables' games, per-replication estimates.
+  worst_steps("paper-5x5", Profile::kReference, 50, "table 4 reference per-replication");
+  worst_steps("paper-9x9", Profile::kReference, 50, "table 8 reference per-replication");
+  worst_steps("paper-9x9", Profile::kImproved, 50, "table 8 improved per-replication");
+  // The improved profile against the exact optimum (casevac optimum): 200 games at k = 25.
+  for (const char* name : {"paper-9x9", "paper-5x5", "ace"}) {
+    const Scenario s = scenario(name, Movement::kRandom);
+    OnlineConfig config = improved_online_config(s);
+    config.observations = 25;
+    Steps steps;
+    for (int g = 0; g < 200; ++g) play(s, config, kSeed + static_cast<uint64_t>(g), steps);
+    report_steps(std::string(name) + " improved random k=25", steps);
+  }
   for (const char* name : {"paper-5x5", "paper-9x9"}) {
     const Scenario s = scenario(name, Movement::kRandom);
     OnlineConfig config = paper_online_config(s);

@@ -4,6 +4,7 @@
 // A unit is a replication: one game. In the authors' mode (--estimate per-run) every game of a
 // column shares one transition estimate, made from the column's own seed; per-replication
 // estimates from each game's seed.
+#include <algorithm>
 #include <memory>
 
 #include "experiment.h"
@@ -171,6 +172,18 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
                            : std::optional<double>(columns[c].inputs["exact_optimum"].get<double>() -
                                                    sum / static_cast<double>(rewards[c].size())));
   }
+  // The return of every game (captures included): what the exact optimum is the expectation of.
+  Line mean_return = b.mean("Mean return (every game)", "", every_unit, reward, 2, true);
+  // The slowest single step's GLPK solve of each column.
+  Line worst_solve{"Worst solve seconds (one step)", {}, {}, 4, {}, ""};
+  const auto worst = b.values(every_unit, [](const UnitRecord& u) {
+    return u.outcome["max_solve_seconds"].get<double>();
+  });
+  for (const std::vector<double>& column : worst) {
+    worst_solve.ours.push_back(column.empty() ? std::nullopt
+                                              : std::optional<double>(*std::max_element(
+                                                    column.begin(), column.end())));
+  }
   block.lines = {
       successes,
       aligned(b.mean("Average Reward (over successes)", "", succeeded, reward, 2, true), shape,
@@ -189,6 +202,7 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
               [](const UnitRecord& u) { return succeeded(u) && u.outcome["early_exit"].get<bool>(); }),
       b.input("Exact optimum of the game", "exact_optimum", 2),
       exact_regret,
+      mean_return,
       b.mean("Mean steps per game", "", every_unit,
              [](const UnitRecord& u) { return u.outcome["steps"].get<double>(); }, 1),
       b.mean("Mean solve seconds per step", "", every_unit,
@@ -196,6 +210,7 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
                const double steps = std::max(1.0, u.outcome["steps"].get<double>());
                return u.outcome["solve_seconds"].get<double>() / steps;
              }, 4),
+      worst_solve,
   };
   summary.blocks.push_back(std::move(block));
   if (shape.random) summary.charts.push_back(success_chart(shape, columns, successes, published));
@@ -218,6 +233,14 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
       "building, which dominated.",
       "Exact optimum: an expectation over all games, captures included; the regret against it "
       "uses the average over successes only, so it can be negative."};
+  if (settings.profile == Profile::kImproved) {
+    summary.differences.push_back(
+        "Profile improved: one route to an exit through every remaining reward with revisits, "
+        "each move priced as the game pays it and phi = step - capture (the objective is the "
+        "plan's expected return under the forecast), every adversary watched with a Laplace "
+        "prior and the estimate refreshed from every move seen; GLPK solves it every step, "
+        "seeded with the exact DP's plan.");
+  }
   if (settings.profile == Profile::kPaper) {
     summary.differences.push_back(
         "Profile paper: formulation (1a)-(1h) as printed (whole route, r = 200, time term t, a "

@@ -9,6 +9,7 @@
 #include <map>
 
 #include "casevac/plan/online.h"
+#include "casevac/plan/online_walks.h"
 #include "support.h"
 
 using namespace casevac;
@@ -236,10 +237,54 @@ TEST_CASE("the improved profile, switch by switch") {
   CHECK(improved.refresh_estimate);
   CHECK(improved.early_exit == EarlyExit::kContinue);
   CHECK(improved.step_cap == 324);
+  CHECK(improved.risk_steps == 2);  // the forecast of the next two steps in full
+  CHECK(improved.later_risk_weight == 0.1);  // later ones at a tenth
+  CHECK_FALSE(reference_online_config(s).risk_steps.has_value());
+  OnlineConfig bad = improved;
+  bad.risk_steps = 0;
+  CHECK(check_online_config(bad).error().message.find("online.risk_steps") == 0);
+  bad = improved;
+  bad.later_risk_weight = 1.5;
+  CHECK(check_online_config(bad).error().message.find("online.later_risk_weight") == 0);
   CHECK(check_online_config(improved).ok());
   CHECK(check_online_scenario(s, improved).ok());
   CHECK(paper_online_config(s).prior == 0.0);  // 5.2: no smoothing in the other profiles
   CHECK(reference_online_config(s).prior == 0.0);
+}
+
+TEST_CASE("risk_steps: the risk term counts the next steps in full, later ones weighted") {
+  const Scenario s = load_scenario("paper-9x9", Movement::kRandom);
+  OnlineConfig config = improved_online_config(s);
+  auto estimate = observe_adversaries(s, config, 4);
+  REQUIRE(estimate.ok());
+  const State start = initial_state(s);
+  const double step_cost = -static_cast<double>(s.scheme().step);
+  for (int steps : {1, 2}) {
+    config.risk_steps = steps;
+    config.later_risk_weight = 0.0;
+    const walks::Problem near(s, config, *estimate, start);
+    config.later_risk_weight = 0.25;
+    const walks::Problem weighted(s, config, *estimate, start);
+    config.risk_steps.reset();
+    const walks::Problem every(s, config, *estimate, start);
+    int risky_near = 0;
+    int risky_far = 0;
+    for (int t = start.t + 1; t <= near.end(); ++t) {
+      for (int cell = 0; cell < s.grid().cell_count(); ++cell) {
+        if (t - start.t <= steps) {
+          CHECK(near.cost(cell, t) == every.cost(cell, t));
+          risky_near += near.cost(cell, t) != step_cost;
+        } else {
+          CHECK(near.cost(cell, t) == step_cost);
+          CHECK(weighted.cost(cell, t) - step_cost ==
+                doctest::Approx(0.25 * (every.cost(cell, t) - step_cost)));
+          risky_far += every.cost(cell, t) != step_cost;
+        }
+      }
+    }
+    CHECK(risky_near > 0);  // the adversaries' next cells
+    CHECK(risky_far > 0);   // what the full forecast would have counted
+  }
 }
 
 TEST_CASE("the improved profile plays any layout; the reference's shared estimate refuses some") {
@@ -619,7 +664,7 @@ TEST_CASE("golden hash of the moves played (the same natively and in WebAssembly
       hash = mix(hash, static_cast<uint64_t>(game->total_reward));
     }
   }
-  CHECK(hash == 0xe7a999222f55008eULL);
+  CHECK(hash == 0x36049b79a1d23b32ULL);
 }
 
 TEST_CASE("the true-model forecast is each adversary's exact marginal, shared coin or not") {

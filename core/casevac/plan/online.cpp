@@ -53,6 +53,16 @@ OnlineConfig improved_online_config(const Scenario& scenario) {
   config.early_exit = EarlyExit::kContinue;      // against O10: the game's own rule
   config.step_cap = 4 * n * n;                   // a safety net; the forecast is from the current
                                                  // cells, as in every profile (5.3.5)
+  // The risk of the next two steps in full, of later ones at a tenth (against every step alike):
+  // the planner replans every step, so a patrol met later is mostly avoided then, while the
+  // open-loop forecast of far meetings spreads over the territory and makes the plan take a near
+  // risk to skip a far one. A tenth, not nothing: without it a plan puts off a risk it cannot
+  // avoid forever (waiting for it to fall beyond two steps). Measured on 200 games of paper-9x9
+  // random k = 25 (README): every step 194 successes, mean return 430.5; two steps only 200,
+  // 467.9; two steps and a tenth 200, 467.8, and it also finishes games whose exit lies behind
+  // a territory.
+  config.risk_steps = 2;
+  config.later_risk_weight = 0.1;
   return config;
 }
 
@@ -79,6 +89,12 @@ Result<Ok> check_online_config(const OnlineConfig& config) {
     return invalid_input("online.horizon: must be >= 1 (absolute) or >= 0 (relative)");
   }
   if (config.observations < 0) return invalid_input("online.observations: must be >= 0");
+  if (config.risk_steps && *config.risk_steps < 1) {
+    return invalid_input("online.risk_steps: must be >= 1");
+  }
+  if (!(config.later_risk_weight >= 0 && config.later_risk_weight <= 1)) {
+    return invalid_input("online.later_risk_weight: must be in [0, 1]");
+  }
   if (config.step_cap && *config.step_cap < 1) {
     return invalid_input("online.step_cap: must be >= 1");
   }

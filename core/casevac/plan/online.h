@@ -172,6 +172,14 @@ struct OnlineConfig {
   bool refresh_estimate = false;  ///< O6: count every adversary move seen during play
   EarlyExit early_exit = EarlyExit::kEndAsSuccess;  ///< O10: entering the exit ends the game
   std::optional<int> step_cap;                      ///< games are truncated after this many steps
+  /// The risk term counts the forecast of the next this many steps only (nullopt: every step of
+  /// the plan). The planner replans every step and sees the adversaries move, so far-off
+  /// meetings are avoided later; the open-loop forecast of them (spread toward each territory's
+  /// stationary distribution) only makes every route through a territory look alike.
+  std::optional<int> risk_steps;
+  /// With risk_steps: the weight of the later steps' risk (0: not counted; then a plan may put
+  /// off a risk it cannot avoid forever, waiting for it to fall beyond risk_steps).
+  double later_risk_weight = 0.0;
   bool prune = true;  ///< leave out the x and y no feasible walk can use
   /// With pruning: also leave out every x and y through which even the DP (online_walks.h) pays
   /// more than its best plan, give GLPK that plan as its first incumbent and, when the DP has

@@ -136,6 +136,12 @@ Problem::Problem(const Scenario& scenario, const OnlineConfig& config,
   }
   assign_masks(scenario, state);
   risk_ = forecast_risk(scenario, estimate, state.adversaries, steps_);
+  if (config.risk_steps && *config.risk_steps < steps_) {  // later steps' risk, discounted
+    for (auto p = risk_.begin() + static_cast<std::ptrdiff_t>(*config.risk_steps) * cells;
+         p != risk_.end(); ++p) {
+      *p *= config.later_risk_weight;
+    }
+  }
   walkable_.assign(static_cast<std::size_t>(steps_ + 1) * cells, 0);
   for (int t = t0_; t <= end_; ++t) {
     for (int i = 0; i < cells; ++i) walkable_[slot(i, t)] = reachable(i, t);

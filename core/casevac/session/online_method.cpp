@@ -41,6 +41,8 @@ json to_json(const OnlineConfig& c) {
           {"refresh_estimate", c.refresh_estimate},
           {"early_exit", early_exit_name(c.early_exit)},
           {"step_cap", optional_json(c.step_cap)},
+          {"risk_steps", optional_json(c.risk_steps)},
+          {"later_risk_weight", c.later_risk_weight},
           {"prune", c.prune},
           {"prune_by_bound", c.prune_by_bound}};
 }
