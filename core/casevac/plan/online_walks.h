@@ -220,8 +220,11 @@ struct SimpleWalkSearch {
 };
 SimpleWalkSearch best_simple_walk(const Dp& dp, int64_t node_budget);
 
-/// The extensions the search makes at most per model (about 10 ms).
-inline constexpr int64_t kSearchBudget = 200'000;
+/// The extensions the search makes at most per model (about 1 microsecond each). Past it GLPK
+/// gets no incumbent and branches on the whole model, which takes far longer (paper-9x9 random
+/// k = 25, seed 2030, t0 = 0: the search finds the optimum at 934k extensions; without it GLPK
+/// ran for minutes).
+inline constexpr int64_t kSearchBudget = 2'000'000;
 
 /// The (time, cell, collected rewards) states a kExpectedReturn model of `scenario` would track at
 /// the start of a game under `config` (for check_online_scenario).
