@@ -150,7 +150,12 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
       "planner: " + config["formulation"].get<std::string>() + ", phi " + config["phi"].dump() +
           ", planning reward " + config["planning_reward"].dump() + ", horizon " +
           config["horizon_rule"].get<std::string>() + " " + config["horizon"].dump() +
-          ", early exit " + config["early_exit"].get<std::string>() + "; solved with GLPK"});
+          ", early exit " + config["early_exit"].get<std::string>() +
+          (config.contains("risk_steps") && !config["risk_steps"].is_null()
+               ? ", risk of the next " + config["risk_steps"].dump() + " steps (later ones x " +
+                     config["later_risk_weight"].dump() + ")"
+               : "") +
+          "; solved with GLPK"});
   if (settings.quick) summary.setup.push_back("quick run: reduced replications, not the paper's");
   SummaryBuilder b(number, "", columns, units, published);
   Block block = b.block(shape.random ? "Observations" : "Adversary movement");
