@@ -101,6 +101,20 @@ TEST_CASE("bad input: malformed JSON reports where") {
   CHECK(message.find("malformed JSON: parse error at line 2") == 0);
 }
 
+TEST_CASE("bad input: integers beyond int, NUL bytes and repeated keys") {
+  CHECK(error_with([](Json& j) { j["scheme"] = {{"step", 18446744073709551614ULL}}; }) ==
+        "scheme.step: is out of range");
+  CHECK(error_with([](Json& j) { j["size"] = 4294967301LL; }) == "size: is out of range");
+  const std::string text = casevac::testing::read_text(casevac::testing::assets_dir() +
+                                                       "/scenarios/paper-5x5.json");
+  CHECK(error_of(text + std::string(1, '\0') + "{}").find("scenario: holds a NUL byte (at byte ") == 0);
+  CHECK(error_of(R"({"name":"a","name":"b","size":3})") == "name: appears twice (duplicate key)");
+  CHECK(error_of(R"({"name":"a","size":3,"start":[0,0],"exits":[[2,2]],"rewards":[{"cell":[1,1],"cell":[1,2]}],"adversaries":[]})") ==
+        "rewards[0].cell: appears twice (duplicate key)");
+  CHECK(error_of(R"({"adversaries":[{},{"territory":{"ring":{"radius":1,"radius":2}}}]})") ==
+        "adversaries[1].territory.ring.radius: appears twice (duplicate key)");
+}
+
 TEST_CASE("bad input: a missing field") {
   CHECK(error_with([](Json& j) { j.erase("size"); }) == "size: missing field");
   CHECK(error_with([](Json& j) { j["adversaries"][0].erase("movement"); }) ==

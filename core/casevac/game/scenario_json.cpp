@@ -5,6 +5,7 @@
 // come back through a SAX handler, and every value's type is checked before it is read.
 #include <initializer_list>
 #include <limits>
+#include <set>
 
 #include <nlohmann/json.hpp>
 
@@ -15,24 +16,6 @@ namespace {
 
 using Json = nlohmann::json;
 
-// The DOM parser, keeping the parser's message instead of throwing it.
-class MessageKeepingParser : public nlohmann::detail::json_sax_dom_parser<Json> {
- public:
-  explicit MessageKeepingParser(Json& result) : json_sax_dom_parser(result, false) {}
-
-  bool parse_error(std::size_t /*position*/, const std::string& /*last_token*/,
-                   const nlohmann::detail::exception& exception) {
-    message = exception.what();
-    const auto bracket = message.find("] ");
-    if (message.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) {
-      message = message.substr(bracket + 2);
-    }
-    return false;
-  }
-
-  std::string message;
-};
-
 std::string member(const std::string& path, std::string_view key) {
   return path.empty() ? std::string(key) : path + "." + std::string(key);
 }
@@ -40,6 +23,83 @@ std::string member(const std::string& path, std::string_view key) {
 std::string element(const std::string& path, std::size_t index) {
   return path + "[" + std::to_string(index) + "]";
 }
+
+// The DOM parser, keeping the parser's message instead of throwing it, and refusing a key that
+// appears twice in one object (the DOM would keep the last), naming its path.
+class StrictParser : public nlohmann::detail::json_sax_dom_parser<Json> {
+ public:
+  using Base = nlohmann::detail::json_sax_dom_parser<Json>;
+  explicit StrictParser(Json& result) : Base(result, false) {}
+
+  bool null() { return value() && Base::null(); }
+  bool boolean(bool b) { return value() && Base::boolean(b); }
+  bool number_integer(number_integer_t n) { return value() && Base::number_integer(n); }
+  bool number_unsigned(number_unsigned_t n) { return value() && Base::number_unsigned(n); }
+  bool number_float(number_float_t n, const string_t& text) {
+    return value() && Base::number_float(n, text);
+  }
+  bool string(string_t& text) { return value() && Base::string(text); }
+  bool start_object(std::size_t length) { return open(true) && Base::start_object(length); }
+  bool start_array(std::size_t length) { return open(false) && Base::start_array(length); }
+  bool end_object() {
+    frames_.pop_back();
+    return Base::end_object();
+  }
+  bool end_array() {
+    frames_.pop_back();
+    return Base::end_array();
+  }
+  bool key(string_t& name) {
+    Frame& frame = frames_.back();
+    if (!frame.keys.insert(name).second) {
+      message = member(frame.path, name) + ": appears twice (duplicate key)";
+      return false;
+    }
+    frame.key = name;
+    return Base::key(name);
+  }
+  bool parse_error(std::size_t /*position*/, const std::string& /*last_token*/,
+                   const nlohmann::detail::exception& exception) {
+    std::string what = exception.what();
+    const auto bracket = what.find("] ");
+    if (what.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) {
+      what = what.substr(bracket + 2);
+    }
+    message = "malformed JSON: " + what;
+    return false;
+  }
+
+  std::string message;  ///< why parsing stopped
+
+ private:
+  struct Frame {
+    bool object = false;
+    std::string path;
+    std::set<std::string> keys;  // objects: the keys so far
+    std::string key;             // objects: the current key
+    std::size_t index = 0;       // arrays: the next element's index
+  };
+
+  // The path of the value that starts now (advancing the enclosing array's index).
+  std::string next_path() {
+    if (frames_.empty()) return "";
+    Frame& frame = frames_.back();
+    return frame.object ? member(frame.path, frame.key) : element(frame.path, frame.index++);
+  }
+  bool value() {
+    next_path();
+    return true;
+  }
+  bool open(bool object) {
+    Frame frame;
+    frame.object = object;
+    frame.path = next_path();
+    frames_.push_back(std::move(frame));
+    return true;
+  }
+
+  std::vector<Frame> frames_;
+};
 
 Error field_error(const std::string& path, const std::string& problem) {
   return invalid_input((path.empty() ? std::string("scenario") : path) + ": " + problem);
@@ -68,6 +128,9 @@ Result<Ok> check_object(const Json& value, const std::string& path,
 
 Result<int> read_int(const Json& value, const std::string& path) {
   if (!value.is_number_integer()) return wrong_type(path, "an integer", value);
+  if (value.is_number_unsigned() && value.get<uint64_t>() > uint64_t{std::numeric_limits<int>::max()}) {
+    return field_error(path, "is out of range");
+  }
   const auto wide = value.get<int64_t>();
   if (wide < std::numeric_limits<int>::min() || wide > std::numeric_limits<int>::max()) {
     return field_error(path, "is out of range");
@@ -217,11 +280,13 @@ Json cells_json(const std::vector<Cell>& cells) {
 }  // namespace
 
 Result<ScenarioSpec> parse_scenario_spec(std::string_view text) {
-  Json root;
-  MessageKeepingParser parser(root);
-  if (!Json::sax_parse(text.begin(), text.end(), &parser)) {
-    return invalid_input("malformed JSON: " + parser.message);
+  if (const auto nul = text.find('\0'); nul != std::string_view::npos) {
+    return invalid_input("scenario: holds a NUL byte (at byte " + std::to_string(nul) +
+                         "): not a text file");
   }
+  Json root;
+  StrictParser parser(root);
+  if (!Json::sax_parse(text.begin(), text.end(), &parser)) return invalid_input(parser.message);
   CASEVAC_CHECK_OK(check_object(root, "",
                                 {"name", "description", "size", "start", "exits", "rewards",
                                  "adversaries", "scheme", "step_cap"},
