@@ -128,16 +128,70 @@ TEST_CASE("model states and game states map one to one") {
   CHECK(model->start() == model->index_of(initial_state(s)));
 }
 
-TEST_CASE("models beyond the size limit and score cutoffs are errors, not crashes") {
+TEST_CASE("models beyond the memory limit are refused before any allocation, naming the sizes") {
   const Scenario s = load_scenario("paper-9x9");
   ExactOptions small;
-  small.max_states = 1000;
+  small.max_bytes = 1000;
   const auto too_big = ExactModel::build(s, default_rules(s), small);
   REQUIRE_FALSE(too_big.ok());
   CHECK(too_big.error().code == ErrorCode::kLimitExceeded);
+  CHECK(too_big.error().message.find("has 20736 states and") != std::string::npos);
+  CHECK(too_big.error().message.find("more than the limit of 1000 bytes") != std::string::npos);
+  // A step cap of 10^8: the time-dependent policy alone would take 2 TB; refused at once (under
+  // the sanitizers an attempted allocation would abort).
+  ScenarioSpec capped = s.spec();
+  capped.step_cap = 100'000'000;
+  const Scenario long_game = casevac::testing::scenario_from(scenario_to_json(capped));
+  const auto refused = ExactModel::build(long_game, default_rules(long_game));
+  REQUIRE_FALSE(refused.ok());
+  CHECK(refused.error().code == ErrorCode::kLimitExceeded);
+  CHECK(refused.error().message.find("over 100000000 steps") != std::string::npos);
   Rules cutoff = default_rules(s);
   cutoff.lose_below_score = -100;
   CHECK(ExactModel::build(s, cutoff).error().code == ErrorCode::kInvalidInput);
+}
+
+TEST_CASE("state counts that overflow 64 bits saturate instead of wrapping") {
+  // 32x32, 16 rewards, four adversaries patrolling the same 895 cells at random: 2^16 x 1024 x
+  // 895^4 > 2^64 states.
+  ScenarioSpec spec;
+  spec.name = "huge";
+  spec.size = 32;
+  spec.start = {0, 0};
+  spec.exits = {{31, 31}};
+  for (int r = 0; r < 16; ++r) spec.rewards.push_back({{1, 2 * r}, 200});
+  AdversarySpec adversary;
+  for (int row = 4; row < 32; ++row) {
+    for (int col = 0; col < 32; ++col) {
+      if (row != 31 || col != 31) adversary.territory.push_back({row, col});
+    }
+  }
+  adversary.start = adversary.territory.front();
+  adversary.movement = Movement::kRandom;
+  spec.adversaries.assign(4, adversary);
+  const auto huge = make_scenario(spec);
+  REQUIRE(huge.ok());
+  const ExactSize size = exact_size(*huge, default_rules(*huge));
+  CHECK(size.states == std::numeric_limits<uint64_t>::max());
+  CHECK(size.bytes == std::numeric_limits<uint64_t>::max());
+  const auto refused = ExactModel::build(*huge, default_rules(*huge));
+  REQUIRE_FALSE(refused.ok());
+  CHECK(refused.error().message.find("has more than 18446744073709551615 states") != std::string::npos);
+}
+
+TEST_CASE("exact_size counts the states and transitions the model builds") {
+  for (const char* name : {"paper-5x5", "paper-9x9", "ace"}) {
+    for (const bool shared : {false, true}) {
+      const Scenario s = load_scenario(name, Movement::kRandom);
+      Rules rules = default_rules(s);
+      rules.shared_random_coin = shared && s.patrol(0).is_loop();
+      const auto model = ExactModel::build(s, rules);
+      REQUIRE(model.ok());
+      const ExactSize size = exact_size(s, rules);
+      CHECK(size.states == static_cast<uint64_t>(model->state_count()));
+      CHECK(size.transitions == model->transition_count());
+    }
+  }
 }
 
 TEST_CASE("a shared coin changes the random 9x9 game but not its deterministic ones") {

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 namespace casevac {
 namespace {
@@ -210,6 +212,71 @@ Result<PolicyEvaluation> evaluate(const ExactModel& model, const ExactPolicy& po
 
 }  // namespace
 
+namespace {
+
+constexpr uint64_t kSaturated = std::numeric_limits<uint64_t>::max();
+
+uint64_t times(uint64_t a, uint64_t b) {
+  uint64_t product = 0;
+  return __builtin_mul_overflow(a, b, &product) ? kSaturated : product;
+}
+
+uint64_t plus(uint64_t a, uint64_t b) { return a > kSaturated - b ? kSaturated : a + b; }
+
+std::string count_text(uint64_t count) {
+  return count == kSaturated ? "more than " + std::to_string(kSaturated) : std::to_string(count);
+}
+
+// The adversaries' joint positions, and their joint outcomes summed over every joint position
+// (the transitions of one UAV cell, move and collected mask).
+struct Joint {
+  uint64_t positions = 1;
+  uint64_t outcomes = 1;
+};
+
+Joint joint_of(const Scenario& scenario, const Rules& rules) {
+  Joint joint;
+  for (int k = 0; k < scenario.adversary_count(); ++k) {
+    const Patrol& patrol = scenario.patrol(k);
+    uint64_t moves = 0;
+    for (int cell : patrol.territory()) moves += static_cast<uint64_t>(adversary_moves(patrol, cell).count);
+    joint.positions = times(joint.positions, patrol.territory().size());
+    joint.outcomes = times(joint.outcomes, moves);
+  }
+  if (shares_random_coin(scenario, rules)) joint.outcomes = times(joint.positions, 2);
+  return joint;
+}
+
+}  // namespace
+
+std::string memory_text(uint64_t bytes) {
+  if (bytes == kSaturated) return "more than 16 EiB";
+  if (bytes < (uint64_t{1} << 20)) return std::to_string(bytes) + " bytes";
+  const bool gib = bytes >= (uint64_t{1} << 30);
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f %s",
+                static_cast<double>(bytes) / static_cast<double>(uint64_t{1} << (gib ? 30 : 20)),
+                gib ? "GiB" : "MiB");
+  return text;
+}
+
+ExactSize exact_size(const Scenario& scenario, const Rules& rules) {
+  const uint64_t masks = uint64_t{1} << scenario.reward_count();
+  const Joint joint = joint_of(scenario, rules);
+  uint64_t moves = 0;  // legal UAV moves summed over the cells
+  for (int cell = 0; cell < scenario.grid().cell_count(); ++cell) {
+    moves += static_cast<uint64_t>(action_count(scenario.legal_actions(cell)));
+  }
+  ExactSize size;
+  size.states = times(times(masks, joint.positions), static_cast<uint64_t>(scenario.grid().cell_count()));
+  size.transitions = times(times(masks, moves), joint.outcomes);
+  size.horizon = rules.step_cap ? static_cast<uint64_t>(*rules.step_cap) : 0;
+  size.bytes = plus(plus(times(size.states, kExactBytesPerState),
+                         times(size.transitions, kExactBytesPerTransition)),
+                    times(times(size.states, size.horizon), kExactBytesPerTimedState));
+  return size;
+}
+
 Result<ExactModel> ExactModel::build(const Scenario& scenario, const Rules& rules,
                                      const ExactOptions& options) {
   CASEVAC_CHECK_OK(check_rules(scenario, rules));
@@ -218,25 +285,29 @@ Result<ExactModel> ExactModel::build(const Scenario& scenario, const Rules& rule
         "rules.lose_below_score: the exact model cannot represent a score cutoff (the score "
         "would have to be part of the state)");
   }
+  const ExactSize size = exact_size(scenario, rules);
+  const bool indexable = size.states <= static_cast<uint64_t>(std::numeric_limits<int32_t>::max());
+  if (size.bytes > options.max_bytes || !indexable) {
+    return Error{ErrorCode::kLimitExceeded,
+                 "the exact model of " + in_quotes(scenario.name()) + " has " +
+                     count_text(size.states) + " states and " + count_text(size.transitions) +
+                     " transitions" +
+                     (size.horizon > 0 ? " over " + std::to_string(size.horizon) + " steps" : "") +
+                     ", " + memory_text(size.bytes) + ", more than the limit of " +
+                     (size.bytes > options.max_bytes ? memory_text(options.max_bytes) : "2^31-1 states") +
+                     " (states = cells x territory sizes x 2^rewards); to fit, use a smaller "
+                     "grid, fewer rewards, fewer or smaller territories or a lower step_cap"};
+  }
   ExactModel model;
   model.scenario_ = scenario;
   model.rules_ = rules;
   model.cells_ = scenario.grid().cell_count();
-  int64_t joint = 1;
-  for (int k = 0; k < scenario.adversary_count(); ++k) {
-    joint *= static_cast<int64_t>(scenario.patrol(k).territory().size());
-  }
-  const int64_t states = (int64_t{1} << scenario.reward_count()) * joint * model.cells_;
-  if (states > options.max_states) {
-    return Error{ErrorCode::kLimitExceeded,
-                 "the exact model of '" + scenario.name() + "' has " + std::to_string(states) +
-                     " states, more than the limit of " + std::to_string(options.max_states)};
-  }
-  model.joint_positions_ = static_cast<int>(joint);
-  model.state_count_ = static_cast<int>(states);
+  model.joint_positions_ = static_cast<int>(joint_of(scenario, rules).positions);
+  model.state_count_ = static_cast<int>(size.states);
   Rules uncapped = rules;  // truncation is handled by backward induction over t
   uncapped.step_cap.reset();
-  model.offsets_.reserve(static_cast<std::size_t>(states) * kActionCount + 1);
+  model.offsets_.reserve(static_cast<std::size_t>(size.states) * kActionCount + 1);
+  model.transitions_.reserve(static_cast<std::size_t>(size.transitions));
   model.offsets_.push_back(0);
   for (int s = 0; s < model.state_count_; ++s) {
     const State state = model.state_at(s);
@@ -246,11 +317,6 @@ Result<ExactModel> ExactModel::build(const Scenario& scenario, const Rules& rule
           const bool ends = o.result.terminated;
           model.transitions_.push_back({ends ? -1 : model.index_of(o.result.next), o.result.reward,
                                         o.probability, o.result.next.status, o.result.events});
-        }
-        if (static_cast<int64_t>(model.transitions_.size()) > options.max_transitions) {
-          return Error{ErrorCode::kLimitExceeded,
-                       "the exact model of '" + scenario.name() + "' needs more than " +
-                           std::to_string(options.max_transitions) + " transitions"};
         }
       }
       model.offsets_.push_back(model.transitions_.size());

@@ -11,25 +11,57 @@
 // step cap they come from Gauss-Seidel value iteration (the game is a stochastic shortest-path
 // problem: every step costs, so endless play is worth -infinity and value iteration converges);
 // with a step cap, time is part of the state and values come from backward induction over t.
+//
+// Size: states = cells x (product of the territory sizes) x 2^rewards, and each state has one
+// transition per legal move and joint adversary outcome (1 per deterministic adversary, up to 4
+// per random one, 2 for all of them under the shared coin). `exact_size` counts both, and the
+// memory they take, before anything is allocated; `build` refuses a model whose memory exceeds
+// ExactOptions::max_bytes (kLimitExceeded, naming the counts and the limit).
 #pragma once
 
 #include <cstdint>
 #include <limits>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "casevac/game/game.h"
 
 namespace casevac {
 
+/// The memory estimate of an exact model: bytes per state (the transition offsets, values, the
+/// solver's and the policy evaluation's work arrays), per transition (the table and the
+/// evaluation's predecessor lists) and per state and step of a step cap (the time-dependent
+/// policy).
+inline constexpr uint64_t kExactBytesPerState = 128;
+inline constexpr uint64_t kExactBytesPerTransition = 32;
+inline constexpr uint64_t kExactBytesPerTimedState = 1;
+/// The default memory limit, 1 GiB: what any machine and the page's WebAssembly memory can hold
+/// (the command line raises it to half the machine's memory).
+inline constexpr uint64_t kDefaultExactBytes = uint64_t{1} << 30;
+
 /// Bounds on the exact computations.
 struct ExactOptions {
-  int64_t max_states = 4'000'000;        ///< model size limit (kLimitExceeded beyond)
-  int64_t max_transitions = 40'000'000;  ///< transition table limit
-  double tolerance = 1e-11;              ///< value iteration stops when no value moves more
-  int max_sweeps = 200'000;              ///< kNotConverged beyond
+  uint64_t max_bytes = kDefaultExactBytes;  ///< memory limit of a model (kLimitExceeded beyond)
+  double tolerance = 1e-11;                 ///< value iteration stops when no value moves more
+  int max_sweeps = 200'000;                 ///< kNotConverged beyond
 };
+
+/// The size of a game's exact model, counted without building it. Every count saturates at
+/// UINT64_MAX instead of overflowing.
+struct ExactSize {
+  uint64_t states = 0;       ///< cells x product of the territory sizes x 2^rewards
+  uint64_t transitions = 0;  ///< (state, legal move, adversary outcome) triples
+  uint64_t horizon = 0;      ///< the step cap (0: none)
+  uint64_t bytes = 0;        ///< the memory estimate (the kExactBytes* constants)
+};
+
+/// The size of the exact model of `scenario` under `rules`.
+ExactSize exact_size(const Scenario& scenario, const Rules& rules);
+
+/// A memory size as text: "512 bytes", "3.5 MiB", "1.0 GiB" ("more than 16 EiB" when saturated).
+std::string memory_text(uint64_t bytes);
 
 class ExactModel {
  public:

@@ -88,14 +88,14 @@ class OnlineSessionMethod final : public SessionMethod {
  public:
   OnlineSessionMethod(const Scenario& scenario, const OnlineConfig& config,
                       std::optional<TransitionEstimate> shared, std::optional<uint64_t> shared_seed,
-                      TransitionEstimate shown)
+                      TransitionEstimate shown, const ExactOptions& exact)
       : SessionMethod(scenario),
         config_(config),
         rules_(online_rules(scenario, config)),
         shared_(std::move(shared)),
         shared_seed_(shared_seed),
         estimate_(std::move(shown)),
-        exact_(std::make_unique<ExactOptimum>(scenario, uncapped(rules_))) {}
+        exact_(std::make_unique<ExactOptimum>(scenario, uncapped(rules_), exact)) {}
 
   const Rules& rules() const override { return rules_; }
   std::string config_json() const override { return dump(to_json(config_)); }
@@ -207,7 +207,8 @@ Result<std::unique_ptr<SessionMethod>> make_online_method(const MethodContext& c
     CASEVAC_TRY(shown, estimate_transitions(c.scenario, config.observations, config.observed, c.seed));
   }
   return std::unique_ptr<SessionMethod>(std::make_unique<OnlineSessionMethod>(
-      c.scenario, config, std::move(shared), c.params.estimate_seed, std::move(shown)));
+      c.scenario, config, std::move(shared), c.params.estimate_seed, std::move(shown),
+      c.optimum.options()));
 }
 
 }  // namespace casevac

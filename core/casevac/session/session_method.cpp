@@ -13,12 +13,12 @@ Result<Ok> ExactOptimum::ensure() {
   const std::lock_guard<std::mutex> lock(mutex_);
   if (solution_) return Ok{};
   if (error_) return *error_;
-  auto model = ExactModel::build(*scenario_, rules_);
+  auto model = ExactModel::build(*scenario_, rules_, options_);
   if (!model) {
     error_ = model.error();
     return *error_;
   }
-  auto solution = solve_optimum(*model);
+  auto solution = solve_optimum(*model, options_);
   if (!solution) {
     error_ = solution.error();
     return *error_;

@@ -94,7 +94,10 @@ struct MethodMove {
 /// The exact model and optimum of a game, built on first use and shared; thread-safe.
 class ExactOptimum {
  public:
-  ExactOptimum(const Scenario& scenario, const Rules& rules) : scenario_(&scenario), rules_(rules) {}
+  ExactOptimum(const Scenario& scenario, const Rules& rules, const ExactOptions& options = {})
+      : scenario_(&scenario), rules_(rules), options_(options) {}
+  /// The limits it builds and solves under (a method's own optima use its context's).
+  const ExactOptions& options() const { return options_; }
   /// Builds and solves on first call; later calls return the first call's result.
   Result<Ok> ensure();
   /// The optimum, or none when the model is beyond the exact solver's limits.
@@ -106,6 +109,7 @@ class ExactOptimum {
  private:
   const Scenario* scenario_;
   Rules rules_;
+  ExactOptions options_;
   std::mutex mutex_;
   std::optional<Error> error_;
   std::unique_ptr<ExactModel> model_;
