@@ -112,8 +112,10 @@ TEST_CASE("tabular training in slices is the CLI's trial, epoch for epoch") {
     Rules rules = tabular_rules(scenario, config);
     rules.step_cap.reset();
     const auto game = casevac::testing::solve_game(scenario, rules);
-    const auto trial =
-        run_tabular_trial(scenario, config, 11, game.model, game.solution.expected_return);
+    std::vector<TabularEpisode> cli;  // the epochs as the CLI's trace sees them
+    const auto trial = run_tabular_trial(scenario, config, 11, game.model,
+                                         game.solution.expected_return,
+                                         [&](const TabularEpisode& e) { cli.push_back(e); });
     REQUIRE(trial.ok());
 
     Session session;
@@ -128,12 +130,13 @@ TEST_CASE("tabular training in slices is the CLI's trial, epoch for epoch") {
       CHECK(slice->epochs_done == session.epochs_done());
       episodes.insert(episodes.end(), slice->episodes.begin(), slice->episodes.end());
     }
-    REQUIRE(episodes.size() == trial->episodes.size());
+    REQUIRE(episodes.size() == cli.size());
     long long steps = 0;
     for (std::size_t i = 0; i < episodes.size(); ++i) {
-      CHECK(episodes[i].steps == trial->episodes[i].steps);
-      CHECK(episodes[i].score == trial->episodes[i].score);
-      CHECK(episodes[i].epsilon == trial->episodes[i].epsilon);
+      CHECK(episodes[i].epoch == cli[i].epoch);
+      CHECK(episodes[i].steps == cli[i].steps);
+      CHECK(episodes[i].score == cli[i].score);
+      CHECK(episodes[i].epsilon == cli[i].epsilon);
       steps += episodes[i].steps;
     }
     CHECK(steps == trial->steps);
@@ -145,7 +148,7 @@ TEST_CASE("tabular training in slices is the CLI's trial, epoch for epoch") {
     const auto evaluation = session.evaluation();
     REQUIRE(evaluation.ok());
     REQUIRE(evaluation->has_value());
-    CHECK((*evaluation)->success_probability == trial->greedy.evaluation.success_probability);
+    CHECK((*evaluation)->success_probability == trial->greedy->evaluation.success_probability);
   }
 }
 
@@ -283,7 +286,7 @@ TEST_CASE("a tabular replication is the CLI's trial of its unit seed") {
   const auto trial = run_tabular_trial(scenario, config, unit->seed, game.model,
                                        game.solution.expected_return);
   CHECK(unit->steps == trial->steps);
-  CHECK(unit->success == trial->greedy.successful);
+  CHECK(unit->success == trial->greedy->successful);
   CHECK(unit->optimum == 294.0);
   CHECK(session.epochs_done() == 0);  // the session's own trial is untouched
 }

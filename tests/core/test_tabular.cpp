@@ -164,15 +164,18 @@ TEST_CASE("the paper profile learns the clockwise 5x5 optimum (fixed seeds)") {
   int optimal = 0;
   int successful = 0;
   for (uint64_t seed = 1; seed <= 10; ++seed) {
-    const auto trial = run_tabular_trial(s, config, seed, exact.model, exact.optimum);
+    int epochs = 0;
+    const auto trial = run_tabular_trial(s, config, seed, exact.model, exact.optimum,
+                                         [&](const TabularEpisode& e) { CHECK(e.epoch == epochs++); });
     REQUIRE(trial.ok());
-    CHECK(static_cast<int>(trial->episodes.size()) == 1000);
-    if (trial->greedy.optimal) {
+    CHECK(epochs == 1000);
+    REQUIRE(trial->greedy.has_value());
+    if (trial->greedy->optimal) {
       ++optimal;
-      CHECK(trial->greedy.evaluation.expected_return == 294.0);
+      CHECK(trial->greedy->evaluation.expected_return == 294.0);
       CHECK(trial->optimal_wins > 0);
     }
-    successful += trial->greedy.successful;
+    successful += trial->greedy->successful;
   }
   CHECK(optimal >= 4);
   CHECK(successful >= 7);

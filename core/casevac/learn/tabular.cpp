@@ -214,9 +214,7 @@ TabularTraining::TabularTraining(const Scenario& scenario, const TabularConfig& 
       learner_(scenario, config),
       adversary_(Rng::stream(seed, "adversary")),
       exploration_(Rng::stream(seed, "exploration")),
-      shortest_(shortest_route(scenario)) {
-  trial_.episodes.reserve(static_cast<std::size_t>(config.epochs));
-}
+      shortest_(shortest_route(scenario)) {}
 
 const TabularEpisode& TabularTraining::run_epoch(const StepObserver& on_step) {
   CASEVAC_ASSERT(!finished());
@@ -224,21 +222,31 @@ const TabularEpisode& TabularTraining::run_epoch(const StepObserver& on_step) {
   const int epoch = learner_.epochs_done();
   const State end =
       play_episode(*scenario_, rules_, learner_, adversary_, exploration_, on_step).final_state;
-  trial_.episodes.push_back({epoch, epsilon, end.t, end.score, end.status});
+  last_ = {epoch, epsilon, end.t, end.score, end.status};
   trial_.steps += end.t;
   trial_.wins += end.status == Status::kSuccess;
   trial_.optimal_wins += end.status == Status::kSuccess && end.t == shortest_;
   trial_.captures += end.status == Status::kCaptured;
   trial_.truncations += end.status == Status::kTruncated;
-  return trial_.episodes.back();
+  return last_;
+}
+
+Result<TabularTraining> train_tabular_trial(const Scenario& scenario, const TabularConfig& config,
+                                            uint64_t seed, const TabularEpochObserver& on_epoch) {
+  CASEVAC_CHECK_OK(check_rules(scenario, tabular_rules(scenario, config)));
+  TabularTraining training(scenario, config, seed);
+  while (!training.finished()) {
+    const TabularEpisode& episode = training.run_epoch();
+    if (on_epoch) on_epoch(episode);
+  }
+  return training;
 }
 
 Result<TabularTrial> run_tabular_trial(const Scenario& scenario, const TabularConfig& config,
-                                       uint64_t seed, const ExactModel& model, double optimum) {
-  CASEVAC_CHECK_OK(check_rules(scenario, tabular_rules(scenario, config)));
-  TabularTraining training(scenario, config, seed);
-  while (!training.finished()) training.run_epoch();
-  TabularTrial trial = std::move(training.trial());
+                                       uint64_t seed, const ExactModel& model, double optimum,
+                                       const TabularEpochObserver& on_epoch) {
+  CASEVAC_TRY(const TabularTraining training, train_tabular_trial(scenario, config, seed, on_epoch));
+  TabularTrial trial = training.trial();
   CASEVAC_TRY(trial.greedy,
               assess_greedy_policy(model, optimum, greedy_policy(training.learner(), model)));
   return trial;

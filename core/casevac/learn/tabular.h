@@ -11,6 +11,7 @@
 // What L', the max and terminal steps mean is what the two profiles disagree on (T2-T4).
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -114,16 +115,19 @@ struct TabularEpisode {
   Status status = Status::kOngoing;
 };
 
-/// One trial: a whole training run, then its greedy policy scored exactly.
+/// One trial: a whole training run, then its greedy policy scored exactly. The epochs are counted,
+/// not kept (a trial of millions of epochs holds no log; an observer sees each epoch).
 struct TabularTrial {
   int wins = 0;
   int optimal_wins = 0;  ///< wins in the fewest possible steps (shortest_route)
   int captures = 0;
   int truncations = 0;
   long long steps = 0;   ///< environment steps over all epochs
-  std::vector<TabularEpisode> episodes;
-  GreedyAssessment greedy;
+  std::optional<GreedyAssessment> greedy;  ///< none when the trial was not scored
 };
+
+/// Called after every epoch of a trial with its episode.
+using TabularEpochObserver = std::function<void(const TabularEpisode&)>;
 
 /// A trial's training, one epoch at a time (the web page trains in slices between frames).
 /// Randomness: streams "adversary" and "exploration" of the seed, as run_tabular_trial.
@@ -139,7 +143,7 @@ class TabularTraining {
   const TabularEpisode& run_epoch(const StepObserver& on_step = {});
   const TabularLearner& learner() const { return learner_; }
   const Rules& rules() const { return rules_; }
-  /// The counts so far; `greedy` is not filled in.
+  /// The counts so far; `greedy` is empty.
   const TabularTrial& trial() const { return trial_; }
   TabularTrial& trial() { return trial_; }
 
@@ -152,12 +156,18 @@ class TabularTraining {
   Rng exploration_;
   int shortest_;
   TabularTrial trial_;
+  TabularEpisode last_;
 };
 
-/// Trains for config.epochs epochs with seed `seed` (streams "adversary" and "exploration") and
-/// scores the final greedy policy on `model` (built from the same scenario and rules without a
-/// step cap), whose optimum is `optimum`.
+/// Trains for config.epochs epochs with seed `seed` (streams "adversary" and "exploration"),
+/// calling `on_epoch` after each: the finished training, its trial not scored.
+Result<TabularTraining> train_tabular_trial(const Scenario& scenario, const TabularConfig& config,
+                                            uint64_t seed, const TabularEpochObserver& on_epoch = {});
+
+/// train_tabular_trial, then the final greedy policy scored on `model` (built from the same
+/// scenario and rules without a step cap), whose optimum is `optimum`.
 Result<TabularTrial> run_tabular_trial(const Scenario& scenario, const TabularConfig& config,
-                                       uint64_t seed, const ExactModel& model, double optimum);
+                                       uint64_t seed, const ExactModel& model, double optimum,
+                                       const TabularEpochObserver& on_epoch = {});
 
 }  // namespace casevac

@@ -60,16 +60,18 @@ class DqnSessionMethod final : public SessionMethod {
   // As a column of Tables 2 and 6: success = a won game; reward = the best game's return. After
   // training the network plays one greedy game without learning, which shows what it learned.
   Result<UnitOutcome> run_unit(uint64_t seed, const UnitHooks& hooks) const override {
-    DqnEpochObserver on_epoch;
-    if (hooks.trace) {
-      on_epoch = [&](int epoch, const State& start, const State& end) {
+    int64_t steps = 0;
+    const DqnEpochObserver on_epoch = [&](int epoch, const State& start, const State& end) {
+      steps += end.t;
+      if (hooks.trace) {
         hooks.trace(dump({{"epoch", epoch},
                           {"start_adversaries", start.adversaries},
                           {"steps", end.t},
                           {"return", end.score},
                           {"outcome", status_name(end.status)}}));
-      };
-    }
+      }
+      if (hooks.progress) hooks.progress({epoch + 1, config_.epochs, steps});
+    };
     CASEVAC_TRY(const DqnReplication r, run_dqn_replication(scenario(), config_, seed, on_epoch));
     if (hooks.network) hooks.network(save_mlp(r.network));
     const State greedy = play_dqn_greedy(scenario(), config_, r.network, seed);

@@ -42,6 +42,13 @@ struct MethodParams {
   bool all_epochs = false;
 };
 
+/// How far a learner's unit is: its training epochs and environment steps so far.
+struct UnitProgress {
+  int epochs_done = 0;
+  int epochs = 0;      ///< planned (a replication that stops at its first win plays fewer)
+  int64_t steps = 0;
+};
+
 /// The CLI's extras, called while a unit runs (each optional).
 struct UnitHooks {
   /// One JSON line of the unit's log: per epoch (learners) or per step (planners).
@@ -51,6 +58,8 @@ struct UnitHooks {
   /// Every model the planner builds before it solves it (step t, its n-th model of that step),
   /// with names (the online planner).
   std::function<void(int t, int model, const MipModel& mip)> model;
+  /// After every training epoch (learners).
+  std::function<void(const UnitProgress& progress)> progress;
 };
 
 /// A learner's training epoch, as every learner reports it.

@@ -41,7 +41,7 @@ json to_json(const TabularTrial& t) {
           {"captures", t.captures},
           {"truncations", t.truncations},
           {"steps", t.steps},
-          {"greedy", to_json(t.greedy)}};
+          {"greedy", t.greedy ? to_json(*t.greedy) : json(nullptr)}};
 }
 
 // One line of the trace.
@@ -66,38 +66,58 @@ class TabularGreedyPlayer final : public Method {
 
 class TabularSessionMethod final : public SessionMethod {
  public:
-  TabularSessionMethod(const Scenario& scenario, const TabularConfig& config, uint64_t seed)
+  TabularSessionMethod(const Scenario& scenario, const TabularConfig& config, uint64_t seed,
+                       const ExactOptions& exact)
       : SessionMethod(scenario),
         config_(config),
         training_(scenario, config, seed),
         player_(training_.learner()),
-        exact_(std::make_unique<ExactOptimum>(scenario, uncapped(training_.rules()))) {}
+        exact_(std::make_unique<ExactOptimum>(scenario, uncapped(training_.rules()), exact)) {}
 
   const Rules& rules() const override { return training_.rules(); }
   std::string config_json() const override { return dump(to_json(config_)); }
 
   Result<std::optional<double>> unit_optimum() const override { return exact_->expected_return(); }
 
-  // A trial, its greedy policy scored exactly on the game without the safety step cap.
+  // A trial, its greedy policy scored exactly on the game without the safety step cap; unscored
+  // when that game's exact model is beyond the limit.
   Result<UnitOutcome> run_unit(uint64_t seed, const UnitHooks& hooks) const override {
-    CASEVAC_CHECK_OK(exact_->ensure());
-    const double optimum = exact_->solution().expected_return;
-    CASEVAC_TRY(const TabularTrial trial,
-                run_tabular_trial(scenario(), config_, seed, exact_->model(), optimum));
-    if (hooks.trace) {
-      for (const TabularEpisode& episode : trial.episodes) hooks.trace(dump(to_json(episode)));
+    const auto exact = exact_->ensure();
+    if (!exact && exact.error().code != ErrorCode::kLimitExceeded) return exact.error();
+    int64_t steps = 0;
+    const TabularEpochObserver on_epoch = [&](const TabularEpisode& episode) {
+      steps += episode.steps;
+      if (hooks.trace) hooks.trace(dump(to_json(episode)));
+      if (hooks.progress) hooks.progress({episode.epoch + 1, config_.epochs, steps});
+    };
+    TabularTrial trial;
+    if (exact) {
+      CASEVAC_TRY(trial, run_tabular_trial(scenario(), config_, seed, exact_->model(),
+                                           exact_->solution().expected_return, on_epoch));
+    } else {
+      CASEVAC_TRY(const TabularTraining training,
+                  train_tabular_trial(scenario(), config_, seed, on_epoch));
+      trial = training.trial();
     }
-    const double expected = trial.greedy.evaluation.expected_return;
     UnitOutcome unit;
     unit.seed = seed;
-    unit.success = trial.greedy.successful;
-    if (std::isfinite(expected)) unit.reward = expected;
-    unit.optimum = optimum;
     unit.steps = trial.steps;
-    unit.outcome = unit.success ? "success" : "failure";
     const json record = to_json(trial);
     unit.record = dump(record);
-    unit.report = dump({{"config", to_json(config_)}, {"exact_optimum", optimum}, {"trial", record}});
+    json report = {{"config", to_json(config_)}, {"exact_optimum", nullptr}, {"trial", record}};
+    if (!trial.greedy) {
+      unit.outcome = "unscored";
+      report["unscored"] = exact.error().message;
+      unit.report = dump(report);
+      return unit;
+    }
+    const double expected = trial.greedy->evaluation.expected_return;
+    unit.success = trial.greedy->successful;
+    if (std::isfinite(expected)) unit.reward = expected;
+    unit.optimum = exact_->solution().expected_return;
+    unit.outcome = unit.success ? "success" : "failure";
+    report["exact_optimum"] = *unit.optimum;
+    unit.report = dump(report);
     return unit;
   }
 
@@ -118,7 +138,11 @@ class TabularSessionMethod final : public SessionMethod {
   }
 
   Result<std::optional<PolicyEvaluation>> evaluation() override {
-    CASEVAC_CHECK_OK(exact_->ensure());
+    const auto exact = exact_->ensure();
+    if (!exact && exact.error().code == ErrorCode::kLimitExceeded) {
+      return std::optional<PolicyEvaluation>();
+    }
+    CASEVAC_CHECK_OK(exact);
     CASEVAC_TRY(PolicyEvaluation e, evaluate_policy(exact_->model(),
                                                     greedy_policy(training_.learner(), exact_->model())));
     return std::optional<PolicyEvaluation>(e);
@@ -137,8 +161,19 @@ Result<std::unique_ptr<SessionMethod>> make_tabular_method(const MethodContext& 
   const TabularConfig config =
       tabular_config(c.params.profile, c.scenario, c.params.epochs.value_or(1000));
   CASEVAC_CHECK_OK(check_rules(c.scenario, tabular_rules(c.scenario, config)));
+  // The adaptor holds two Q tables (the shown trial's and a unit's), allocated up front.
+  const uint64_t table = (uint64_t{c.scenario.all_rewards()} + 1) *
+                         static_cast<uint64_t>(c.scenario.grid().cell_count()) * kActionCount *
+                         sizeof(double);
+  if (2 * table > c.optimum.options().max_bytes) {
+    return Error{ErrorCode::kLimitExceeded,
+                 "tabular: a Q table of " + in_quotes(c.scenario.name()) + " takes " +
+                     memory_text(table) + " (2^rewards x cells x 4 values), and two (the shown "
+                     "trial's and a unit's) exceed the limit of " +
+                     memory_text(c.optimum.options().max_bytes) + ": use fewer rewards or a smaller grid"};
+  }
   return std::unique_ptr<SessionMethod>(
-      std::make_unique<TabularSessionMethod>(c.scenario, config, c.seed));
+      std::make_unique<TabularSessionMethod>(c.scenario, config, c.seed, c.optimum.options()));
 }
 
 }  // namespace casevac
