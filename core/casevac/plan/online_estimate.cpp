@@ -49,7 +49,8 @@ Result<TransitionMatrix> translated(const Scenario& scenario, const TransitionMa
     return invalid_input(
         "observations: adversaries[" + std::to_string(target) +
         "].territory is not a translate of adversaries[0].territory (relative "
-        "to their start cells), so adversary 0's estimate cannot be applied to it");
+        "to their start cells), so adversary 0's estimate cannot be applied to it; the paper "
+        "profile (--profile paper) estimates each adversary from its own observations");
   }
   TransitionMatrix mapped = zero_transitions(territory_size(patrol));
   for (int a = 0; a < mapped.size; ++a) {

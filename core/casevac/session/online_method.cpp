@@ -130,8 +130,7 @@ class OnlineSessionMethod final : public SessionMethod {
     const json record = to_json(game, scenario());
     unit.record = dump(record);
     unit.report = dump({{"config", to_json(config_)},
-                        {"estimate", shared_seed_ ? "seed " + std::to_string(*shared_seed_)
-                                                  : std::string("from the game's seed")},
+                        {"estimate", estimate_source()},
                         {"game", record}});
     return unit;
   }
@@ -175,6 +174,17 @@ class OnlineSessionMethod final : public SessionMethod {
   }
 
  private:
+  // Where the estimate comes from; with k = 0 it holds no observation, which the output names.
+  std::string estimate_source() const {
+    if (config_.observations == 0) {
+      return config_.refresh_estimate
+                 ? "none before the game (0 observations): no adversary risk until the "
+                   "adversaries' moves in the game are counted"
+                 : "none (0 observations): the planner sees no adversary risk at all";
+    }
+    return shared_seed_ ? "seed " + std::to_string(*shared_seed_) : "from the game's seed";
+  }
+
   const TransitionEstimate& current_estimate() const {
     return planner_ ? planner_->estimate() : estimate_;
   }
