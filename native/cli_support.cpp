@@ -1,38 +1,128 @@
 #include "cli_support.h"
 
+#include <array>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <sstream>
-#include <system_error>
+#include <iostream>
+#include <optional>
+#include <utility>
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "build_info.h"
 
 namespace casevac::cli {
 
-Result<std::string> read_file(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    return invalid_input(path.string() + ": is a directory, not a file");
+namespace fs = std::filesystem;
+
+int exit_code(const Error& error) {
+  switch (error.code) {
+    case ErrorCode::kInvalidInput:
+    case ErrorCode::kLimitExceeded: return kExitBadInput;
+    default: return kExitInternal;
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return invalid_input(path.string() + ": cannot open file");
-  std::ostringstream content;
-  content << in.rdbuf();
-  if (in.bad()) return invalid_input(path.string() + ": read error");
-  return content.str();
+}
+
+int report_error(std::string_view command, const Error& error) {
+  const std::string prefix = command.empty() ? "casevac" : "casevac " + std::string(command);
+  std::cerr << one_line(prefix + ": " + error.message) << "\n";
+  return exit_code(error);
 }
 
 namespace {
 
-namespace fs = std::filesystem;
+Error system_error(const fs::path& path, const char* what) {
+  return invalid_input(path.string() + ": " + what + " (" + std::strerror(errno) + ")");
+}
+
+}  // namespace
+
+Result<std::string> read_file(const fs::path& path, std::size_t limit) {
+  // Non-blocking open: a FIFO without a writer opens at once (and then reads as empty).
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) return system_error(path, "cannot open file");
+  struct stat info {};
+  if (::fstat(fd, &info) != 0 || S_ISDIR(info.st_mode)) {
+    ::close(fd);
+    return invalid_input(path.string() + ": is a directory, not a file");
+  }
+  ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+  std::string content;
+  char buffer[1 << 16];
+  for (;;) {
+    const ssize_t got = ::read(fd, buffer, sizeof buffer);
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) {
+      ::close(fd);
+      return system_error(path, "read error");
+    }
+    if (got == 0) break;
+    if (content.size() + static_cast<std::size_t>(got) > limit) {
+      ::close(fd);
+      return invalid_input(path.string() + ": longer than the limit of " +
+                           std::to_string(limit >> 20) + " MiB for this file");
+    }
+    content.append(buffer, static_cast<std::size_t>(got));
+  }
+  ::close(fd);
+  return content;
+}
+
+Result<std::string> read_own_file(const fs::path& path, std::size_t limit) {
+  std::error_code ec;
+  const fs::file_status status = fs::symlink_status(path, ec);
+  if (status.type() != fs::file_type::regular) {
+    return invalid_input(path.string() + ": not a regular file (casevac writes it as one)");
+  }
+  return read_file(path, limit);
+}
+
+namespace {
+
+// The temporary files of unfinished result files, for the interrupt handler (C strings that it
+// can unlink without allocating).
+std::array<std::atomic<char*>, 8>& pending_temporaries() {
+  static std::array<std::atomic<char*>, 8> slots{};
+  return slots;
+}
+
+void remember_temporary(const fs::path& temporary) {
+  for (auto& slot : pending_temporaries()) {
+    char* expected = nullptr;
+    char* copy = ::strdup(temporary.c_str());
+    if (slot.compare_exchange_strong(expected, copy)) return;
+    std::free(copy);
+  }
+}
+
+void forget_temporary(const fs::path& temporary) {
+  for (auto& slot : pending_temporaries()) {
+    char* held = slot.load();
+    if (held != nullptr && temporary == held && slot.compare_exchange_strong(held, nullptr)) {
+      std::free(held);
+      return;
+    }
+  }
+}
+
+const char* interrupt_message = "";
+
+void on_interrupt(int /*signal*/) {
+  for (auto& slot : pending_temporaries()) {
+    if (const char* temporary = slot.load()) ::unlink(temporary);
+  }
+  const ssize_t ignored = ::write(STDERR_FILENO, interrupt_message, std::strlen(interrupt_message));
+  (void)ignored;
+  ::_exit(kExitInterrupted);
+}
 
 // `path` with every symbolic link along its last component followed (a dangling link gives the
 // path it points to): a result file written through a link lands in the link's target.
@@ -48,71 +138,153 @@ Result<fs::path> follow_links(const fs::path& path) {
   return invalid_input(path.string() + ": too many levels of symbolic links");
 }
 
-Result<Ok> write_all(int fd, std::string_view content, const fs::path& path) {
-  while (!content.empty()) {
-    const ssize_t written = ::write(fd, content.data(), content.size());
-    if (written < 0 && errno == EINTR) continue;
-    if (written <= 0) return invalid_input(path.string() + ": write error (" + std::strerror(errno) + ")");
-    content.remove_prefix(static_cast<std::size_t>(written));
-  }
-  return Ok{};
-}
-
-// A character device (/dev/null, a terminal) or a FIFO: opened as it is and written, never
-// replaced. A FIFO nobody reads is refused rather than waited for.
-Result<Ok> write_through(const fs::path& path, const fs::path& shown, std::string_view content) {
-  const int fd = ::open(path.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+// A character device (/dev/null, a terminal) or a FIFO, opened as it is; a FIFO nobody reads is
+// refused rather than waited for.
+Result<int> open_through(const fs::path& target, const fs::path& shown) {
+  const int fd = ::open(target.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
   if (fd < 0) {
-    return invalid_input(shown.string() + (errno == ENXIO ? ": a FIFO that nobody reads"
-                                                          : ": cannot open for writing (" +
-                                                                std::string(std::strerror(errno)) + ")"));
+    if (errno == ENXIO) return invalid_input(shown.string() + ": a FIFO that nobody reads");
+    return system_error(shown, "cannot open for writing");
   }
   ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
-  auto written = write_all(fd, content, shown);
-  ::close(fd);
-  return written;
+  return fd;
 }
 
-// A regular file or a new one: a temporary file beside it, synced, then renamed over it, so a
-// reader sees the old content or the new, never a torn file.
-Result<Ok> replace_atomically(const fs::path& path, const fs::path& shown, std::string_view content) {
+// A new temporary file beside `target`.
+Result<int> open_temporary(const fs::path& target, const fs::path& shown, fs::path& temporary) {
   static std::atomic<unsigned> counter{0};
-  fs::path temporary;
-  int fd = -1;
-  for (int attempt = 0; fd < 0 && attempt < 100; ++attempt) {
-    temporary = path.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
-    fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && errno != EEXIST) break;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    temporary = target.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+    const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd >= 0) return fd;
+    if (errno != EEXIST) break;
   }
-  if (fd < 0) return invalid_input(shown.string() + ": cannot write file (" + std::strerror(errno) + ")");
-  auto written = write_all(fd, content, shown);
-  if (written && ::fsync(fd) != 0) written = invalid_input(shown.string() + ": write error (fsync)");
-  ::close(fd);
-  std::error_code ec;
-  if (written) {
-    fs::rename(temporary, path, ec);
-    if (ec) written = invalid_input(shown.string() + ": cannot move the finished file into place");
-  }
-  if (!written) fs::remove(temporary, ec);
-  return written;
+  temporary.clear();
+  return system_error(shown, "cannot write file");
 }
 
 }  // namespace
 
-Result<Ok> write_file_atomically(const fs::path& path, std::string_view content) {
-  CASEVAC_TRY(const fs::path target, follow_links(path));
+Result<ResultFile> ResultFile::open(const fs::path& path) {
+  ResultFile file;
+  file.shown_ = path;
+  CASEVAC_TRY(file.target_, follow_links(path));
   std::error_code ec;
-  const fs::file_status status = fs::status(target, ec);
+  const fs::file_status status = fs::status(file.target_, ec);
   switch (status.type()) {
     case fs::file_type::not_found:
-    case fs::file_type::regular: return replace_atomically(target, path, content);
+    case fs::file_type::regular: {
+      CASEVAC_TRY(file.fd_, open_temporary(file.target_, path, file.temporary_));
+      remember_temporary(file.temporary_);
+      return file;
+    }
     case fs::file_type::character:
-    case fs::file_type::fifo: return write_through(target, path, content);
+    case fs::file_type::fifo: {
+      CASEVAC_TRY(file.fd_, open_through(file.target_, path));
+      return file;
+    }
     case fs::file_type::directory: return invalid_input(path.string() + ": is a directory, not a file");
     default:
       if (ec) return invalid_input(path.string() + ": cannot write file (" + ec.message() + ")");
       return invalid_input(path.string() + ": not a regular file, character device or FIFO: refused");
   }
+}
+
+ResultFile::ResultFile(ResultFile&& other) noexcept { *this = std::move(other); }
+
+ResultFile& ResultFile::operator=(ResultFile&& other) noexcept {
+  if (this != &other) {
+    discard();
+    shown_ = std::move(other.shown_);
+    target_ = std::move(other.target_);
+    temporary_ = std::move(other.temporary_);
+    fd_ = std::exchange(other.fd_, -1);
+    buffer_ = std::move(other.buffer_);
+    other.temporary_.clear();
+  }
+  return *this;
+}
+
+ResultFile::~ResultFile() { discard(); }
+
+void ResultFile::discard() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  if (!temporary_.empty()) {
+    std::error_code ec;
+    fs::remove(temporary_, ec);
+    forget_temporary(temporary_);
+    temporary_.clear();
+  }
+}
+
+Result<Ok> ResultFile::write(std::string_view text) {
+  CASEVAC_ASSERT(fd_ >= 0);
+  buffer_ += text;
+  return buffer_.size() < (std::size_t{1} << 16) ? Result<Ok>(Ok{}) : flush();
+}
+
+Result<Ok> ResultFile::flush() {
+  std::string_view text = buffer_;
+  while (!text.empty()) {
+    const ssize_t written = ::write(fd_, text.data(), text.size());
+    if (written < 0 && errno == EINTR) continue;
+    if (written <= 0) return system_error(shown_, "write error");
+    text.remove_prefix(static_cast<std::size_t>(written));
+  }
+  buffer_.clear();
+  return Ok{};
+}
+
+Result<Ok> ResultFile::commit() {
+  CASEVAC_ASSERT(fd_ >= 0);
+  CASEVAC_CHECK_OK(flush());
+  if (temporary_.empty()) {  // written through
+    ::close(std::exchange(fd_, -1));
+    return Ok{};
+  }
+  if (::fsync(fd_) != 0) return system_error(shown_, "write error (fsync)");
+  ::close(std::exchange(fd_, -1));
+  std::error_code ec;
+  fs::rename(temporary_, target_, ec);
+  if (ec) return invalid_input(shown_.string() + ": cannot move the finished file into place");
+  forget_temporary(temporary_);
+  temporary_.clear();
+  return Ok{};
+}
+
+Result<Ok> write_file_atomically(const fs::path& path, std::string_view content) {
+  CASEVAC_TRY(ResultFile file, ResultFile::open(path));
+  CASEVAC_CHECK_OK(file.write(content));
+  return file.commit();
+}
+
+void exit_on_interrupt(const char* message) {
+  interrupt_message = message;
+  std::signal(SIGINT, on_interrupt);
+}
+
+namespace {
+
+// The first number in `path` (a /sys or /proc file), if any.
+std::optional<uint64_t> number_in(const char* path) {
+  std::ifstream in(path);
+  uint64_t value = 0;
+  if (in >> value) return value;
+  return std::nullopt;
+}
+
+}  // namespace
+
+ExactOptions exact_options() {
+  uint64_t memory = static_cast<uint64_t>(::sysconf(_SC_PHYS_PAGES)) *
+                    static_cast<uint64_t>(::sysconf(_SC_PAGESIZE));
+  for (const char* limit : {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
+    if (const auto cgroup = number_in(limit); cgroup && *cgroup > 0) memory = std::min(memory, *cgroup);
+  }
+  ExactOptions options;
+  options.max_bytes = std::max(options.max_bytes, memory / 2);
+  return options;
 }
 
 Result<Scenario> load_scenario_file(const std::filesystem::path& path) {

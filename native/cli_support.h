@@ -1,13 +1,17 @@
-// Shared pieces of the casevac command line: exit codes, reading scenario files, writing result
-// files atomically, and number formatting that every subcommand prints the same way.
+// Shared pieces of the casevac command line: exit codes and one-line error reports, reading
+// input files within a size limit, writing result files (atomically, or streamed as they are
+// produced), the exact solver's limits on this machine, and number formatting that every
+// subcommand prints the same way.
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <string_view>
 
 #include <CLI/CLI.hpp>
 
+#include "casevac/game/exact.h"
 #include "casevac/game/scenario.h"
 
 namespace casevac::cli {
@@ -15,15 +19,70 @@ namespace casevac::cli {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitInternal = 1;
 inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitInterrupted = 130;
 
-/// The file's whole content, or an error naming the path.
-Result<std::string> read_file(const std::filesystem::path& path);
+/// The exit code of an error: 2 for bad input and for input beyond a documented limit, else 1.
+int exit_code(const Error& error);
 
-/// Writes a result file. A regular or new file is replaced atomically (a temporary file beside
-/// it, renamed into place); a symbolic link is followed and its target written; a character
-/// device (/dev/null) or a FIFO with a reader is written through, never replaced; a directory,
-/// a FIFO nobody reads and other special files are refused (kInvalidInput, naming the path).
+/// Prints "casevac COMMAND: MESSAGE" ("casevac: MESSAGE" for no command) on stderr, on one line
+/// (control characters escaped), and returns exit_code(error).
+int report_error(std::string_view command, const Error& error);
+
+/// The largest input file casevac reads (a scenario, a manifest): 16 MiB.
+inline constexpr std::size_t kInputLimit = std::size_t{16} << 20;
+
+/// The content of an input file of at most `limit` bytes, or an error naming the path (a
+/// directory, a file that cannot be opened or is longer than the limit). Devices and FIFOs are
+/// read as they are, within the limit; a FIFO without a writer reads as empty, never blocks.
+Result<std::string> read_file(const std::filesystem::path& path, std::size_t limit = kInputLimit);
+
+/// A file casevac wrote itself (manifest.json, units.jsonl): a regular file, else an error; read
+/// as read_file.
+Result<std::string> read_own_file(const std::filesystem::path& path, std::size_t limit);
+
+/// A result file written as it is produced. A regular or new file is written into a temporary
+/// file beside it and moved into place by commit(), so a reader sees the old content or the new,
+/// never a torn file; a symbolic link is followed and its target written; a character device
+/// (/dev/null) or a FIFO with a reader is written through, never replaced; a directory, a FIFO
+/// nobody reads and other special files are refused (kInvalidInput, naming the path). Destroyed
+/// without a commit, it leaves the path as it was (the temporary file is removed, also on
+/// Ctrl-C under exit_on_interrupt).
+class ResultFile {
+ public:
+  static Result<ResultFile> open(const std::filesystem::path& path);
+  ResultFile(ResultFile&& other) noexcept;
+  ResultFile& operator=(ResultFile&& other) noexcept;
+  ResultFile(const ResultFile&) = delete;
+  ResultFile& operator=(const ResultFile&) = delete;
+  ~ResultFile();
+
+  /// Appends `text` (buffered: written in pieces of 64 KiB and at the commit).
+  Result<Ok> write(std::string_view text);
+  /// Finishes the file (moves it into place); nothing can be written after it.
+  Result<Ok> commit();
+
+ private:
+  ResultFile() = default;
+  Result<Ok> flush();
+  void discard();
+
+  std::filesystem::path shown_;      // the path as given, for messages
+  std::filesystem::path target_;     // the path after symbolic links
+  std::filesystem::path temporary_;  // empty when written through
+  int fd_ = -1;
+  std::string buffer_;
+};
+
+/// Writes a whole result file through ResultFile.
 Result<Ok> write_file_atomically(const std::filesystem::path& path, std::string_view content);
+
+/// From now on, Ctrl-C (SIGINT) removes the temporary files of unfinished result files, prints
+/// `message` on stderr and ends the process with exit code 130.
+void exit_on_interrupt(const char* message);
+
+/// The exact solver's limits on this machine: half its memory (or of the control group's limit),
+/// and at least the core's default.
+ExactOptions exact_options();
 
 /// A scenario file, parsed and validated; errors are prefixed with the path.
 Result<Scenario> load_scenario_file(const std::filesystem::path& path);

@@ -1,13 +1,19 @@
-// casevac: the command line. Exit codes: 0 done, 1 internal failure, 2 bad input.
+// casevac: the command line. Exit codes: 0 done, 1 internal failure, 2 bad input; every message
+// is one line on stderr, also when memory, the system or a bug fails the command.
 #include <cstdio>
 #include <functional>
 #include <iostream>
+#include <new>
+#include <system_error>
 
 #include "cli_support.h"
 #include "commands.h"
 
-int main(int argc, char** argv) {
-  using namespace casevac::cli;
+namespace {
+
+using namespace casevac::cli;
+
+int run_cli(int argc, char** argv) {
   CLI::App app{"casevac: UAV reward-collecting games against patrolling adversaries.\n"
                "Reproduces 'Solving reward-collecting problems with UAVs: a comparison of online "
                "optimization and Q-learning' and runs any scenario."};
@@ -26,14 +32,32 @@ int main(int argc, char** argv) {
     is_known = is_known || (argc > 1 && command->get_name() == argv[1]);
   }
   if (argc > 1 && argv[1][0] != '-' && !is_known) {
-    std::cerr << "casevac: unknown command '" << argv[1] << "' (commands: " << known << ")\n";
-    return kExitBadInput;
+    return report_error("", casevac::invalid_input("unknown command " + casevac::in_quotes(argv[1]) +
+                                                   " (commands: " + known + ")"));
   }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);  // prints help, version or the error
-    return code == 0 ? kExitOk : kExitBadInput;
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);  // help, version
+    const std::string command = argc > 1 && is_known ? argv[1] : "";
+    return report_error(command, casevac::invalid_input(e.what()));
   }
   return run ? run() : kExitBadInput;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run_cli(argc, argv);
+  } catch (const std::bad_alloc&) {
+    std::cerr << "casevac: out of memory (std::bad_alloc)\n";
+  } catch (const std::system_error& e) {
+    std::cerr << "casevac: system error: " << casevac::one_line(e.what()) << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "casevac: internal error: " << casevac::one_line(e.what()) << "\n";
+  } catch (...) {
+    std::cerr << "casevac: internal error (an unknown exception)\n";
+  }
+  return kExitInternal;
 }

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "casevac/game/exact.h"
+#include "casevac/session/json_forms.h"
 #include "cli_support.h"
 #include "commands.h"
 
@@ -97,10 +98,7 @@ Result<std::vector<Row>> build_rows(const OptimumOptions& options,
 int run_optimum(const OptimumOptions& options) {
   std::vector<std::string> notes;
   auto rows = build_rows(options, notes);
-  if (!rows) {
-    std::cerr << "casevac optimum: " << rows.error().message << "\n";
-    return kExitBadInput;
-  }
+  if (!rows) return report_error("optimum", rows.error());
   if (!options.json) {
     std::cout << "Exact optimum: value iteration over the whole game (expected undiscounted total "
                  "reward of the optimal policy, and that policy's success probability)\n\n";
@@ -109,16 +107,16 @@ int run_optimum(const OptimumOptions& options) {
   }
   for (const Row& row : *rows) {
     const auto started = std::chrono::steady_clock::now();
-    auto model = ExactModel::build(row.scenario, row.rules);
-    auto solution = model ? solve_optimum(*model) : Result<ExactSolution>(model.error());
+    const ExactOptions limits = exact_options();
+    auto model = ExactModel::build(row.scenario, row.rules, limits);
+    auto solution = model ? solve_optimum(*model, limits) : Result<ExactSolution>(model.error());
     if (!solution) {
-      std::cerr << "casevac optimum: " << row.file << ": " << solution.error().message << "\n";
-      return solution.error().code == ErrorCode::kInvalidInput ? kExitBadInput : kExitInternal;
+      return report_error("optimum", {solution.error().code, row.file + ": " + solution.error().message});
     }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     if (options.json) {
-      std::cout << row_json(row, *model, *solution, seconds).dump() << "\n";
+      std::cout << dump(row_json(row, *model, *solution, seconds)) << "\n";
     } else {
       std::printf("%-16s %-26s %10d %17s %20s %9.3f\n", row.scenario.name().c_str(),
                   (row.adversary + (row.rules.shared_random_coin ? " (shared coin)" : "")).c_str(),

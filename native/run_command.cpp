@@ -2,6 +2,8 @@
 // summary and optional trace. The method comes from the registry (core/casevac/session/
 // registry.h), which also says which flags apply to it. `--seed` is the unit's own seed: the seed
 // a units.jsonl record lists reproduces it.
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -35,10 +37,7 @@ struct RunFlags {
   bool json = false;
 };
 
-int fail(const Error& error) {
-  std::cerr << "casevac run: " << error.message << "\n";
-  return error.code == ErrorCode::kInvalidInput ? kExitBadInput : kExitInternal;
-}
+int fail(const Error& error) { return report_error("run", error); }
 
 // The registry's parameters and hooks that were given but do not apply to `entry`.
 Result<Ok> check_applicable(const RunFlags& flags, const MethodEntry& entry) {
@@ -92,21 +91,55 @@ Result<MethodParams> params_of(const RunFlags& flags, const MethodEntry& entry) 
   return params;
 }
 
-// The CLI's extras as unit hooks; a failed write is kept in `error` (the first one).
+// The CLI's extras as unit hooks: the trace streamed into its result file, the network and LP
+// models written as they come; a failed write is kept in `error` (the first one).
 struct Extras {
-  std::vector<std::string> trace;
+  std::optional<ResultFile> trace;
   std::optional<Error> error;
   UnitHooks hooks;
+
+  void keep(const Result<Ok>& written) {
+    if (!written && !error) error = written.error();
+  }
 };
 
-Result<Ok> install_extras(const RunFlags& flags, Extras& extras) {
+// A progress line on stderr while a learner trains: epochs, environment steps and the time left
+// at the pace so far, redrawn at most 5 times a second and erased at the end.
+class ProgressLine {
+ public:
+  void update(const UnitProgress& progress) {
+    const auto now = std::chrono::steady_clock::now();
+    if (progress.epochs_done < progress.epochs && now - shown_ < std::chrono::milliseconds(200)) return;
+    shown_ = now;
+    const double elapsed = std::chrono::duration<double>(now - started_).count();
+    const double left = elapsed / progress.epochs_done * (progress.epochs - progress.epochs_done);
+    const int seconds = static_cast<int>(left + 0.5);
+    std::fprintf(stderr, "\rcasevac run: epoch %d of %d, %lld steps, ETA %d:%02d:%02d   ",
+                 progress.epochs_done, progress.epochs, static_cast<long long>(progress.steps),
+                 seconds / 3600, seconds / 60 % 60, seconds % 60);
+    drawn_ = true;
+  }
+  ~ProgressLine() {
+    if (drawn_) std::fprintf(stderr, "\r\033[K");
+  }
+
+ private:
+  std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point shown_{};
+  bool drawn_ = false;
+};
+
+Result<Ok> install_extras(const RunFlags& flags, Extras& extras, ProgressLine* progress) {
   if (!flags.trace.empty()) {
-    extras.hooks.trace = [&extras](std::string line) { extras.trace.push_back(std::move(line)); };
+    CASEVAC_TRY(extras.trace, ResultFile::open(flags.trace));
+    extras.hooks.trace = [&extras](std::string line) {
+      line += '\n';
+      if (!extras.error) extras.keep(extras.trace->write(line));
+    };
   }
   if (!flags.save_model.empty()) {
     extras.hooks.network = [&extras, path = flags.save_model](std::string network) {
-      auto written = write_file_atomically(path, network);
-      if (!written && !extras.error) extras.error = written.error();
+      extras.keep(write_file_atomically(path, network));
     };
   }
   if (!flags.dump_lp.empty()) {
@@ -116,9 +149,11 @@ Result<Ok> install_extras(const RunFlags& flags, Extras& extras) {
     extras.hooks.model = [&extras, dir = flags.dump_lp](int t, int model, const MipModel& mip) {
       char name[64];
       std::snprintf(name, sizeof name, "step-%03d-model-%d.lp", t, model);
-      auto written = write_cplex_lp(mip, (std::filesystem::path(dir) / name).string());
-      if (!written && !extras.error) extras.error = written.error();
+      extras.keep(write_cplex_lp(mip, (std::filesystem::path(dir) / name).string()));
     };
+  }
+  if (progress != nullptr) {
+    extras.hooks.progress = [progress](const UnitProgress& p) { progress->update(p); };
   }
   return Ok{};
 }
@@ -156,15 +191,26 @@ int run_unit(const RunFlags& flags) {
   if (!base) return fail(base.error());
   auto scenario = with_adversary(*base, *movement);
   if (!scenario) return fail(invalid_input(flags.scenario + ": " + scenario.error().message));
-  ExactOptimum optimum(*scenario, default_rules(*scenario));
+  ExactOptimum optimum(*scenario, default_rules(*scenario), exact_options());
   auto method = make_method(entry, {*scenario, *params, *seed, optimum});
   if (!method) return fail(method.error());
+  const bool terminal = isatty(STDERR_FILENO) != 0;
+  exit_on_interrupt(terminal ? "\ncasevac run: interrupted; no result file was written\n"
+                             : "casevac run: interrupted; no result file was written\n");
   Extras extras;
-  if (auto installed = install_extras(flags, extras); !installed) return fail(installed.error());
+  std::optional<ProgressLine> progress;
+  if (terminal && entry.learns) progress.emplace();
+  if (auto installed = install_extras(flags, extras, progress ? &*progress : nullptr); !installed) {
+    return fail(installed.error());
+  }
   const auto started = std::chrono::steady_clock::now();
   auto unit = (*method)->run_unit(*seed, extras.hooks);
+  progress.reset();
   if (!unit) return fail(unit.error());
   if (extras.error) return fail(*extras.error);
+  if (extras.trace) {
+    if (auto written = extras.trace->commit(); !written) return fail(written.error());
+  }
   json summary = {{"scenario", scenario->name()},
                   {"scenario_file", flags.scenario},
                   {"method", entry.name},
@@ -173,11 +219,6 @@ int run_unit(const RunFlags& flags) {
                   {"seed", std::to_string(*seed)}};
   summary.update(json::parse(unit->report));
   summary["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  if (!flags.trace.empty()) {
-    std::string content;
-    for (const std::string& line : extras.trace) content += line + "\n";
-    if (auto written = write_file_atomically(flags.trace, content); !written) return fail(written.error());
-  }
   print(summary, flags.json);
   return kExitOk;
 }

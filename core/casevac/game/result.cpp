@@ -4,11 +4,10 @@
 
 namespace casevac {
 
-std::string in_quotes(std::string_view text) {
-  constexpr std::size_t kLongest = 80;
-  std::string out = "'";
-  for (std::size_t i = 0; i < text.size() && i < kLongest; ++i) {
-    const unsigned char c = static_cast<unsigned char>(text[i]);
+std::string one_line(std::string_view text) {
+  std::string out;
+  for (const char character : text) {
+    const unsigned char c = static_cast<unsigned char>(character);
     if (c == '\n') {
       out += "\\n";
     } else if (c == '\t') {
@@ -18,11 +17,15 @@ std::string in_quotes(std::string_view text) {
       std::snprintf(escaped, sizeof escaped, "\\x%02x", c);
       out += escaped;
     } else {
-      out += static_cast<char>(c);
+      out += character;
     }
   }
-  if (text.size() > kLongest) out += "...";
-  return out + "'";
+  return out;
+}
+
+std::string in_quotes(std::string_view text) {
+  constexpr std::size_t kLongest = 80;
+  return "'" + one_line(text.substr(0, kLongest)) + (text.size() > kLongest ? "..." : "") + "'";
 }
 
 }  // namespace casevac

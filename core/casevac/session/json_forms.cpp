@@ -52,8 +52,8 @@ json to_json(const PolicyEvaluation& e) {
           {"always_terminates", e.always_terminates}};
 }
 
-std::string dump(const json& value) {
-  return value.dump(-1, ' ', false, json::error_handler_t::replace);
+std::string dump(const json& value, int indent) {
+  return value.dump(indent, ' ', false, json::error_handler_t::replace);
 }
 
 }  // namespace casevac

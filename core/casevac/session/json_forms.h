@@ -27,7 +27,8 @@ std::string_view early_exit_name(EarlyExit rule);
 nlohmann::json to_json(const Rules& rules);
 nlohmann::json to_json(const PolicyEvaluation& evaluation);
 
-/// Compact JSON text; invalid UTF-8 in a string is replaced, never an abort.
-std::string dump(const nlohmann::json& value);
+/// JSON text (compact, or indented by `indent` spaces); invalid UTF-8 in a string is replaced,
+/// never an abort.
+std::string dump(const nlohmann::json& value, int indent = -1);
 
 }  // namespace casevac
