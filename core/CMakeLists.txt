@@ -41,6 +41,7 @@ add_library(casevac_session STATIC
   casevac/session/registry.cpp
   casevac/session/session.cpp
   casevac/session/session_method.cpp
+  casevac/session/share.cpp
   casevac/session/tabular_method.cpp
   casevac/session/unit.cpp
 )

@@ -8,6 +8,7 @@
 #include "casevac/plan/optimal_method.h"
 #include "casevac/plan/online.h"
 #include "casevac/session/session.h"
+#include "casevac/session/share.h"
 #include "support.h"
 
 using namespace casevac;
@@ -479,4 +480,70 @@ TEST_CASE("a saved DQN network loads into another session and plays the same gam
   load(tabular, "paper-5x5", "tabular");
   CHECK(tabular.load_network(*json).error().message == "network: only the DQN has a network");
   CHECK(tabular.network_json().error().message == "network: only the DQN has a network");
+}
+
+TEST_CASE("share links: the core reads the page's hash and checks every field") {
+  const std::vector<std::string> names{"paper-5x5", "paper-9x9", "ace"};
+  const auto run = parse_share_hash(
+      "#scenario=paper-5x5&method=tabular&profile=paper&adversary=random&epochs=300&k=8&phi=1e5"
+      "&seed=18446744073709551615&trained=1&t=12",
+      names);
+  REQUIRE(run.ok());
+  REQUIRE(run->has_value());
+  const SharedRun& r = **run;
+  CHECK(r.scenario == "paper-5x5");
+  CHECK(r.method == "tabular");
+  CHECK(r.profile == "paper");
+  CHECK(r.adversary == "random");
+  CHECK(r.epochs == 300);
+  CHECK(r.observations == 8);
+  CHECK(r.phi == 100000.0);
+  CHECK(r.seed == "18446744073709551615");
+  CHECK(r.trained);
+  CHECK(r.t == 12);
+  CHECK(parse_share_hash("", names).ok());
+  CHECK_FALSE(parse_share_hash("#", names)->has_value());
+  // Defaults as the page writes them; a manual game's moves; a custom scenario in base64url
+  // (this one: {"name":"c","size":2,"start":[0,0],"exits":[[1,1]],"rewards":[],"adversaries":[]}).
+  const auto manual = parse_share_hash("scenario=ace&method=manual&moves=DDRRUL", names);
+  REQUIRE((manual.ok() && manual->has_value()));
+  CHECK((*manual)->moves == std::vector<int>{2, 2, 1, 1, 0, 3});
+  CHECK((*manual)->profile == "reference");
+  CHECK((*manual)->epochs == 1000);
+  const auto custom = parse_share_hash(
+      "scenario=custom&method=optimum&custom=eyJuYW1lIjoiYyIsInNpemUiOjIsInN0YXJ0IjpbMCwwXSwiZXhpdHMiOltbMSwxXV0"
+      "sInJld2FyZHMiOltdLCJhZHZlcnNhcmllcyI6W119",
+      names);
+  REQUIRE(custom.ok());
+  CHECK((*custom)->custom_json ==
+        R"({"name":"c","size":2,"start":[0,0],"exits":[[1,1]],"rewards":[],"adversaries":[]})");
+  const std::pair<const char*, const char*> refused[] = {
+      {"scenario=mars&method=tabular", "scenario: unknown scenario 'mars' (available: paper-5x5, paper-9x9, ace, custom)"},
+      {"scenario=paper-5x5&method=sarsa", "method: unknown method 'sarsa' (available: tabular, dqn, online, optimum, manual)"},
+      {"scenario=paper-5x5&method=tabular&seed=abc", "seed: must be an integer 0..18446744073709551615 (got 'abc')"},
+      {"scenario=paper-5x5&method=tabular&epochs=1e300", "epochs: must be an integer 1..10000000 (got '1e300')"},
+      {"scenario=paper-5x5&method=tabular&epochs=0", "epochs: must be an integer 1..10000000 (got '0')"},
+      {"scenario=paper-5x5&method=online&k=-1", "k: must be an integer 0..1000000 (got '-1')"},
+      {"scenario=paper-5x5&method=online&phi=inf", "phi: must be a number (got 'inf')"},
+      {"scenario=paper-5x5&method=online&phi=-1", "phi: must be a finite number >= 0"},
+      {"scenario=paper-5x5&method=optimum&profile=best", "profile: unknown profile 'best'"},
+      {"scenario=paper-5x5&method=tabular&profile=improved", "profile: tabular has no profile 'improved' (it has reference, paper)"},
+      {"scenario=paper-5x5&method=tabular&adversary=sideways", "adversary: unknown movement 'sideways'"},
+      {"scenario=paper-5x5&method=tabular&seed=1&seed=2", "link: field 'seed' given twice"},
+      {"scenario=paper-5x5&method=tabular&colour=red", "link: unknown field 'colour'"},
+      {"scenario=paper-5x5&method=manual&moves=UXD", "moves: letters U, R, D and L only (got 'X')"},
+      {"scenario=paper-5x5&method=manual&moves=UD&t=3", "t: a link holds the game's length or its moves, not both"},
+      {"scenario=paper-5x5&method=tabular&trained=yes", "trained: must be 0 or 1 (got 'yes')"},
+      {"scenario=paper-5x5&method=tabular&seed=%zz", "link: a '%' that is not followed by two hex digits"},
+      {"scenario=custom&method=optimum", "custom: missing (the link's scenario is custom)"},
+      {"scenario=custom&method=optimum&custom=e30", "custom scenario: name: missing field"},
+      {"scenario=custom&method=optimum&custom=!!", "custom: not base64url text (got '!')"},
+      {"method=optimum", "scenario: missing from the link"},
+  };
+  for (const auto& [hash, message] : refused) {
+    CAPTURE(hash);
+    const auto result = parse_share_hash(hash, names);
+    REQUIRE_FALSE(result.ok());
+    CHECK(result.error().message.find(message) == 0);
+  }
 }

@@ -14,8 +14,6 @@ Result<std::unique_ptr<SessionMethod>> make_manual_method(const MethodContext& c
 
 namespace {
 
-constexpr int kMaxEpochs = 10'000'000;
-constexpr int kMaxObservations = 1'000'000;
 
 // Each method's profiles, the default first.
 constexpr std::array kTabularProfiles{Profile::kReference, Profile::kPaper};

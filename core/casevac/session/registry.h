@@ -19,6 +19,10 @@
 
 namespace casevac {
 
+/// The largest --epochs and --observations (k) a method accepts.
+inline constexpr int kMaxEpochs = 10'000'000;
+inline constexpr int kMaxObservations = 1'000'000;
+
 /// A parameter a method may read (MethodParams' fields; `casevac run --<name>`).
 enum class Param : uint8_t {
   kEpochs = 1,
