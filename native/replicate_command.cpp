@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "casevac/game/rng.h"
+#include "casevac/session/registry.h"
 #include "cli_support.h"
 #include "commands.h"
 #include "replicate/manifest.h"
@@ -84,10 +85,10 @@ Result<std::vector<int>> parse_observations(const std::string& text) {
   std::stringstream stream(text);
   std::string item;
   while (std::getline(stream, item, ',')) {
-    if (item.empty() || item.size() > 6 || item.find_first_not_of("0123456789") != std::string::npos ||
-        std::stoi(item) < 1) {
-      return invalid_input("--observations: expected a comma list of positive integers (got '" +
-                           item + "')");
+    if (item.empty() || item.size() > 7 || item.find_first_not_of("0123456789") != std::string::npos ||
+        std::stoi(item) < 1 || std::stoi(item) > kMaxObservations) {
+      return invalid_input("--observations: expected a comma list of integers 1.." +
+                           std::to_string(kMaxObservations) + " (got " + in_quotes(item) + ")");
     }
     values.push_back(std::stoi(item));
   }
@@ -99,10 +100,7 @@ void on_interrupt(int /*signal*/) {
   std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
 }
 
-int fail(const Error& error) {
-  std::cerr << "casevac replicate: " << error.message << "\n";
-  return error.code == ErrorCode::kInvalidInput ? kExitBadInput : kExitInternal;
-}
+int fail(const Error& error) { return report_error("replicate", error); }
 
 int run_replicate(const ReplicateOptions& options) {
   auto tables = parse_tables(options.tables);
@@ -179,9 +177,9 @@ void add_replicate_command(CLI::App& app, std::function<int()>& run) {
   command->add_option("--out", options->out,
                       "Directory for units.jsonl and manifest.json (rerunning resumes)");
   command->add_option("--trials", options->trials, "Trials per column of Tables 1 and 5")
-      ->check(CLI::Range(1, 100000));
+      ->check(CLI::Range(1, kMaxUnitsPerColumn));
   command->add_option("--reps", options->reps, "Replications per column of Tables 2-4 and 6-8")
-      ->check(CLI::Range(1, 100000));
+      ->check(CLI::Range(1, kMaxUnitsPerColumn));
   command->add_option("--seed", options->seed, "Root seed; every unit derives its own")
       ->capture_default_str();
   command->add_option("--jobs", options->jobs, "Units run on this many threads (same results)")

@@ -4,6 +4,7 @@
 #include <map>
 #include <memory>
 
+#include "casevac/session/json_forms.h"
 #include "cli_support.h"
 #include "commands.h"
 #include "replicate/manifest.h"
@@ -16,10 +17,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-int fail(const char* command, const Error& error) {
-  std::cerr << "casevac " << command << ": " << error.message << "\n";
-  return error.code == ErrorCode::kInvalidInput ? kExitBadInput : kExitInternal;
-}
+int fail(const char* command, const Error& error) { return report_error(command, error); }
 
 // Summarises `records` of `plan`, writes DIR/report.{md,html} and prints the tables.
 int report_to(const char* command, const std::string& dir, const ReplicationPlan& plan,
@@ -43,18 +41,31 @@ struct MergeOptions {
   std::string out;
   std::vector<std::string> shards;
   bool strict = false;
+  bool partial = false;
 };
 
-// Checks that every shard belongs to the same run and no shard comes twice.
-Result<Ok> check_shards(const std::vector<LoadedRun>& runs, const std::vector<std::string>& dirs) {
+// A missing shard or unit: an error, or with --partial a warning on stderr.
+Result<Ok> incomplete(const std::string& problem, bool partial) {
+  if (!partial) {
+    return invalid_input(problem + ": rerun its replicate command with the same --out (it "
+                                   "resumes), or merge with --partial");
+  }
+  std::cerr << one_line("casevac merge: " + problem + "; the merged report is partial") << "\n";
+  return Ok{};
+}
+
+// Checks that every shard belongs to the same run, no shard comes twice, and (unless partial)
+// every shard is there with all its units.
+Result<Ok> check_shards(const std::vector<LoadedRun>& runs, const std::vector<std::string>& dirs,
+                        bool partial) {
   std::map<int, std::string> seen;
   int count = 0;
   for (std::size_t i = 0; i < runs.size(); ++i) {
     for (const std::string& field : identity_fields(runs[0].manifest)) {
       if (runs[i].manifest.value(field, json()) != runs[0].manifest.value(field, json())) {
         return invalid_input(dirs[i] + " and " + dirs[0] + " are different runs: their " + field +
-                             " differ (" + runs[i].manifest.value(field, json()).dump() + " vs " +
-                             runs[0].manifest.value(field, json()).dump() + ")");
+                             " differ (" + dump(runs[i].manifest.value(field, json())) + " vs " +
+                             dump(runs[0].manifest.value(field, json())) + ")");
       }
     }
     CASEVAC_TRY(const Shard shard, parse_shard(runs[i].manifest.value("shard", std::string("0/1"))));
@@ -68,11 +79,21 @@ Result<Ok> check_shards(const std::vector<LoadedRun>& runs, const std::vector<st
       return invalid_input(dirs[i] + " and " + seen[shard.index] + " are the same shard " +
                            std::to_string(shard.index) + "/" + std::to_string(count));
     }
+    std::size_t planned = 0;
+    for (const PlannedUnit& unit : runs[i].plan.units) {
+      planned += unit.global_index % static_cast<std::size_t>(count) == static_cast<std::size_t>(shard.index);
+    }
+    if (runs[i].records.size() < planned) {
+      CASEVAC_CHECK_OK(incomplete(dirs[i] + " (shard " + std::to_string(shard.index) + "/" +
+                                      std::to_string(count) + ") is incomplete: " +
+                                      std::to_string(runs[i].records.size()) + " of " +
+                                      std::to_string(planned) + " units",
+                                  partial));
+    }
   }
   for (int k = 0; k < count; ++k) {
     if (seen.count(k) == 0) {
-      std::cerr << "casevac merge: shard " << k << "/" << count
-                << " is missing; the merged report is partial\n";
+      CASEVAC_CHECK_OK(incomplete("shard " + std::to_string(k) + "/" + std::to_string(count) + " is missing", partial));
     }
   }
   return Ok{};
@@ -85,7 +106,7 @@ int run_merge(const MergeOptions& options) {
     if (!run) return fail("merge", run.error());
     runs.push_back(std::move(run).value());
   }
-  auto checked = check_shards(runs, options.shards);
+  auto checked = check_shards(runs, options.shards, options.partial);
   if (!checked) return fail("merge", checked.error());
   std::error_code ec;
   if (fs::exists(options.out) && !fs::is_empty(options.out, ec)) {
@@ -108,14 +129,14 @@ int run_merge(const MergeOptions& options) {
     const auto it = units.find(unit.name);
     if (it == units.end()) continue;
     merged.push_back(it->second);
-    lines += to_json(it->second).dump() + "\n";
+    lines += dump(to_json(it->second)) + "\n";
   }
   json manifest = runs[0].manifest;
   manifest["shard"] = "0/1";
   manifest["merged_from"] = options.shards;
   manifest["command_line"] = invocation();
   auto written = write_file_atomically(fs::path(options.out) / "units.jsonl", lines);
-  if (written) written = write_file_atomically(fs::path(options.out) / "manifest.json", manifest.dump(2) + "\n");
+  if (written) written = write_file_atomically(fs::path(options.out) / "manifest.json", dump(manifest, 2) + "\n");
   if (!written) return fail("merge", written.error());
   return report_to("merge", options.out, runs[0].plan, merged, manifest);
 }
@@ -137,6 +158,8 @@ void add_report_commands(CLI::App& app, std::function<int()>& run) {
   merge->add_option("--out", options->out, "New directory for the merged run")->required();
   merge->add_option("SHARD_DIR", options->shards, "Shard directories")->required()->check(CLI::ExistingDirectory);
   merge->add_flag("--strict", options->strict, "Stop at a corrupt units.jsonl line");
+  merge->add_flag("--partial", options->partial,
+                  "Merge even when a shard is missing or incomplete (a warning instead of an error)");
   merge->callback([options, &run] { run = [options] { return run_merge(*options); }; });
 }
 

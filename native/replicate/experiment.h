@@ -21,6 +21,9 @@
 
 namespace casevac::cli {
 
+/// The most trials or replications a column may have (--trials, --reps and manifest.json).
+inline constexpr int kMaxUnitsPerColumn = 100'000;
+
 /// What the user asked of `casevac replicate`.
 struct ReplicateSettings {
   Profile profile = Profile::kReference;
@@ -115,9 +118,18 @@ class Published {
   nlohmann::json root_;
 };
 
+/// A field a table's summary reads from every unit's outcome: a reader refuses a unit record
+/// whose outcome lacks it (the unit is corrupt and reruns).
+struct OutcomeField {
+  enum Kind : uint8_t { kBoolean, kNumber, kString };
+  const char* pointer;  ///< a JSON pointer into the outcome, e.g. "/greedy/successful"
+  Kind kind;
+};
+
 struct TableDefinition {
   int number = 0;
   std::string method;  ///< "tabular", "dqn", "online"
+  std::vector<OutcomeField> outcome_fields;  ///< what the summary reads from each outcome
   std::function<Result<std::vector<Column>>(const ReplicateSettings&)> columns;
   std::function<TableSummary(const ReplicateSettings&, const std::vector<Column>&,
                              const std::vector<std::vector<UnitRecord>>&, const Published&)>
@@ -133,8 +145,9 @@ using NumberedSummary = TableSummary (*)(int number, const ReplicateSettings&,
 
 /// One definition per number in `numbers`, each calling `columns` and `summarize` with it.
 std::vector<TableDefinition> numbered_tables(std::initializer_list<int> numbers,
-                                             const std::string& method, NumberedColumns columns,
-                                             NumberedSummary summarize);
+                                             const std::string& method,
+                                             const std::vector<OutcomeField>& outcome_fields,
+                                             NumberedColumns columns, NumberedSummary summarize);
 
 /// Every table casevac can replicate, in table order.
 const std::vector<TableDefinition>& table_definitions();

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include "build_info.h"
+#include "casevac/session/registry.h"
 #include "cli_support.h"
 
 namespace casevac::cli {
@@ -52,39 +53,77 @@ json make_manifest(const ReplicateRequest& request, int jobs) {
 }
 
 Result<ReplicateRequest> request_from_manifest(const json& m) {
-  auto bad = [](const std::string& field) {
-    return invalid_input("manifest.json: missing or malformed field '" + field + "'");
+  auto bad = [](const std::string& field, const std::string& expected) {
+    return invalid_input("manifest.json: field '" + field + "' is missing or malformed (expected " +
+                         expected + ")");
   };
   ReplicateRequest r;
-  if (!m.contains("tables") || !m["tables"].is_array()) return bad("tables");
-  for (const json& t : m["tables"]) {
-    if (!t.is_number_integer()) return bad("tables");
-    r.tables.push_back(t.get<int>());
+  if (!m.contains("tables") || !m["tables"].is_array() || m["tables"].empty()) {
+    return bad("tables", "a list of table numbers");
   }
-  if (!m.contains("profiles") || !m["profiles"].is_array()) return bad("profiles");
+  for (const json& t : m["tables"]) {
+    const auto table = small_integer(t);
+    if (!table || *table < 1 || *table > 8 ||
+        std::find(r.tables.begin(), r.tables.end(), *table) != r.tables.end()) {
+      return bad("tables", "distinct table numbers 1-8");
+    }
+    r.tables.push_back(*table);
+  }
+  if (!m.contains("profiles") || !m["profiles"].is_array() || m["profiles"].empty()) {
+    return bad("profiles", "a list of profile names");
+  }
   for (const json& p : m["profiles"]) {
     const auto profile = p.is_string() ? parse_profile(p.get<std::string>()) : std::nullopt;
-    if (!profile) return bad("profiles");
+    if (!profile || std::find(r.profiles.begin(), r.profiles.end(), *profile) != r.profiles.end()) {
+      return bad("profiles", "distinct profile names");
+    }
     r.profiles.push_back(*profile);
   }
-  if (!m.contains("seed") || !m["seed"].is_string()) return bad("seed");
-  r.settings.seed = std::stoull(m["seed"].get<std::string>());
-  if (!m.contains("settings") || !m["settings"].is_object()) return bad("settings");
+  const auto seed = m.contains("seed") && m["seed"].is_string()
+                        ? parse_seed(m["seed"].get<std::string>())
+                        : Result<uint64_t>(invalid_input(""));
+  if (!seed) return bad("seed", "a string of decimal digits, 0 .. 2^64-1");
+  r.settings.seed = *seed;
+  if (!m.contains("settings") || !m["settings"].is_object()) return bad("settings", "an object");
   const json& s = m["settings"];
-  if (s.value("trials", json()).is_number_integer()) r.settings.trials = s["trials"].get<int>();
-  if (s.value("replications", json()).is_number_integer()) {
-    r.settings.replications = s["replications"].get<int>();
+  const auto count = [&](const char* field, std::optional<int>& target) -> Result<Ok> {
+    if (!s.contains(field) || s[field].is_null()) return Ok{};
+    const auto value = small_integer(s[field]);
+    if (!value || *value < 1 || *value > kMaxUnitsPerColumn) {
+      return bad(std::string("settings.") + field, "null or 1.." + std::to_string(kMaxUnitsPerColumn));
+    }
+    target = *value;
+    return Ok{};
+  };
+  CASEVAC_CHECK_OK(count("trials", r.settings.trials));
+  CASEVAC_CHECK_OK(count("replications", r.settings.replications));
+  if (!s.contains("quick") || !s["quick"].is_boolean()) return bad("settings.quick", "true or false");
+  r.settings.quick = s["quick"].get<bool>();
+  if (!s.contains("observations") || !s["observations"].is_array()) {
+    return bad("settings.observations", "a list of observation counts");
   }
-  r.settings.quick = s.value("quick", false);
-  r.settings.observations = s.value("observations", std::vector<int>{});
-  r.settings.estimate = s.value("estimate", std::string("per-run"));
-  CASEVAC_TRY(r.shard, parse_shard(m.value("shard", std::string("0/1"))));
+  for (const json& k : s["observations"]) {
+    const auto observations = small_integer(k);
+    if (!observations || *observations < 1 || *observations > kMaxObservations) {
+      return bad("settings.observations", "counts 1.." + std::to_string(kMaxObservations));
+    }
+    r.settings.observations.push_back(*observations);
+  }
+  if (!s.contains("estimate") || !s["estimate"].is_string() ||
+      (s["estimate"] != "per-run" && s["estimate"] != "per-replication")) {
+    return bad("settings.estimate", "\"per-run\" or \"per-replication\"");
+  }
+  r.settings.estimate = s["estimate"].get<std::string>();
+  if (!m.contains("shard") || !m["shard"].is_string()) return bad("shard", "\"K/N\"");
+  auto shard = parse_shard(m["shard"].get<std::string>());
+  if (!shard) return bad("shard", "\"K/N\" with 0 <= K < N");
+  r.shard = *shard;
   return r;
 }
 
 Result<json> read_manifest(const std::string& dir) {
   const std::string path = (std::filesystem::path(dir) / "manifest.json").string();
-  CASEVAC_TRY(const std::string text, read_file(path));
+  CASEVAC_TRY(const std::string text, read_own_file(path, kInputLimit));
   const json manifest = json::parse(text, nullptr, false);
   if (manifest.is_discarded() || !manifest.is_object()) {
     return invalid_input(path + ": malformed JSON");

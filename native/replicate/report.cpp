@@ -283,9 +283,12 @@ Result<LoadedRun> load_run(const std::string& dir, bool strict) {
   CASEVAC_TRY(run.manifest, read_manifest(dir));
   CASEVAC_TRY(const ReplicateRequest request, request_from_manifest(run.manifest));
   CASEVAC_TRY(run.plan, make_plan(request.tables, request.profiles, request.settings));
-  const std::string units = (std::filesystem::path(dir) / "units.jsonl").string();
-  if (std::filesystem::exists(units)) {
-    CASEVAC_TRY(run.records, read_units(units, strict, run.skipped_lines));
+  const std::filesystem::path units = std::filesystem::path(dir) / "units.jsonl";
+  std::error_code ec;
+  if (std::filesystem::exists(std::filesystem::symlink_status(units, ec))) {
+    CASEVAC_TRY(UnitsText text, read_units(units.string(), run.plan, strict));
+    run.records = std::move(text.records);
+    run.skipped_lines = text.corrupt.size();
   }
   return run;
 }

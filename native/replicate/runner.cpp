@@ -1,15 +1,23 @@
 #include "runner.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <mutex>
+#include <system_error>
 #include <thread>
 
 #include "casevac/game/rng.h"
+#include "casevac/session/json_forms.h"
 #include "cli_support.h"
 #include "manifest.h"
 
@@ -19,21 +27,76 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+// A units.jsonl line's record, every field checked; the unit's own checks come after.
 Result<UnitRecord> record_from_json(const json& j) {
-  if (!j.is_object() || !j.contains("unit") || !j["unit"].is_string() || !j.contains("seed") ||
-      !j["seed"].is_string() || !j.contains("outcome") || !j.contains("seconds") ||
-      !j["seconds"].is_number()) {
-    return invalid_input("not a unit record (needs unit, seed, outcome, seconds)");
+  static constexpr std::string_view kFields[] = {"unit", "table", "column", "index",
+                                                 "seed", "outcome", "seconds"};
+  if (!j.is_object()) return invalid_input("not a JSON object");
+  for (const auto& item : j.items()) {
+    if (std::find(std::begin(kFields), std::end(kFields), item.key()) == std::end(kFields)) {
+      return invalid_input("unknown field " + in_quotes(item.key()));
+    }
+  }
+  for (std::string_view field : kFields) {
+    if (!j.contains(field)) return invalid_input("missing field '" + std::string(field) + "'");
+  }
+  const auto bad = [](const char* field, const char* expected) {
+    return invalid_input(std::string(field) + ": must be " + expected);
+  };
+  if (!j["unit"].is_string()) return bad("unit", "a string");
+  if (!j["table"].is_number_integer()) return bad("table", "an integer");
+  if (!j["column"].is_string()) return bad("column", "a string");
+  if (!j["index"].is_number_integer()) return bad("index", "an integer");
+  if (!j["seed"].is_string()) return bad("seed", "a string of decimal digits");
+  if (!j["outcome"].is_object()) return bad("outcome", "an object");
+  if (!j["seconds"].is_number() || !(j["seconds"].get<double>() >= 0)) {
+    return bad("seconds", "a number >= 0");
   }
   UnitRecord r;
   r.name = j["unit"].get<std::string>();
-  r.table = j.value("table", 0);
-  r.column = j.value("column", std::string());
-  r.index = j.value("index", 0);
-  r.seed = std::stoull(j["seed"].get<std::string>());
+  r.table = small_integer(j["table"]).value_or(-1);  // -1: no table of any plan
+  r.column = j["column"].get<std::string>();
+  r.index = small_integer(j["index"]).value_or(-1);
+  CASEVAC_TRY(r.seed, parse_seed(j["seed"].get<std::string>()));
   r.outcome = j["outcome"];
   r.seconds = j["seconds"].get<double>();
   return r;
+}
+
+Result<Ok> check_outcome(const json& outcome, const std::vector<OutcomeField>& fields) {
+  for (const OutcomeField& field : fields) {
+    const json::json_pointer pointer(field.pointer);
+    const json* value = outcome.contains(pointer) ? &outcome.at(pointer) : nullptr;
+    const bool fits = value != nullptr && (field.kind == OutcomeField::kBoolean  ? value->is_boolean()
+                                           : field.kind == OutcomeField::kNumber ? value->is_number()
+                                                                                 : value->is_string());
+    if (!fits) {
+      const char* kind = field.kind == OutcomeField::kBoolean  ? "a boolean"
+                         : field.kind == OutcomeField::kNumber ? "a number"
+                                                               : "a string";
+      return invalid_input("outcome" + std::string(field.pointer) + ": must be " + kind);
+    }
+  }
+  return Ok{};
+}
+
+// The record of one line, checked against the plan's unit of that name.
+Result<UnitRecord> unit_of_line(std::string_view line, const ReplicationPlan& plan,
+                                const std::map<std::string_view, const PlannedUnit*>& by_name) {
+  const json j = json::parse(line.begin(), line.end(), nullptr, false);
+  if (j.is_discarded()) return invalid_input("not valid JSON");
+  CASEVAC_TRY(UnitRecord record, record_from_json(j));
+  const auto it = by_name.find(record.name);
+  if (it == by_name.end()) return invalid_input("unit " + in_quotes(record.name) + " is not a unit of this run");
+  const PlannedUnit& unit = *it->second;
+  const PlannedTable& table = plan.tables[unit.table];
+  if (record.table != table.definition->number || record.column != table.columns[unit.column].key ||
+      record.index != unit.index || record.seed != unit.seed) {
+    return invalid_input("unit " + in_quotes(record.name) +
+                         ": its table, column, index or seed differ from the run's");
+  }
+  CASEVAC_CHECK_OK(check_outcome(record.outcome, table.definition->outcome_fields));
+  return record;
 }
 
 class Progress {
@@ -82,8 +145,35 @@ class Progress {
   std::mutex mutex_;
 };
 
+// True for the files a run directory holds: casevac's own, and the temporary files of a
+// write cut short (removed when the run resumes).
+bool is_own_file(const std::string& name, bool& leftover) {
+  for (const char* own : {"manifest.json", "units.jsonl", "report.md", "report.html"}) {
+    leftover = name.rfind(std::string(own) + ".tmp.", 0) == 0;
+    if (name == own || leftover) return true;
+  }
+  leftover = name.find(".svg.tmp.") != std::string::npos;
+  return leftover || (name.size() > 4 && name.compare(name.size() - 4, 4, ".svg") == 0);
+}
+
+// Every entry of `dir` is casevac's; leftover temporary files are removed.
+Result<Ok> check_own_files(const fs::path& dir, const std::string& shown) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    bool leftover = false;
+    const std::string name = entry.path().filename().string();
+    if (!is_own_file(name, leftover)) {
+      return invalid_input("--out " + shown + ": holds " + in_quotes(name) +
+                           ", which casevac did not write; use another directory");
+    }
+    if (leftover) fs::remove(entry.path(), ec);
+  }
+  if (ec) return invalid_input("--out " + shown + ": cannot list the directory");
+  return Ok{};
+}
+
 // Checks out_dir: empty/new, or a run of the same identity (then returns its units).
-Result<std::vector<UnitRecord>> prepare_out_dir(const RunnerOptions& options, std::size_t& skipped) {
+Result<UnitsText> prepare_out_dir(const ReplicationPlan& plan, const RunnerOptions& options) {
   const fs::path dir(options.out_dir);
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -91,12 +181,12 @@ Result<std::vector<UnitRecord>> prepare_out_dir(const RunnerOptions& options, st
     return invalid_input("--out " + options.out_dir + ": cannot create the directory");
   }
   const fs::path manifest_path = dir / "manifest.json";
-  if (!fs::exists(manifest_path)) {
-    if (!fs::is_empty(dir)) {
+  if (!fs::exists(fs::symlink_status(manifest_path, ec))) {
+    if (!fs::is_empty(dir, ec)) {
       return invalid_input("--out " + options.out_dir +
                            ": the directory is not empty and holds no casevac run (manifest.json)");
     }
-    return std::vector<UnitRecord>{};
+    return UnitsText{};
   }
   CASEVAC_TRY(const json previous, read_manifest(options.out_dir));
   std::vector<std::string> fields = identity_fields(options.manifest);
@@ -104,24 +194,48 @@ Result<std::vector<UnitRecord>> prepare_out_dir(const RunnerOptions& options, st
   for (const std::string& field : fields) {
     if (previous.value(field, json()) != options.manifest.value(field, json())) {
       return invalid_input("--out " + options.out_dir + ": holds a run with a different " + field +
-                           " (" + previous.value(field, json()).dump() + " there, " +
-                           options.manifest.value(field, json()).dump() +
+                           " (" + dump(previous.value(field, json())) + " there, " +
+                           dump(options.manifest.value(field, json())) +
                            " now); use another directory");
     }
   }
+  CASEVAC_CHECK_OK(check_own_files(dir, options.out_dir));
   const fs::path units_path = dir / "units.jsonl";
-  if (!fs::exists(units_path)) return std::vector<UnitRecord>{};
-  return read_units(units_path.string(), options.strict, skipped);
+  if (!fs::exists(fs::symlink_status(units_path, ec))) return UnitsText{};
+  return read_units(units_path.string(), plan, options.strict);
+}
+
+// Appends a unit's line and its newline in one write, so a kill leaves at most one torn line.
+Result<Ok> append_line(int fd, const std::string& line, const std::string& path) {
+  const std::string text = line + "\n";
+  const ssize_t written = ::write(fd, text.data(), text.size());
+  if (written != static_cast<ssize_t>(text.size())) {
+    return invalid_input(path + ": cannot append (" + std::strerror(errno) + ")");
+  }
+  return Ok{};
 }
 
 // Rewrites units.jsonl with exactly `records` (drops corrupt lines), atomically.
 Result<Ok> rewrite_units(const std::string& path, const std::vector<UnitRecord>& records) {
   std::string content;
-  for (const UnitRecord& r : records) content += to_json(r).dump() + "\n";
+  for (const UnitRecord& r : records) content += dump(to_json(r)) + "\n";
   return write_file_atomically(path, content);
 }
 
 }  // namespace
+
+std::optional<int> small_integer(const json& value) {
+  if (value.is_number_unsigned()) {
+    const uint64_t n = value.get<uint64_t>();
+    return n <= static_cast<uint64_t>(std::numeric_limits<int>::max()) ? std::optional<int>(static_cast<int>(n))
+                                                                       : std::nullopt;
+  }
+  if (!value.is_number_integer()) return std::nullopt;
+  const int64_t n = value.get<int64_t>();
+  return n >= std::numeric_limits<int>::min() && n <= std::numeric_limits<int>::max()
+             ? std::optional<int>(static_cast<int>(n))
+             : std::nullopt;
+}
 
 std::atomic<bool>& interrupt_flag() {
   static std::atomic<bool> flag{false};
@@ -134,40 +248,52 @@ json to_json(const UnitRecord& r) {
           {"outcome", r.outcome}, {"seconds", r.seconds}};
 }
 
-Result<std::vector<UnitRecord>> read_units(const std::string& path, bool strict,
-                                           std::size_t& skipped_lines) {
-  std::ifstream in(path);
-  if (!in) return invalid_input(path + ": cannot open");
-  std::vector<UnitRecord> records;
-  std::string line;
-  for (int number = 1; std::getline(in, line); ++number) {
+UnitsText parse_units(std::string_view text, const ReplicationPlan& plan) {
+  std::map<std::string_view, const PlannedUnit*> by_name;
+  for (const PlannedUnit& unit : plan.units) by_name.emplace(unit.name, &unit);
+  UnitsText units;
+  units.unterminated = !text.empty() && text.back() != '\n';
+  for (int number = 1; !text.empty(); ++number) {
+    const std::size_t end = text.find('\n');
+    const std::string_view line = text.substr(0, end);
+    text = end == std::string_view::npos ? std::string_view() : text.substr(end + 1);
     if (line.empty()) continue;
-    const json j = json::parse(line, nullptr, false);
-    auto record = j.is_discarded() ? Result<UnitRecord>(invalid_input("not valid JSON"))
-                                   : record_from_json(j);
-    if (!record) {
-      const std::string message =
-          path + " line " + std::to_string(number) + ": " + record.error().message;
-      if (strict) return invalid_input(message + " (--strict)");
-      std::cerr << "casevac: " << message << "; skipped (the unit reruns)\n";
-      ++skipped_lines;
-      continue;
+    auto record = unit_of_line(line, plan, by_name);
+    if (record) {
+      units.records.push_back(std::move(record).value());
+    } else {
+      units.corrupt.push_back("line " + std::to_string(number) + ": " + record.error().message);
     }
-    records.push_back(std::move(record).value());
   }
-  return records;
+  return units;
+}
+
+Result<UnitsText> read_units(const std::string& path, const ReplicationPlan& plan, bool strict) {
+  CASEVAC_TRY(const std::string text, read_own_file(path, kUnitsLimit));
+  UnitsText units = parse_units(text, plan);
+  for (const std::string& corrupt : units.corrupt) {
+    if (strict) return invalid_input(path + " " + corrupt + " (--strict)");
+    std::cerr << one_line("casevac: " + path + " " + corrupt) << "; skipped (the unit reruns)\n";
+  }
+  return units;
 }
 
 Result<Shard> parse_shard(const std::string& text) {
-  const auto slash = text.find('/');
-  int k = -1;
-  int n = 0;
-  if (slash != std::string::npos &&
-      std::sscanf(text.c_str(), "%d/%d", &k, &n) == 2 &&
-      text.find_first_not_of("0123456789/") == std::string::npos && n >= 1 && k >= 0 && k < n) {
-    return Shard{k, n};
+  const auto number = [](std::string_view digits, int& value) {
+    const auto [end, error] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+    return !digits.empty() && error == std::errc() && end == digits.data() + digits.size() &&
+           digits.find_first_not_of("0123456789") == std::string_view::npos;
+  };
+  const std::string_view view = text;
+  const std::size_t slash = view.find('/');
+  Shard shard;
+  if (slash != std::string_view::npos && number(view.substr(0, slash), shard.index) &&
+      number(view.substr(slash + 1), shard.count) && shard.count >= 1 && shard.count <= kMaxShards &&
+      shard.index < shard.count) {
+    return shard;
   }
-  return invalid_input("--shard: expected K/N with 0 <= K < N (got '" + text + "')");
+  return invalid_input("--shard: expected K/N with 0 <= K < N <= " + std::to_string(kMaxShards) +
+                       " (got " + in_quotes(text) + ")");
 }
 
 Result<ReplicationPlan> make_plan(const std::vector<int>& tables, const std::vector<Profile>& profiles,
@@ -213,16 +339,19 @@ Result<RunOutcome> run_plan(const ReplicationPlan& plan, const RunnerOptions& op
   std::map<std::string, UnitRecord> finished;
   std::string units_path;
   if (!options.out_dir.empty()) {
-    CASEVAC_TRY(const auto previous, prepare_out_dir(options, outcome.skipped_lines));
-    for (const UnitRecord& r : previous) finished.emplace(r.name, r);  // first record wins
+    CASEVAC_TRY(const UnitsText previous, prepare_out_dir(plan, options));
+    outcome.skipped_lines = previous.corrupt.size();
+    for (const UnitRecord& r : previous.records) finished.emplace(r.name, r);  // first record wins
     units_path = (fs::path(options.out_dir) / "units.jsonl").string();
-    std::vector<UnitRecord> kept;
-    for (const auto& [name, r] : finished) kept.push_back(r);
-    if (outcome.skipped_lines > 0 || kept.size() != previous.size()) {
+    // Corrupt lines, repeated units and an unterminated last line are repaired first, so that
+    // appending starts on a line of its own.
+    if (!previous.corrupt.empty() || previous.unterminated || finished.size() != previous.records.size()) {
+      std::vector<UnitRecord> kept;
+      for (const auto& [name, r] : finished) kept.push_back(r);
       CASEVAC_CHECK_OK(rewrite_units(units_path, kept));
     }
     CASEVAC_CHECK_OK(write_file_atomically(fs::path(options.out_dir) / "manifest.json",
-                                           options.manifest.dump(2) + "\n"));
+                                           dump(options.manifest, 2) + "\n"));
   }
   std::vector<const PlannedUnit*> todo;
   std::size_t in_shard = 0;
@@ -235,15 +364,19 @@ Result<RunOutcome> run_plan(const ReplicationPlan& plan, const RunnerOptions& op
     if (finished.count(unit.name) == 0) todo.push_back(&unit);
   }
   outcome.resumed = in_shard - todo.size();
-  std::ofstream units_file;
+  int units_fd = -1;
   if (!units_path.empty()) {
-    units_file.open(units_path, std::ios::app);
-    if (!units_file) return invalid_input(units_path + ": cannot append");
+    units_fd = ::open(units_path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0666);
+    if (units_fd < 0) return invalid_input(units_path + ": cannot append");
   }
   Progress progress(plan, todo.size(), options.progress);
   std::mutex mutex;
   std::atomic<std::size_t> next{0};
   std::optional<Error> failure;
+  const auto fail = [&](Error error) {  // with the mutex held
+    if (!failure) failure = std::move(error);
+    interrupt_flag().store(true);
+  };
   auto worker = [&] {
     while (!interrupt_flag().load()) {
       const std::size_t i = next.fetch_add(1);
@@ -252,28 +385,45 @@ Result<RunOutcome> run_plan(const ReplicationPlan& plan, const RunnerOptions& op
       const PlannedTable& table = plan.tables[unit.table];
       const Column& column = table.columns[unit.column];
       const auto started = std::chrono::steady_clock::now();
-      auto result = column.run(unit.index, unit.seed);
+      Result<json> result = Error{ErrorCode::kInternal, ""};
+      try {
+        result = column.run(unit.index, unit.seed);
+      } catch (const std::exception& e) {  // a thread must not end the process
+        result = Error{ErrorCode::kInternal, std::string("internal error: ") + e.what()};
+      }
       const double seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
       std::lock_guard lock(mutex);
       if (!result) {
-        if (!failure) failure = Error{result.error().code, unit.name + ": " + result.error().message};
-        interrupt_flag().store(true);
+        fail(Error{result.error().code, unit.name + ": " + result.error().message});
         return;
       }
       UnitRecord record{unit.name, table.definition->number, column.key, unit.index,
                         unit.seed, std::move(result).value(), seconds};
-      if (units_file.is_open()) {
-        units_file << to_json(record).dump() << "\n";
-        units_file.flush();
+      if (units_fd >= 0) {
+        if (auto appended = append_line(units_fd, dump(to_json(record)), units_path); !appended) {
+          fail(appended.error());
+          return;
+        }
       }
       finished.emplace(record.name, std::move(record));
       progress.finished(unit, seconds);
     }
   };
   std::vector<std::thread> threads;
-  for (int j = 0; j < std::max(1, options.jobs); ++j) threads.emplace_back(worker);
+  for (int j = 0; j < std::max(1, options.jobs); ++j) {
+    try {
+      threads.emplace_back(worker);
+    } catch (const std::system_error& e) {
+      std::lock_guard lock(mutex);
+      fail(Error{ErrorCode::kInternal, "cannot start thread " + std::to_string(j + 1) + " of --jobs " +
+                                           std::to_string(options.jobs) + " (" + e.what() +
+                                           "); finished units are kept: rerun with fewer --jobs"});
+      break;
+    }
+  }
   for (std::thread& t : threads) t.join();
+  if (units_fd >= 0) ::close(units_fd);
   if (failure) return *failure;
   for (const PlannedUnit& unit : plan.units) {
     const auto it = finished.find(unit.name);

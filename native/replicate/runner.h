@@ -42,7 +42,10 @@ struct Shard {
   int count = 1;  ///< N
 };
 
-/// Parses "K/N" with 0 <= K < N.
+/// The largest shard count N of --shard K/N.
+inline constexpr int kMaxShards = 1'000'000;
+
+/// Parses "K/N" exactly: decimal digits only, 1 <= N <= kMaxShards and 0 <= K < N.
 Result<Shard> parse_shard(const std::string& text);
 
 enum class ProgressStyle { kNone, kLines, kBar };
@@ -64,6 +67,16 @@ struct RunOutcome {
   std::size_t remaining = 0;        ///< units of this shard not finished
 };
 
+/// What a units.jsonl text holds for a plan.
+struct UnitsText {
+  std::vector<UnitRecord> records;   ///< the valid records, in file order
+  std::vector<std::string> corrupt;  ///< "line N: why", for every other non-empty line
+  bool unterminated = false;         ///< the last line lacks its newline (a cut-short write)
+};
+
+/// The largest units.jsonl casevac reads: 1 GiB.
+inline constexpr std::size_t kUnitsLimit = std::size_t{1} << 30;
+
 /// Set by SIGINT; running units finish, no new one starts.
 std::atomic<bool>& interrupt_flag();
 
@@ -74,10 +87,19 @@ Result<RunOutcome> run_plan(const ReplicationPlan& plan, const RunnerOptions& op
 std::vector<std::vector<std::vector<UnitRecord>>> records_by_column(
     const ReplicationPlan& plan, const std::vector<UnitRecord>& records);
 
-/// Reads a units.jsonl file; corrupt lines are counted (or, with strict, an error naming them).
-Result<std::vector<UnitRecord>> read_units(const std::string& path, bool strict,
-                                           std::size_t& skipped_lines);
+/// The unit records of a units.jsonl text. A line is corrupt unless it is a JSON object with
+/// exactly a record's fields and types, names a unit of `plan` with the table, column, index and
+/// seed the plan gives it, and has an outcome with every field its table summarises.
+UnitsText parse_units(std::string_view text, const ReplicationPlan& plan);
+
+/// Reads a units.jsonl file (casevac's own: a regular file, at most kUnitsLimit bytes) against
+/// `plan`. Each corrupt line is reported on stderr by number, its unit to be rerun; with
+/// `strict` the first is an error instead.
+Result<UnitsText> read_units(const std::string& path, const ReplicationPlan& plan, bool strict);
 
 nlohmann::json to_json(const UnitRecord& record);
+
+/// A JSON integer that fits an int, else nullopt (a float, a string, a number out of range).
+std::optional<int> small_integer(const nlohmann::json& value);
 
 }  // namespace casevac::cli

@@ -138,7 +138,13 @@ TableSummary dqn_summary(int number, const ReplicateSettings& settings,
 }  // namespace
 
 std::vector<TableDefinition> dqn_tables() {
-  return numbered_tables({2, 6}, "dqn", dqn_columns, dqn_summary);
+  const std::vector<OutcomeField> fields{{"/outcome", OutcomeField::kString},
+                                         {"/greedy_game/outcome", OutcomeField::kString},
+                                         {"/best_total_reward", OutcomeField::kNumber},
+                                         {"/epochs", OutcomeField::kNumber},
+                                         {"/captures", OutcomeField::kNumber},
+                                         {"/training_steps", OutcomeField::kNumber}};
+  return numbered_tables({2, 6}, "dqn", fields, dqn_columns, dqn_summary);
 }
 
 }  // namespace casevac::cli

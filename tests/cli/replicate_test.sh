@@ -9,7 +9,7 @@ source "$(dirname "$0")/lib.sh"
 
 expect 2 "unknown table '9'" -- replicate --tables 9
 expect 2 "unknown table 'x'" -- replicate --tables 1,x
-expect 2 "--shard: expected K/N with 0 <= K < N \(got '5/4'\)" -- replicate --tables 1 --shard 5/4
+expect 2 "--shard: expected K/N with 0 <= K < N <= 1000000 \(got '5/4'\)" -- replicate --tables 1 --shard 5/4
 expect 2 "^casevac replicate: --profile: unknown profile 'best' \(expected reference, paper, improved, a comma list of them, both or all\)$" -- replicate --tables 1 --profile best
 expect 2 "^casevac replicate: --seed: must be an integer 0..18446744073709551615 \(got '-1'\)$" -- replicate --tables 3 --quick --seed -1
 expect 2 "--observations: expected a comma list" -- replicate --tables 1 --observations 10,a
@@ -79,7 +79,12 @@ parallel --will-cite -j 2 "$casevac" replicate --tables 1 --trials 3 --seed 7 \
 expect 2 "are the same shard 1/4" -- merge --out "$work/m2" "$work/p1" "$work/p1"
 "$casevac" replicate --tables 1 --trials 3 --seed 8 --shard 1/4 --out "$work/seed8" --quiet >/dev/null
 expect 2 "are different runs: their seed differ" -- merge --out "$work/m3" "$work/p0" "$work/seed8"
-expect 2 "must be a new or empty directory" -- merge --out "$work/one" "$work/p0"
+expect 2 "must be a new or empty directory" -- merge --out "$work/one" --partial "$work/p0"
+# A missing shard, or one cut short, is refused unless --partial (then a warning).
+expect 2 "shard 1/4 is missing: rerun its replicate command" -- merge --out "$work/m4" "$work/p0" "$work/p2" "$work/p3"
+mkdir "$work/p1short" && cp "$work/p1/manifest.json" "$work/p1short/" && head -n 1 "$work/p1/units.jsonl" >"$work/p1short/units.jsonl"
+expect 2 "p1short \(shard 1/4\) is incomplete: 1 of [0-9]+ units" -- merge --out "$work/m5" "$work"/p0 "$work"/p1short "$work"/p2 "$work"/p3
+expect 0 "is incomplete: 1 of [0-9]+ units; the merged report is partial" -- merge --out "$work/m6" --partial "$work"/p0 "$work"/p1short "$work"/p2 "$work"/p3
 
 # Table 5 (9x9) once, small, in the release build only (training is slow under the sanitizers).
 if [ "${CASEVAC_LIGHT_TESTS:-0}" != 1 ]; then
