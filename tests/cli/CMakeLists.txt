@@ -3,8 +3,11 @@ add_test(NAME cli_tests
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh" "$<TARGET_FILE:casevac>" "${CMAKE_SOURCE_DIR}/assets")
 add_test(NAME replicate_tests
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/replicate_test.sh" "$<TARGET_FILE:casevac>")
+# Fault injection: corrupt run directories, hostile input files and flags, kills.
+add_test(NAME fault_tests
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/fault_test.sh" "$<TARGET_FILE:casevac>" "${CMAKE_SOURCE_DIR}/assets")
 if(CASEVAC_SANITIZE)
-  set_tests_properties(replicate_tests PROPERTIES ENVIRONMENT "CASEVAC_LIGHT_TESTS=1")
+  set_tests_properties(replicate_tests fault_tests PROPERTIES ENVIRONMENT "CASEVAC_LIGHT_TESTS=1")
 endif()
 # Results against stored copies (golden/results/): the release build only, whose floating point
 # the copies come from (the sanitizer build runs the same code slower).
