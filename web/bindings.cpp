@@ -11,6 +11,7 @@
 #include <emscripten/val.h>
 
 #include "casevac/session/session.h"
+#include "casevac/session/share.h"
 
 namespace {
 
@@ -199,6 +200,13 @@ EMSCRIPTEN_BINDINGS(casevac) {
       .field("optimum", &number_or_nan<UnitOutcome, &UnitOutcome::optimum>, &read_only<UnitOutcome, double>)
       .field("steps", +[](const UnitOutcome& u) { return static_cast<double>(u.steps); },
              &read_only<UnitOutcome, double>);
+  value_object<SharedRun>("SharedRun")
+      .field("scenario", &SharedRun::scenario).field("customJson", &SharedRun::custom_json)
+      .field("method", &SharedRun::method).field("profile", &SharedRun::profile)
+      .field("adversary", &SharedRun::adversary).field("epochs", &SharedRun::epochs)
+      .field("observations", &SharedRun::observations).field("phi", &SharedRun::phi)
+      .field("seed", &SharedRun::seed).field("trained", &SharedRun::trained)
+      .field("t", &SharedRun::t).field("moves", &SharedRun::moves);
   value_object<UnitSummary>("UnitSummary")
       .field("replications", &UnitSummary::units).field("successes", &UnitSummary::successes)
       .field("mean_reward", &number_or_nan<UnitSummary, &UnitSummary::mean_reward>, &read_only<UnitSummary, double>)
@@ -208,6 +216,9 @@ EMSCRIPTEN_BINDINGS(casevac) {
       .constructor<>()
       .class_function("methods", +[] { return reply(Result<std::vector<MethodInfo>>(methods())); })
       .class_function("validate", +[](std::string json) { return reply(validate(json)); })
+      .class_function("parseShareHash", +[](std::string hash, std::vector<std::string> scenarios) {
+        return reply(parse_share_hash(hash, scenarios));
+      })
       .function("load", +[](Session& s, std::string json) { return reply(s.load(json)); })
       .function("scenarioJson", +[](const Session& s) { return reply(scenario_json(s)); })
       .function("setAdversary", +[](Session& s, std::string keyword) { return reply(set_adversary(s, keyword)); })

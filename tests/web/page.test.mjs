@@ -253,6 +253,49 @@ test('a shared URL restores the same run', async () => {
   }
 });
 
+test('a malformed or hostile link shows why inline and opens the default setting', async () => {
+  const bad = { name: 'bad', size: 5, start: [0, 0], exits: [[4, 4]], rewards: [{ cell: [4, 4], value: 200 }], adversaries: [] };
+  const custom = Buffer.from(JSON.stringify(bad)).toString('base64url');
+  const rest = 'profile=reference&adversary=scenario&k=8&phi=100000';
+  for (const [hash, message] of [
+    [`scenario=mars&method=tabular&${rest}&seed=1`, "scenario: unknown scenario 'mars' (available: paper-5x5, paper-9x9, ace, custom)"],
+    [`scenario=paper-5x5&method=sarsa&seed=1`, "method: unknown method 'sarsa' (available: tabular, dqn, online, optimum, manual)"],
+    [`scenario=paper-5x5&method=tabular&${rest}&seed=abc`, "seed: must be an integer 0..18446744073709551615 (got 'abc')"],
+    [`scenario=paper-5x5&method=tabular&${rest}&epochs=1e300&seed=1`, "epochs: must be an integer 1..10000000 (got '1e300')"],
+    [`scenario=paper-5x5&method=tabular&${rest}&epochs=99999999999&seed=1`, "epochs: must be an integer 1..10000000 (got '99999999999')"],
+    [`scenario=custom&method=optimum&seed=1&custom=${custom}`, 'custom scenario: rewards[0].cell: (4, 4) is an exit'],
+    [`scenario=ace&method=optimum&adversary=clockwise&seed=1`, 'clockwise needs a territory that is a simple loop'],
+  ]) {
+    const page = await openPage(browser.context, `${server.url}#${hash}`);
+    await idle(page);
+    const error = await page.textContent('#error');
+    assert.ok(error.includes(message) && error.includes('the default setting is shown instead'), `${hash}: ${error}`);
+    const shown = await snapshot(page);
+    assert.equal(shown.method, 'optimum');
+    assert.equal(await page.inputValue('#scenario'), 'paper-5x5');
+    assert.match(await page.textContent('#optimum'), /Exact optimum: expected return 294\.000/);
+    assert.deepEqual(page.errors, []);
+    await page.close();
+  }
+});
+
+test('a link to a custom scenario without adversaries plays every method', async () => {
+  const noAdversary = { name: 'noadv', size: 4, start: [0, 0], exits: [[3, 3]], rewards: [{ cell: [1, 2], value: 200 }], adversaries: [] };
+  const custom = Buffer.from(JSON.stringify(noAdversary)).toString('base64url');
+  for (const method of ['tabular', 'dqn', 'online', 'optimum']) {
+    const trained = method === 'tabular' || method === 'dqn' ? '&trained=1' : '';
+    const page = await openPage(browser.context, `${server.url}#scenario=custom&method=${method}&epochs=200&seed=3&custom=${custom}${trained}`);
+    await idle(page);
+    assert.equal(await page.textContent('#error'), '', method);
+    assert.equal((await snapshot(page)).method, method);
+    await fastest(page);
+    await playToEnd(page);
+    assert.notEqual((await snapshot(page)).status, 'ongoing', method);
+    assert.deepEqual(page.errors, [], method);
+    await page.close();
+  }
+});
+
 test('an invalid scenario upload shows the validator\'s message', async () => {
   const page = await openPage(browser.context, server.url);
   const bad = { name: 'bad', size: 5, start: [0, 0], exits: [[4, 4]], rewards: [{ cell: [4, 4], value: 200 }], adversaries: [] };

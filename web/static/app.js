@@ -4,7 +4,7 @@
 import { call, cancel } from './client.js';
 import { cellAt, drawBoard } from './board.js';
 import { TrainingCharts, drawTransitions } from './charts.js';
-import { commandLine, decodeHash, downloadText, encodeHash, publishedFigure } from './share.js';
+import { commandLine, downloadText, encodeHash, publishedFigure } from './share.js';
 import { Editor } from './editor.js';
 import { Compare } from './compare.js';
 
@@ -341,16 +341,35 @@ function updateShare() {
   $('command-line').textContent = line ? line + trainedNote : 'Manual play has no command line.';
 }
 
-/// Opens the run a hash describes: the setting, the training, then the shown game's moves.
-async function restore(decoded) {
-  writeSetting(decoded.setting);
-  if (!(await applySetting())) return;
-  if (decoded.run.trained && entryOf(app.setting.method)?.learns) await train();
-  if (decoded.run.moves.length) {
-    for (const action of decoded.run.moves) await stepOnce(action);
-  } else {
-    for (let i = 0; i < decoded.run.t && app.snapshot.status === 'ongoing'; ++i) await stepOnce();
+const defaultSetting = {
+  scenario: 'paper-5x5', method: 'optimum', profile: 'reference', adversary: 'scenario',
+  epochs: 1000, observations: 8, phi: 100000, seed: '1',
+};
+
+/// Opens the run of a share link (checked by the core): the setting, the training, then the shown
+/// game's moves. A link the core refuses, or whose setting does not apply, opens the default
+/// setting with the reason shown; returns that reason ('' when the link opened).
+async function openLink(hash) {
+  const scenarios = [...$('scenario').options].map((o) => o.value).filter((v) => v !== 'custom');
+  const decoded = await call('decodeHash', { hash, scenarios });
+  if (!decoded.error && decoded.run) {
+    const run = decoded.run;
+    writeSetting({ ...run, customJson: run.scenario === 'custom' ? run.customJson : null });
+    if (await applySetting()) {
+      if (run.trained && entryOf(app.setting.method)?.learns) await train();
+      if (run.moves.length) {
+        for (const action of run.moves) await stepOnce(action);
+      } else {
+        for (let i = 0; i < run.t && app.snapshot.status === 'ongoing'; ++i) await stepOnce();
+      }
+      return '';
+    }
   }
+  const reason = decoded.error ?? (decoded.run ? app.lastError : '');
+  writeSetting(defaultSetting);
+  await applySetting();
+  if (reason) showError(`This link cannot be opened (${reason}); the default setting is shown instead.`);
+  return reason;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -437,13 +456,7 @@ async function main() {
     },
   });
   wire();
-  const decoded = decodeHash(location.hash);
-  if (decoded) await restore(decoded);
-  else {
-    writeSetting({ scenario: 'paper-5x5', method: 'optimum', profile: 'reference', adversary: 'scenario',
-      epochs: 1000, observations: 8, phi: 100000, seed: '1' });
-    await applySetting();
-  }
+  await openLink(location.hash);
   readyResolve();
 }
 

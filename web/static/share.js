@@ -1,43 +1,25 @@
 // The shareable URL hash, the equivalent `casevac run` command line, and the paper's published
 // figure for a setting (assets/paper-results.json).
 
-const base64url = {
-  encode: (text) => btoa(String.fromCharCode(...new TextEncoder().encode(text)))
-    .replace(/\+/g, '-').replace(/\//g, '_').replace(/=+$/, ''),
-  decode: (code) => new TextDecoder().decode(
-    Uint8Array.from(atob(code.replace(/-/g, '+').replace(/_/g, '/')), (c) => c.charCodeAt(0))),
-};
+const base64url = (text) => btoa(String.fromCharCode(...new TextEncoder().encode(text)))
+  .replace(/\+/g, '-').replace(/\//g, '_').replace(/=+$/, '');
 
 const moveLetters = 'URDL';
 
 /// The hash of a run: the setting, whether the learner was trained, and the shown game (its
-/// length, or the moves of a manual game).
+/// length, or the moves of a manual game). The core reads it back (core/casevac/session/share.h,
+/// the worker's 'decodeHash'), checking every field.
 export function encodeHash(setting, run) {
   const fields = {
     scenario: setting.scenario, method: setting.method, profile: setting.profile,
     adversary: setting.adversary, epochs: setting.epochs, k: setting.observations, phi: setting.phi,
     seed: setting.seed,
   };
-  if (setting.scenario === 'custom') fields.custom = base64url.encode(setting.customJson);
+  if (setting.scenario === 'custom') fields.custom = base64url(setting.customJson);
   if (run.trained) fields.trained = 1;
   if (run.moves?.length) fields.moves = run.moves.map((a) => moveLetters[a]).join('');
   else if (run.t) fields.t = run.t;
   return '#' + new URLSearchParams(fields).toString();
-}
-
-/// The setting and run of a hash (null when the hash holds none).
-export function decodeHash(hash) {
-  const p = new URLSearchParams(hash.replace(/^#/, ''));
-  if (!p.has('scenario') || !p.has('method')) return null;
-  const setting = {
-    scenario: p.get('scenario'), method: p.get('method'), profile: p.get('profile') ?? 'reference',
-    adversary: p.get('adversary') ?? 'scenario', epochs: Number(p.get('epochs') ?? 1000),
-    observations: Number(p.get('k') ?? 8), phi: Number(p.get('phi') ?? 100000),
-    seed: p.get('seed') ?? '1',
-  };
-  if (setting.scenario === 'custom') setting.customJson = base64url.decode(p.get('custom') ?? '');
-  const moves = [...(p.get('moves') ?? '')].map((c) => moveLetters.indexOf(c)).filter((a) => a >= 0);
-  return { setting, run: { trained: p.get('trained') === '1', t: Number(p.get('t') ?? 0), moves } };
 }
 
 /// Offers `text` as a file download named `name`.

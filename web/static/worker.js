@@ -55,6 +55,16 @@ function configure(s, { json, adversary, method, params, seed }) {
 const commands = {
   hello: () => ({ methods: unwrap(Module.Session.methods()) }),
   validate: ({ json }) => attempt(() => (unwrap(Module.Session.validate(json)), {})),
+  // The run of a share link, checked by the core ({run: null} for a hash without one).
+  decodeHash: ({ hash, scenarios }) => {
+    const names = new Module.StringVector();
+    for (const name of scenarios) names.push_back(name);
+    try {
+      return { run: unwrap(Module.Session.parseShareHash(hash, names)) };
+    } finally {
+      names.delete();
+    }
+  },
   // A scenario file as the editor needs it (territories as explicit cells), or the error.
   normalize: ({ json }) => {
     const s = session('editor');
