@@ -9,8 +9,6 @@
 #include <string>
 #include <string_view>
 
-#include <CLI/CLI.hpp>
-
 #include "casevac/game/exact.h"
 #include "casevac/game/scenario.h"
 

@@ -6,6 +6,8 @@
 #include <new>
 #include <system_error>
 
+#include <CLI/CLI.hpp>
+
 #include "cli_support.h"
 #include "commands.h"
 

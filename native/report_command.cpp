@@ -4,6 +4,8 @@
 #include <map>
 #include <memory>
 
+#include <CLI/CLI.hpp>
+
 #include "casevac/session/json_forms.h"
 #include "cli_support.h"
 #include "commands.h"

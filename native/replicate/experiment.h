@@ -121,9 +121,16 @@ class Published {
 /// A field a table's summary reads from every unit's outcome: a reader refuses a unit record
 /// whose outcome lacks it (the unit is corrupt and reruns).
 struct OutcomeField {
-  enum Kind : uint8_t { kBoolean, kNumber, kString };
+  enum Kind : uint8_t { kBoolean, kNumber, kString, kObject };
+  enum Presence : uint8_t {
+    kRequired,    ///< in every outcome
+    kOptional,    ///< a part of some profiles' outcomes only
+    kWithParent,  ///< required where its parent is there and not null
+  };
   const char* pointer;  ///< a JSON pointer into the outcome, e.g. "/greedy/successful"
   Kind kind;
+  Presence presence = kRequired;
+  bool nullable = false;  ///< null is a valid value
 };
 
 struct TableDefinition {

@@ -67,14 +67,27 @@ Result<Ok> check_outcome(const json& outcome, const std::vector<OutcomeField>& f
   for (const OutcomeField& field : fields) {
     const json::json_pointer pointer(field.pointer);
     const json* value = outcome.contains(pointer) ? &outcome.at(pointer) : nullptr;
-    const bool fits = value != nullptr && (field.kind == OutcomeField::kBoolean  ? value->is_boolean()
-                                           : field.kind == OutcomeField::kNumber ? value->is_number()
-                                                                                 : value->is_string());
+    if (value == nullptr) {
+      const json::json_pointer parent = pointer.parent_pointer();
+      const bool parent_there =
+          parent.empty() || (outcome.contains(parent) && !outcome.at(parent).is_null());
+      if (field.presence == OutcomeField::kOptional ||
+          (field.presence == OutcomeField::kWithParent && !parent_there)) {
+        continue;
+      }
+    }
+    const bool fits = value != nullptr && ((field.nullable && value->is_null()) ||
+                                           (field.kind == OutcomeField::kBoolean  ? value->is_boolean()
+                                            : field.kind == OutcomeField::kNumber ? value->is_number()
+                                            : field.kind == OutcomeField::kString ? value->is_string()
+                                                                                  : value->is_object()));
     if (!fits) {
       const char* kind = field.kind == OutcomeField::kBoolean  ? "a boolean"
                          : field.kind == OutcomeField::kNumber ? "a number"
-                                                               : "a string";
-      return invalid_input("outcome" + std::string(field.pointer) + ": must be " + kind);
+                         : field.kind == OutcomeField::kString ? "a string"
+                                                               : "an object";
+      return invalid_input("outcome" + std::string(field.pointer) + ": must be " + kind +
+                           (field.nullable ? " or null" : ""));
     }
   }
   return Ok{};

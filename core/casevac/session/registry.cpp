@@ -17,7 +17,7 @@ namespace {
 
 // Each method's profiles, the default first.
 constexpr std::array kTabularProfiles{Profile::kReference, Profile::kPaper};
-constexpr std::array kDqnProfiles{Profile::kReference, Profile::kPaper};
+constexpr std::array kDqnProfiles{Profile::kReference, Profile::kPaper, Profile::kImproved};
 constexpr std::array kOnlineProfiles{Profile::kReference, Profile::kPaper};
 
 constexpr uint8_t bits(Param a) { return static_cast<uint8_t>(a); }
