@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs everything casevac needs on Debian/Ubuntu (run as root or with sudo available):
-# Debian packages (chromium included, for the browser tests), GLPK's C sources (for the
+# Debian packages (chromium included, for the browser tests; clang-14 and libFuzzer for the fuzz
+# targets), GLPK's C sources (for the
 # WebAssembly build) and the npm packages of package-lock.json (uPlot for the page, playwright-core
 # for the browser tests). Idempotent and quiet when everything is present. Used by run.sh and test.sh.
 # With --slurm it also installs a single-node Slurm (slurmctld, slurmd, munge) for the opt-in
@@ -21,7 +22,7 @@ as_root() {
 
 packages=(cmake g++ make git python3 dpkg-dev
           libeigen3-dev libglpk-dev doctest-dev libcli11-dev nlohmann-json3-dev
-          emscripten node-acorn parallel chromium)
+          emscripten node-acorn parallel chromium clang-14 libfuzzer-14-dev)
 [ "$with_slurm" = 1 ] && packages+=(slurmctld slurmd slurm-client munge)
 missing=()
 for package in "${packages[@]}"; do

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The full test run (what CI runs): installs what is missing, builds every preset and runs every
 # suite: native doctest (release and ASan/UBSan debug) under ctest, the same doctest sources
-# under node, node:test for the JavaScript surface of the WebAssembly module, and the web page in
-# headless chromium (tests/web/, screenshots in build/wasm-release/test-output/).
+# under node, node:test for the JavaScript surface of the WebAssembly module, the web page in
+# headless chromium (tests/web/, screenshots in build/wasm-release/test-output/), and every fuzz
+# target for a few seconds (scripts/fuzz.sh; longer runs: scripts/fuzz.sh TARGET SECONDS).
 #   --slurm  also start a single-node Slurm here and run the job-array script through it
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,6 +26,8 @@ for preset in native-release native-debug wasm-release; do
   echo "== $preset: tests"
   ctest --preset "$preset"
 done
+echo "== fuzz: each target for 4 s (clang-14, AddressSanitizer + UndefinedBehaviorSanitizer)"
+scripts/fuzz.sh all 4
 if [ ${#slurm[@]} -gt 0 ]; then
   echo "== Slurm: job array and dependent merge on a single-node cluster"
   bash tests/slurm/slurm_test.sh build/native-release/native/casevac
