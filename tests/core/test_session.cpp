@@ -571,7 +571,9 @@ TEST_CASE("share links: the core reads the page's hash and checks every field") 
       {"scenario=custom&method=optimum&custom=!!", "custom: not base64url text (got '!')"},
       {"method=optimum", "scenario: missing from the link"},
   };
-  for (const auto& [hash, message] : refused) {
+  for (const auto& link : refused) {  // (clang 14 cannot capture a structured binding)
+    const char* hash = link.first;
+    const char* message = link.second;
     CAPTURE(hash);
     const auto result = parse_share_hash(hash, names);
     REQUIRE_FALSE(result.ok());
