@@ -32,8 +32,8 @@ done
 for preset in native-release native-debug wasm-release; do
   stage "$preset: tests" ctest --preset "$preset"
 done
-echo "== fuzz: each target for 4 s (clang-14, AddressSanitizer + UndefinedBehaviorSanitizer)"
-scripts/fuzz.sh all 4
+stage "fuzz: build, then each target for 4 s (clang-14, AddressSanitizer + UndefinedBehaviorSanitizer)" \
+  scripts/fuzz.sh all 4
 if [ ${#slurm[@]} -gt 0 ]; then
   echo "== Slurm: job array and dependent merge on a single-node cluster"
   bash tests/slurm/slurm_test.sh build/native-release/native/casevac
