@@ -62,8 +62,11 @@ double best_reward(const UnitRecord& u) { return u.outcome["best_total_reward"].
 UnitValue field(const char* name) {
   return [name](const UnitRecord& u) { return u.outcome[name].get<double>(); };
 }
+// Null when the record has none (a record of another profile read as this one's).
 const json& greedy_evaluation(const UnitRecord& u) {
-  return u.outcome["greedy_policy"]["evaluation"];
+  static const json kNone;
+  static const json::json_pointer kPointer("/greedy_policy/evaluation");
+  return u.outcome.contains(kPointer) ? u.outcome.at(kPointer) : kNone;
 }
 // The greedy policy's exact expected return (a successful policy ends, so it is finite).
 double expected_return(const UnitRecord& u) {
@@ -208,7 +211,23 @@ TableSummary dqn_summary(int number, const ReplicateSettings& settings,
 }  // namespace
 
 std::vector<TableDefinition> dqn_tables() {
-  return numbered_tables({2, 6}, "dqn", dqn_columns, dqn_summary);
+  const std::vector<OutcomeField> fields{{"/outcome", OutcomeField::kString},
+                                         {"/greedy_game/outcome", OutcomeField::kString},
+                                         {"/best_total_reward", OutcomeField::kNumber},
+                                         {"/epochs", OutcomeField::kNumber},
+                                         {"/captures", OutcomeField::kNumber},
+                                         {"/training_steps", OutcomeField::kNumber},
+                                         // The improved profile's exact score of the greedy policy.
+                                         {"/greedy_policy", OutcomeField::kObject, OutcomeField::kOptional},
+                                         {"/greedy_policy/successful", OutcomeField::kBoolean,
+                                          OutcomeField::kWithParent},
+                                         {"/greedy_policy/evaluation", OutcomeField::kObject,
+                                          OutcomeField::kWithParent, true},
+                                         {"/greedy_policy/evaluation/success_probability",
+                                          OutcomeField::kNumber, OutcomeField::kWithParent},
+                                         {"/greedy_policy/evaluation/expected_return",
+                                          OutcomeField::kNumber, OutcomeField::kWithParent, true}};
+  return numbered_tables({2, 6}, "dqn", fields, dqn_columns, dqn_summary);
 }
 
 }  // namespace casevac::cli

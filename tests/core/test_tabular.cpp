@@ -217,15 +217,18 @@ TEST_CASE("the paper profile learns the clockwise 5x5 optimum (fixed seeds)") {
   int optimal = 0;
   int successful = 0;
   for (uint64_t seed = 1; seed <= 10; ++seed) {
-    const auto trial = run_tabular_trial(s, config, seed, exact.model, exact.optimum);
+    int epochs = 0;
+    const auto trial = run_tabular_trial(s, config, seed, exact.model, exact.optimum,
+                                         [&](const TabularTraining& t) { CHECK(t.last_episode().epoch == epochs++); });
     REQUIRE(trial.ok());
-    CHECK(static_cast<int>(trial->episodes.size()) == 1000);
-    if (trial->greedy.optimal) {
+    CHECK(epochs == 1000);
+    REQUIRE(trial->greedy.has_value());
+    if (trial->greedy->optimal) {
       ++optimal;
-      CHECK(trial->greedy.evaluation.expected_return == 294.0);
+      CHECK(trial->greedy->evaluation.expected_return == 294.0);
       CHECK(trial->optimal_wins > 0);
     }
-    successful += trial->greedy.successful;
+    successful += trial->greedy->successful;
   }
   CHECK(optimal >= 4);
   CHECK(successful >= 7);
@@ -396,15 +399,15 @@ TEST_CASE("improved: a fixed-seed 5x5 random trial reaches the exact optimum wit
   const Exact exact = exact_for(s, config);
   auto trial = run_tabular_trial(s, config, 1, exact.model, exact.optimum);
   REQUIRE(trial.ok());
-  const PolicyEvaluation& e = trial->greedy.evaluation;
+  const PolicyEvaluation& e = trial->greedy->evaluation;
   CHECK(e.success_probability >= 0.99);
   CHECK(e.expected_return >= exact.optimum - 0.005 * std::abs(exact.optimum));
   CHECK(e.expected_return <= exact.optimum + 1e-9);
-  CHECK_FALSE(trial->greedy.table);  // the paper's per-cell criteria do not apply
+  CHECK_FALSE(trial->greedy->table);  // the paper's per-cell criteria do not apply
   // The same budget with the paper's table (flag level, cell) cannot be safe against it.
   const TabularConfig paper = tabular_config(Profile::kPaper, s, improved_tabular_epochs(s));
   const Exact paper_exact = exact_for(s, paper);
   auto blind = run_tabular_trial(s, paper, 1, paper_exact.model, paper_exact.optimum);
   REQUIRE(blind.ok());
-  CHECK(blind->greedy.evaluation.success_probability < 0.99);
+  CHECK(blind->greedy->evaluation.success_probability < 0.99);
 }

@@ -92,22 +92,21 @@ Rules tabular_rules(const Scenario& scenario, const TabularConfig& config) {
   return rules;
 }
 
-namespace {
-
-// Rows of the table: one per (flag level, cell), or one per game state.
-std::size_t table_rows(const Scenario& scenario, const TabularConfig& config) {
+uint64_t tabular_table_rows(const Scenario& scenario, const TabularConfig& config) {
   return config.full_game_state
-             ? static_cast<std::size_t>(game_state_count(scenario))
-             : (static_cast<std::size_t>(scenario.all_rewards()) + 1) * scenario.grid().cell_count();
+             ? game_state_count(scenario)
+             : (uint64_t{scenario.all_rewards()} + 1) * static_cast<uint64_t>(scenario.grid().cell_count());
 }
 
-}  // namespace
+uint64_t tabular_bytes_per_row(const TabularConfig& config) {
+  return kActionCount * (sizeof(double) + (config.alpha_decay != 0 ? sizeof(uint32_t) : 0));
+}
 
 TabularLearner::TabularLearner(const Scenario& scenario, const TabularConfig& config)
     : scenario_(&scenario),
       config_(config),
       cells_(scenario.grid().cell_count()),
-      q_(table_rows(scenario, config) * kActionCount, 0.0),
+      q_(static_cast<std::size_t>(tabular_table_rows(scenario, config)) * kActionCount, 0.0),
       row_max_(config.bootstrap_row_union
                    ? (static_cast<std::size_t>(scenario.all_rewards()) + 1) * scenario.size()
                    : 0,
@@ -383,9 +382,7 @@ TabularTraining::TabularTraining(const Scenario& scenario, const TabularConfig& 
       learner_(scenario, config),
       adversary_(Rng::stream(seed, "adversary")),
       exploration_(Rng::stream(seed, "exploration")),
-      shortest_(shortest_route(scenario)) {
-  trial_.episodes.reserve(static_cast<std::size_t>(config.epochs));
-}
+      shortest_(shortest_route(scenario)) {}
 
 const TabularEpisode& TabularTraining::run_epoch(const StepObserver& on_step) {
   CASEVAC_ASSERT(!finished());
@@ -393,25 +390,31 @@ const TabularEpisode& TabularTraining::run_epoch(const StepObserver& on_step) {
   const int epoch = learner_.epochs_done();
   const State end =
       play_episode(*scenario_, rules_, learner_, adversary_, exploration_, on_step).final_state;
-  trial_.episodes.push_back({epoch, epsilon, end.t, end.score, end.status});
+  last_ = {epoch, epsilon, end.t, end.score, end.status};
   trial_.steps += end.t;
   trial_.wins += end.status == Status::kSuccess;
   trial_.optimal_wins += end.status == Status::kSuccess && end.t == shortest_;
   trial_.captures += end.status == Status::kCaptured;
   trial_.truncations += end.status == Status::kTruncated;
-  return trial_.episodes.back();
+  return last_;
 }
 
-Result<TabularTrial> run_tabular_trial(const Scenario& scenario, const TabularConfig& config,
-                                       uint64_t seed, const ExactModel& model, double optimum,
-                                       const EpochObserver& after_epoch) {
+Result<TabularTraining> train_tabular_trial(const Scenario& scenario, const TabularConfig& config,
+                                            uint64_t seed, const TabularEpochObserver& on_epoch) {
   CASEVAC_CHECK_OK(check_rules(scenario, tabular_rules(scenario, config)));
   TabularTraining training(scenario, config, seed);
   while (!training.finished()) {
     training.run_epoch();
-    if (after_epoch) after_epoch(training);
+    if (on_epoch) on_epoch(training);
   }
-  TabularTrial trial = std::move(training.trial());
+  return training;
+}
+
+Result<TabularTrial> run_tabular_trial(const Scenario& scenario, const TabularConfig& config,
+                                       uint64_t seed, const ExactModel& model, double optimum,
+                                       const TabularEpochObserver& on_epoch) {
+  CASEVAC_TRY(const TabularTraining training, train_tabular_trial(scenario, config, seed, on_epoch));
+  TabularTrial trial = training.trial();
   CASEVAC_TRY(trial.greedy, assess_greedy_policy(model, optimum, training.learner()));
   return trial;
 }

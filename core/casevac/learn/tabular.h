@@ -78,6 +78,11 @@ TabularConfig tabular_config(Profile profile, const Scenario& scenario, int epoc
 /// The game rules a configuration trains on (shared coin only where the territories are loops).
 Rules tabular_rules(const Scenario& scenario, const TabularConfig& config);
 
+/// The rows of a learner's table: one per (flag level, cell), or one per game state
+/// (full_game_state; saturating like game_state_count). Each row holds tabular_bytes_per_row.
+uint64_t tabular_table_rows(const Scenario& scenario, const TabularConfig& config);
+uint64_t tabular_bytes_per_row(const TabularConfig& config);
+
 /// The Q-learner, played through the episode loop.
 class TabularLearner final : public Method {
  public:
@@ -173,16 +178,21 @@ struct TabularEpisode {
   Status status = Status::kOngoing;
 };
 
-/// One trial: a whole training run, then its greedy policy scored exactly.
+/// One trial: a whole training run, then its greedy policy scored exactly. The epochs are counted,
+/// not kept (a trial of millions of epochs holds no log; an observer sees each epoch).
 struct TabularTrial {
   int wins = 0;
   int optimal_wins = 0;  ///< wins in the fewest possible steps (shortest_route)
   int captures = 0;
   int truncations = 0;
   long long steps = 0;   ///< environment steps over all epochs
-  std::vector<TabularEpisode> episodes;
-  GreedyAssessment greedy;
+  std::optional<GreedyAssessment> greedy;  ///< none when the trial was not scored
 };
+
+class TabularTraining;
+/// Called after every epoch of a trial with the training so far (its last_episode() the epoch
+/// just played).
+using TabularEpochObserver = std::function<void(const TabularTraining&)>;
 
 /// A trial's training, one epoch at a time (the web page trains in slices between frames).
 /// Randomness: streams "adversary" and "exploration" of the seed, as run_tabular_trial.
@@ -196,9 +206,11 @@ class TabularTraining {
   bool finished() const { return learner_.epochs_done() >= config_.epochs; }
   /// Plays the next epoch (the training must not be finished) and counts it in trial().
   const TabularEpisode& run_epoch(const StepObserver& on_step = {});
+  /// The epoch run_epoch played last.
+  const TabularEpisode& last_episode() const { return last_; }
   const TabularLearner& learner() const { return learner_; }
   const Rules& rules() const { return rules_; }
-  /// The counts so far; `greedy` is not filled in.
+  /// The counts so far; `greedy` is empty.
   const TabularTrial& trial() const { return trial_; }
   TabularTrial& trial() { return trial_; }
 
@@ -211,17 +223,19 @@ class TabularTraining {
   Rng exploration_;
   int shortest_;
   TabularTrial trial_;
+  TabularEpisode last_;
 };
 
-/// Called after every epoch of a trial.
-using EpochObserver = std::function<void(const TabularTraining&)>;
+/// Trains for config.epochs epochs with seed `seed` (streams "adversary" and "exploration"),
+/// calling `on_epoch` after each: the finished training, its trial not scored.
+Result<TabularTraining> train_tabular_trial(const Scenario& scenario, const TabularConfig& config,
+                                            uint64_t seed, const TabularEpochObserver& on_epoch = {});
 
-/// Trains for config.epochs epochs with seed `seed` (streams "adversary" and "exploration") and
-/// scores the final greedy policy on `model` (built from the same scenario and rules without a
-/// step cap), whose optimum is `optimum`.
+/// train_tabular_trial, then the final greedy policy scored on `model` (built from the same
+/// scenario and rules without a step cap), whose optimum is `optimum`.
 Result<TabularTrial> run_tabular_trial(const Scenario& scenario, const TabularConfig& config,
                                        uint64_t seed, const ExactModel& model, double optimum,
-                                       const EpochObserver& after_epoch = {});
+                                       const TabularEpochObserver& on_epoch = {});
 
 /// A learning curve evaluates the greedy policy after every curve_interval(epochs)-th epoch
 /// (epochs / 100, at least 1) and after the last.

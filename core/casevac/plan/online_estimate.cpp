@@ -64,7 +64,8 @@ Result<TransitionMatrix> translated(const Scenario& scenario, const TransitionMa
         "observations: adversaries[" + std::to_string(target) +
         "].territory is not a translate of adversaries[0].territory (relative to their start "
         "cells), so adversary 0's estimate cannot be applied to it (the reference profile watches "
-        "adversary 0 only, spec O5; --profile improved watches every adversary, on any layout)");
+        "adversary 0 only, spec O5; --profile paper and --profile improved estimate each "
+        "adversary from its own observations, on any layout)");
   }
   TransitionMatrix mapped = zero_transitions(territory_size(patrol));
   for (int a = 0; a < mapped.size; ++a) {

@@ -87,11 +87,12 @@ json to_json(const DqnReplication& r) {
 
 class DqnSessionMethod final : public SessionMethod {
  public:
-  DqnSessionMethod(const Scenario& scenario, const DqnConfig& config, uint64_t seed)
+  DqnSessionMethod(const Scenario& scenario, const DqnConfig& config, uint64_t seed,
+                   const ExactOptions& exact)
       : SessionMethod(scenario),
         config_(config),
         training_(scenario, config, seed),
-        exact_(std::make_unique<ExactOptimum>(scenario, exact_rules(config))) {}
+        exact_(std::make_unique<ExactOptimum>(scenario, exact_rules(config), exact)) {}
 
   const Rules& rules() const override { return config_.rules; }
   std::string config_json() const override { return dump(to_json(config_)); }
@@ -100,16 +101,18 @@ class DqnSessionMethod final : public SessionMethod {
   // As a column of Tables 2 and 6: success = a won game; reward = the best game's return. After
   // training the network plays one greedy game without learning, which shows what it learned.
   Result<UnitOutcome> run_unit(uint64_t seed, const UnitHooks& hooks) const override {
-    DqnEpochObserver on_epoch;
-    if (hooks.trace) {
-      on_epoch = [&](int epoch, const State& start, const State& end) {
+    int64_t steps = 0;
+    const DqnEpochObserver on_epoch = [&](int epoch, const State& start, const State& end) {
+      steps += end.t;
+      if (hooks.trace) {
         hooks.trace(dump({{"epoch", epoch},
                           {"start_adversaries", start.adversaries},
                           {"steps", end.t},
                           {"return", end.score},
                           {"outcome", status_name(end.status)}}));
-      };
-    }
+      }
+      if (hooks.progress) hooks.progress({epoch + 1, config_.epochs, steps});
+    };
     CASEVAC_TRY(const DqnReplication r, run_dqn_replication(scenario(), config_, seed, on_epoch));
     if (hooks.network) hooks.network(save_mlp(r.network));
     const State greedy = play_dqn_greedy(scenario(), config_, r.network, seed);
@@ -239,7 +242,7 @@ Result<std::unique_ptr<SessionMethod>> make_dqn_method(const MethodContext& c) {
     config.capture_fails_replication = false;
   }
   CASEVAC_CHECK_OK(check_dqn_config(c.scenario, config));
-  return std::unique_ptr<SessionMethod>(std::make_unique<DqnSessionMethod>(c.scenario, config, c.seed));
+  return std::unique_ptr<SessionMethod>(std::make_unique<DqnSessionMethod>(c.scenario, config, c.seed, c.optimum.options()));
 }
 
 }  // namespace casevac

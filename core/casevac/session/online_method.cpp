@@ -100,14 +100,14 @@ class OnlineSessionMethod final : public SessionMethod {
  public:
   OnlineSessionMethod(const Scenario& scenario, const OnlineConfig& config,
                       std::optional<TransitionEstimate> shared, std::optional<uint64_t> shared_seed,
-                      TransitionEstimate shown)
+                      TransitionEstimate shown, const ExactOptions& exact)
       : SessionMethod(scenario),
         config_(config),
         rules_(online_rules(scenario, config)),
         shared_(std::move(shared)),
         shared_seed_(shared_seed),
         estimate_(std::move(shown)),
-        exact_(std::make_unique<ExactOptimum>(scenario, uncapped(rules_))) {}
+        exact_(std::make_unique<ExactOptimum>(scenario, uncapped(rules_), exact)) {}
 
   const Rules& rules() const override { return rules_; }
   std::string config_json() const override { return dump(to_json(config_)); }
@@ -142,8 +142,7 @@ class OnlineSessionMethod final : public SessionMethod {
     const json record = to_json(game, scenario());
     unit.record = dump(record);
     unit.report = dump({{"config", to_json(config_)},
-                        {"estimate", shared_seed_ ? "seed " + std::to_string(*shared_seed_)
-                                                  : std::string("from the game's seed")},
+                        {"estimate", estimate_source()},
                         {"game", record}});
     return unit;
   }
@@ -185,6 +184,17 @@ class OnlineSessionMethod final : public SessionMethod {
   }
 
  private:
+  // Where the estimate comes from; with k = 0 it holds no observation, which the output names.
+  std::string estimate_source() const {
+    if (config_.observations == 0) {
+      return config_.refresh_estimate
+                 ? "none before the game (0 observations): no adversary risk until the "
+                   "adversaries' moves in the game are counted"
+                 : "none (0 observations): the planner sees no adversary risk at all";
+    }
+    return shared_seed_ ? "seed " + std::to_string(*shared_seed_) : "from the game's seed";
+  }
+
   const TransitionEstimate& current_estimate() const {
     return planner_ ? planner_->estimate() : estimate_;
   }
@@ -217,7 +227,8 @@ Result<std::unique_ptr<SessionMethod>> make_online_method(const MethodContext& c
     CASEVAC_TRY(shown, observe_adversaries(c.scenario, config, c.seed));
   }
   return std::unique_ptr<SessionMethod>(std::make_unique<OnlineSessionMethod>(
-      c.scenario, config, std::move(shared), c.params.estimate_seed, std::move(shown)));
+      c.scenario, config, std::move(shared), c.params.estimate_seed, std::move(shown),
+      c.optimum.options()));
 }
 
 }  // namespace casevac

@@ -56,7 +56,7 @@ json to_json(const TabularTrial& t) {
           {"captures", t.captures},
           {"truncations", t.truncations},
           {"steps", t.steps},
-          {"greedy", to_json(t.greedy)}};
+          {"greedy", t.greedy ? to_json(*t.greedy) : json(nullptr)}};
 }
 
 // One line of the trace.
@@ -81,50 +81,70 @@ class TabularGreedyPlayer final : public Method {
 
 class TabularSessionMethod final : public SessionMethod {
  public:
-  TabularSessionMethod(const Scenario& scenario, const TabularConfig& config, uint64_t seed)
+  TabularSessionMethod(const Scenario& scenario, const TabularConfig& config, uint64_t seed,
+                       const ExactOptions& exact)
       : SessionMethod(scenario),
         config_(config),
         training_(scenario, config, seed),
         player_(training_.learner()),
-        exact_(std::make_unique<ExactOptimum>(scenario, uncapped(training_.rules()))) {}
+        exact_(std::make_unique<ExactOptimum>(scenario, uncapped(training_.rules()), exact)) {}
 
   const Rules& rules() const override { return training_.rules(); }
   std::string config_json() const override { return dump(to_json(config_)); }
 
   Result<std::optional<double>> unit_optimum() const override { return exact_->expected_return(); }
 
-  // A trial, its greedy policy scored exactly on the game without the safety step cap. The
-  // trace has a line per epoch, and on the learning curve's epochs the greedy policy's exact
-  // evaluation ("greedy": null when its sweeps did not converge within kCurveSweeps).
+  // A trial, its greedy policy scored exactly on the game without the safety step cap; unscored
+  // when that game's exact model is beyond the limit. The trace has a line per epoch, and on the
+  // learning curve's epochs of a scored trial the greedy policy's exact evaluation ("greedy":
+  // null when its sweeps did not converge within kCurveSweeps).
   Result<UnitOutcome> run_unit(uint64_t seed, const UnitHooks& hooks) const override {
-    CASEVAC_CHECK_OK(exact_->ensure());
-    const double optimum = exact_->solution().expected_return;
-    EpochObserver trace;
-    if (hooks.trace) {
-      trace = [&](const TabularTraining& training) {
-        json line = to_json(training.trial().episodes.back());
-        if (is_curve_epoch(training)) {
+    const auto exact = exact_->ensure();
+    if (!exact && exact.error().code != ErrorCode::kLimitExceeded) return exact.error();
+    const TabularEpochObserver on_epoch = [&](const TabularTraining& training) {
+      const TabularEpisode& episode = training.last_episode();
+      if (hooks.trace) {
+        json line = to_json(episode);
+        if (exact && is_curve_epoch(training)) {
           ExactOptions options;
           options.max_sweeps = kCurveSweeps;
           const auto greedy = evaluate_greedy(training.learner(), exact_->model(), options);
           line["greedy"] = greedy.ok() ? casevac::to_json(*greedy) : json(nullptr);
         }
         hooks.trace(dump(line));
-      };
+      }
+      if (hooks.progress) {
+        hooks.progress({episode.epoch + 1, config_.epochs, training.trial().steps});
+      }
+    };
+    TabularTrial trial;
+    if (exact) {
+      CASEVAC_TRY(trial, run_tabular_trial(scenario(), config_, seed, exact_->model(),
+                                           exact_->solution().expected_return, on_epoch));
+    } else {
+      CASEVAC_TRY(const TabularTraining training,
+                  train_tabular_trial(scenario(), config_, seed, on_epoch));
+      trial = training.trial();
     }
-    CASEVAC_TRY(const TabularTrial trial,
-                run_tabular_trial(scenario(), config_, seed, exact_->model(), optimum, trace));
-    const double expected = trial.greedy.evaluation.expected_return;
     UnitOutcome unit;
     unit.seed = seed;
-    unit.success = trial.greedy.successful;
-    if (std::isfinite(expected)) unit.reward = expected;
-    unit.optimum = optimum;
     unit.steps = trial.steps;
-    unit.outcome = unit.success ? "success" : "failure";
     const json record = to_json(trial);
     unit.record = dump(record);
-    unit.report = dump({{"config", to_json(config_)}, {"exact_optimum", optimum}, {"trial", record}});
+    json report = {{"config", to_json(config_)}, {"exact_optimum", nullptr}, {"trial", record}};
+    if (!trial.greedy) {
+      unit.outcome = "unscored";
+      report["unscored"] = exact.error().message;
+      unit.report = dump(report);
+      return unit;
+    }
+    const double expected = trial.greedy->evaluation.expected_return;
+    unit.success = trial.greedy->successful;
+    if (std::isfinite(expected)) unit.reward = expected;
+    unit.optimum = exact_->solution().expected_return;
+    unit.outcome = unit.success ? "success" : "failure";
+    report["exact_optimum"] = *unit.optimum;
+    unit.report = dump(report);
     return unit;
   }
 
@@ -145,7 +165,11 @@ class TabularSessionMethod final : public SessionMethod {
   }
 
   Result<std::optional<PolicyEvaluation>> evaluation() override {
-    CASEVAC_CHECK_OK(exact_->ensure());
+    const auto exact = exact_->ensure();
+    if (!exact && exact.error().code == ErrorCode::kLimitExceeded) {
+      return std::optional<PolicyEvaluation>();
+    }
+    CASEVAC_CHECK_OK(exact);
     CASEVAC_TRY(PolicyEvaluation e, evaluate_greedy(training_.learner(), exact_->model()));
     return std::optional<PolicyEvaluation>(e);
   }
@@ -164,14 +188,20 @@ Result<std::unique_ptr<SessionMethod>> make_tabular_method(const MethodContext& 
       c.params.profile == Profile::kImproved ? improved_tabular_epochs(c.scenario) : 1000);
   const TabularConfig config = tabular_config(c.params.profile, c.scenario, epochs);
   CASEVAC_CHECK_OK(check_rules(c.scenario, tabular_rules(c.scenario, config)));
-  if (const int64_t states = game_state_count(c.scenario);
-      config.full_game_state && states > ExactOptions{}.max_states) {
-    return invalid_input("profile " + std::string(profile_name(c.params.profile)) + ": a table over " +
-                         std::to_string(states) + " game states is more than the " +
-                         std::to_string(ExactOptions{}.max_states) + " the exact model allows");
+  // The adaptor holds two Q tables (the shown trial's and a unit's), allocated up front.
+  const uint64_t rows = tabular_table_rows(c.scenario, config);
+  const uint64_t per_row = tabular_bytes_per_row(config);
+  const uint64_t limit = c.optimum.options().max_bytes;
+  if (rows > limit / (2 * per_row)) {
+    const std::string shape = config.full_game_state ? "game states" : "2^rewards x cells";
+    return Error{ErrorCode::kLimitExceeded,
+                 "tabular: a Q table of " + in_quotes(c.scenario.name()) + " has " +
+                     std::to_string(rows) + " rows (" + shape + ") of " + std::to_string(per_row) +
+                     " bytes, and two (the shown trial's and a unit's) exceed the limit of " +
+                     memory_text(limit) + ": use fewer rewards or adversaries, or a smaller grid"};
   }
   return std::unique_ptr<SessionMethod>(
-      std::make_unique<TabularSessionMethod>(c.scenario, config, c.seed));
+      std::make_unique<TabularSessionMethod>(c.scenario, config, c.seed, c.optimum.options()));
 }
 
 }  // namespace casevac
