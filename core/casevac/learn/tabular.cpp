@@ -63,17 +63,12 @@ TabularConfig tabular_config(Profile profile, const Scenario& scenario, int epoc
     config.gamma = 1.0;
     config.alpha = 1.0;
     config.alpha_decay = scenario.is_stochastic() ? kImprovedAlphaDecay : 0.0;
-    config.bootstrap_with_pre_step_level = false;
-    config.bootstrap_over_illegal_actions = false;
-    config.bootstrap_row_union = false;
-    config.bootstrap_terminal_steps = false;
-    config.shared_random_coin = false;
-    config.step_cap = paper_tabular_step_cap(scenario);
     config.full_game_state = true;
     config.epsilon_start = 1.0;
     config.epsilon_linear_fraction = kImprovedEpsilonFraction;
   }
-  if (profile == Profile::kPaper) {
+  // The paper's bootstrap, coin and step cap, which the improved profile builds on.
+  if (profile == Profile::kPaper || profile == Profile::kImproved) {
     config.bootstrap_with_pre_step_level = false;
     config.bootstrap_over_illegal_actions = false;
     config.bootstrap_row_union = false;
