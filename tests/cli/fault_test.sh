@@ -216,9 +216,12 @@ fi
 # ---- Kills -------------------------------------------------------------------------------------
 # SIGKILL in the middle of a replication, then the same command: the units of an uninterrupted run,
 # none lost or doubled.
-# (300 units of about 3 ms each: the kill comes after the first few, long before the last.)
+# (300 units of about 3 ms each in the paper profile, whose trials do not cycle as T9's do: the
+# kill comes after the first few, long before the last.)
 # (exec: $! must be casevac itself, not a subshell that SIGKILL would end while casevac goes on.)
-kill_run() { exec "$casevac" replicate --tables 1 --trials 100 --seed 9 --jobs 2 --quiet --out "$1"; }
+kill_run() {
+  exec "$casevac" replicate --tables 1 --profile paper --trials 100 --seed 9 --jobs 2 --quiet --out "$1"
+}
 (kill_run whole >/dev/null) || fail "the uninterrupted run"
 kill_run killed >/dev/null 2>&1 &
 pid=$!
