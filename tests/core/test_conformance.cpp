@@ -158,8 +158,15 @@ json random_adversary(Rng& rng, int size) {
   return {{"start", cells[0]}, {"territory", {{"cells", cells}}}, {"movement", "random"}};
 }
 
+// A generated file's exact model stays this small: every method of the battery builds or solves
+// it, some several times, in the sanitizer and WebAssembly builds too (6x6 grids with four
+// adversaries reached millions of states, and the battery took minutes there). The written files
+// and the exact tests cover the large models.
+constexpr uint64_t kBatteryStates = 20'000;
+
 // A random scenario file that the validator accepts, or "": the start and exits first, then
-// each random adversary (three tries), reward and the step cap kept only if the file stays valid.
+// each random adversary (three tries), reward and the step cap kept only if the file stays valid
+// and its exact model within kBatteryStates.
 std::string random_scenario(Rng& rng, int index) {
   const int size = 3 + static_cast<int>(rng.uniform_int(4));
   const auto any_cell = [&] {
@@ -169,7 +176,10 @@ std::string random_scenario(Rng& rng, int index) {
   file["exits"] = rng.bernoulli(0.3) ? json("periphery") : json::array({any_cell()});
   file["rewards"] = json::array();
   file["adversaries"] = json::array();
-  const auto valid = [&] { return parse_scenario(file.dump()).ok(); };
+  const auto valid = [&] {
+    const auto scenario = parse_scenario(file.dump());
+    return scenario.ok() && game_state_count(*scenario) <= kBatteryStates;
+  };
   if (!valid()) return "";
   const auto keep_if_valid = [&](json& list, const auto& make, int tries) {
     for (int attempt = 0; attempt < tries; ++attempt) {
