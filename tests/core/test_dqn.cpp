@@ -20,6 +20,18 @@ bool legal(const Scenario& s, const State& state, Action a) {
   return (legal_action_mask(s, state) >> static_cast<int>(a)) & 1;
 }
 
+// Plays `steps` steps of `agent` (every move random, as the golden tests configure it) with
+// adversary stream 2026, restarting each finished epoch as the trainer does.
+void play_golden_steps(const Scenario& s, const DqnConfig& config, DqnAgent& agent, int steps) {
+  Rng adversary = Rng::stream(2026, "adversary");
+  Rng unused(0);
+  State state = initial_state(s);
+  for (int t = 0; t < steps; ++t) {
+    state = play_step(s, config.rules, state, agent, adversary, unused).result.next;
+    if (state.status != Status::kOngoing) state = dqn_epoch_start(s, config, state);
+  }
+}
+
 // Plays `games` epochs of `agent` with the config's epoch protocol, calling on_step after each
 // step with the state before it and the executed action.
 template <class OnStep>
@@ -384,13 +396,7 @@ TEST_CASE("golden: a short training run gives the same Q-values natively and in 
   config.exploration = Exploration::kConstant;
   config.epsilon = 1;
   DqnAgent agent(s, config, 2026);
-  Rng adversary = Rng::stream(2026, "adversary");
-  Rng unused(0);
-  State state = initial_state(s);
-  for (int t = 0; t < 60; ++t) {
-    state = play_step(s, config.rules, state, agent, adversary, unused).result.next;
-    if (state.status != Status::kOngoing) state = dqn_epoch_start(s, config, state);
-  }
+  play_golden_steps(s, config, agent, 60);
   Eigen::VectorXf observation(25);
   encode_observation(s, config, initial_state(s), observation);
   Mlp::Workspace work;
@@ -694,13 +700,7 @@ TEST_CASE("golden: a short improved training run gives the same Q-values nativel
   config.exploration = Exploration::kConstant;
   config.epsilon = 1;
   DqnAgent agent(s, config, 2026);
-  Rng adversary = Rng::stream(2026, "adversary");
-  Rng unused(0);
-  State state = initial_state(s);
-  for (int t = 0; t < 1099; ++t) {
-    state = play_step(s, config.rules, state, agent, adversary, unused).result.next;
-    if (state.status != Status::kOngoing) state = dqn_epoch_start(s, config, state);
-  }
+  play_golden_steps(s, config, agent, 1099);
   REQUIRE(agent.training_steps() == 600);
   Mlp::Workspace work;
   const Eigen::Vector4f q = agent.network().forward(observed(s, config, initial_state(s)), work);
