@@ -91,7 +91,7 @@ test('the registry: every method listed with what it reads', () => {
   assert.deepEqual(methods.map((m) => m.name), ['tabular', 'dqn', 'online', 'optimum', 'manual']);
   const online = methods.find((m) => m.name === 'online');
   assert.equal(online.usesObservations, true);
-  assert.deepEqual(online.profiles, ['reference', 'paper']);
+  assert.deepEqual(online.profiles, ['reference', 'paper', 'improved']);
   assert.deepEqual(methods.find((m) => m.name === 'dqn').profiles, ['reference', 'paper', 'improved']);
   assert.deepEqual(methods.find((m) => m.name === 'tabular').profiles, ['reference', 'paper', 'improved']);
   assert.equal(methods.find((m) => m.name === 'optimum').usesProfile, false);
