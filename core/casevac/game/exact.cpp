@@ -292,7 +292,7 @@ ExactSize exact_size(const Scenario& scenario, const Rules& rules) {
     moves += static_cast<uint64_t>(action_count(scenario.legal_actions(cell)));
   }
   ExactSize size;
-  size.states = times(times(masks, joint.positions), static_cast<uint64_t>(scenario.grid().cell_count()));
+  size.states = game_state_count(scenario);
   size.transitions = times(times(masks, moves), joint.outcomes);
   size.horizon = rules.step_cap ? static_cast<uint64_t>(*rules.step_cap) : 0;
   size.bytes = plus(plus(times(size.states, kExactBytesPerState),
@@ -302,7 +302,12 @@ ExactSize exact_size(const Scenario& scenario, const Rules& rules) {
 }
 
 uint64_t game_state_count(const Scenario& scenario) {
-  return exact_size(scenario, Rules{}).states;
+  uint64_t states = times(uint64_t{1} << scenario.reward_count(),
+                          static_cast<uint64_t>(scenario.grid().cell_count()));
+  for (int k = 0; k < scenario.adversary_count(); ++k) {
+    states = times(states, scenario.patrol(k).territory().size());
+  }
+  return states;
 }
 
 int game_state_index(const Scenario& scenario, uint32_t collected, int agent,
