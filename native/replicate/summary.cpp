@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "casevac/game/rng.h"
 
@@ -140,13 +141,22 @@ Line SummaryBuilder::column_time(std::string label, const std::string& published
   return line;
 }
 
+double number_at(const UnitRecord& unit, const char* pointer) {
+  const nlohmann::json::json_pointer at(pointer);
+  return unit.outcome.contains(at) && unit.outcome.at(at).is_number()
+             ? unit.outcome.at(at).get<double>()
+             : std::numeric_limits<double>::quiet_NaN();
+}
+
 std::vector<std::vector<double>> SummaryBuilder::values(const UnitFilter& filter,
                                                         const UnitValue& value) const {
   std::vector<std::vector<double>> samples;
   for (const auto& units : units_) {
     std::vector<double>& sample = samples.emplace_back();
     for (const UnitRecord& u : units) {
-      if (filter(u)) sample.push_back(value(u));
+      if (!filter(u)) continue;
+      const double v = value(u);
+      if (!std::isnan(v)) sample.push_back(v);
     }
   }
   return samples;

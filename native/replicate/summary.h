@@ -22,6 +22,10 @@ Interval bootstrap_interval(const std::vector<double>& sample, uint64_t seed);
 
 inline bool every_unit(const UnitRecord& /*unit*/) { return true; }
 
+/// The number at JSON pointer `pointer` of the unit's outcome, or NaN where there is none (absent
+/// or null: a policy that may not end has no expected return). Samples skip NaN values.
+double number_at(const UnitRecord& unit, const char* pointer);
+
 /// A table's summary begun: number, title, profile and the first setup line, "profile P, root
 /// seed S, N <unit_noun> per column".
 TableSummary begin_summary(int number, std::string title, const ReplicateSettings& settings,
@@ -45,7 +49,8 @@ class SummaryBuilder {
   /// units of `divisor` seconds (none for a column without units).
   Line column_time(std::string label, const std::string& published_row, double divisor,
                    int decimals) const;
-  /// The values of the units satisfying `filter`, per column (for histograms).
+  /// The values of the units satisfying `filter`, per column (for histograms); a NaN value
+  /// (number_at found none) is left out.
   std::vector<std::vector<double>> values(const UnitFilter& filter, const UnitValue& value) const;
   /// A column input (Column::inputs[key]) as a row, without a published figure.
   Line input(std::string label, const std::string& key, int decimals) const;

@@ -70,10 +70,10 @@ const json& greedy_evaluation(const UnitRecord& u) {
 }
 // The greedy policy's exact expected return (a successful policy ends, so it is finite).
 double expected_return(const UnitRecord& u) {
-  return greedy_evaluation(u)["expected_return"].get<double>();
+  return number_at(u, "/greedy_policy/evaluation/expected_return");
 }
 double success_probability(const UnitRecord& u) {
-  return greedy_evaluation(u)["success_probability"].get<double>();
+  return number_at(u, "/greedy_policy/evaluation/success_probability");
 }
 // False when the evaluation did not converge (the unit failed without a score).
 bool evaluated(const UnitRecord& u) { return !greedy_evaluation(u).is_null(); }

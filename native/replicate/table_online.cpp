@@ -293,7 +293,8 @@ std::vector<TableDefinition> online_tables() {
                                          {"/total_reward", OutcomeField::kNumber},
                                          {"/early_exit", OutcomeField::kBoolean},
                                          {"/steps", OutcomeField::kNumber},
-                                         {"/solve_seconds", OutcomeField::kNumber}};
+                                         {"/solve_seconds", OutcomeField::kNumber},
+                                         {"/max_solve_seconds", OutcomeField::kNumber}};
   return numbered_tables({3, 4, 7, 8}, "online", fields, online_columns, online_summary);
 }
 

@@ -53,8 +53,9 @@ UnitFilter near_optimal(const std::vector<Column>& columns) {
   for (const Column& c : columns) optimum[c.key] = c.inputs["exact_optimum"].get<double>();
   return [optimum](const UnitRecord& u) {
     const double best = optimum.at(u.column);
+    // NaN (a policy that may not end) compares false.
     return u.outcome["greedy"]["successful"].get<bool>() &&
-           evaluation(u)["expected_return"].get<double>() >=
+           number_at(u, "/greedy/evaluation/expected_return") >=
                best - kImprovedTolerance * std::abs(best);
   };
 }
@@ -80,7 +81,8 @@ std::vector<Line> improved_lines(const SummaryBuilder& b, const std::vector<Colu
       b.count("Optimal (expected return equals the exact optimum)", "",
               [](const UnitRecord& u) { return greedy(u, "optimal"); }),
       b.mean("Mean expected return of the greedy policy", "", every_unit,
-             [](const UnitRecord& u) { return evaluation(u)["expected_return"].get<double>(); }, 2),
+             [](const UnitRecord& u) { return number_at(u, "/greedy/evaluation/expected_return"); },
+             2),
       b.mean("Mean success probability of the greedy policy", "", every_unit,
              [](const UnitRecord& u) { return evaluation(u)["success_probability"].get<double>(); },
              4),
@@ -414,7 +416,9 @@ std::vector<TableDefinition> tabular_tables() {
                                    {"/optimal_wins", OutcomeField::kNumber},
                                    {"/steps", OutcomeField::kNumber},
                                    {"/greedy/evaluation/success_probability", OutcomeField::kNumber},
-                                   {"/greedy/evaluation/reward_probability", OutcomeField::kNumber}};
+                                   {"/greedy/evaluation/reward_probability", OutcomeField::kNumber},
+                                   {"/greedy/evaluation/expected_return", OutcomeField::kNumber,
+                                    OutcomeField::kRequired, true}};
   for (const char* property : {"/greedy/successful", "/greedy/optimal", "/greedy/single_award",
                                "/greedy/one_away_from_successful", "/greedy/one_away_from_optimal",
                                "/greedy/one_away_from_single_award", "/greedy/printed_successful",
