@@ -1,22 +1,10 @@
 # Test suites. The doctest sources run natively under ctest and, compiled with emcc, under node;
 # node:test covers the JavaScript surface of the WebAssembly module and, in chromium, the page.
-add_executable(casevac_tests
-  main.cpp
-  core/test_conformance.cpp
-  core/test_dqn.cpp
-  core/test_exact.cpp
-  core/test_game.cpp
-  core/test_golden.cpp
-  core/test_mip.cpp
-  core/test_mlp.cpp
-  core/test_online.cpp
-  core/test_replay.cpp
-  core/test_rng.cpp
-  core/test_scenario.cpp
-  core/test_session.cpp
-  core/test_tabular.cpp
-  core/test_vocabulary.cpp
-)
+set(_core_suites conformance dqn exact game golden mip mlp online replay rng scenario session
+    tabular vocabulary)
+list(TRANSFORM _core_suites PREPEND core/test_ OUTPUT_VARIABLE _core_sources)
+list(TRANSFORM _core_sources APPEND .cpp)
+add_executable(casevac_tests main.cpp ${_core_sources})
 target_include_directories(casevac_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(casevac_tests PRIVATE casevac_core casevac_headers)
 target_compile_definitions(casevac_tests PRIVATE CASEVAC_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
@@ -36,7 +24,10 @@ if(EMSCRIPTEN)
     "CASEVAC_WEB_DIR=${CMAKE_BINARY_DIR}/web;CASEVAC_TEST_OUTPUT=${CMAKE_BINARY_DIR}/test-output;CASEVAC_CHROMIUM=/usr/bin/chromium;CASEVAC_NATIVE_CLI=${CMAKE_SOURCE_DIR}/build/native-release/native/casevac;CASEVAC_ASSETS_DIR=${CMAKE_SOURCE_DIR}/assets")
 else()
   target_link_libraries(casevac_tests PRIVATE Threads::Threads)
-  add_test(NAME core_tests COMMAND casevac_tests)
+  # One ctest entry per source file, so `ctest -j` spreads the suites over the cores.
+  foreach(_suite ${_core_suites})
+    add_test(NAME core_tests.${_suite} COMMAND casevac_tests "--source-file=*test_${_suite}.cpp")
+  endforeach()
   add_subdirectory(cli)
   add_test(NAME layering_tests COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh" "${CMAKE_SOURCE_DIR}")
 endif()

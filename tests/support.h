@@ -20,8 +20,12 @@ inline std::string assets_dir() { return CASEVAC_ASSETS_DIR; }
 
 /// True in the AddressSanitizer build, where long learning runs are 20 times slower: tests that
 /// only measure learning skip there (they run in the release and WebAssembly builds).
-#ifdef __SANITIZE_ADDRESS__
+/// (GCC defines __SANITIZE_ADDRESS__; clang, which builds the native-debug preset, answers
+/// __has_feature.)
+#if defined(__SANITIZE_ADDRESS__)
 inline constexpr bool kSanitizerBuild = true;
+#elif defined(__has_feature)
+inline constexpr bool kSanitizerBuild = __has_feature(address_sanitizer);
 #else
 inline constexpr bool kSanitizerBuild = false;
 #endif

@@ -319,17 +319,18 @@ TEST_CASE("battery: every method runs a unit on every valid scenario, or refuses
   for (const auto& [name, count] : refused) CHECK(name == "online/reference");
 }
 
+// One Session per scenario, switching from method to method as the page does (so the scenario's
+// exact model is solved once, not once per method).
 TEST_CASE("battery: the page's Session plays every method on every valid scenario") {
   for (const Scenario& scenario : battery()) {
     const std::string text = scenario_to_json(scenario.spec());
     CAPTURE(text);
+    Session session;
+    REQUIRE(session.load(text).ok());
     for (const MethodEntry& entry : method_registry()) {
       for (const Profile profile : profiles_of(entry)) {
         CAPTURE(entry.name);
         CAPTURE(profile_name(profile));
-        Session session;
-        auto loaded = session.load(text);
-        REQUIRE(loaded.ok());
         auto chosen = session.set_method(entry.name, small_params(entry, profile));
         if (!chosen) {
           check_refusal(chosen.error());
