@@ -22,6 +22,7 @@ add_library(casevac_cli STATIC
   replicate/runner.cpp
   replicate/summary.cpp
   replicate/table_dqn.cpp
+  replicate/table_compare.cpp
   replicate/table_online.cpp
   replicate/table_tabular.cpp
   replicate/tables.cpp

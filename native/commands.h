@@ -13,6 +13,7 @@ namespace casevac::cli {
 void add_optimum_command(CLI::App& app, std::function<int()>& run);
 void add_run_command(CLI::App& app, std::function<int()>& run);
 void add_replicate_command(CLI::App& app, std::function<int()>& run);
+void add_compare_command(CLI::App& app, std::function<int()>& run);
 void add_report_commands(CLI::App& app, std::function<int()>& run);
 
 }  // namespace casevac::cli

@@ -26,6 +26,7 @@ int run_cli(int argc, char** argv) {
   add_optimum_command(app, run);
   add_run_command(app, run);
   add_replicate_command(app, run);
+  add_compare_command(app, run);
   add_report_commands(app, run);
   std::string known;
   bool is_known = false;

@@ -1,8 +1,11 @@
-// `casevac replicate`: the paper's tables, ours beside the published figures.
+// `casevac replicate`: the paper's tables, ours beside the published figures; and `casevac
+// compare`: every method against the exact optimum on any scenario (the comparison table, run
+// by the same runner, so --jobs, --out, resume, --shard and merge work alike).
 #include <unistd.h>
 
 #include <algorithm>
 #include <csignal>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -38,22 +41,28 @@ struct ReplicateOptions {
   std::string estimate = "per-run";
 };
 
+// A comma list of table numbers 1-8 and "compare"; "all" is the paper's eight.
 Result<std::vector<int>> parse_tables(const std::string& text) {
   std::vector<int> tables;
   if (text == "all") {
-    for (const TableDefinition& d : table_definitions()) tables.push_back(d.number);
+    for (const TableDefinition& d : table_definitions()) {
+      if (d.number != kCompareTable) tables.push_back(d.number);
+    }
     return tables;
   }
   std::stringstream stream(text);
   std::string item;
   while (std::getline(stream, item, ',')) {
-    if (item.empty() || item.find_first_not_of("0123456789") != std::string::npos ||
-        item.size() > 2 || std::stoi(item) < 1 || std::stoi(item) > 8) {
+    const bool number = !item.empty() && item.size() <= 2 &&
+                        item.find_first_not_of("0123456789") == std::string::npos &&
+                        std::stoi(item) >= 1 && std::stoi(item) <= 8;
+    if (!number && item != "compare") {
       return invalid_input("--tables: unknown table '" + item + "' (the paper has tables 1-8; " +
-                           "give a comma list or all)");
+                           "give a comma list of them and compare, or all)");
     }
-    if (std::find(tables.begin(), tables.end(), std::stoi(item)) == tables.end()) {
-      tables.push_back(std::stoi(item));  // a table listed twice is one table
+    const int table = number ? std::stoi(item) : kCompareTable;
+    if (std::find(tables.begin(), tables.end(), table) == tables.end()) {
+      tables.push_back(table);  // a table listed twice is one table
     }
   }
   if (tables.empty()) return invalid_input("--tables: must not be empty");
@@ -61,7 +70,7 @@ Result<std::vector<int>> parse_tables(const std::string& text) {
 }
 
 // A comma list of profile names, "both" (reference and paper) or "all"; each profile once.
-Result<std::vector<Profile>> parse_profiles(const std::string& text) {
+Result<std::vector<Profile>> parse_profiles(const std::string& text, const std::string& flag) {
   if (text == "both") return std::vector<Profile>{Profile::kReference, Profile::kPaper};
   if (text == "all") return std::vector<Profile>{Profile::kReference, Profile::kPaper, Profile::kImproved};
   std::vector<Profile> profiles;
@@ -70,14 +79,14 @@ Result<std::vector<Profile>> parse_profiles(const std::string& text) {
   while (std::getline(stream, item, ',')) {
     const auto profile = parse_profile(item);
     if (!profile) {
-      return invalid_input("--profile: unknown profile " + in_quotes(item) + " (expected " +
+      return invalid_input(flag + ": unknown profile " + in_quotes(item) + " (expected " +
                            profile_names() + ", a comma list of them, both or all)");
     }
     if (std::find(profiles.begin(), profiles.end(), *profile) == profiles.end()) {
       profiles.push_back(*profile);
     }
   }
-  if (profiles.empty()) return invalid_input("--profile: must not be empty");
+  if (profiles.empty()) return invalid_input(flag + ": must not be empty");
   return profiles;
 }
 
@@ -104,10 +113,85 @@ void on_interrupt(int /*signal*/) {
 
 int fail(const Error& error) { return report_error("replicate", error); }
 
+// How a run shows itself: --out, --jobs, --json, --quiet and --strict, and the command's name.
+struct Display {
+  std::string command;
+  std::string out;
+  int jobs = 1;
+  bool json = false;
+  bool quiet = false;
+  bool strict = false;
+};
+
+// Every method `casevac run` plays, in the registry's order.
+std::vector<std::string> shipped_comparison_methods() {
+  std::vector<std::string> names;
+  for (const MethodEntry& entry : method_registry()) {
+    if (entry.has_cli) names.emplace_back(entry.name);
+  }
+  return names;
+}
+
+// The comparison on every shipped scenario with every method (`replicate --tables compare`).
+Result<CompareSettings> shipped_comparison() {
+  CompareSettings compare;
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(assets_dir() + "/scenarios")) {
+    if (entry.path().extension() == ".json") files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  for (const auto& file : files) {
+    CASEVAC_TRY(const Scenario scenario, load_scenario_file(file));
+    compare.scenarios.push_back(nlohmann::json::parse(scenario_to_json(scenario.spec())));
+  }
+  compare.methods = shipped_comparison_methods();
+  return compare;
+}
+
+// Plans `request`, runs it and prints (and with --out writes) its tables.
+int execute(const ReplicateRequest& request, const Display& display) {
+  const auto fail = [&](const Error& error) { return report_error(display.command, error); };
+  auto plan = make_plan(request.tables, request.profiles, request.settings);
+  if (!plan) return fail(plan.error());
+  RunnerOptions run;
+  run.jobs = display.jobs;
+  run.shard = request.shard;
+  run.out_dir = display.out;
+  run.strict = display.strict;
+  // Progress goes to stderr: a bar on a terminal, a line per unit otherwise, nothing with --quiet.
+  run.progress = display.quiet                  ? ProgressStyle::kNone
+                 : isatty(STDERR_FILENO) != 0 ? ProgressStyle::kBar
+                                                : ProgressStyle::kLines;
+  run.manifest = make_manifest(request, display.jobs);
+  std::signal(SIGINT, on_interrupt);
+  const auto outcome = run_plan(*plan, run);
+  if (!outcome) return fail(outcome.error());
+  if (outcome->interrupted) {
+    std::cerr << "casevac " << display.command << ": interrupted; " << outcome->records.size()
+              << " units finished, " << outcome->remaining
+              << " remain: rerun the same command with the same --out to resume\n";
+    return 130;
+  }
+  auto summaries = summarize_plan(*plan, outcome->records);
+  if (!summaries) return fail(summaries.error());
+  for (const TableSummary& summary : *summaries) {
+    std::cout << (display.json ? to_json(summary).dump() : render_text(summary)) << "\n";
+  }
+  if (!display.out.empty()) {
+    auto written = write_report(display.out, *summaries, run.manifest);
+    if (!written) return fail(written.error());
+    if (!display.quiet) {
+      std::cerr << "casevac " << display.command << ": wrote " << display.out
+                << "/report.md and report.html\n";
+    }
+  }
+  return kExitOk;
+}
+
 int run_replicate(const ReplicateOptions& options) {
   auto tables = parse_tables(options.tables);
   if (!tables) return fail(tables.error());
-  auto profiles = parse_profiles(options.profile);
+  auto profiles = parse_profiles(options.profile, "--profile");
   if (!profiles) return fail(profiles.error());
   auto observations = parse_observations(options.observations);
   if (!observations) return fail(observations.error());
@@ -130,43 +214,118 @@ int run_replicate(const ReplicateOptions& options) {
   settings.quick = options.quick;
   settings.observations = *observations;
   settings.estimate = options.estimate;
-  auto plan = make_plan(request.tables, request.profiles, settings);
-  if (!plan) return fail(plan.error());
-  RunnerOptions run;
-  run.jobs = options.jobs;
-  run.shard = *shard;
-  run.out_dir = options.out;
-  run.strict = options.strict;
-  // Progress goes to stderr: a bar on a terminal, a line per unit otherwise, nothing with --quiet.
-  run.progress = options.quiet                  ? ProgressStyle::kNone
-                 : isatty(STDERR_FILENO) != 0 ? ProgressStyle::kBar
-                                                : ProgressStyle::kLines;
-  run.manifest = make_manifest(request, options.jobs);
-  std::signal(SIGINT, on_interrupt);
-  const auto outcome = run_plan(*plan, run);
-  if (!outcome) return fail(outcome.error());
-  if (outcome->interrupted) {
-    std::cerr << "casevac replicate: interrupted; " << outcome->records.size()
-              << " units finished, " << outcome->remaining
-              << " remain: rerun the same command with the same --out to resume\n";
-    return 130;
+  if (std::find(request.tables.begin(), request.tables.end(), kCompareTable) != request.tables.end()) {
+    auto compare = shipped_comparison();
+    if (!compare) return fail(compare.error());
+    settings.compare = std::move(compare).value();
   }
-  auto summaries = summarize_plan(*plan, outcome->records);
-  if (!summaries) return fail(summaries.error());
-  for (const TableSummary& summary : *summaries) {
-    std::cout << (options.json ? to_json(summary).dump() : render_text(summary)) << "\n";
+  return execute(request, {"replicate", options.out, options.jobs, options.json, options.quiet,
+                           options.strict});
+}
+
+struct CompareOptions {
+  std::vector<std::string> scenarios;
+  std::string adversaries = "scenario";
+  std::string methods = "all";
+  std::string profiles = "improved";
+  std::optional<int> games;
+  std::string seed = "1";
+  std::string shard = "0/1";
+  bool quick = false;
+  Display display;  ///< its command set by run_compare
+};
+
+// A comma list, each item once, in the order given.
+std::vector<std::string> comma_list(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream stream(text);
+  std::string item;
+  while (std::getline(stream, item, ',')) {
+    if (std::find(items.begin(), items.end(), item) == items.end()) items.push_back(item);
   }
-  if (!options.out.empty()) {
-    auto written = write_report(options.out, *summaries, run.manifest);
-    if (!written) return fail(written.error());
-    if (!options.quiet) {
-      std::cerr << "casevac replicate: wrote " << options.out << "/report.md and report.html\n";
+  return items;
+}
+
+// The request of `casevac compare`: every flag checked, every scenario file read and validated.
+Result<ReplicateRequest> compare_request(const CompareOptions& options) {
+  ReplicateRequest request;
+  request.tables = {kCompareTable};
+  CASEVAC_TRY(request.profiles, parse_profiles(options.profiles, "--profiles"));
+  CASEVAC_TRY(request.shard, parse_shard(options.shard));
+  ReplicateSettings& settings = request.settings;
+  CASEVAC_TRY(settings.seed, parse_seed(options.seed, "--seed"));
+  settings.quick = options.quick;
+  CompareSettings& compare = settings.compare;
+  compare.games = options.games;
+  for (const std::string& file : options.scenarios) {
+    CASEVAC_TRY(const Scenario scenario, load_scenario_file(file));
+    compare.scenarios.push_back(nlohmann::json::parse(scenario_to_json(scenario.spec())));
+  }
+  compare.adversaries = comma_list(options.adversaries);
+  for (const std::string& keyword : compare.adversaries) {
+    auto valid = parse_adversary(keyword);
+    if (!valid) return invalid_input("--adversary: " + valid.error().message);
+  }
+  if (compare.adversaries.empty()) return invalid_input("--adversary: must not be empty");
+  compare.methods = options.methods == "all" ? shipped_comparison_methods() : comma_list(options.methods);
+  for (const std::string& name : compare.methods) {
+    auto entry = find_method(name);
+    if (!entry || !(*entry)->has_cli) {
+      std::string known;
+      for (const std::string& m : shipped_comparison_methods()) known += (known.empty() ? "" : ", ") + m;
+      return invalid_input("--methods: unknown method " + in_quotes(name) +
+                           " (expected a comma list of " + known + ", or all)");
     }
   }
-  return kExitOk;
+  if (compare.methods.empty()) return invalid_input("--methods: must not be empty");
+  return request;
+}
+
+int run_compare(const CompareOptions& options) {
+  auto request = compare_request(options);
+  if (!request) return report_error("compare", request.error());
+  Display display = options.display;
+  display.command = "compare";
+  return execute(*request, display);
 }
 
 }  // namespace
+
+void add_compare_command(CLI::App& app, std::function<int()>& run) {
+  auto options = std::make_shared<CompareOptions>();
+  CLI::App* command = app.add_subcommand(
+      "compare", "Every method against the exact optimum on any scenario: success, return, "
+                 "regret and cost per method and profile");
+  command->add_option("--scenario", options->scenarios, "Scenario files (one block each)")
+      ->required()
+      ->expected(1, -1);
+  command->add_option("--adversary", options->adversaries,
+                      "Adversary movements: a comma list of scenario (as the file says), "
+                      "clockwise, counterclockwise, random")
+      ->capture_default_str();
+  command->add_option("--methods", options->methods, "Methods: a comma list or all")
+      ->capture_default_str();
+  command->add_option("--profiles", options->profiles,
+                      "Profiles: a comma list of reference, paper, improved, both or all")
+      ->capture_default_str();
+  command->add_option("--games", options->games,
+                      "Units per method (trials, replications or games; default 10, --quick 3)")
+      ->check(CLI::Range(1, kMaxUnitsPerColumn));
+  command->add_option("--seed", options->seed, "Root seed; every unit derives its own")
+      ->capture_default_str();
+  command->add_option("--jobs", options->display.jobs, "Units run on this many threads (same results)")
+      ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  command->add_option("--out", options->display.out,
+                      "Directory for units.jsonl, manifest.json and the report (rerunning resumes)");
+  command->add_option("--shard", options->shard, "Run only the units whose index is K mod N")
+      ->capture_default_str();
+  command->add_flag("--quick", options->quick, "Fewer units (stated in the output)");
+  command->add_flag("--json", options->display.json, "One JSON object instead of text");
+  command->add_flag("--strict", options->display.strict, "Stop at a corrupt units.jsonl line");
+  command->add_flag("--quiet", options->display.quiet, "No progress output");
+  command->callback([options, &run] { run = [options] { return run_compare(*options); }; });
+}
 
 void add_replicate_command(CLI::App& app, std::function<int()>& run) {
   auto options = std::make_shared<ReplicateOptions>();

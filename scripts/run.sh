@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job: installs what is missing, builds native and WebAssembly, prints the exact optimum
 # of every scenario in assets/, replicates every available table of the paper at reduced size
-# (beside the published figures, with build/replication/report.html), then serves the web page
+# (beside the published figures, with build/replication/report.html), compares every method
+# against the exact optimum on every shipped scenario (build/comparison/), then serves the web page
 # on http://127.0.0.1:8080 (Ctrl-C stops).
 #
 # Each stage prints one line with its progress and elapsed time (updated in place on a terminal);
@@ -60,6 +61,14 @@ echo "Replicating every available table of the paper at reduced size (--quick)..
 rm -rf build/replication
 build/native-release/native/casevac replicate --tables all --quick --jobs 2 --out build/replication
 echo "Report: build/replication/report.html"
+
+echo
+echo "The paper's question on every shipped scenario: every method (improved profiles) against the"
+echo "exact optimum, 3 units each (--quick; the DQN's training takes most of the few minutes)..."
+rm -rf build/comparison
+build/native-release/native/casevac replicate --tables compare --profile improved --quick --jobs 2 \
+  --out build/comparison
+echo "Report: build/comparison/report.html"
 
 port=${CASEVAC_PORT:-8080}
 echo

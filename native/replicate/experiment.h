@@ -24,6 +24,19 @@ namespace casevac::cli {
 /// The most trials or replications a column may have (--trials, --reps and manifest.json).
 inline constexpr int kMaxUnitsPerColumn = 100'000;
 
+/// What the comparison (`casevac compare`, `replicate --tables compare`) runs: every method of
+/// `methods` under every profile of the request, on every scenario, with every adversary
+/// movement of `adversaries`.
+struct CompareSettings {
+  std::vector<nlohmann::json> scenarios;  ///< the scenario files' contents, as read
+  std::vector<std::string> adversaries{"scenario"};  ///< --adversary keywords
+  std::vector<std::string> methods;       ///< registry names
+  std::optional<int> games;               ///< units per column (trials, replications or games)
+};
+
+/// The table number of the comparison (after the paper's eight).
+inline constexpr int kCompareTable = 9;
+
 /// What the user asked of `casevac replicate`.
 struct ReplicateSettings {
   Profile profile = Profile::kReference;
@@ -33,6 +46,8 @@ struct ReplicateSettings {
   bool quick = false;               ///< reduced sizes, stated in the output
   std::vector<int> observations;    ///< overrides Tables 4 and 8's observation counts
   std::string estimate = "per-run"; ///< online planner estimate sharing
+  std::vector<Profile> profiles;    ///< every profile of the request (the comparison's rows)
+  CompareSettings compare;
 };
 
 /// One game setting of a table.
@@ -141,6 +156,9 @@ struct TableDefinition {
   std::function<TableSummary(const ReplicateSettings&, const std::vector<Column>&,
                              const std::vector<std::vector<UnitRecord>>&, const Published&)>
       summarize;
+  /// Planned once with every profile of the request in its columns (the comparison), instead
+  /// of once per profile.
+  bool profiles_in_columns = false;
 };
 
 /// How a method's tables build columns and summaries, given the table's number.
@@ -165,6 +183,8 @@ std::vector<TableDefinition> tabular_tables();
 std::vector<TableDefinition> dqn_tables();
 /// The definitions of the online-optimization tables (3, 4, 7 and 8).
 std::vector<TableDefinition> online_tables();
+/// The comparison (table kCompareTable), defined in table_compare.cpp.
+std::vector<TableDefinition> compare_tables();
 
 /// The unit's name, from which its seed is derived.
 std::string unit_name(int table, Profile profile, const std::string& column, int index);

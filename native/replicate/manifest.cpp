@@ -32,7 +32,7 @@ json make_manifest(const ReplicateRequest& request, int jobs) {
   json profiles = json::array();
   for (Profile p : request.profiles) profiles.push_back(profile_name(p));
   const ReplicateSettings& s = request.settings;
-  return {{"casevac_version", CASEVAC_VERSION},
+  json manifest = {{"casevac_version", CASEVAC_VERSION},
           {"git_revision", CASEVAC_GIT_REVISION},
           {"compiler", CASEVAC_COMPILER},
           {"build_type", CASEVAC_BUILD_TYPE},
@@ -50,7 +50,58 @@ json make_manifest(const ReplicateRequest& request, int jobs) {
           {"shard", std::to_string(request.shard.index) + "/" + std::to_string(request.shard.count)},
           {"jobs", jobs},
           {"command_line", invocation()}};
+  // The comparison's request, only in its runs' manifests (those of Tables 1-8 stay as they were).
+  if (std::find(request.tables.begin(), request.tables.end(), kCompareTable) != request.tables.end()) {
+    manifest["settings"]["compare"] = {{"scenarios", s.compare.scenarios},
+                                       {"adversaries", s.compare.adversaries},
+                                       {"methods", s.compare.methods},
+                                       {"games", s.compare.games ? json(*s.compare.games) : json()}};
+  }
+  return manifest;
 }
+
+namespace {
+
+// settings.compare: the scenarios as objects, and lists of strings; in the manifest of every run
+// of the comparison (`wanted`), and in no other.
+Result<CompareSettings> compare_from_manifest(const json& settings, bool wanted) {
+  const auto bad = [](const std::string& field, const std::string& expected) {
+    return invalid_input("manifest.json: field 'settings.compare" + field +
+                         "' is missing or malformed (expected " + expected + ")");
+  };
+  if (!wanted && !settings.contains("compare")) return CompareSettings{};
+  if (!wanted) return bad("", "absent: the run has no comparison");
+  if (!settings.contains("compare") || !settings["compare"].is_object()) return bad("", "an object");
+  const json& c = settings["compare"];
+  CompareSettings compare;
+  if (!c.contains("scenarios") || !c["scenarios"].is_array()) return bad(".scenarios", "a list");
+  for (const json& scenario : c["scenarios"]) {
+    if (!scenario.is_object()) return bad(".scenarios", "a list of scenario objects");
+    compare.scenarios.push_back(scenario);
+  }
+  const auto strings = [&](const char* field, std::vector<std::string>& target) -> Result<Ok> {
+    if (!c.contains(field) || !c[field].is_array()) return bad(std::string(".") + field, "a list of strings");
+    target.clear();
+    for (const json& item : c[field]) {
+      if (!item.is_string()) return bad(std::string(".") + field, "a list of strings");
+      target.push_back(item.get<std::string>());
+    }
+    return Ok{};
+  };
+  CASEVAC_CHECK_OK(strings("adversaries", compare.adversaries));
+  CASEVAC_CHECK_OK(strings("methods", compare.methods));
+  if (!c.contains("games")) return bad(".games", "null or a count");
+  if (!c["games"].is_null()) {
+    const auto games = small_integer(c["games"]);
+    if (!games || *games < 1 || *games > kMaxUnitsPerColumn) {
+      return bad(".games", "null or 1.." + std::to_string(kMaxUnitsPerColumn));
+    }
+    compare.games = *games;
+  }
+  return compare;
+}
+
+}  // namespace
 
 Result<ReplicateRequest> request_from_manifest(const json& m) {
   auto bad = [](const std::string& field, const std::string& expected) {
@@ -63,9 +114,9 @@ Result<ReplicateRequest> request_from_manifest(const json& m) {
   }
   for (const json& t : m["tables"]) {
     const auto table = small_integer(t);
-    if (!table || *table < 1 || *table > 8 ||
+    if (!table || *table < 1 || *table > kCompareTable ||
         std::find(r.tables.begin(), r.tables.end(), *table) != r.tables.end()) {
-      return bad("tables", "distinct table numbers 1-8");
+      return bad("tables", "distinct table numbers 1-" + std::to_string(kCompareTable));
     }
     r.tables.push_back(*table);
   }
@@ -114,6 +165,9 @@ Result<ReplicateRequest> request_from_manifest(const json& m) {
     return bad("settings.estimate", "\"per-run\" or \"per-replication\"");
   }
   r.settings.estimate = s["estimate"].get<std::string>();
+  const bool compares =
+      std::find(r.tables.begin(), r.tables.end(), kCompareTable) != r.tables.end();
+  CASEVAC_TRY(r.settings.compare, compare_from_manifest(s, compares));
   if (!m.contains("shard") || !m["shard"].is_string()) return bad("shard", "\"K/N\"");
   auto shard = parse_shard(m["shard"].get<std::string>());
   if (!shard) return bad("shard", "\"K/N\" with 0 <= K < N");

@@ -11,9 +11,15 @@ Result<std::shared_ptr<const ColumnMethod>> ColumnMethod::make(const std::string
                                                                const std::string& movement,
                                                                const std::string& method,
                                                                const MethodParams& params) {
-  CASEVAC_TRY(const MethodEntry* entry, find_method(method));
   CASEVAC_TRY(const Scenario base, load_scenario_file(assets_dir() + "/scenarios/" + scenario + ".json"));
   CASEVAC_TRY(Scenario played, with_adversary(base, movement));
+  return make(std::move(played), method, params);
+}
+
+Result<std::shared_ptr<const ColumnMethod>> ColumnMethod::make(Scenario played,
+                                                               const std::string& method,
+                                                               const MethodParams& params) {
+  CASEVAC_TRY(const MethodEntry* entry, find_method(method));
   std::shared_ptr<ColumnMethod> column(new ColumnMethod());
   column->scenario_ = std::make_unique<const Scenario>(std::move(played));
   column->optimum_ = std::make_unique<ExactOptimum>(*column->scenario_, default_rules(*column->scenario_));
@@ -31,7 +37,7 @@ json ColumnMethod::inputs() const {
 }
 
 Result<json> ColumnMethod::run(uint64_t seed) const {
-  CASEVAC_TRY(const UnitOutcome unit, method_->run_unit(seed, {}));
+  CASEVAC_TRY(const UnitOutcome unit, run_unit(seed));
   return json::parse(unit.record);
 }
 

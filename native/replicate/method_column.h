@@ -21,11 +21,17 @@ class ColumnMethod {
                                                           const std::string& movement,
                                                           const std::string& method,
                                                           const MethodParams& params);
+  /// `method` on `played` (a scenario with its adversaries' movements as they are to be played).
+  static Result<std::shared_ptr<const ColumnMethod>> make(Scenario played,
+                                                          const std::string& method,
+                                                          const MethodParams& params);
   const Scenario& scenario() const { return *scenario_; }
   /// The column's inputs: scenario, adversary, config and exact_optimum.
   nlohmann::json inputs() const;
   /// Unit `seed`'s record (the method's JSON of it).
   Result<nlohmann::json> run(uint64_t seed) const;
+  /// Unit `seed` as every method reports it.
+  Result<UnitOutcome> run_unit(uint64_t seed) const { return method_->run_unit(seed, {}); }
 
  private:
   ColumnMethod() = default;

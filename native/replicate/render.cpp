@@ -24,6 +24,19 @@ nlohmann::json values_json(const std::vector<std::optional<double>>& values) {
 
 }  // namespace
 
+std::string table_heading(const TableSummary& summary) {
+  if (summary.number == kCompareTable) {
+    return "Comparison. " + summary.title + " (profiles " + summary.profile + ")";
+  }
+  return "Table " + std::to_string(summary.number) + ". " + summary.title + " (profile " +
+         summary.profile + ")";
+}
+
+bool has_published(const Block& block) {
+  return std::any_of(block.lines.begin(), block.lines.end(),
+                     [](const Line& line) { return !line.paper.empty(); });
+}
+
 std::string format_published(const std::optional<double>& value) {
   std::string text = format_value(value, 2);
   if (text.find('.') == std::string::npos) return text;
@@ -45,8 +58,12 @@ std::string render_text(const TableSummary& summary) {
   auto add = [&out](std::initializer_list<std::string_view> pieces) {
     for (std::string_view piece : pieces) out += piece;
   };
-  add({"Table ", std::to_string(summary.number), ". ", summary.title, "  [profile: ",
-       summary.profile, "]\n"});
+  if (summary.number == kCompareTable) {
+    add({table_heading(summary), "\n"});
+  } else {
+    add({"Table ", std::to_string(summary.number), ". ", summary.title, "  [profile: ",
+         summary.profile, "]\n"});
+  }
   for (const std::string& line : summary.setup) add({"  ", line, "\n"});
   for (const Block& block : summary.blocks) {
     std::size_t label_width = 0;
@@ -54,6 +71,20 @@ std::string render_text(const TableSummary& summary) {
     constexpr std::size_t kCell = 11;
     add({"\n"});
     if (!block.heading.empty()) add({block.heading, "\n"});
+    if (!has_published(block)) {  // ours only, a column as wide as its label
+      add({pad_right("", label_width)});
+      for (const std::string& column : block.columns) add({"  ", pad_left(column, kCell)});
+      add({"\n"});
+      for (const Line& line : block.lines) {
+        add({pad_right(line.label, label_width)});
+        for (std::size_t c = 0; c < line.ours.size(); ++c) {
+          const std::size_t width = std::max(kCell, block.columns[c].size());
+          add({"  ", pad_left(format_value(line.ours[c], line.decimals), width)});
+        }
+        add({"\n"});
+      }
+      continue;
+    }
     add({pad_right("", label_width)});
     for (const std::string& column : block.columns) add({"  ", pad_left(column, 2 * kCell + 1)});
     add({"\n", pad_right("", label_width)});
@@ -71,6 +102,7 @@ std::string render_text(const TableSummary& summary) {
       add({"\n"});
     }
   }
+  if (summary.differences.empty()) return out;
   add({"\nWhere and why ours differ:\n"});
   for (const std::string& line : summary.differences) add({"  - ", line, "\n"});
   return out;

@@ -16,6 +16,12 @@ std::string render_text(const TableSummary& summary);
 /// differences}.
 nlohmann::json to_json(const TableSummary& summary);
 
+/// "Table N. Title (profile P)", or for the comparison "Comparison. Title (profiles P, Q)".
+std::string table_heading(const TableSummary& summary);
+
+/// Whether any row of `block` has a published figure (else it shows ours only: the comparison).
+bool has_published(const Block& block);
+
 /// A published figure as the paper prints it: up to two decimals, no trailing zeros; "-" absent.
 std::string format_published(const std::optional<double>& value);
 

@@ -98,24 +98,28 @@ std::string report_markdown(const std::vector<TableSummary>& summaries, const js
   for (const std::string& line : manifest_lines(manifest)) md += "- " + line + "\n";
   md += "\n" + std::string(kIntervalNote) + " Charts are in report.html.\n";
   for (const TableSummary& s : summaries) {
-    md += "\n## Table " + std::to_string(s.number) + ". " + s.title + " (profile " + s.profile + ")\n\n";
+    md += "\n## " + table_heading(s) + "\n\n";
     for (const std::string& line : s.setup) md += "- " + line + "\n";
     for (const Block& block : s.blocks) {
       md += "\n";
       if (!block.heading.empty()) md += "**" + block.heading + "**\n\n";
+      const bool paper = has_published(block);
       md += "| |";
-      for (const std::string& column : block.columns) md += " " + column + " (ours) | paper |";
+      for (const std::string& column : block.columns) {
+        md += " " + column + (paper ? " (ours) | paper |" : " |");
+      }
       md += "\n|---|";
-      for (std::size_t c = 0; c < block.columns.size(); ++c) md += "---:|---:|";
+      for (std::size_t c = 0; c < block.columns.size(); ++c) md += paper ? "---:|---:|" : "---:|";
       md += "\n";
       for (const Line& line : block.lines) {
         md += "| " + line.label + " |";
         for (std::size_t c = 0; c < line.ours.size(); ++c) {
-          md += " " + ours_text(line, c) + " | " + paper_text(line, c) + " |";
+          md += " " + ours_text(line, c) + (paper ? " | " + paper_text(line, c) + " |" : " |");
         }
         md += "\n";
       }
     }
+    if (s.differences.empty()) continue;
     md += "\nWhere and why ours differ:\n\n";
     for (const std::string& line : s.differences) md += "- " + line + "\n";
   }
@@ -245,30 +249,32 @@ std::string report_html(const std::vector<TableSummary>& summaries, const json& 
   for (const std::string& line : manifest_lines(manifest)) html += "<li>" + escape_html(line) + "</li>";
   html += "</ul><p>" + std::string(kIntervalNote) + "</p>";
   for (const TableSummary& s : summaries) {
-    html += "<h2>Table " + std::to_string(s.number) + ". " + escape_html(s.title) + " (profile " +
-            escape_html(s.profile) + ")</h2><ul>";
+    html += "<h2>" + escape_html(table_heading(s)) + "</h2><ul>";
     for (const std::string& line : s.setup) html += "<li>" + escape_html(line) + "</li>";
     html += "</ul>";
     for (const Block& block : s.blocks) {
       if (!block.heading.empty()) html += "<h3>" + escape_html(block.heading) + "</h3>";
+      const bool paper = has_published(block);
       html += "<table><tr><th></th>";
       for (const std::string& column : block.columns) {
-        html += "<th>" + escape_html(column) + " (ours)</th><th>paper</th>";
+        html += "<th>" + escape_html(column) + (paper ? " (ours)</th><th>paper</th>" : "</th>");
       }
       html += "</tr>";
       for (const Line& line : block.lines) {
         html += "<tr><td>" + escape_html(line.label) + "</td>";
         for (std::size_t c = 0; c < line.ours.size(); ++c) {
-          html += "<td>" + escape_html(ours_text(line, c)) + "</td><td class=\"paper\">" +
-                  escape_html(paper_text(line, c)) + "</td>";
+          html += "<td>" + escape_html(ours_text(line, c)) + "</td>";
+          if (paper) html += "<td class=\"paper\">" + escape_html(paper_text(line, c)) + "</td>";
         }
         html += "</tr>";
       }
       html += "</table>";
     }
-    html += "<p>Where and why ours differ:</p><ul>";
-    for (const std::string& line : s.differences) html += "<li>" + escape_html(line) + "</li>";
-    html += "</ul>";
+    if (!s.differences.empty()) {
+      html += "<p>Where and why ours differ:</p><ul>";
+      for (const std::string& line : s.differences) html += "<li>" + escape_html(line) + "</li>";
+      html += "</ul>";
+    }
     if (!s.charts.empty()) {
       html += "<div class=\"charts\">";
       for (const Chart& chart : s.charts) html += chart_svg(chart);

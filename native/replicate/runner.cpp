@@ -324,8 +324,10 @@ Result<ReplicationPlan> make_plan(const std::vector<int>& tables, const std::vec
     for (Profile profile : profiles) {
       ReplicateSettings with_profile = settings;
       with_profile.profile = profile;
+      with_profile.profiles = profiles;
       CASEVAC_TRY(std::vector<Column> columns, definition->columns(with_profile));
       plan.tables.push_back({definition, with_profile, std::move(columns)});
+      if (definition->profiles_in_columns) break;
     }
   }
   for (std::size_t t = 0; t < plan.tables.size(); ++t) {
@@ -336,8 +338,10 @@ Result<ReplicationPlan> make_plan(const std::vector<int>& tables, const std::vec
         unit.table = static_cast<int>(t);
         unit.column = static_cast<int>(c);
         unit.index = i;
-        unit.name = unit_name(table.definition->number, table.settings.profile,
-                              table.columns[c].key, i);
+        unit.name = table.definition->profiles_in_columns
+                        ? "compare/" + table.columns[c].key + "/" + std::to_string(i)
+                        : unit_name(table.definition->number, table.settings.profile,
+                                    table.columns[c].key, i);
         unit.seed = derive_seed(settings.seed, unit.name);
         unit.global_index = plan.units.size();
         plan.units.push_back(std::move(unit));

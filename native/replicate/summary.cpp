@@ -118,6 +118,16 @@ Line SummaryBuilder::mean(std::string label, const std::string& published_row,
   return line;
 }
 
+Line SummaryBuilder::max(std::string label, const UnitValue& value, int decimals) const {
+  Line line{std::move(label), {}, {}, decimals, {}, ""};
+  for (const std::vector<double>& sample : values(every_unit, value)) {
+    line.ours.push_back(sample.empty() ? std::nullopt
+                                       : std::optional<double>(
+                                             *std::max_element(sample.begin(), sample.end())));
+  }
+  return line;
+}
+
 TableSummary begin_summary(int number, std::string title, const ReplicateSettings& settings,
                            const std::vector<Column>& columns, const std::string& unit_noun) {
   TableSummary summary;

@@ -45,6 +45,8 @@ class SummaryBuilder {
   /// interval when `with_interval`.
   Line mean(std::string label, const std::string& published_row, const UnitFilter& filter,
             const UnitValue& value, int decimals, bool with_interval = false) const;
+  /// The largest `value` over each column's units (none for a column without a value).
+  Line max(std::string label, const UnitValue& value, int decimals) const;
   /// The time of each whole column, as the paper reports it: its units' seconds summed, in
   /// units of `divisor` seconds (none for a column without units).
   Line column_time(std::string label, const std::string& published_row, double divisor,

@@ -210,15 +210,9 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
   // The return of every game (captures included): what the exact optimum is the expectation of.
   Line mean_return = b.mean("Mean return (every game)", "", every_unit, reward, 2, true);
   // The slowest single step's GLPK solve of each column.
-  Line worst_solve{"Worst solve seconds (one step)", {}, {}, 4, {}, ""};
-  const auto worst = b.values(every_unit, [](const UnitRecord& u) {
+  const Line worst_solve = b.max("Worst solve seconds (one step)", [](const UnitRecord& u) {
     return u.outcome["max_solve_seconds"].get<double>();
-  });
-  for (const std::vector<double>& column : worst) {
-    worst_solve.ours.push_back(column.empty() ? std::nullopt
-                                              : std::optional<double>(*std::max_element(
-                                                    column.begin(), column.end())));
-  }
+  }, 4);
   block.lines = {
       successes,
       aligned(b.mean("Average Reward (over successes)", "", succeeded, reward, 2, true), shape,

@@ -3,6 +3,9 @@ add_test(NAME cli_tests
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh" "$<TARGET_FILE:casevac>" "${CMAKE_SOURCE_DIR}/assets")
 add_test(NAME replicate_tests
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/replicate_test.sh" "$<TARGET_FILE:casevac>")
+# The comparison: every method against the exact optimum.
+add_test(NAME compare_tests
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/compare_test.sh" "$<TARGET_FILE:casevac>" "${CMAKE_SOURCE_DIR}/assets")
 # Fault injection: corrupt run directories, hostile input files and flags, kills.
 add_test(NAME fault_tests
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/fault_test.sh" "$<TARGET_FILE:casevac>" "${CMAKE_SOURCE_DIR}/assets")

@@ -13,12 +13,15 @@ expect() {
   fi
 }
 
-# The units of a units.jsonl without their timings, sorted: what must not depend on --jobs,
-# shards or the machine.
+# The units of a units.jsonl without their timings (every field named *seconds*, at any depth),
+# sorted: what must not depend on --jobs, shards or the machine.
 units_without_time() {
   python3 -c '
 import json, sys
-rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
-for r in rows: r.pop("seconds")
+def untimed(value):
+    if isinstance(value, dict):
+        return {k: untimed(v) for k, v in value.items() if "seconds" not in k}
+    return [untimed(v) for v in value] if isinstance(value, list) else value
+rows = [untimed(json.loads(l)) for l in open(sys.argv[1]) if l.strip()]
 print("\n".join(sorted(json.dumps(r, sort_keys=True) for r in rows)))' "$1"
 }

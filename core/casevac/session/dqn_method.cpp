@@ -125,6 +125,7 @@ class DqnSessionMethod final : public SessionMethod {
     unit.reward = r.best_total_reward;
     unit.optimum = optimum;
     unit.steps = r.steps;
+    unit.training_games = r.epochs;
     json record = to_json(r);
     json report = {{"config", to_json(config_)}};
     if (config_.unit_score == UnitScore::kGreedyPolicy) {
@@ -215,6 +216,7 @@ class DqnSessionMethod final : public SessionMethod {
     unit.reward = std::isfinite(evaluation.expected_return)
                       ? std::optional<double>(evaluation.expected_return)
                       : std::nullopt;
+    unit.policy = {evaluation.success_probability, unit.reward};
     return json{{"evaluation", casevac::to_json(evaluation)}, {"successful", unit.success}};
   }
 

@@ -41,6 +41,7 @@ class OptimumSessionMethod final : public SessionMethod {
     unit.reward = end.score;
     unit.optimum = solution.expected_return;
     unit.steps = end.t;
+    unit.policy = {solution.success_probability, solution.expected_return};
     unit.outcome = std::string(status_name(end.status));
     unit.record = dump({{"outcome", unit.outcome}, {"reward", end.score}, {"steps", end.t}});
     unit.report = dump({{"exact_optimum", solution.expected_return},

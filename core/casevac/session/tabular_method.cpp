@@ -140,6 +140,9 @@ class TabularSessionMethod final : public SessionMethod {
     }
     const double expected = trial.greedy->evaluation.expected_return;
     unit.success = trial.greedy->successful;
+    unit.training_games = config_.epochs;
+    unit.policy = {trial.greedy->evaluation.success_probability,
+                   std::isfinite(expected) ? std::optional<double>(expected) : std::nullopt};
     if (std::isfinite(expected)) unit.reward = expected;
     unit.optimum = exact_->solution().expected_return;
     unit.outcome = unit.success ? "success" : "failure";

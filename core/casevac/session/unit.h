@@ -29,6 +29,19 @@ struct UnitOutcome {
   /// The exact optimum of the unit's game (none when its exact model is too large to build).
   std::optional<double> optimum;
   int64_t steps = 0;  ///< environment steps (a trial or replication: over all its games)
+  /// The exact score of the unit's final policy on the game, where that policy is stationary and
+  /// was scored (tabular trials, improved DQN replications, the optimum); none for a planner's
+  /// game, whose plans depend on what it has seen.
+  struct PolicyScore {
+    double success_probability = 0;
+    std::optional<double> expected_return;  ///< none when the policy may run forever
+  };
+  std::optional<PolicyScore> policy;
+  int64_t training_games = 0;  ///< games played to learn (learners; 0 for the others)
+  /// Seconds per decision of the game, where the method measures them (the planner's solves):
+  /// the mean over its steps and the worst step.
+  std::optional<double> decision_seconds_mean;
+  std::optional<double> decision_seconds_max;
   std::string record;  ///< the method's record of the unit, a JSON object (units.jsonl "outcome")
   std::string report;  ///< the fields `casevac run --json` prints for it, a JSON object
 };

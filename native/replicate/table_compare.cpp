@@ -1,0 +1,187 @@
+// The comparison the paper set out to make: every method (and profile) of the request on every
+// scenario and adversary movement, held against the exact optimum of the game. A column is one
+// (scenario, movement, method, profile); its units are the method's units (a tabular trial, a
+// DQN replication, a planner's game, an optimal game), each recorded in the one vocabulary every
+// method reports in (UnitOutcome), so rows mean the same in every column.
+#include <set>
+
+#include "casevac/session/json_forms.h"
+#include "casevac/session/registry.h"
+#include "cli_support.h"
+#include "method_column.h"
+#include "summary.h"
+
+namespace casevac::cli {
+namespace {
+
+using nlohmann::json;
+
+// Units per column unless --games says otherwise.
+constexpr int kGames = 10;
+constexpr int kQuickGames = 3;
+
+json compare_record(const UnitOutcome& u) {
+  json policy = nullptr;
+  if (u.policy) {
+    policy = {{"success_probability", u.policy->success_probability},
+              {"expected_return", optional_json(u.policy->expected_return)}};
+  }
+  return {{"outcome", u.outcome},
+          {"success", u.success},
+          {"reward", optional_json(u.reward)},
+          {"optimum", optional_json(u.optimum)},
+          {"steps", u.steps},
+          {"training_games", u.training_games},
+          {"policy", policy},
+          {"decision_seconds_mean", optional_json(u.decision_seconds_mean)},
+          {"decision_seconds_max", optional_json(u.decision_seconds_max)}};
+}
+
+// The profiles of the request that `entry` has (one column for a method without profiles).
+std::vector<Profile> profiles_for(const MethodEntry& entry, const std::vector<Profile>& requested) {
+  if (entry.profiles.empty()) return {entry.default_profile()};
+  std::vector<Profile> profiles;
+  for (Profile p : requested) {
+    if (entry.has_profile(p)) profiles.push_back(p);
+  }
+  return profiles;
+}
+
+Result<std::vector<Column>> compare_columns(const ReplicateSettings& settings) {
+  const CompareSettings& request = settings.compare;
+  const int units = request.games.value_or(settings.quick ? kQuickGames : kGames);
+  std::vector<Column> columns;
+  std::set<std::string> names;
+  for (const json& file : request.scenarios) {
+    CASEVAC_TRY(const Scenario base, parse_scenario(file.dump()));
+    if (!names.insert(base.name()).second) {
+      return invalid_input("--scenario: two scenarios are named " + in_quotes(base.name()) +
+                           " (names label the comparison's blocks)");
+    }
+    std::set<std::string> blocks;
+    for (const std::string& adversary : request.adversaries) {
+      CASEVAC_TRY(const Scenario played, with_adversary(base, adversary));
+      const std::string block = base.name() + ", adversaries " + movement_label(played);
+      if (!blocks.insert(block).second) continue;  // "scenario" and the movement its file gives
+      for (const std::string& name : request.methods) {
+        CASEVAC_TRY(const MethodEntry* entry, find_method(name));
+        for (Profile profile : profiles_for(*entry, settings.profiles)) {
+          MethodParams params;
+          params.profile = profile;
+          const std::string profile_text =
+              entry->profiles.empty() ? "" : std::string(profile_name(profile));
+          CASEVAC_TRY(auto method, ColumnMethod::make(played, name, params));
+          Column column = method_column(
+              method, base.name() + "/" + adversary + "/" + name + (profile_text.empty() ? "" : "/" + profile_text),
+              name + (profile_text.empty() ? "" : " " + profile_text), block, units);
+          column.run = [method](int /*index*/, uint64_t seed) -> Result<json> {
+            CASEVAC_TRY(const UnitOutcome unit, method->run_unit(seed));
+            return compare_record(unit);
+          };
+          columns.push_back(std::move(column));
+        }
+      }
+    }
+  }
+  if (columns.empty()) {
+    return invalid_input("--methods: none of the methods has any of the profiles asked for");
+  }
+  return columns;
+}
+
+// A unit's return: its final policy's exact expected return where it was scored, else its own
+// (a planner's game score; a reference or paper DQN replication's best training game).
+double unit_return(const UnitRecord& u) {
+  return u.outcome.at("policy").is_null() ? number_at(u, "/reward")
+                                          : number_at(u, "/policy/expected_return");
+}
+
+UnitFilter ended(std::initializer_list<const char*> outcomes) {
+  std::vector<std::string> names(outcomes.begin(), outcomes.end());
+  return [names](const UnitRecord& u) {
+    const std::string outcome = u.outcome.at("outcome").get<std::string>();
+    return std::find(names.begin(), names.end(), outcome) != names.end();
+  };
+}
+
+Block compare_block(const SummaryBuilder& b, const std::string& heading) {
+  Block block = b.block(heading);
+  block.lines = {
+      b.count("Units", "", every_unit),
+      b.count("Successful units (the method's own test)", "",
+              [](const UnitRecord& u) { return u.outcome.at("success").get<bool>(); }),
+      b.mean("Success probability of the final policy (exact)", "", every_unit,
+             [](const UnitRecord& u) { return number_at(u, "/policy/success_probability"); }, 4,
+             true),
+      b.mean("Return (exact expected return of the policy, or the game's score)", "", every_unit,
+             unit_return, 2, true),
+      b.mean("Regret vs the exact optimum", "", every_unit,
+             [](const UnitRecord& u) { return number_at(u, "/optimum") - unit_return(u); }, 2),
+      b.input("Exact optimum of the game", "exact_optimum", 2),
+      b.mean("Training games per unit", "", every_unit,
+             [](const UnitRecord& u) { return number_at(u, "/training_games"); }, 0),
+      b.mean("Environment steps per unit", "", every_unit,
+             [](const UnitRecord& u) { return number_at(u, "/steps"); }, 0),
+      b.mean("Seconds per unit", "", every_unit, [](const UnitRecord& u) { return u.seconds; }, 3),
+      b.mean("Decision seconds per step (mean)", "", every_unit,
+             [](const UnitRecord& u) { return number_at(u, "/decision_seconds_mean"); }, 4),
+      b.max("Decision seconds, worst step", 
+            [](const UnitRecord& u) { return number_at(u, "/decision_seconds_max"); }, 4),
+      b.count("Ended captured", "", ended({"captured"})),
+      b.count("Ended truncated", "", ended({"truncated"})),
+      b.count("Ended infeasible or with a solver error", "", ended({"infeasible", "solver_error"})),
+  };
+  return block;
+}
+
+TableSummary compare_summary(const ReplicateSettings& settings, const std::vector<Column>& columns,
+                             const std::vector<std::vector<UnitRecord>>& units,
+                             const Published& published) {
+  TableSummary summary = begin_summary(kCompareTable, "Every method against the exact optimum",
+                                       settings, columns, "units");
+  std::string profiles;
+  for (Profile p : settings.profiles) profiles += (profiles.empty() ? "" : ", ") + std::string(profile_name(p));
+  summary.profile = profiles;
+  summary.setup.front() = "profiles " + profiles + ", root seed " + std::to_string(settings.seed) +
+                          ", " + std::to_string(columns.front().units) + " units per column";
+  summary.setup.push_back(
+      "a unit: a tabular trial or DQN replication (trained, then its greedy policy scored exactly "
+      "where the profile scores it), a planner's game, an optimal game");
+  summary.setup.push_back(
+      "success probability and return of a stationary policy are exact (the mean over units, "
+      "with a bootstrap 95% interval); a planner's are over its games");
+  summary.setup.push_back(
+      "regret is against the exact optimum of the game as each column's profile plays it (the "
+      "reference planner's rules differ slightly, spec O10)");
+  std::vector<std::string> blocks;
+  for (const Column& c : columns) {
+    if (std::find(blocks.begin(), blocks.end(), c.block) == blocks.end()) blocks.push_back(c.block);
+  }
+  for (const std::string& block : blocks) {
+    summary.blocks.push_back(
+        compare_block(SummaryBuilder(kCompareTable, block, columns, units, published), block));
+  }
+  return summary;
+}
+
+}  // namespace
+
+std::vector<TableDefinition> compare_tables() {
+  const std::vector<OutcomeField> fields{
+      {"/outcome", OutcomeField::kString},
+      {"/success", OutcomeField::kBoolean},
+      {"/reward", OutcomeField::kNumber, OutcomeField::kRequired, true},
+      {"/optimum", OutcomeField::kNumber, OutcomeField::kRequired, true},
+      {"/steps", OutcomeField::kNumber},
+      {"/training_games", OutcomeField::kNumber},
+      {"/policy", OutcomeField::kObject, OutcomeField::kRequired, true},
+      {"/policy/success_probability", OutcomeField::kNumber, OutcomeField::kWithParent},
+      {"/policy/expected_return", OutcomeField::kNumber, OutcomeField::kWithParent, true},
+      {"/decision_seconds_mean", OutcomeField::kNumber, OutcomeField::kRequired, true},
+      {"/decision_seconds_max", OutcomeField::kNumber, OutcomeField::kRequired, true}};
+  TableDefinition table{kCompareTable, "compare", fields, compare_columns, compare_summary};
+  table.profiles_in_columns = true;
+  return {table};
+}
+
+}  // namespace casevac::cli

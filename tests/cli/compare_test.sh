@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# Usage: compare_test.sh CASEVAC_BINARY ASSETS_DIR. `casevac compare`: the comparison's rows,
+# the exact optimum as the yardstick, the same table for any --jobs, resume and report, and a
+# one-line refusal of every bad flag or file.
+set -uo pipefail
+casevac=$1
+assets=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+source "$(dirname "$0")/lib.sh"
+five="$assets/scenarios/paper-5x5.json"
+compare() { "$casevac" compare --scenario "$five" --methods tabular,online,optimum --games 2 --quiet "$@"; }
+
+# Bad input: exit 2, one line naming the flag.
+expect 2 "^casevac compare: --methods: unknown method 'best' \(expected a comma list of tabular, dqn, online, optimum, or all\)$" -- compare --scenario "$five" --methods best
+expect 2 "^casevac compare: --methods: unknown method 'manual'" -- compare --scenario "$five" --methods manual
+expect 2 "^casevac compare: --adversary: " -- compare --scenario "$five" --adversary sideways
+expect 2 "^casevac compare: --profiles: unknown profile 'best'" -- compare --scenario "$five" --profiles best
+expect 2 "^casevac compare: .*missing.json" -- compare --scenario "$work/missing.json"
+expect 2 "^casevac compare: --scenario: two scenarios are named 'paper-5x5'" -- compare --scenario "$five" "$five" --methods optimum
+expect 2 "--games" -- compare --scenario "$five" --games 0
+expect 2 "--scenario is required" -- compare
+expect 2 "unknown table 'comparison'" -- replicate --tables comparison
+
+# The rows: every method beside the optimum, whose regret is 0 by definition; the optimum's
+# success probability and return are the exact model's.
+compare --json --adversary clockwise,random --profiles improved,reference >"$work/table.json" ||
+  fail "compare --json"
+python3 - "$work/table.json" <<'EOF' || fail "the comparison's JSON"
+import json, sys
+t = json.load(open(sys.argv[1]))
+assert t["table"] == 9 and t["profile"] == "improved, reference", t["profile"]
+assert [b["heading"] for b in t["blocks"]] == ["paper-5x5, adversaries clockwise", "paper-5x5, adversaries random"]
+for block in t["blocks"]:
+    assert block["columns"] == ["tabular improved", "tabular reference", "online improved",
+                                "online reference", "optimum"], block["columns"]
+    rows = {line["label"]: line["ours"] for line in block["lines"]}
+    assert rows["Units"] == [2] * 5
+    assert rows["Regret vs the exact optimum"][-1] == 0
+    optimum = rows["Exact optimum of the game"]  # of each column's game as its profile plays it
+    assert optimum[0] == optimum[2] == optimum[4] > 0, optimum
+    assert rows["Success probability of the final policy (exact)"][2] is None  # a planner's games
+    assert rows["Decision seconds per step (mean)"][0] is None  # not measured for a learner
+    assert rows["Training games per unit"][0] == 5000 and rows["Training games per unit"][1] == 1000
+clockwise = {l["label"]: l["ours"] for l in t["blocks"][0]["lines"]}
+assert clockwise["Return (exact expected return of the policy, or the game's score)"][-1] == 294
+assert clockwise["Success probability of the final policy (exact)"][-1] == 1
+EOF
+
+# "scenario" and the movement the file gives are one game: one block.
+"$casevac" compare --scenario "$five" --methods optimum --games 1 --quiet --json --adversary scenario,clockwise >"$work/once.json" || fail "compare scenario,clockwise"
+python3 -c 'import json,sys; t=json.load(open(sys.argv[1])); assert [b["heading"] for b in t["blocks"]] == ["paper-5x5, adversaries clockwise"]' \
+  "$work/once.json" || fail "the file's movement named twice should give one block"
+
+# Same table for any --jobs (time rows aside), and the run directory resumes and reports.
+without_time() {
+  python3 -c '
+import json, sys
+t = json.load(open(sys.argv[1]))
+for b in t["blocks"]:
+    b["lines"] = [l for l in b["lines"] if "econds" not in l["label"]]
+print(json.dumps(t, sort_keys=True))' "$1"
+}
+compare --json --seed 5 --jobs 1 --out "$work/one" >"$work/one.json" || fail "jobs 1 run"
+compare --json --seed 5 --jobs 2 --out "$work/two" >"$work/two.json" || fail "jobs 2 run"
+[ "$(without_time "$work/one.json")" = "$(without_time "$work/two.json")" ] ||
+  fail "the comparison differs between --jobs 1 and --jobs 2"
+[ "$(units_without_time "$work/one/units.jsonl")" = "$(units_without_time "$work/two/units.jsonl")" ] ||
+  fail "units differ between --jobs 1 and --jobs 2"
+[ "$(wc -l <"$work/one/units.jsonl")" -eq 6 ] || fail "expected 6 units (3 columns x 2)"
+grep -q '"unit": *"compare/paper-5x5/scenario/tabular/improved/0"' "$work/one/units.jsonl" ||
+  fail "unit names: $(head -c 300 "$work/one/units.jsonl")"
+head -n 3 "$work/one/units.jsonl" >"$work/half.jsonl" && mv "$work/half.jsonl" "$work/one/units.jsonl"
+output=$(compare --seed 5 --out "$work/one" 2>&1 >/dev/null)
+[ "$(units_without_time "$work/one/units.jsonl")" = "$(units_without_time "$work/two/units.jsonl")" ] ||
+  fail "the resumed comparison differs: $output"
+expect 2 "holds a run with a different seed" -- compare --scenario "$five" --methods tabular,online,optimum --games 2 --seed 6 --out "$work/one"
+"$casevac" report "$work/one" >/dev/null 2>&1 || fail "report of a comparison"
+grep -q "^## Comparison\. Every method against the exact optimum (profiles improved)$" "$work/one/report.md" ||
+  fail "report.md heading: $(grep '^## ' "$work/one/report.md")"
+grep -q "^| Regret vs the exact optimum | " "$work/one/report.md" || fail "report.md rows"
+grep -q "<h2>Comparison. Every method" "$work/one/report.html" || fail "report.html heading"
+
+# `replicate --tables compare`: the shipped scenarios, every method (one shard's unit, to be quick).
+expect 0 "^Comparison\. Every method against the exact optimum \(profiles improved\)$" -- replicate --tables compare --profile improved --quick --shard 0/100000 --quiet
+expect 0 "partial: 1 of 36 units present" -- replicate --tables compare --profile improved --quick --shard 0/100000 --quiet
+
+[ "$failures" -eq 0 ] || { echo "$failures failure(s)"; exit 1; }
+echo "compare tests passed"
