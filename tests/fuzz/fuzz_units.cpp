@@ -1,13 +1,15 @@
 // A run directory's units.jsonl, read against a plan of Tables 1-4 (quick sizes, three units per
-// column: the tabular, DQN and online tables, whose records Tables 5-8 share) as `report` and a
-// resume read it; the records it keeps are summarised as the report does, so a field the reader
-// let through and a summary needs would crash here. (The 9x9 tables' columns solve the 9x9 game
+// column: the tabular, DQN and online tables, whose records Tables 5-8 share) and the comparison
+// on the 5x5 game (every method), as `report` and a resume read it; the records it keeps are
+// summarised as the report does, so a field the reader let through and a summary needs would
+// crash here. (The 9x9 tables' columns solve the 9x9 game
 // exactly when the plan is made, which takes minutes in this unoptimised sanitizer build.)
 #include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string_view>
 
+#include "cli_support.h"
 #include "replicate/report.h"
 #include "replicate/runner.h"
 
@@ -26,7 +28,12 @@ extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
   settings.quick = true;
   settings.trials = 3;
   settings.replications = 3;
-  auto made = cli::make_plan({1, 2, 3, 4}, {Profile::kReference}, settings);
+  settings.compare.methods = {"tabular", "dqn", "online", "optimum"};
+  settings.compare.games = 3;
+  auto five = cli::load_scenario_file(cli::assets_dir() + "/scenarios/paper-5x5.json");
+  CASEVAC_ASSERT(five.ok());
+  settings.compare.scenarios.push_back(nlohmann::json::parse(scenario_to_json(five->spec())));
+  auto made = cli::make_plan({1, 2, 3, 4, cli::kCompareTable}, {Profile::kReference}, settings);
   CASEVAC_ASSERT(made.ok());
   plan() = std::move(made).value();
   return 0;
