@@ -22,7 +22,8 @@ Result<std::shared_ptr<const ColumnMethod>> ColumnMethod::make(Scenario played,
   CASEVAC_TRY(const MethodEntry* entry, find_method(method));
   std::shared_ptr<ColumnMethod> column(new ColumnMethod());
   column->scenario_ = std::make_unique<const Scenario>(std::move(played));
-  column->optimum_ = std::make_unique<ExactOptimum>(*column->scenario_, default_rules(*column->scenario_));
+  column->optimum_ = std::make_unique<ExactOptimum>(*column->scenario_, default_rules(*column->scenario_),
+                                                    exact_options());
   CASEVAC_TRY(column->method_,
               make_method(*entry, {*column->scenario_, params, /*seed=*/0, *column->optimum_}));
   CASEVAC_TRY(column->unit_optimum_, column->method_->unit_optimum());

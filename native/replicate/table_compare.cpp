@@ -3,6 +3,7 @@
 // (scenario, movement, method, profile); its units are the method's units (a tabular trial, a
 // DQN replication, a planner's game, an optimal game), each recorded in the one vocabulary every
 // method reports in (UnitOutcome), so rows mean the same in every column.
+#include <algorithm>
 #include <set>
 
 #include "casevac/session/json_forms.h"
@@ -47,6 +48,23 @@ std::vector<Profile> profiles_for(const MethodEntry& entry, const std::vector<Pr
   return profiles;
 }
 
+// A method that refuses a scenario (its model or table beyond a limit, a layout it cannot plan)
+// is a column without units that says why; any other failure stops the comparison.
+Result<Ok> refusal(const Error& error) {
+  if (error.code == ErrorCode::kInvalidInput || error.code == ErrorCode::kLimitExceeded) return Ok{};
+  return error;
+}
+
+Column refused_column(std::string key, std::string label, std::string block, const std::string& why) {
+  Column column;
+  column.key = std::move(key);
+  column.label = std::move(label);
+  column.block = std::move(block);
+  column.units = 0;
+  column.inputs = {{"exact_optimum", nullptr}, {"refused", why}};
+  return column;
+}
+
 Result<std::vector<Column>> compare_columns(const ReplicateSettings& settings) {
   const CompareSettings& request = settings.compare;
   const int units = request.games.value_or(settings.quick ? kQuickGames : kGames);
@@ -70,11 +88,17 @@ Result<std::vector<Column>> compare_columns(const ReplicateSettings& settings) {
           params.profile = profile;
           const std::string profile_text =
               entry->profiles.empty() ? "" : std::string(profile_name(profile));
-          CASEVAC_TRY(auto method, ColumnMethod::make(played, name, params));
-          Column column = method_column(
-              method, base.name() + "/" + adversary + "/" + name + (profile_text.empty() ? "" : "/" + profile_text),
-              name + (profile_text.empty() ? "" : " " + profile_text), block, units);
-          column.run = [method](int /*index*/, uint64_t seed) -> Result<json> {
+          const std::string key = base.name() + "/" + adversary + "/" + name +
+                                  (profile_text.empty() ? "" : "/" + profile_text);
+          const std::string label = name + (profile_text.empty() ? "" : " " + profile_text);
+          auto method = ColumnMethod::make(played, name, params);
+          if (!method) {
+            CASEVAC_CHECK_OK(refusal(method.error()));
+            columns.push_back(refused_column(key, label, block, method.error().message));
+            continue;
+          }
+          Column column = method_column(*method, key, label, block, units);
+          column.run = [method = *method](int /*index*/, uint64_t seed) -> Result<json> {
             CASEVAC_TRY(const UnitOutcome unit, method->run_unit(seed));
             return compare_record(unit);
           };
@@ -104,8 +128,32 @@ UnitFilter ended(std::initializer_list<const char*> outcomes) {
   };
 }
 
+// Where no column has the game's exact optimum (its model is too large), the regret against the
+// best method here: the largest mean return of a column minus each column's.
+Line regret_against_best(const SummaryBuilder& b) {
+  Line line{"Regret vs the best method here (no exact optimum)", {}, {}, 2, {}, ""};
+  std::vector<std::optional<double>> means;
+  for (const std::vector<double>& sample : b.values(every_unit, unit_return)) {
+    double sum = 0;
+    for (double v : sample) sum += v;
+    means.push_back(sample.empty() ? std::nullopt
+                                   : std::optional<double>(sum / static_cast<double>(sample.size())));
+  }
+  std::optional<double> best;
+  for (const auto& mean : means) {
+    if (mean && (!best || *mean > *best)) best = mean;
+  }
+  for (const auto& mean : means) {
+    line.ours.push_back(mean && best ? std::optional<double>(*best - *mean) : std::nullopt);
+  }
+  return line;
+}
+
 Block compare_block(const SummaryBuilder& b, const std::string& heading) {
   Block block = b.block(heading);
+  const Line optimum = b.input("Exact optimum of the game", "exact_optimum", 2);
+  const bool exact = std::any_of(optimum.ours.begin(), optimum.ours.end(),
+                                 [](const std::optional<double>& v) { return v.has_value(); });
   block.lines = {
       b.count("Units", "", every_unit),
       b.count("Successful units (the method's own test)", "",
@@ -115,18 +163,19 @@ Block compare_block(const SummaryBuilder& b, const std::string& heading) {
              true),
       b.mean("Return (exact expected return of the policy, or the game's score)", "", every_unit,
              unit_return, 2, true),
-      b.mean("Regret vs the exact optimum", "", every_unit,
-             [](const UnitRecord& u) { return number_at(u, "/optimum") - unit_return(u); }, 2),
-      b.input("Exact optimum of the game", "exact_optimum", 2),
+      exact ? b.mean("Regret vs the exact optimum", "", every_unit,
+                     [](const UnitRecord& u) { return number_at(u, "/optimum") - unit_return(u); }, 2)
+            : regret_against_best(b),
+      optimum,
       b.mean("Training games per unit", "", every_unit,
              [](const UnitRecord& u) { return number_at(u, "/training_games"); }, 0),
       b.mean("Environment steps per unit", "", every_unit,
              [](const UnitRecord& u) { return number_at(u, "/steps"); }, 0),
       b.mean("Seconds per unit", "", every_unit, [](const UnitRecord& u) { return u.seconds; }, 3),
-      b.mean("Decision seconds per step (mean)", "", every_unit,
-             [](const UnitRecord& u) { return number_at(u, "/decision_seconds_mean"); }, 4),
-      b.max("Decision seconds, worst step", 
-            [](const UnitRecord& u) { return number_at(u, "/decision_seconds_max"); }, 4),
+      b.mean("Decision milliseconds per step (mean)", "", every_unit,
+             [](const UnitRecord& u) { return 1000 * number_at(u, "/decision_seconds_mean"); }, 3),
+      b.max("Decision milliseconds, worst step",
+            [](const UnitRecord& u) { return 1000 * number_at(u, "/decision_seconds_max"); }, 3),
       b.count("Ended captured", "", ended({"captured"})),
       b.count("Ended truncated", "", ended({"truncated"})),
       b.count("Ended infeasible or with a solver error", "", ended({"infeasible", "solver_error"})),
@@ -142,8 +191,11 @@ TableSummary compare_summary(const ReplicateSettings& settings, const std::vecto
   std::string profiles;
   for (Profile p : settings.profiles) profiles += (profiles.empty() ? "" : ", ") + std::string(profile_name(p));
   summary.profile = profiles;
+  int units_per_column = 0;
+  for (const Column& c : columns) units_per_column = std::max(units_per_column, c.units);
   summary.setup.front() = "profiles " + profiles + ", root seed " + std::to_string(settings.seed) +
-                          ", " + std::to_string(columns.front().units) + " units per column";
+                          ", " + std::to_string(units_per_column) +
+                          (units_per_column == 1 ? " unit" : " units") + " per column";
   summary.setup.push_back(
       "a unit: a tabular trial or DQN replication (trained, then its greedy policy scored exactly "
       "where the profile scores it), a planner's game, an optimal game");
@@ -156,6 +208,10 @@ TableSummary compare_summary(const ReplicateSettings& settings, const std::vecto
   std::vector<std::string> blocks;
   for (const Column& c : columns) {
     if (std::find(blocks.begin(), blocks.end(), c.block) == blocks.end()) blocks.push_back(c.block);
+    if (c.inputs.contains("refused")) {
+      summary.setup.push_back("not run: " + c.label + " on " + c.block + ": " +
+                              c.inputs["refused"].get<std::string>());
+    }
   }
   for (const std::string& block : blocks) {
     summary.blocks.push_back(

@@ -40,7 +40,7 @@ for block in t["blocks"]:
     optimum = rows["Exact optimum of the game"]  # of each column's game as its profile plays it
     assert optimum[0] == optimum[2] == optimum[4] > 0, optimum
     assert rows["Success probability of the final policy (exact)"][2] is None  # a planner's games
-    assert rows["Decision seconds per step (mean)"][0] is None  # not measured for a learner
+    assert rows["Decision milliseconds per step (mean)"][0] is None  # not measured for a learner
     assert rows["Training games per unit"][0] == 5000 and rows["Training games per unit"][1] == 1000
 clockwise = {l["label"]: l["ours"] for l in t["blocks"][0]["lines"]}
 assert clockwise["Return (exact expected return of the policy, or the game's score)"][-1] == 294
@@ -58,7 +58,7 @@ without_time() {
 import json, sys
 t = json.load(open(sys.argv[1]))
 for b in t["blocks"]:
-    b["lines"] = [l for l in b["lines"] if "econds" not in l["label"]]
+    b["lines"] = [l for l in b["lines"] if "econds" not in l["label"] and "illiseconds" not in l["label"]]
 print(json.dumps(t, sort_keys=True))' "$1"
 }
 compare --json --seed 5 --jobs 1 --out "$work/one" >"$work/one.json" || fail "jobs 1 run"
@@ -80,6 +80,25 @@ grep -q "^## Comparison\. Every method against the exact optimum (profiles impro
   fail "report.md heading: $(grep '^## ' "$work/one/report.md")"
 grep -q "^| Regret vs the exact optimum | " "$work/one/report.md" || fail "report.md rows"
 grep -q "<h2>Comparison. Every method" "$work/one/report.html" || fail "report.html heading"
+
+# A game whose exact model fits no machine (16x16, 14 rewards: 268 million states, over 90 GiB):
+# the optimum and the improved planner refuse it on a line each, the paper planner plays it, and
+# the regret is against the best method there.
+python3 -c '
+import json, sys
+json.dump({"name": "wide", "size": 16, "start": [0, 0], "exits": [[15, 15]],
+           "rewards": [{"cell": [2, r + 1]} for r in range(14)],
+           "adversaries": [{"start": [7, 7], "territory": {"ring": {"center": [8, 8]}}, "movement": "random"},
+                           {"start": [11, 2], "territory": {"ring": {"center": [12, 3]}}, "movement": "clockwise"}]},
+          open(sys.argv[1], "w"))' "$work/wide.json"
+"$casevac" compare --scenario "$work/wide.json" --methods online,optimum --profiles paper,improved --games 2 --quiet \
+  >"$work/wide.txt" 2>&1 || fail "compare on a game without an exact optimum: $(head -c 500 "$work/wide.txt")"
+grep -q "^  not run: optimum on wide, adversaries random+clockwise: the exact model of 'wide' has 268435456 states" "$work/wide.txt" ||
+  fail "the optimum's refusal: $(grep 'not run' "$work/wide.txt")"
+grep -q "^  not run: online improved on wide" "$work/wide.txt" || fail "the improved planner's refusal"
+grep -Eq "^Regret vs the best method here \(no exact optimum\) +0\.00 +- +-$" "$work/wide.txt" ||
+  fail "regret against the best method: $(grep Regret "$work/wide.txt")"
+grep -Eq "^Units +2 +- +-$" "$work/wide.txt" || fail "units of the refused columns: $(grep ^Units "$work/wide.txt")"
 
 # `replicate --tables compare`: the shipped scenarios, every method (one shard's unit, to be quick).
 expect 0 "^Comparison\. Every method against the exact optimum \(profiles improved\)$" -- replicate --tables compare --profile improved --quick --shard 0/100000 --quiet

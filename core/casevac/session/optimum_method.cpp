@@ -15,7 +15,11 @@ class OptimumSessionMethod final : public SessionMethod {
       : SessionMethod(scenario), rules_(default_rules(scenario)), optimum_(&optimum) {}
 
   const Rules& rules() const override { return rules_; }
-  Result<std::optional<double>> unit_optimum() const override { return optimum_->expected_return(); }
+  // Without its exact model this method has no games: the model's limit is its error.
+  Result<std::optional<double>> unit_optimum() const override {
+    CASEVAC_CHECK_OK(optimum_->ensure());
+    return std::optional<double>(optimum_->solution().expected_return);
+  }
 
   // One game: streams "adversary" and "method" of the seed, as every shown game.
   Result<UnitOutcome> run_unit(uint64_t seed, const UnitHooks& hooks) const override {

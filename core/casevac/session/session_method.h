@@ -138,7 +138,8 @@ class SessionMethod {
 
   /// One unit with unit seed `seed`, independent of the training and games so far.
   virtual Result<UnitOutcome> run_unit(uint64_t seed, const UnitHooks& hooks) const = 0;
-  /// The exact optimum of the game units are scored against (none when it is too large).
+  /// The exact optimum of the game units are scored against: none when it is too large (the
+  /// optimum method, which has no games without it, fails with the limit instead).
   virtual Result<std::optional<double>> unit_optimum() const = 0;
 
   /// Learners: the epochs of a trial and those done (planners: 0 and 0).

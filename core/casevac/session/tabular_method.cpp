@@ -129,6 +129,7 @@ class TabularSessionMethod final : public SessionMethod {
     UnitOutcome unit;
     unit.seed = seed;
     unit.steps = trial.steps;
+    unit.training_games = config_.epochs;
     const json record = to_json(trial);
     unit.record = dump(record);
     json report = {{"config", to_json(config_)}, {"exact_optimum", nullptr}, {"trial", record}};
@@ -140,7 +141,6 @@ class TabularSessionMethod final : public SessionMethod {
     }
     const double expected = trial.greedy->evaluation.expected_return;
     unit.success = trial.greedy->successful;
-    unit.training_games = config_.epochs;
     unit.policy = {trial.greedy->evaluation.success_probability,
                    std::isfinite(expected) ? std::optional<double>(expected) : std::nullopt};
     if (std::isfinite(expected)) unit.reward = expected;
