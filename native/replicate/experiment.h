@@ -89,19 +89,21 @@ struct Line {
   std::string interval_kind;  ///< "wilson", "bootstrap" or ""
 };
 
-/// A chart of the report: points per series over x (a line chart), or values (a histogram).
+/// A chart of the report: points per series over x (a line chart), values (a histogram), or one
+/// value per category and series (grouped bars).
 struct Chart {
   std::string title;
-  std::string kind;  ///< "line" or "histogram"
+  std::string kind;  ///< "line", "histogram" or "bars"
   std::string x_label;
   std::string y_label;
   struct Series {
     std::string name;
     std::vector<double> x;  ///< line charts only
-    std::vector<double> y;  ///< line: y per x; histogram: the sample
+    std::vector<double> y;  ///< line: y per x; histogram: the sample; bars: y per category (NaN: none)
   };
   std::vector<Series> series;
   std::string file;  ///< when set, the report also writes DIR/<file>.svg
+  std::vector<std::string> categories;  ///< bars: the groups along x
 };
 
 struct Block {

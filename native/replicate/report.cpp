@@ -44,6 +44,20 @@ std::string paper_text(const Line& line, std::size_t c) {
   return line.paper.empty() ? "" : format_published(line.paper[c]);
 }
 
+// The manifest's settings, the comparison's scenarios by name (their contents are in the file).
+std::string settings_text(const json& manifest) {
+  json settings = manifest.value("settings", json());
+  if (settings.contains("compare") && settings["compare"].contains("scenarios")) {
+    json names = json::array();
+    for (const json& s : settings["compare"]["scenarios"]) {
+      const bool named = s.is_object() && s.contains("name") && s["name"].is_string();
+      names.push_back(named ? s["name"] : json("?"));
+    }
+    settings["compare"]["scenarios"] = names;
+  }
+  return settings.dump();
+}
+
 std::vector<std::string> manifest_lines(const json& manifest) {
   auto field = [&](const char* key) {
     const json& v = manifest.value(key, json());
@@ -54,7 +68,7 @@ std::vector<std::string> manifest_lines(const json& manifest) {
           field("compiler") + ", " + field("build_type") +
           (manifest.contains("simd") ? ", SIMD " + field("simd") : "") + ")",
       "root seed " + field("seed") + "; profiles " + field("profiles") + "; tables " +
-          field("tables") + "; settings " + field("settings")};
+          field("tables") + "; settings " + settings_text(manifest)};
   if (manifest.contains("merged_from")) {
     lines.push_back("merged from " + std::to_string(manifest["merged_from"].size()) + " shards");
   }
@@ -160,6 +174,23 @@ std::string chart_svg(const Chart& chart) {
         y_max = std::max(y_max, double(counts[b]));
       }
     }
+  } else if (chart.kind == "bars") {
+    // Category c spans [c - 0.5, c + 0.5]; its series' bars share 80% of that, side by side.
+    const double slot = 0.8 / static_cast<double>(std::max<std::size_t>(1, chart.series.size()));
+    x_min = -0.5;
+    x_max = static_cast<double>(chart.categories.size()) - 0.5;
+    for (std::size_t i = 0; i < chart.series.size(); ++i) {
+      for (std::size_t c = 0; c < chart.series[i].y.size(); ++c) {
+        const double y = chart.series[i].y[c];
+        if (!std::isfinite(y)) continue;
+        const double left = static_cast<double>(c) - 0.4 + slot * static_cast<double>(i);
+        bars[i].push_back({left, left + slot, y});
+        y_max = std::max(y_max, y);
+        y_min = std::min(y_min, y);
+      }
+    }
+    if (x_max <= x_min) x_max = x_min + 1;
+    y_max += 0.35 * (y_max - y_min);  // room for the legend above the bars
   } else {
     for (const auto& s : chart.series) {
       for (double x : s.x) x_min = std::min(x_min, x), x_max = std::max(x_max, x);
@@ -190,11 +221,23 @@ std::string chart_svg(const Chart& chart) {
   for (int i = 0; i <= 4; ++i) {
     const double y = y_min + (y_max - y_min) * i / 4;
     const double x = x_min + (x_max - x_min) * i / 4;
-    std::snprintf(buf, sizeof buf,
-                  "<text x=\"%g\" y=\"%g\" text-anchor=\"end\">%.4g</text>"
-                  "<text x=\"%g\" y=\"%g\" text-anchor=\"middle\">%.4g</text>",
-                  kLeft - 4, sy(y) + 4, y, sx(x), kHeight - kBottom + 14, x);
+    std::snprintf(buf, sizeof buf, "<text x=\"%g\" y=\"%g\" text-anchor=\"end\">%.4g</text>",
+                  kLeft - 4, sy(y) + 4, y);
     svg += buf;
+    if (chart.kind == "bars") continue;  // bars label their categories instead
+    std::snprintf(buf, sizeof buf, "<text x=\"%g\" y=\"%g\" text-anchor=\"middle\">%.4g</text>",
+                  sx(x), kHeight - kBottom + 14, x);
+    svg += buf;
+  }
+  if (chart.kind == "bars" && y_min < 0) {  // the zero line, where regrets go below it
+    std::snprintf(buf, sizeof buf, "<line x1=\"%g\" y1=\"%.1f\" x2=\"%g\" y2=\"%.1f\" stroke=\"#888\"/>",
+                  kLeft, sy(0), kWidth - kRight, sy(0));
+    svg += buf;
+  }
+  for (std::size_t c = 0; c < chart.categories.size(); ++c) {
+    std::snprintf(buf, sizeof buf, "<text x=\"%g\" y=\"%g\" text-anchor=\"middle\">",
+                  sx(static_cast<double>(c)), kHeight - kBottom + 14);
+    svg += buf + escape_html(chart.categories[c]) + "</text>";
   }
   std::snprintf(buf, sizeof buf, "<text x=\"%g\" y=\"%g\" text-anchor=\"middle\">", (kLeft + kWidth) / 2,
                 kHeight - 8);
@@ -204,13 +247,16 @@ std::string chart_svg(const Chart& chart) {
   svg += buf + escape_html(chart.y_label) + "</text>";
   for (std::size_t i = 0; i < chart.series.size(); ++i) {
     const char* colour = colours[i % 6];
-    if (chart.kind == "histogram") {
+    if (chart.kind == "histogram" || chart.kind == "bars") {
+      const double opacity = chart.kind == "bars" ? 0.85 : 0.45;
       for (const Bar& b : bars[i]) {
-        if (b.y <= 0) continue;
+        if (chart.kind == "histogram" && b.y <= 0) continue;
+        const double top = std::min(sy(b.y), sy(0));
         std::snprintf(buf, sizeof buf,
                       "<rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" height=\"%.1f\" fill=\"%s\" "
-                      "fill-opacity=\"0.45\"/>",
-                      sx(b.x0), sy(b.y), std::max(1.0, sx(b.x1) - sx(b.x0) - 1), sy(0) - sy(b.y), colour);
+                      "fill-opacity=\"%g\"/>",
+                      sx(b.x0), top, std::max(1.0, sx(b.x1) - sx(b.x0) - 1),
+                      std::abs(sy(0) - sy(b.y)), colour, opacity);
         svg += buf;
       }
     } else {

@@ -154,8 +154,11 @@ Block compare_block(const SummaryBuilder& b, const std::string& heading) {
   const Line optimum = b.input("Exact optimum of the game", "exact_optimum", 2);
   const bool exact = std::any_of(optimum.ours.begin(), optimum.ours.end(),
                                  [](const std::optional<double>& v) { return v.has_value(); });
+  Line units = b.count("Units", "", every_unit);
+  units.intervals.clear();  // a column's own size: no interval
+  units.interval_kind.clear();
   block.lines = {
-      b.count("Units", "", every_unit),
+      units,
       b.count("Successful units (the method's own test)", "",
               [](const UnitRecord& u) { return u.outcome.at("success").get<bool>(); }),
       b.mean("Success probability of the final policy (exact)", "", every_unit,
@@ -181,6 +184,32 @@ Block compare_block(const SummaryBuilder& b, const std::string& heading) {
       b.count("Ended infeasible or with a solver error", "", ended({"infeasible", "solver_error"})),
   };
   return block;
+}
+
+// A bar chart of one row: a group per block (game), a bar per method and profile.
+Chart row_chart(const std::vector<Block>& blocks, const std::string& row, std::string title,
+                std::string y_label, double scale) {
+  Chart chart{std::move(title), "bars", "game", std::move(y_label), {}, "", {}};
+  for (std::size_t b = 0; b < blocks.size(); ++b) {
+    std::string category = blocks[b].heading;
+    const std::size_t cut = category.find(", adversaries ");
+    if (cut != std::string::npos) category.replace(cut, 14, " ");
+    chart.categories.push_back(category);
+    const auto line = std::find_if(blocks[b].lines.begin(), blocks[b].lines.end(),
+                                   [&](const Line& l) { return l.label.rfind(row, 0) == 0; });
+    if (line == blocks[b].lines.end()) continue;
+    for (std::size_t c = 0; c < blocks[b].columns.size(); ++c) {
+      const std::string& name = blocks[b].columns[c];
+      auto series = std::find_if(chart.series.begin(), chart.series.end(),
+                                 [&](const Chart::Series& s) { return s.name == name; });
+      if (series == chart.series.end()) {
+        chart.series.push_back({name, {}, std::vector<double>(blocks.size(), std::nan(""))});
+        series = chart.series.end() - 1;
+      }
+      if (line->ours[c]) series->y[b] = *line->ours[c] * scale;
+    }
+  }
+  return chart;
 }
 
 TableSummary compare_summary(const ReplicateSettings& settings, const std::vector<Column>& columns,
@@ -217,6 +246,19 @@ TableSummary compare_summary(const ReplicateSettings& settings, const std::vecto
     summary.blocks.push_back(
         compare_block(SummaryBuilder(kCompareTable, block, columns, units, published), block));
   }
+  // Per unit shares: a successful-units count over the units of its column.
+  std::vector<Block> shares = summary.blocks;
+  for (Block& block : shares) {
+    const Line& all = block.lines[0];
+    Line& successes = block.lines[1];
+    for (std::size_t c = 0; c < successes.ours.size(); ++c) {
+      if (successes.ours[c] && all.ours[c] && *all.ours[c] > 0) *successes.ours[c] /= *all.ours[c];
+    }
+  }
+  summary.charts = {row_chart(summary.blocks, "Regret vs the", "Regret per method and game",
+                              "regret (return below the optimum)", 1),
+                    row_chart(shares, "Successful units", "Successful units per method and game",
+                              "share of units", 1)};
   return summary;
 }
 

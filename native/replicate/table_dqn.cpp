@@ -171,7 +171,7 @@ TableSummary dqn_summary(int number, const ReplicateSettings& settings,
   summary.blocks.push_back(std::move(block));
   Chart rewards_chart{"Table " + std::to_string(number) + ": rewards of the successful replications",
                       "histogram", exact_score ? "expected return" : "best total reward",
-                      "replications", {}, ""};
+                      "replications", {}, "", {}};
   const auto rewards = b.values(succeeded, exact_score ? expected_return : best_reward);
   for (std::size_t c = 0; c < columns.size(); ++c) {
     rewards_chart.series.push_back({columns[c].label, {}, rewards[c]});

@@ -244,7 +244,7 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
   summary.blocks.push_back(std::move(block));
   if (shape.random) summary.charts.push_back(success_chart(shape, columns, successes, published));
   Chart rewards_chart{"Table " + std::to_string(number) + ": rewards of the successful games",
-                      "histogram", "total reward", "games", {}, ""};
+                      "histogram", "total reward", "games", {}, "", {}};
   for (std::size_t c = 0; c < columns.size(); ++c) {
     rewards_chart.series.push_back({columns[c].label, {}, rewards[c]});
   }

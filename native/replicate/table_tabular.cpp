@@ -118,7 +118,7 @@ std::string improved_sentence(const json& config) {
 
 // Histogram of the training wins of every trial, one series per column of `b`.
 Chart wins_chart(const SummaryBuilder& b, const Block& block, const std::string& title) {
-  Chart chart{title, "histogram", "training wins per trial", "trials", {}, ""};
+  Chart chart{title, "histogram", "training wins per trial", "trials", {}, "", {}};
   const auto samples = b.values(every_unit, [](const UnitRecord& u) { return number(u, "wins"); });
   for (std::size_t c = 0; c < samples.size(); ++c) {
     chart.series.push_back({block.columns[c], {}, samples[c]});

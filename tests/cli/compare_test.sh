@@ -80,6 +80,9 @@ grep -q "^## Comparison\. Every method against the exact optimum (profiles impro
   fail "report.md heading: $(grep '^## ' "$work/one/report.md")"
 grep -q "^| Regret vs the exact optimum | " "$work/one/report.md" || fail "report.md rows"
 grep -q "<h2>Comparison. Every method" "$work/one/report.html" || fail "report.html heading"
+for chart in "Regret per method and game" "Successful units per method and game"; do
+  grep -q "aria-label=\"$chart\"" "$work/one/report.html" || fail "report.html lacks the chart '$chart'"
+done
 
 # A game whose exact model fits no machine (16x16, 14 rewards: 268 million states, over 90 GiB):
 # the optimum and the improved planner refuse it on a line each, the paper planner plays it, and
