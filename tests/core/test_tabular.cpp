@@ -155,7 +155,7 @@ TEST_CASE("T9: the row maxima follow every update, also the ones that lower a ro
   for (int i = 0; i < 2000; ++i) {
     const State before = random_state();
     const State next = random_state();
-    const Action action = kActions[rng.uniform_int(4)];
+    const Action action = kActions[static_cast<std::size_t>(rng.uniform_int(4))];
     const int reward = static_cast<int>(rng.uniform_int(2001)) - 1000;  // lowers maxima too
     double row_union = -INFINITY;
     for (int line : {next.agent / n, next.agent % n}) {
