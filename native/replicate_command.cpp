@@ -123,6 +123,11 @@ struct Display {
   bool strict = false;
 };
 
+// A scenario as the comparison's manifest keeps it: its file's JSON, territories as cells.
+nlohmann::json scenario_object(const Scenario& scenario) {
+  return nlohmann::json::parse(scenario_to_json(scenario.spec()));
+}
+
 // Every method `casevac run` plays, in the registry's order.
 std::vector<std::string> shipped_comparison_methods() {
   std::vector<std::string> names;
@@ -142,7 +147,7 @@ Result<CompareSettings> shipped_comparison() {
   std::sort(files.begin(), files.end());
   for (const auto& file : files) {
     CASEVAC_TRY(const Scenario scenario, load_scenario_file(file));
-    compare.scenarios.push_back(nlohmann::json::parse(scenario_to_json(scenario.spec())));
+    compare.scenarios.push_back(scenario_object(scenario));
   }
   compare.methods = shipped_comparison_methods();
   return compare;
@@ -259,7 +264,7 @@ Result<ReplicateRequest> compare_request(const CompareOptions& options) {
   compare.games = options.games;
   for (const std::string& file : options.scenarios) {
     CASEVAC_TRY(const Scenario scenario, load_scenario_file(file));
-    compare.scenarios.push_back(nlohmann::json::parse(scenario_to_json(scenario.spec())));
+    compare.scenarios.push_back(scenario_object(scenario));
   }
   compare.adversaries = comma_list(options.adversaries);
   for (const std::string& keyword : compare.adversaries) {

@@ -131,20 +131,14 @@ UnitFilter ended(std::initializer_list<const char*> outcomes) {
 // Where no column has the game's exact optimum (its model is too large), the regret against the
 // best method here: the largest mean return of a column minus each column's.
 Line regret_against_best(const SummaryBuilder& b) {
-  Line line{"Regret vs the best method here (no exact optimum)", {}, {}, 2, {}, ""};
-  std::vector<std::optional<double>> means;
-  for (const std::vector<double>& sample : b.values(every_unit, unit_return)) {
-    double sum = 0;
-    for (double v : sample) sum += v;
-    means.push_back(sample.empty() ? std::nullopt
-                                   : std::optional<double>(sum / static_cast<double>(sample.size())));
-  }
-  std::optional<double> best;
-  for (const auto& mean : means) {
+  Line line = b.mean("Regret vs the best method here (no exact optimum)", "", every_unit,
+                     unit_return, 2);
+  std::optional<double> best;  // the largest mean return
+  for (const auto& mean : line.ours) {
     if (mean && (!best || *mean > *best)) best = mean;
   }
-  for (const auto& mean : means) {
-    line.ours.push_back(mean && best ? std::optional<double>(*best - *mean) : std::nullopt);
+  for (auto& mean : line.ours) {
+    if (mean) mean = *best - *mean;
   }
   return line;
 }

@@ -139,17 +139,12 @@ class OnlineSessionMethod final : public SessionMethod {
     unit.optimum = optimum;
     unit.steps = game.steps;
     unit.outcome = std::string(replication_outcome_name(game.outcome));
-    if (!game.solves.empty()) {
-      double seconds = 0;
-      double worst = 0;
-      for (const PlanStats& solve : game.solves) {
-        seconds += solve.seconds;
-        worst = std::max(worst, solve.seconds);
-      }
-      unit.decision_seconds_mean = seconds / static_cast<double>(game.solves.size());
-      unit.decision_seconds_max = worst;
-    }
     const json record = to_json(game, scenario());
+    if (!game.solves.empty()) {
+      unit.decision_seconds_mean =
+          record["solve_seconds"].get<double>() / static_cast<double>(game.solves.size());
+      unit.decision_seconds_max = record["max_solve_seconds"].get<double>();
+    }
     unit.record = dump(record);
     unit.report = dump({{"config", to_json(config_)},
                         {"estimate", estimate_source()},
