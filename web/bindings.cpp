@@ -10,6 +10,7 @@
 #include <emscripten/bind.h>
 #include <emscripten/val.h>
 
+#include "casevac/game/exact.h"
 #include "casevac/session/session.h"
 #include "casevac/session/share.h"
 
@@ -125,6 +126,13 @@ Result<std::string> scenario_json(const Session& s) {
   return scenario_to_json(s.scenario().spec());
 }
 
+// The loaded scenario's exact model size in states, counted without building it (a double: it
+// can exceed 2^53 only where the count saturates).
+Result<double> exact_states(const Session& s) {
+  if (!s.loaded()) return invalid_input("no scenario loaded");
+  return static_cast<double>(game_state_count(s.scenario()));
+}
+
 Result<std::vector<double>> visits(const Session& s) {
   return std::vector<double>(s.visits().begin(), s.visits().end());
 }
@@ -229,6 +237,7 @@ EMSCRIPTEN_BINDINGS(casevac) {
       .function("step", +[](Session& s, int action) { return reply(step(s, action)); })
       .function("snapshot", +[](const Session& s) { return reply(Result<Snapshot>(s.snapshot())); })
       .function("optimum", +[](Session& s) { return reply(s.optimum()); })
+      .function("exactStates", +[](const Session& s) { return reply(exact_states(s)); })
       .function("actionValues", +[](Session& s) { return reply(s.action_values()); })
       .function("forecast", +[](const Session& s, int steps) { return reply(Result<std::vector<std::vector<double>>>(s.forecast(steps))); })
       .function("plannedPath", +[](const Session& s) { return reply(Result<std::vector<PlannedStep>>(s.planned_path())); })

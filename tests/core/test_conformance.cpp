@@ -74,9 +74,16 @@ TEST_CASE("conformance: random play keeps every invariant, and the same seed giv
   }
 }
 
+// The exact models this battery solves stay this small (the paper's games and ace; the larger
+// shipped evacuations have their own tests in the CLI suite, which runs release builds only).
+constexpr uint64_t kExactBatteryStates = 200'000;
+
 TEST_CASE("conformance: the exact optimum exists and is bounded by the best conceivable route") {
+  int solved = 0;
   for (const Scenario& s : every_variant()) {
     CAPTURE(s.name());
+    if (game_state_count(s) > kExactBatteryStates) continue;
+    ++solved;
     auto model = ExactModel::build(s, default_rules(s));
     REQUIRE(model.ok());
     auto solution = solve_optimum(*model);
@@ -87,6 +94,7 @@ TEST_CASE("conformance: the exact optimum exists and is bounded by the best conc
     CHECK(solution->success_probability >= 0.0);
     CHECK(solution->success_probability <= 1.0);
   }
+  CHECK(solved >= 10);  // the paper's two grids (four variants each) and ace (two)
 }
 
 // ---- The method battery ----------------------------------------------------------------------

@@ -128,12 +128,12 @@ class DqnSessionMethod final : public SessionMethod {
     unit.training_games = r.epochs;
     json record = to_json(r);
     json report = {{"config", to_json(config_)}};
+    unit.outcome = unit.success ? "success" : "failure";
     if (config_.unit_score == UnitScore::kGreedyPolicy) {
-      CASEVAC_TRY(record["greedy_policy"], score_unit(r.network, unit));
-      record["outcome"] = unit.success ? "success" : "failure";
+      CASEVAC_TRY(record["greedy_policy"], score_unit(r.network, greedy, unit));
+      record["outcome"] = unit.outcome;
       report["exact_optimum"] = optional_json(optimum);
     }
-    unit.outcome = unit.success ? "success" : "failure";
     report["replication"] = record;
     report["greedy_game"] = greedy_game;
     unit.report = dump(report);
@@ -199,14 +199,25 @@ class DqnSessionMethod final : public SessionMethod {
   // makes kGreedyPolicy units choose among the legal moves only): success = success
   // probability >= 0.99, reward = its expected return. A policy whose evaluation does not
   // converge (it can circle for very long before it ends) is a failure without a reward, and
-  // says why. Returns the record's greedy_policy.
-  Result<json> score_unit(const Mlp& network, UnitOutcome& unit) const {
-    CASEVAC_CHECK_OK(exact_->ensure());
+  // says why. Beyond the exact model's limit the policy cannot be evaluated: the unit is then
+  // scored by its one greedy game, as a planner's game is (success = that game won, reward = its
+  // score, outcome = how it ended). Returns the record's greedy_policy.
+  Result<json> score_unit(const Mlp& network, const State& greedy, UnitOutcome& unit) const {
+    const auto exact = exact_->ensure();
+    if (!exact && exact.error().code == ErrorCode::kLimitExceeded) {
+      unit.success = greedy.status == Status::kSuccess;
+      unit.reward = greedy.score;
+      unit.outcome = std::string(status_name(greedy.status));
+      return json{{"evaluation", nullptr}, {"scored_by", "greedy_game"},
+                  {"message", exact.error().message}};
+    }
+    CASEVAC_CHECK_OK(exact);
     DqnPolicy player(scenario(), config_, network);
     const auto e = evaluate_greedy(exact_->model(), player);
     if (!e && e.error().code == ErrorCode::kNotConverged) {
       unit.success = false;
       unit.reward.reset();
+      unit.outcome = "failure";
       return json{{"evaluation", nullptr}, {"successful", false}, {"message", e.error().message}};
     }
     CASEVAC_CHECK_OK(e);
@@ -217,6 +228,7 @@ class DqnSessionMethod final : public SessionMethod {
                       ? std::optional<double>(evaluation.expected_return)
                       : std::nullopt;
     unit.policy = {evaluation.success_probability, unit.reward};
+    unit.outcome = unit.success ? "success" : "failure";
     return json{{"evaluation", casevac::to_json(evaluation)}, {"successful", unit.success}};
   }
 
