@@ -59,6 +59,7 @@ struct Rules {
   /// Random adversaries on loops share one coin per step: all clockwise or all counterclockwise
   /// (tabular code, spec E3).
   bool shared_random_coin = false;
+  friend bool operator==(const Rules&, const Rules&) = default;
 };
 
 /// The paper's rules with the scenario's own step cap.

@@ -88,11 +88,11 @@ json to_json(const DqnReplication& r) {
 class DqnSessionMethod final : public SessionMethod {
  public:
   DqnSessionMethod(const Scenario& scenario, const DqnConfig& config, uint64_t seed,
-                   const ExactOptions& exact)
+                   const ExactOptimum& optimum)
       : SessionMethod(scenario),
         config_(config),
         training_(scenario, config, seed),
-        exact_(std::make_unique<ExactOptimum>(scenario, exact_rules(config), exact)) {}
+        exact_(optimum.for_rules(exact_rules(config))) {}
 
   const Rules& rules() const override { return config_.rules; }
   std::string config_json() const override { return dump(to_json(config_)); }
@@ -256,7 +256,7 @@ Result<std::unique_ptr<SessionMethod>> make_dqn_method(const MethodContext& c) {
     config.capture_fails_replication = false;
   }
   CASEVAC_CHECK_OK(check_dqn_config(c.scenario, config));
-  return std::unique_ptr<SessionMethod>(std::make_unique<DqnSessionMethod>(c.scenario, config, c.seed, c.optimum.options()));
+  return std::unique_ptr<SessionMethod>(std::make_unique<DqnSessionMethod>(c.scenario, config, c.seed, c.optimum));
 }
 
 }  // namespace casevac

@@ -100,14 +100,14 @@ class OnlineSessionMethod final : public SessionMethod {
  public:
   OnlineSessionMethod(const Scenario& scenario, const OnlineConfig& config,
                       std::optional<TransitionEstimate> shared, std::optional<uint64_t> shared_seed,
-                      TransitionEstimate shown, const ExactOptions& exact)
+                      TransitionEstimate shown, const ExactOptimum& optimum)
       : SessionMethod(scenario),
         config_(config),
         rules_(online_rules(scenario, config)),
         shared_(std::move(shared)),
         shared_seed_(shared_seed),
         estimate_(std::move(shown)),
-        exact_(std::make_unique<ExactOptimum>(scenario, uncapped(rules_), exact)) {}
+        exact_(optimum.for_rules(uncapped(rules_))) {}
 
   const Rules& rules() const override { return rules_; }
   std::string config_json() const override { return dump(to_json(config_)); }
@@ -233,7 +233,7 @@ Result<std::unique_ptr<SessionMethod>> make_online_method(const MethodContext& c
   }
   return std::unique_ptr<SessionMethod>(std::make_unique<OnlineSessionMethod>(
       c.scenario, config, std::move(shared), c.params.estimate_seed, std::move(shown),
-      c.optimum.options()));
+      c.optimum));
 }
 
 }  // namespace casevac

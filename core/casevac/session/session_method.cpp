@@ -9,22 +9,29 @@ Rules uncapped(Rules rules) {
   return rules;
 }
 
+std::unique_ptr<ExactOptimum> ExactOptimum::for_rules(const Rules& rules) const {
+  auto optimum = std::make_unique<ExactOptimum>(*scenario_, rules, options_);
+  if (rules == rules_) optimum->solved_ = solved_;
+  return optimum;
+}
+
 Result<Ok> ExactOptimum::ensure() {
-  const std::lock_guard<std::mutex> lock(mutex_);
-  if (solution_) return Ok{};
-  if (error_) return *error_;
+  Solved& solved = *solved_;
+  const std::lock_guard<std::mutex> lock(solved.mutex);
+  if (solved.solution) return Ok{};
+  if (solved.error) return *solved.error;
   auto model = ExactModel::build(*scenario_, rules_, options_);
   if (!model) {
-    error_ = model.error();
-    return *error_;
+    solved.error = model.error();
+    return *solved.error;
   }
   auto solution = solve_optimum(*model, options_);
   if (!solution) {
-    error_ = solution.error();
-    return *error_;
+    solved.error = solution.error();
+    return *solved.error;
   }
-  model_ = std::make_unique<ExactModel>(std::move(model).value());
-  solution_ = std::make_unique<ExactSolution>(std::move(solution).value());
+  solved.model = std::make_unique<ExactModel>(std::move(model).value());
+  solved.solution = std::make_unique<ExactSolution>(std::move(solution).value());
   return Ok{};
 }
 
@@ -34,7 +41,7 @@ Result<std::optional<double>> ExactOptimum::expected_return() {
     if (ready.error().code == ErrorCode::kLimitExceeded) return std::optional<double>();
     return ready.error();
   }
-  return std::optional<double>(solution_->expected_return);
+  return std::optional<double>(solved_->solution->expected_return);
 }
 
 TrainingEpisode SessionMethod::train_epoch(const StepObserver& /*on_step*/) {

@@ -105,6 +105,10 @@ class ExactOptimum {
  public:
   ExactOptimum(const Scenario& scenario, const Rules& rules, const ExactOptions& options = {})
       : scenario_(&scenario), rules_(rules), options_(options) {}
+  /// The optimum of the same scenario under `rules`, within the same limits: where the rules are
+  /// this one's, it shares this one's model and solution (built once, by whichever asks first),
+  /// so the columns of a comparison and a session's methods solve each game once.
+  std::unique_ptr<ExactOptimum> for_rules(const Rules& rules) const;
   /// The limits it builds and solves under (a method's own optima use its context's).
   const ExactOptions& options() const { return options_; }
   /// Builds and solves on first call; later calls return the first call's result.
@@ -112,17 +116,20 @@ class ExactOptimum {
   /// The optimum, or none when the model is beyond the exact solver's limits.
   Result<std::optional<double>> expected_return();
   /// After a successful ensure().
-  const ExactModel& model() const { return *model_; }
-  const ExactSolution& solution() const { return *solution_; }
+  const ExactModel& model() const { return *solved_->model; }
+  const ExactSolution& solution() const { return *solved_->solution; }
 
  private:
+  struct Solved {  ///< what ensure() computes, shared by the optima for_rules hands out
+    std::mutex mutex;
+    std::optional<Error> error;
+    std::unique_ptr<ExactModel> model;
+    std::unique_ptr<ExactSolution> solution;
+  };
   const Scenario* scenario_;
   Rules rules_;
   ExactOptions options_;
-  std::mutex mutex_;
-  std::optional<Error> error_;
-  std::unique_ptr<ExactModel> model_;
-  std::unique_ptr<ExactSolution> solution_;
+  std::shared_ptr<Solved> solved_ = std::make_shared<Solved>();
 };
 
 /// The game without a method's safety step cap: trials are scored and optima computed on it.

@@ -82,12 +82,12 @@ class TabularGreedyPlayer final : public Method {
 class TabularSessionMethod final : public SessionMethod {
  public:
   TabularSessionMethod(const Scenario& scenario, const TabularConfig& config, uint64_t seed,
-                       const ExactOptions& exact)
+                       const ExactOptimum& optimum)
       : SessionMethod(scenario),
         config_(config),
         training_(scenario, config, seed),
         player_(training_.learner()),
-        exact_(std::make_unique<ExactOptimum>(scenario, uncapped(training_.rules()), exact)) {}
+        exact_(optimum.for_rules(uncapped(training_.rules()))) {}
 
   const Rules& rules() const override { return training_.rules(); }
   std::string config_json() const override { return dump(to_json(config_)); }
@@ -204,7 +204,7 @@ Result<std::unique_ptr<SessionMethod>> make_tabular_method(const MethodContext& 
                      memory_text(limit) + ": use fewer rewards or adversaries, or a smaller grid"};
   }
   return std::unique_ptr<SessionMethod>(
-      std::make_unique<TabularSessionMethod>(c.scenario, config, c.seed, c.optimum.options()));
+      std::make_unique<TabularSessionMethod>(c.scenario, config, c.seed, c.optimum));
 }
 
 }  // namespace casevac
