@@ -18,6 +18,7 @@
 
 #include "casevac/game/rng.h"
 #include "casevac/session/json_forms.h"
+#include "casevac/session/registry.h"
 #include "cli_support.h"
 #include "manifest.h"
 
@@ -339,7 +340,7 @@ Result<ReplicationPlan> make_plan(const std::vector<int>& tables, const std::vec
         unit.column = static_cast<int>(c);
         unit.index = i;
         unit.name = table.definition->profiles_in_columns
-                        ? "compare/" + table.columns[c].key + "/" + std::to_string(i)
+                        ? compare_unit_name(table.columns[c].key, i)
                         : unit_name(table.definition->number, table.settings.profile,
                                     table.columns[c].key, i);
         unit.seed = derive_seed(settings.seed, unit.name);

@@ -88,8 +88,7 @@ Result<std::vector<Column>> compare_columns(const ReplicateSettings& settings) {
           params.profile = profile;
           const std::string profile_text =
               entry->profiles.empty() ? "" : std::string(profile_name(profile));
-          const std::string key = base.name() + "/" + adversary + "/" + name +
-                                  (profile_text.empty() ? "" : "/" + profile_text);
+          const std::string key = compare_column_key(base.name(), adversary, *entry, profile);
           const std::string label = name + (profile_text.empty() ? "" : " " + profile_text);
           auto method = ColumnMethod::make(played, name, params);
           if (!method) {

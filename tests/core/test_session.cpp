@@ -106,6 +106,35 @@ TEST_CASE("the registry lists every method, each available in this build") {
   CHECK(session.method().name == "tabular");  // unchanged by the failures
 }
 
+TEST_CASE("the registry gives a learner's own epochs and a comparison unit's name") {
+  const Scenario five = parse_scenario(scenario_text("paper-5x5")).value();
+  const Scenario nine = parse_scenario(scenario_text("paper-9x9")).value();
+  const MethodEntry& tabular = *find_method("tabular").value();
+  const MethodEntry& optimum = *find_method("optimum").value();
+  CHECK(default_epochs(tabular, Profile::kImproved, five) == improved_tabular_epochs(five));
+  CHECK(default_epochs(tabular, Profile::kImproved, nine) == improved_tabular_epochs(nine));
+  CHECK(default_epochs(tabular, Profile::kReference, nine) == 1000);
+  CHECK(default_epochs(*find_method("dqn").value(), Profile::kImproved, five) ==
+        dqn_config(Profile::kImproved, five).epochs);
+  CHECK_FALSE(default_epochs(optimum, Profile::kImproved, five).has_value());
+  // The session's method trains for that budget when no epochs are given.
+  Session session;
+  MethodParams improved;
+  improved.profile = Profile::kImproved;
+  load(session, "paper-5x5", "tabular", improved);
+  CHECK(session.epochs() == improved_tabular_epochs(five));
+  // A method without profiles has no profile in its key (`casevac compare`'s unit names).
+  CHECK(compare_unit_name(compare_column_key("paper-5x5", "scenario", tabular, Profile::kImproved), 0) ==
+        "compare/paper-5x5/scenario/tabular/improved/0");
+  CHECK(compare_unit_name(compare_column_key("ace", "random", optimum, Profile::kImproved), 7) ==
+        "compare/ace/random/optimum/7");
+  load(session, "paper-5x5", "optimum");
+  const auto unit = session.run_unit(42);
+  REQUIRE(unit.ok());
+  CHECK(unit->seed == 42);
+  CHECK(session.replications().empty());  // not kept
+}
+
 TEST_CASE("tabular training in slices is the CLI's trial, epoch for epoch") {
   for (const Profile profile : {Profile::kReference, Profile::kPaper}) {
     const Scenario scenario = casevac::testing::load_scenario("paper-5x5", Movement::kRandom);
@@ -541,6 +570,10 @@ TEST_CASE("share links: the core reads the page's hash and checks every field") 
   CHECK((*manual)->moves == std::vector<int>{2, 2, 1, 1, 0, 3});
   CHECK((*manual)->profile == "reference");
   CHECK((*manual)->epochs == 1000);
+  // epochs=default: the profile's own budget (the page's empty Epochs field).
+  const auto unset = parse_share_hash("scenario=paper-5x5&method=tabular&profile=improved&epochs=default", names);
+  REQUIRE((unset.ok() && unset->has_value()));
+  CHECK_FALSE((*unset)->epochs.has_value());
   const auto custom = parse_share_hash(
       "scenario=custom&method=optimum&custom=eyJuYW1lIjoiYyIsInNpemUiOjIsInN0YXJ0IjpbMCwwXSwiZXhpdHMiOltbMSwxXV0"
       "sInJld2FyZHMiOltdLCJhZHZlcnNhcmllcyI6W119",

@@ -248,6 +248,10 @@ class DqnSessionMethod final : public SessionMethod {
 
 }  // namespace
 
+int dqn_default_epochs(Profile profile, const Scenario& scenario) {
+  return dqn_config(profile, scenario).epochs;
+}
+
 Result<std::unique_ptr<SessionMethod>> make_dqn_method(const MethodContext& c) {
   DqnConfig config = dqn_config(c.params.profile, c.scenario);
   if (c.params.epochs) config.epochs = *c.params.epochs;

@@ -11,6 +11,8 @@ Result<std::unique_ptr<SessionMethod>> make_dqn_method(const MethodContext& cont
 Result<std::unique_ptr<SessionMethod>> make_online_method(const MethodContext& context);
 Result<std::unique_ptr<SessionMethod>> make_optimum_method(const MethodContext& context);
 Result<std::unique_ptr<SessionMethod>> make_manual_method(const MethodContext& context);
+int tabular_default_epochs(Profile profile, const Scenario& scenario);
+int dqn_default_epochs(Profile profile, const Scenario& scenario);
 
 namespace {
 
@@ -33,13 +35,14 @@ const std::array<MethodEntry, 5> kRegistry{{
      "which the greedy policy is scored exactly on the game. Profile improved learns over the "
      "whole game state (adversaries included); its default budget is 5,000 epochs on 5x5 and "
      "20,000 on larger grids.",
-     kTabularProfiles, bits(Param::kEpochs), bits(Hook::kTrace), true, true, &make_tabular_method},
+     kTabularProfiles, bits(Param::kEpochs), bits(Hook::kTrace), true, true, &make_tabular_method,
+     &tabular_default_epochs},
     {"dqn", "Deep Q-learning (DQN)",
      "Deep Q-learning (spec 4): a unit is a replication, a new network trained for up to "
      "--epochs games (stopping at the first win in the reference profile), then played greedily "
      "once.",
      kDqnProfiles, bits(Param::kEpochs, Param::kAllEpochs), bits(Hook::kTrace, Hook::kSaveModel),
-     true, true, &make_dqn_method},
+     true, true, &make_dqn_method, &dqn_default_epochs},
     {"online", "Online optimization",
      "The online-optimization planner (spec 5): the adversaries watched for k steps, then a MIP "
      "solved with GLPK at every step; a unit is one game.",
@@ -152,6 +155,22 @@ Result<std::unique_ptr<SessionMethod>> make_method(const MethodEntry& entry,
                                                    const MethodContext& context) {
   CASEVAC_CHECK_OK(check_params(entry, context.params));
   return entry.create(context);
+}
+
+std::optional<int> default_epochs(const MethodEntry& entry, Profile profile, const Scenario& scenario) {
+  if (entry.default_epochs == nullptr) return std::nullopt;
+  return entry.default_epochs(profile, scenario);
+}
+
+std::string compare_column_key(std::string_view scenario, std::string_view adversary,
+                               const MethodEntry& entry, Profile profile) {
+  std::string key = std::string(scenario) + "/" + std::string(adversary) + "/" + std::string(entry.name);
+  if (!entry.profiles.empty()) key += "/" + std::string(profile_name(profile));
+  return key;
+}
+
+std::string compare_unit_name(std::string_view column_key, int index) {
+  return "compare/" + std::string(column_key) + "/" + std::to_string(index);
 }
 
 }  // namespace casevac

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -50,6 +51,9 @@ OptionInfo param_info(Param param);
 /// "trace", "save-model" or "dump-lp", with its help.
 OptionInfo hook_info(Hook hook);
 
+/// A learner's training epochs of a unit under `profile` on `scenario` when none are given.
+using DefaultEpochs = int (*)(Profile profile, const Scenario& scenario);
+
 struct MethodEntry {
   std::string_view name;   ///< as `casevac run --method` takes it
   std::string_view label;  ///< for menus
@@ -60,6 +64,7 @@ struct MethodEntry {
   bool learns = false;                ///< has a training phase (epochs)
   bool has_cli = true;                ///< `casevac run --method NAME` plays it
   MethodFactory create = nullptr;
+  DefaultEpochs default_epochs = nullptr;  ///< learners only
 
   bool uses(Param param) const { return (params & static_cast<uint8_t>(param)) != 0; }
   bool offers(Hook hook) const { return (hooks & static_cast<uint8_t>(hook)) != 0; }
@@ -84,5 +89,18 @@ Result<Ok> check_params(const MethodEntry& entry, const MethodParams& params);
 /// The method of `entry` for the context (check_params, then the factory).
 Result<std::unique_ptr<SessionMethod>> make_method(const MethodEntry& entry,
                                                    const MethodContext& context);
+
+/// The epochs a unit of `entry` trains for when MethodParams.epochs is unset: the profile's own
+/// budget on `scenario` (nullopt: the method does not learn).
+std::optional<int> default_epochs(const MethodEntry& entry, Profile profile, const Scenario& scenario);
+
+/// A comparison's column (`casevac compare`, the page's Compare panel) of `entry` under
+/// `profile` on the scenario named `scenario` with adversary keyword `adversary`:
+/// "<scenario>/<adversary>/<method>[/<profile>]", the profile only for a method that has profiles.
+std::string compare_column_key(std::string_view scenario, std::string_view adversary,
+                               const MethodEntry& entry, Profile profile);
+/// The name of unit `index` of a comparison's column, "compare/<key>/<index>"; the unit's seed is
+/// derive_seed(root seed, name), so the CLI and the page play the same units.
+std::string compare_unit_name(std::string_view column_key, int index);
 
 }  // namespace casevac

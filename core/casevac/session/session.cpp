@@ -217,6 +217,11 @@ Result<UnitOutcome> Session::replicate_next() {
   return unit;
 }
 
+Result<UnitOutcome> Session::run_unit(uint64_t seed) const {
+  CASEVAC_CHECK_OK(ready());
+  return method_->run_unit(seed, {});
+}
+
 Result<std::string> Session::network_json() const {
   CASEVAC_CHECK_OK(ready());
   return method_->network_json();

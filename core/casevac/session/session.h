@@ -10,7 +10,9 @@
 //                        (the game `casevac run --method optimum` plays): every method shown with
 //                        one seed faces the same adversary draws (side-by-side mode);
 //   replication i        its own unit seed derive_seed(seed, "replication/i"), whose
-//                        `casevac run --seed` is that unit.
+//                        `casevac run --seed` is that unit;
+//   a comparison's unit  the seed it is given (run_unit; the page's Compare panel gives
+//                        `casevac compare`'s, registry.h compare_unit_name).
 // A shown game is truncated after 10 n^2 steps when its rules have no step cap, so a learned
 // policy that cycles still ends (units follow the CLI exactly). A method that has no move (the
 // planner without a plan) ends the shown game as its unit would: the snapshot's status is the
@@ -133,6 +135,9 @@ class Session {
   Result<UnitOutcome> replicate_next();
   const std::vector<UnitOutcome>& replications() const { return replications_; }
   UnitSummary replication_summary() const { return summarize_units(replications_); }
+  /// One unit of the current setting with unit seed `seed`, not kept (as `casevac compare` runs
+  /// the units of a column: compare_unit_name's seed).
+  Result<UnitOutcome> run_unit(uint64_t seed) const;
 
  private:
   Result<Ok> use_scenario(std::unique_ptr<const Scenario> loaded, std::optional<Movement> movement);

@@ -106,6 +106,13 @@ Result<double> number_field(const std::string& text, const char* field) {
   return value;
 }
 
+// epochs: a count, or "default" for the profile's own budget.
+Result<std::optional<int>> epochs_field(const std::string& text) {
+  if (text == "default") return std::optional<int>();
+  CASEVAC_TRY(const int epochs, integer_field(text, "epochs", 1, kMaxEpochs));
+  return std::optional<int>(epochs);
+}
+
 Result<std::vector<int>> moves_field(const std::string& text) {
   constexpr std::string_view kLetters = "URDL";
   if (text.size() > static_cast<std::size_t>(kMaxSharedSteps)) {
@@ -189,7 +196,7 @@ Result<std::optional<SharedRun>> parse_share_hash(std::string_view hash,
   CASEVAC_CHECK_OK(check_scenario(run, fields, scenarios));
   run.adversary = text("adversary", "scenario");
   CASEVAC_CHECK_OK(parse_adversary(run.adversary));
-  CASEVAC_TRY(run.epochs, integer_field(text("epochs", "1000"), "epochs", 1, kMaxEpochs));
+  CASEVAC_TRY(run.epochs, epochs_field(text("epochs", "1000")));
   CASEVAC_TRY(run.observations, integer_field(text("k", "8"), "k", 0, kMaxObservations));
   CASEVAC_TRY(run.phi, number_field(text("phi", "100000"), "phi"));
   CASEVAC_CHECK_OK(check_method(run, fields));

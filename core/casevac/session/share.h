@@ -4,6 +4,9 @@
 //
 // The hash is form-encoded (URLSearchParams) text:
 //   #scenario=NAME&method=M&profile=P&adversary=A&epochs=N&k=K&phi=X&seed=S
+//    (epochs=default: the profile's own budget, registry.h default_epochs; a link without epochs
+//    means 1000, as links made before the page had that choice did; one without a profile means
+//    the method's first, reference)
 //    [&custom=BASE64URL]   the scenario's JSON, when NAME is "custom"
 //    [&trained=1]          the learner was trained before the shown game
 //    [&t=T | &moves=URDL]  the shown game's length, or a manual game's moves
@@ -30,7 +33,7 @@ struct SharedRun {
   std::string method;
   std::string profile;
   std::string adversary;  ///< "scenario" or a movement
-  int epochs = 1000;
+  std::optional<int> epochs = 1000;  ///< none: the profile's own budget ("default")
   int observations = 8;
   double phi = 100000;
   std::string seed = "1";  ///< decimal, 0 .. 2^64-1

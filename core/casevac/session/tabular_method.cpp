@@ -186,9 +186,12 @@ class TabularSessionMethod final : public SessionMethod {
 
 }  // namespace
 
+int tabular_default_epochs(Profile profile, const Scenario& scenario) {
+  return profile == Profile::kImproved ? improved_tabular_epochs(scenario) : 1000;
+}
+
 Result<std::unique_ptr<SessionMethod>> make_tabular_method(const MethodContext& c) {
-  const int epochs = c.params.epochs.value_or(
-      c.params.profile == Profile::kImproved ? improved_tabular_epochs(c.scenario) : 1000);
+  const int epochs = c.params.epochs.value_or(tabular_default_epochs(c.params.profile, c.scenario));
   const TabularConfig config = tabular_config(c.params.profile, c.scenario, epochs);
   CASEVAC_CHECK_OK(check_rules(c.scenario, tabular_rules(c.scenario, config)));
   // The adaptor holds two Q tables (the shown trial's and a unit's), allocated up front.
