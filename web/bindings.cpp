@@ -4,13 +4,15 @@
 // result (null for "none"), else the core's one-line message. web/static/replies.mjs turns a reply
 // into plain data (bound vectors into arrays, NaN and infinities into null) or a thrown Error
 // carrying the message; the worker and the node tests both use it. Cells are [row, col]; actions
-// 0-3 are up, right, down, left; 64-bit seeds travel as decimal strings.
+// 0-3 are up, right, down, left; 64-bit seeds travel as decimal strings; a negative epochs, k or
+// phi in the page's parameters means "unset" (the profile's own value).
 #include <cmath>
 
 #include <emscripten/bind.h>
 #include <emscripten/val.h>
 
 #include "casevac/game/exact.h"
+#include "casevac/game/rng.h"
 #include "casevac/session/session.h"
 #include "casevac/session/share.h"
 
@@ -41,10 +43,20 @@ template <class T, uint64_t T::*Member>
 std::string seed_text(const T& value) { return std::to_string(value.*Member); }
 template <class T, std::optional<double> T::*Member>
 double number_or_nan(const T& value) { return (value.*Member).value_or(std::nan("")); }
+template <class T, std::optional<int> T::*Member>
+val number_or_null(const T& value) { return to_val(value.*Member); }
 template <class T>
 std::string status_text(const T& value) { return std::string(status_name(value.status)); }
 template <class T, class V>
 void read_only(T&, V) {}
+// A unit's policy score: null, or {success_probability, expected_return (NaN: none)}.
+val policy_score(const UnitOutcome& u) {
+  if (!u.policy) return val::null();
+  val out = val::object();
+  out.set("success_probability", u.policy->success_probability);
+  out.set("expected_return", u.policy->expected_return.value_or(std::nan("")));
+  return out;
+}
 // A vector<bool> is not a container embind can bind: booleans go out as a JS array.
 val booleans(const Snapshot& s) {
   val out = val::array();
@@ -52,7 +64,8 @@ val booleans(const Snapshot& s) {
   return out;
 }
 
-/// The page's method parameters: every field always given (the methods read what they use).
+/// The page's method parameters: every field always given (the methods read what they use), a
+/// negative number for "unset".
 struct PageParams {
   std::string profile;
   int epochs = 0;
@@ -65,9 +78,9 @@ Result<MethodParams> method_params(const PageParams& page) {
   if (!profile) return invalid_input("profile: unknown profile " + in_quotes(page.profile));
   MethodParams params;
   params.profile = *profile;
-  params.epochs = page.epochs;
-  params.observations = page.observations;
-  params.phi = page.phi;
+  if (page.epochs >= 0) params.epochs = page.epochs;
+  if (page.observations >= 0) params.observations = page.observations;
+  if (page.phi >= 0) params.phi = page.phi;
   return params;
 }
 
@@ -114,6 +127,32 @@ Result<Ok> step(Session& s, int action) {
     return invalid_input("action: must be -1 (the method's move) or 0-3");
   }
   return s.step(action < 0 ? std::nullopt : std::optional<Action>(static_cast<Action>(action)));
+}
+
+Result<UnitOutcome> run_unit(const Session& s, const std::string& seed) {
+  CASEVAC_TRY(const uint64_t parsed, parse_seed(seed));
+  return s.run_unit(parsed);
+}
+
+// The epochs a unit of the current method and profile trains for on the scenario when none are
+// given (null: the method does not learn).
+Result<std::optional<int>> default_epochs(const Session& s) {
+  if (!s.loaded()) return invalid_input("no scenario loaded");
+  return casevac::default_epochs(s.method(), s.params().profile, s.scenario());
+}
+
+// The seed of unit `index` of `casevac compare`'s column (scenario, adversary keyword, method,
+// profile) under root seed `root`.
+Result<std::string> compare_unit_seed(const std::string& root, const std::string& scenario,
+                                      const std::string& adversary, const std::string& method,
+                                      const std::string& profile, int index) {
+  CASEVAC_TRY(const uint64_t root_seed, parse_seed(root));
+  CASEVAC_CHECK_OK(parse_adversary(adversary));
+  CASEVAC_TRY(const MethodEntry* entry, find_method(method));
+  CASEVAC_TRY(const MethodParams params, method_params({profile, -1, -1, -1}));
+  CASEVAC_CHECK_OK(check_params(*entry, params));
+  const std::string name = compare_unit_name(compare_column_key(scenario, adversary, *entry, params.profile), index);
+  return std::to_string(derive_seed(root_seed, name));
 }
 
 Result<Ok> validate(const std::string& json) {
@@ -207,11 +246,18 @@ EMSCRIPTEN_BINDINGS(casevac) {
       .field("reward", &number_or_nan<UnitOutcome, &UnitOutcome::reward>, &read_only<UnitOutcome, double>)
       .field("optimum", &number_or_nan<UnitOutcome, &UnitOutcome::optimum>, &read_only<UnitOutcome, double>)
       .field("steps", +[](const UnitOutcome& u) { return static_cast<double>(u.steps); },
+             &read_only<UnitOutcome, double>)
+      .field("training_games", +[](const UnitOutcome& u) { return static_cast<double>(u.training_games); },
+             &read_only<UnitOutcome, double>)
+      .field("policy", &policy_score, &read_only<UnitOutcome, val>)
+      .field("decision_seconds_mean", &number_or_nan<UnitOutcome, &UnitOutcome::decision_seconds_mean>,
+             &read_only<UnitOutcome, double>)
+      .field("decision_seconds_max", &number_or_nan<UnitOutcome, &UnitOutcome::decision_seconds_max>,
              &read_only<UnitOutcome, double>);
   value_object<SharedRun>("SharedRun")
       .field("scenario", &SharedRun::scenario).field("customJson", &SharedRun::custom_json)
       .field("method", &SharedRun::method).field("profile", &SharedRun::profile)
-      .field("adversary", &SharedRun::adversary).field("epochs", &SharedRun::epochs)
+      .field("adversary", &SharedRun::adversary).field("epochs", &number_or_null<SharedRun, &SharedRun::epochs>, &read_only<SharedRun, val>)
       .field("observations", &SharedRun::observations).field("phi", &SharedRun::phi)
       .field("seed", &SharedRun::seed).field("trained", &SharedRun::trained)
       .field("t", &SharedRun::t).field("moves", &SharedRun::moves);
@@ -224,6 +270,10 @@ EMSCRIPTEN_BINDINGS(casevac) {
       .constructor<>()
       .class_function("methods", +[] { return reply(Result<std::vector<MethodInfo>>(methods())); })
       .class_function("validate", +[](std::string json) { return reply(validate(json)); })
+      .class_function("compareUnitSeed", +[](std::string root, std::string scenario, std::string adversary,
+                                             std::string method, std::string profile, int index) {
+        return reply(compare_unit_seed(root, scenario, adversary, method, profile, index));
+      })
       .class_function("parseShareHash", +[](std::string hash, std::vector<std::string> scenarios) {
         return reply(parse_share_hash(hash, scenarios));
       })
@@ -245,6 +295,8 @@ EMSCRIPTEN_BINDINGS(casevac) {
       .function("visits", +[](const Session& s) { return reply(visits(s)); })
       .function("evaluation", +[](Session& s) { return reply(s.evaluation()); })
       .function("replicationSeed", +[](const Session& s, int i) { return reply(Result<std::string>(std::to_string(s.replication_seed(i)))); })
+      .function("runUnit", +[](const Session& s, std::string seed) { return reply(run_unit(s, seed)); })
+      .function("defaultEpochs", +[](const Session& s) { return reply(default_epochs(s)); })
       .function("replicateNext", +[](Session& s) { return reply(s.replicate_next()); })
       .function("replicationSummary", +[](const Session& s) { return reply(Result<UnitSummary>(s.replication_summary())); })
       .function("networkJson", +[](const Session& s) { return reply(s.network_json()); })

@@ -93,6 +93,34 @@ test('the page loads with no console error and lists the methods', async () => {
   await page.close();
 });
 
+test('the page opens on the improved profile; the Compare panel holds every method against the optimum', async () => {
+  const page = await openPage(browser.context, server.url);
+  await idle(page);
+  assert.equal(await page.inputValue('#profile'), 'improved');
+  assert.notEqual(await page.textContent('#profile-help'), '');
+  await choose(page, { method: 'tabular' });
+  assert.equal(await page.inputValue('#epochs'), '');
+  assert.match(await page.getAttribute('#epochs', 'placeholder'), /^\d+ \(default\)$/);
+  assert.doesNotMatch(await page.textContent('#command-line'), /--epochs/);
+  // The DQN's units take the longest: this test runs the others, one unit each.
+  await page.uncheck('#cmp-methods input[value="dqn"]');
+  await page.fill('#cmp-units', '1');
+  await page.click('#cmp-run');
+  await page.waitForFunction(() => document.getElementById('cmp-progress').textContent.startsWith('Done'), null, { timeout: 60000 });
+  const rows = await page.$$eval('#cmp-table tbody tr', (r) => r.map((x) => ({
+    method: x.dataset.method, regret: x.querySelector('.regret')?.textContent,
+  })));
+  assert.deepEqual(rows.map((r) => r.method), ['tabular', 'online', 'optimum']);
+  assert.equal(Number(rows[2].regret), 0);
+  for (const r of rows) assert.ok(Number.isFinite(Number(r.regret)), `${r.method}: regret ${r.regret}`);
+  assert.ok(await page.$('#cmp-chart-regret canvas'));
+  assert.ok(await page.$('#cmp-chart-success canvas'));
+  assert.match(await page.textContent('#cmp-command'), /^casevac compare --scenario assets\/scenarios\/paper-5x5\.json --methods tabular,online,optimum --profiles improved --games 1 --seed 1/);
+  await page.locator('.comparison').screenshot({ path: `${process.env.CASEVAC_TEST_OUTPUT ?? '/tmp'}/comparison.png` });
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
 test('the canvas shows the known cells of the 5x5 game', async () => {
   const page = await openPage(browser.context, server.url);
   await idle(page);
@@ -125,7 +153,7 @@ test('the exact optimum plays the ACE game to the end', async () => {
 
 test('tabular Q-learning trains, shows its values and plays its policy to the end', async () => {
   const page = await openPage(browser.context, server.url);
-  await choose(page, { method: 'tabular', epochs: 1000, seed: 2 });
+  await choose(page, { method: 'tabular', profile: 'reference', epochs: 1000, seed: 2 });
   await trainToEnd(page);
   const trained = await snapshot(page);
   assert.equal(trained.epochsDone, 1000);
@@ -174,7 +202,7 @@ test('Deep Q-learning trains in the worker, shows its values and the published T
 
 test('online optimization plans every move and wins the clockwise 9x9 game with 475', async () => {
   const page = await openPage(browser.context, server.url);
-  await choose(page, { scenario: 'paper-9x9', method: 'online', adversary: 'clockwise', observations: 8, seed: 3 });
+  await choose(page, { scenario: 'paper-9x9', method: 'online', profile: 'reference', adversary: 'clockwise', observations: 8, seed: 3 });
   await page.check('#show-plan');
   await page.check('#show-forecast');
   await fastest(page);
@@ -317,7 +345,7 @@ test('an invalid scenario upload shows the validator\'s message', async () => {
 
 test('replications: ours beside the published figure and the optimum', async () => {
   const page = await openPage(browser.context, server.url);
-  await choose(page, { method: 'tabular', adversary: 'clockwise', epochs: 1000 });
+  await choose(page, { method: 'tabular', profile: 'reference', adversary: 'clockwise', epochs: 1000 });
   await page.fill('#rep-count', '3');
   await page.click('#rep-run');
   await page.waitForFunction(() => !window.casevacApp.busy && document.getElementById('rep-note').textContent.includes('replication 0 is'), null, { timeout: 90000 });
@@ -331,7 +359,7 @@ test('replications: ours beside the published figure and the optimum', async () 
 
 test('side by side: methods step in lockstep against the same adversary', async () => {
   const page = await openPage(browser.context, server.url);
-  await choose(page, { method: 'tabular', adversary: 'random', epochs: 200, seed: 9 });
+  await choose(page, { method: 'tabular', profile: 'reference', adversary: 'random', epochs: 200, seed: 9 });
   await page.click('#compare-start');
   await page.waitForFunction(() => !document.getElementById('compare-step').disabled, null, { timeout: 60000 });
   for (let i = 0; i < 3; ++i) {
@@ -350,7 +378,7 @@ test('side by side: methods step in lockstep against the same adversary', async 
 
 test('the main thread stays responsive while 1000 epochs train in the worker', async () => {
   const page = await openPage(browser.context, server.url);
-  await choose(page, { scenario: 'paper-9x9', method: 'tabular', adversary: 'random', epochs: 1000, seed: 1 });
+  await choose(page, { scenario: 'paper-9x9', method: 'tabular', profile: 'reference', adversary: 'random', epochs: 1000, seed: 1 });
   await page.evaluate(() => {
     window.frameGaps = { last: performance.now(), longest: 0, frames: 0, running: true };
     const tick = (now) => {

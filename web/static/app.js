@@ -1,12 +1,13 @@
 // The page: the setting form, the shown game (play, pause, step, reset, manual moves), training
-// with live charts, overlays, replications, the share link and command line. The module runs in
-// the worker (client.js); this thread only draws.
+// with live charts, overlays, replications, the comparison, the share link and command line. The
+// module runs in the worker (client.js); this thread only draws.
 import { call, cancel } from './client.js';
 import { cellAt, drawBoard } from './board.js';
 import { TrainingCharts, drawTransitions } from './charts.js';
 import { commandLine, downloadText, encodeHash, publishedFigure } from './share.js';
 import { Editor } from './editor.js';
 import { Compare } from './compare.js';
+import { Comparison } from './comparison-panel.js';
 
 const $ = (id) => document.getElementById(id);
 const kForecastSteps = 12;
@@ -23,11 +24,12 @@ const help = {
 const app = {
   methods: [], results: null, texts: new Map(), optimum: null, scenario: null, snapshot: null,
   trail: [], moves: [], trained: false, overlays: {}, busy: false, playing: false,
-  setting: null, customJson: null, lastError: '', applying: 0,
+  setting: null, customJson: null, lastError: '', applying: 0, defaultEpochs: null,
 };
 let charts = null;
 let editor = null;
 let compare = null;
+let comparison = null;
 let readyResolve;
 const ready = new Promise((resolve) => { readyResolve = resolve; });
 
@@ -39,7 +41,7 @@ const entryOf = (name) => app.methods.find((m) => m.name === name);
 function readSetting() {
   return {
     scenario: $('scenario').value, method: $('method').value, profile: $('profile').value,
-    adversary: $('adversary').value, epochs: Number($('epochs').value),
+    adversary: $('adversary').value, epochs: $('epochs').value.trim() === '' ? null : Number($('epochs').value),
     observations: Number($('observations').value), phi: Number($('phi').value),
     seed: $('seed').value.trim(), customJson: app.customJson,
   };
@@ -50,7 +52,7 @@ function writeSetting(s) {
   $('method').value = s.method;
   $('profile').value = s.profile;
   $('adversary').value = s.adversary;
-  $('epochs').value = s.epochs;
+  $('epochs').value = s.epochs ?? '';
   $('observations').value = s.observations;
   $('phi').value = s.phi;
   $('seed').value = s.seed;
@@ -83,6 +85,7 @@ function updateControls() {
   $('step').disabled = busy || !ongoing || app.setting?.method === 'manual';
   $('reset').disabled = busy;
   $('rep-run').disabled = busy || app.setting?.method === 'manual';
+  $('cmp-run').disabled = busy;
   $('manual-pad').hidden = app.setting?.method !== 'manual';
   $('network-row').hidden = app.setting?.method !== 'dqn';
   $('network-save').disabled = busy;
@@ -90,6 +93,8 @@ function updateControls() {
   for (const b of $('manual-pad').querySelectorAll('button')) b.disabled = busy || !ongoing;
   $('play').textContent = app.playing ? 'Pause' : 'Play';
   $('method-help').textContent = help[app.setting?.method] ?? '';
+  const profileHelp = $('profile').selectedOptions[0]?.title ?? '';
+  $('profile-help').textContent = entry?.usesProfile ? profileHelp : `${profileHelp} (this method has no profiles)`;
 }
 
 /// Applies the form's setting in the worker: a new trial (untrained) with the seed.
@@ -113,7 +118,7 @@ async function configureMain() {
   }
   const reply = await call('configure', {
     view: 'main', json, adversary: setting.adversary, method: setting.method, seed: setting.seed,
-    params: { profile: setting.profile, epochs: setting.epochs, observations: setting.observations, phi: setting.phi },
+    params: { profile: setting.profile, epochs: setting.epochs ?? -1, observations: setting.observations, phi: setting.phi },
   });
   if (reply.error) {
     showError(reply.error);
@@ -124,6 +129,8 @@ async function configureMain() {
   showError('');
   app.setting = setting;
   app.scenario = reply.scenario;
+  app.defaultEpochs = reply.defaultEpochs;
+  $('epochs').placeholder = reply.defaultEpochs === null ? '' : `${reply.defaultEpochs} (default)`;
   startGame(reply.snapshot);
   app.trained = false;
   charts.clear();
@@ -139,8 +146,12 @@ async function configureMain() {
   });
   await refresh();
   compare.setScenario(json, setting);
+  comparison.setScenario(json, setting);
   return true;
 }
+
+/// The epochs the learner was asked for: the field's, or its profile's own budget.
+const plannedEpochs = () => app.setting?.epochs ?? app.defaultEpochs;
 
 function startGame(snapshot) {
   app.snapshot = snapshot;
@@ -169,7 +180,7 @@ function render() {
     forecastStep: Number($('forecast-step').value),
   });
   const s = app.snapshot;
-  const stopped = s.epochs && s.epochs < app.setting?.epochs ? ' (stopped at the first win)' : '';
+  const stopped = s.epochs && s.epochs < plannedEpochs() ? ' (stopped at the first win)' : '';
   const training = s.epochs ? ` · trained ${s.epochsDone} of ${s.epochs} epochs${stopped}` : '';
   const why = s.message ? ` (${s.message})` : '';
   $('status').textContent = `t = ${s.t} · score ${s.score} · ${s.status}${why}${training}`;
@@ -290,7 +301,7 @@ function effectiveMovement() {
 
 function clearReplications() {
   for (const id of ['rep-successes', 'rep-reward', 'rep-regret']) $(id).textContent = '-';
-  const figure = publishedFigure(app.results, app.setting, effectiveMovement());
+  const figure = publishedFigure(app.results, { ...app.setting, epochs: plannedEpochs() }, effectiveMovement());
   $('rep-paper').textContent = figure ? `Table ${figure.table}: ${figure.text}` : 'no published figure for this setting';
   $('rep-note').textContent = figure && app.setting.profile !== 'reference'
     ? 'The published figures come from the authors\' code: compare them with the reference profile.' : '';
@@ -342,8 +353,8 @@ function updateShare() {
 }
 
 const defaultSetting = {
-  scenario: 'paper-5x5', method: 'optimum', profile: 'reference', adversary: 'scenario',
-  epochs: 1000, observations: 8, phi: 100000, seed: '1',
+  scenario: 'paper-5x5', method: 'optimum', profile: 'improved', adversary: 'scenario',
+  epochs: null, observations: 8, phi: 100000, seed: '1',
 };
 
 /// Opens the run of a share link (checked by the core): the setting, the training, then the shown
@@ -446,6 +457,10 @@ async function main() {
   fillMethods();
   app.results = await (await fetch('assets/paper-results.json')).json();
   compare = new Compare(app.methods, { call, cancel, drawBoard });
+  comparison = new Comparison(app.methods, {
+    call, cancel,
+    setBusy: (busy) => { app.busy = busy; updateControls(); },
+  });
   editor = new Editor({
     call, drawBoard,
     current: () => app.scenario,

@@ -87,3 +87,22 @@ export function drawTransitions(canvas, transitions) {
     }));
   });
 }
+
+/// A bar chart of one value per labelled bar (the Compare panel's regret and successful units);
+/// null values leave their bar out. Replaces the chart `previous` held in `container`.
+export function barChart(container, previous, { title, labels, values, yLabel, range }) {
+  previous?.destroy();
+  const bars = uPlot.paths.bars({ size: [0.6, 80] });
+  const options = {
+    title, width: chartWidth(container), height: 220,
+    scales: { x: { time: false, range: [-0.5, labels.length - 0.5] }, y: range ? { range } : {} },
+    axes: [
+      { splits: () => labels.map((_, i) => i), values: (u, splits) => splits.map((i) => labels[i] ?? ''), size: 48 },
+      { label: yLabel, size: 64 },
+    ],
+    legend: { show: false },
+    cursor: { show: false },
+    series: [{}, { label: yLabel, fill: 'rgba(31, 95, 209, 0.55)', stroke: '#1f5fd1', paths: bars, points: { show: false } }],
+  };
+  return new uPlot(options, [labels.map((_, i) => i), values], container);
+}

@@ -8,11 +8,11 @@ const moveLetters = 'URDL';
 
 /// The hash of a run: the setting, whether the learner was trained, and the shown game (its
 /// length, or the moves of a manual game). The core reads it back (core/casevac/session/share.h,
-/// the worker's 'decodeHash'), checking every field.
+/// the worker's 'decodeHash'), checking every field; epochs=default is an empty Epochs field.
 export function encodeHash(setting, run) {
   const fields = {
     scenario: setting.scenario, method: setting.method, profile: setting.profile,
-    adversary: setting.adversary, epochs: setting.epochs, k: setting.observations, phi: setting.phi,
+    adversary: setting.adversary, epochs: setting.epochs ?? 'default', k: setting.observations, phi: setting.phi,
     seed: setting.seed,
   };
   if (setting.scenario === 'custom') fields.custom = base64url(setting.customJson);
@@ -31,16 +31,30 @@ export function downloadText(name, text) {
   URL.revokeObjectURL(link.href);
 }
 
-/// `casevac run ...` for the setting (null for a method without a command line).
+/// `casevac run ...` for the setting (null for a method without a command line); without epochs
+/// (an empty field) both train for the profile's own budget.
 export function commandLine(setting, entry) {
   if (!entry?.hasCli) return null;
-  const file = setting.scenario === 'custom' ? 'custom.json' : `assets/scenarios/${setting.scenario}.json`;
+  const file = scenarioFile(setting);
   const parts = ['casevac run', `--scenario ${file}`, `--method ${setting.method}`];
   if (entry.usesProfile) parts.push(`--profile ${setting.profile}`);
   if (setting.adversary !== 'scenario') parts.push(`--adversary ${setting.adversary}`);
-  if (entry.learns) parts.push(`--epochs ${setting.epochs}`);
+  if (entry.learns && setting.epochs !== null) parts.push(`--epochs ${setting.epochs}`);
   if (entry.usesObservations) parts.push(`--observations ${setting.observations}`, `--phi ${setting.phi}`);
   parts.push(`--seed ${setting.seed}`);
+  return parts.join(' ');
+}
+
+/// The scenario file of a setting as the command lines name it.
+export const scenarioFile = (setting) =>
+  (setting.scenario === 'custom' ? 'custom.json' : `assets/scenarios/${setting.scenario}.json`);
+
+/// `casevac compare ...` for a comparison of `methods` under `profiles` with `units` units per column.
+export function compareCommandLine(setting, methods, profiles, units) {
+  const parts = ['casevac compare', `--scenario ${scenarioFile(setting)}`];
+  if (setting.adversary !== 'scenario') parts.push(`--adversary ${setting.adversary}`);
+  parts.push(`--methods ${methods.join(',')}`, `--profiles ${profiles.join(',')}`, `--games ${units}`,
+    `--seed ${setting.seed}`);
   return parts.join(' ');
 }
 

@@ -1,10 +1,11 @@
 // The WebAssembly module lives here, off the page's main thread. Messages: {id, cmd, args}; every
 // reply carries the same id: {id, progress} any number of times for long jobs (training,
-// replications), then {id, done: true, ...result}, with {error} when the core refused (its
-// one-line message). 'cancel' stops the running long job at its next slice. Commands run one at a
-// time in arrival order. One Session per view ('main', 'side-0'...).
+// replications, the comparison), then {id, done: true, ...result}, with {error} when the core
+// refused (its one-line message). 'cancel' stops the running long job at its next slice. Commands
+// run one at a time in arrival order. One Session per view ('main', 'side-0', 'compare'...).
 import createCasevac from './casevac.mjs';
 import { sessionApi, unwrap } from './replies.mjs';
+import { comparisonUnits } from './comparison.mjs';
 
 const ready = createCasevac();
 let Module = null;
@@ -43,14 +44,21 @@ function overlays(s, steps) {
   };
 }
 
-// The setting of a view: scenario JSON, adversary override, method and parameters, seed.
+// The setting of a view: scenario JSON, adversary override, method and parameters (a negative
+// number: the profile's own), seed; with the epochs a learner trains for when none are given.
 function configure(s, { json, adversary, method, params, seed }) {
   if (json !== undefined) s.load(json);
   s.setAdversary(adversary);
   s.setMethod(method, params);
   s.reset(String(seed));
-  return { scenario: JSON.parse(s.scenarioJson()), snapshot: s.snapshot() };
+  return { scenario: JSON.parse(s.scenarioJson()), snapshot: s.snapshot(), defaultEpochs: s.defaultEpochs() };
 }
+
+function dispose(view) {
+  sessions.get(view)?.delete();
+  sessions.delete(view);
+}
+
 
 const commands = {
   hello: () => ({ methods: unwrap(Module.Session.methods()) }),
@@ -95,11 +103,7 @@ const commands = {
   replicationSeed: ({ view, index }) => ({ seed: session(view).replicationSeed(index) }),
   networkJson: ({ view }) => ({ json: session(view).networkJson() }),
   loadNetwork: ({ view, json }) => (session(view).loadNetwork(json), {}),
-  dispose: ({ view }) => {
-    sessions.get(view)?.delete();
-    sessions.delete(view);
-    return {};
-  },
+  dispose: ({ view }) => (dispose(view), {}),
 
   // Trains in slices of about 30 ms, reporting each slice ({episodes, epochs, epochsDone}).
   async train({ view }, progress) {
@@ -127,6 +131,21 @@ const commands = {
       if (cancelled) return { cancelled: true, summary: s.replicationSummary() };
     }
     return { summary: s.replicationSummary() };
+  },
+
+  // `casevac compare` for one scenario and adversary keyword (comparison.mjs): each unit and
+  // each refusal reported as it comes.
+  async compare(args, progress) {
+    try {
+      for (const report of comparisonUnits(Module, unwrap, session('compare'), args)) {
+        progress(report);
+        await nextTurn();
+        if (cancelled) return { cancelled: true };
+      }
+      return {};
+    } finally {
+      dispose('compare');
+    }
   },
 };
 

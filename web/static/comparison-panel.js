@@ -1,0 +1,140 @@
+// The Compare panel: `casevac compare` for the current scenario, adversary movement and seed,
+// run in the worker (comparison.mjs), with a progress line and Cancel; then the table (a row per
+// method and profile, the exact optimum's among them) and bar charts of regret and of successful
+// units per row, and the equivalent command line.
+import { barChart } from './charts.js';
+import { comparisonRows } from './comparison.mjs';
+import { compareCommandLine } from './share.js';
+
+const $ = (id) => document.getElementById(id);
+const kProfiles = ['improved', 'reference', 'paper'];
+
+const fixed = (x, d) => (x === null || x === undefined ? '-' : x.toFixed(d));
+
+function checkboxes(box, items, checked) {
+  for (const { value, label } of items) {
+    const wrap = document.createElement('label');
+    const input = document.createElement('input');
+    input.type = 'checkbox';
+    input.value = value;
+    input.checked = checked(value);
+    wrap.append(input, ` ${label}`);
+    box.append(wrap);
+  }
+}
+
+const ticked = (box) => [...$(box).querySelectorAll('input:checked')].map((i) => i.value);
+
+export class Comparison {
+  /// `methods`: the registry's entries; `setBusy(flag)`: the page's controls (Run among them)
+  /// wait meanwhile.
+  constructor(methods, { call, cancel, setBusy }) {
+    Object.assign(this, { call, cancel, setBusy });
+    this.methods = methods.filter((m) => m.hasCli);
+    this.charts = {};
+    checkboxes($('cmp-methods'), this.methods.map((m) => ({ value: m.name, label: m.label })), () => true);
+    checkboxes($('cmp-profiles'), kProfiles.map((p) => ({ value: p, label: p })), (p) => p === 'improved');
+    $('cmp-run').addEventListener('click', () => this.run());
+    $('cmp-cancel').addEventListener('click', () => this.cancel());
+  }
+
+  /// The page's setting changed: a comparison for another game or seed is cleared.
+  setScenario(json, setting) {
+    const key = JSON.stringify([json, setting.adversary, setting.seed]);
+    if (key !== this.key) this.clear();
+    Object.assign(this, { key, json, setting });
+  }
+
+  clear() {
+    $('cmp-table').replaceChildren();
+    $('cmp-progress').textContent = '';
+    $('cmp-command').textContent = '';
+    for (const chart of Object.values(this.charts)) chart.destroy();
+    this.charts = {};
+  }
+
+  /// The columns asked for: each ticked method under each ticked profile it has (one column for a
+  /// method without profiles), as `casevac compare --methods --profiles` makes and labels them.
+  columns(profiles) {
+    const chosen = this.methods.filter((m) => ticked('cmp-methods').includes(m.name));
+    return chosen.flatMap((m) => (m.usesProfile
+      ? profiles.filter((p) => m.profiles.includes(p)).map((profile) => ({ method: m.name, profile, label: `${m.name} ${profile}` }))
+      : [{ method: m.name, profile: 'reference', label: m.name }]));
+  }
+
+  async run() {
+    const profiles = ticked('cmp-profiles');
+    const columns = this.columns(profiles).map((c) => ({ ...c, units: [], refused: null }));
+    const units = Math.max(1, Math.min(100, Number($('cmp-units').value) || 1));
+    this.clear();
+    if (!columns.length || !profiles.length) {
+      $('cmp-progress').textContent = 'Choose at least one method and one profile.';
+      return;
+    }
+    const { setting } = this;
+    $('cmp-cancel').hidden = false;
+    this.setBusy(true);
+    const total = columns.length * units;
+    let done = 0;
+    const reply = await this.call('compare', {
+      json: this.json, adversary: setting.adversary, seed: setting.seed,
+      columns: columns.map(({ method, profile }) => ({ method, profile })), units,
+    }, (report) => {
+      const column = columns[report.column];
+      if (report.refused) {
+        column.refused = report.refused;
+        done += units;
+      } else {
+        column.units.push({ unit: report.unit, seconds: report.seconds });
+        done += 1;
+      }
+      $('cmp-progress').textContent = `unit ${done} of ${total}: ${column.label}`;
+      this.show(columns);
+    });
+    this.setBusy(false);
+    $('cmp-cancel').hidden = true;
+    $('cmp-progress').textContent = reply.error ? `The comparison stopped: ${reply.error}`
+      : reply.cancelled ? `Cancelled after ${done} of ${total} units.` : `Done: ${total} units.`;
+    this.show(columns);
+    const methods = [...new Set(columns.map((c) => c.method))];
+    $('cmp-command').textContent = `${compareCommandLine(setting, methods, profiles, units)}\n# the same units (seconds aside)`;
+  }
+
+  show(columns) {
+    const { rows, exact } = comparisonRows(columns);
+    const head = ['Method', 'Units', 'Successful units', 'Success probability (exact)', 'Return',
+      exact ? 'Regret vs the exact optimum' : 'Regret vs the best method here (no exact optimum)',
+      'Training games', 'Environment steps', 'Seconds per unit', 'Decision ms (mean)', 'Decision ms (worst)', 'Outcomes'];
+    const table = $('cmp-table');
+    table.replaceChildren();
+    const tr = table.createTHead().insertRow();
+    for (const h of head) tr.append(Object.assign(document.createElement('th'), { scope: 'col', textContent: h }));
+    const body = table.createTBody();
+    for (const r of rows) {
+      const row = body.insertRow();
+      row.dataset.method = r.method;
+      row.append(Object.assign(document.createElement('th'), { scope: 'row', textContent: r.label }));
+      if (r.refused) {
+        Object.assign(row.insertCell(), { colSpan: head.length - 1, className: 'refused', textContent: `not run: ${r.refused}` });
+        continue;
+      }
+      const outcomes = Object.entries(r.outcomes).map(([o, n]) => `${o} ${n}`).join(', ');
+      for (const text of [String(r.units), String(r.successes), fixed(r.successProbability, 4), fixed(r.meanReturn, 2),
+        fixed(r.regret, 2), fixed(r.trainingGames, 0), fixed(r.steps, 0), fixed(r.seconds, 3),
+        fixed(r.decisionMs, 3), fixed(r.worstDecisionMs, 3), outcomes]) {
+        row.insertCell().textContent = text;
+      }
+      row.cells[5].classList.add('regret');
+    }
+    const ran = rows.filter((r) => !r.refused);
+    const labels = ran.map((r) => r.label);
+    this.charts.regret = barChart($('cmp-chart-regret'), this.charts.regret, {
+      title: exact ? 'Regret vs the exact optimum' : 'Regret vs the best method here', labels,
+      values: ran.map((r) => r.regret), yLabel: 'regret',
+    });
+    this.charts.success = barChart($('cmp-chart-success'), this.charts.success, {
+      title: 'Successful units', labels, values: ran.map((r) => (r.units ? r.successes / r.units : null)),
+      yLabel: 'share of units', range: [0, 1],
+    });
+  }
+}
