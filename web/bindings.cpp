@@ -296,6 +296,7 @@ EMSCRIPTEN_BINDINGS(casevac) {
       .function("evaluation", +[](Session& s) { return reply(s.evaluation()); })
       .function("replicationSeed", +[](const Session& s, int i) { return reply(Result<std::string>(std::to_string(s.replication_seed(i)))); })
       .function("runUnit", +[](const Session& s, std::string seed) { return reply(run_unit(s, seed)); })
+      .function("unitOptimum", +[](const Session& s) { return reply(s.unit_optimum()); })
       .function("defaultEpochs", +[](const Session& s) { return reply(default_epochs(s)); })
       .function("replicateNext", +[](Session& s) { return reply(s.replicate_next()); })
       .function("replicationSummary", +[](const Session& s) { return reply(Result<UnitSummary>(s.replication_summary())); })

@@ -129,6 +129,7 @@ TEST_CASE("the registry gives a learner's own epochs and a comparison unit's nam
   CHECK(compare_unit_name(compare_column_key("ace", "random", optimum, Profile::kImproved), 7) ==
         "compare/ace/random/optimum/7");
   load(session, "paper-5x5", "optimum");
+  CHECK(session.unit_optimum().value() == 294.0);
   const auto unit = session.run_unit(42);
   REQUIRE(unit.ok());
   CHECK(unit->seed == 42);

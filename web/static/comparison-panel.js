@@ -94,7 +94,8 @@ export class Comparison {
     this.setBusy(false);
     $('cmp-cancel').hidden = true;
     $('cmp-progress').textContent = reply.error ? `The comparison stopped: ${reply.error}`
-      : reply.cancelled ? `Cancelled after ${done} of ${total} units.` : `Done: ${total} units.`;
+      : reply.cancelled ? `Cancelled after ${done} of ${total} units.`
+        : `Done: ${columns.reduce((n, c) => n + c.units.length, 0)} units run.`;
     this.show(columns);
     const methods = [...new Set(columns.map((c) => c.method))];
     $('cmp-command').textContent = `${compareCommandLine(setting, methods, profiles, units)}\n# the same units (seconds aside)`;

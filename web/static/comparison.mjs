@@ -11,7 +11,8 @@ const profileOnly = (profile) => ({ profile, epochs: -1, observations: -1, phi: 
 
 /// Yields, column by column ({method, profile}), each unit of `session` (a sessionApi Session)
 /// as it ends, {column, unit, seconds}, unit i seeded as `casevac compare --seed seed` seeds it;
-/// a column whose method refuses the scenario yields {column, refused: the core's message}.
+/// a column whose method refuses the scenario (as the CLI's: when it is built or asked for the
+/// optimum its units are scored against) yields {column, refused: the core's message}.
 export function* comparisonUnits(Module, unwrap, session, { json, adversary, seed, columns, units }) {
   session.load(json);
   session.setAdversary(adversary);
@@ -19,6 +20,7 @@ export function* comparisonUnits(Module, unwrap, session, { json, adversary, see
   for (const [column, { method, profile }] of columns.entries()) {
     try {
       session.setMethod(method, profileOnly(profile));
+      session.unitOptimum();
     } catch (error) {
       yield { column, refused: error.message };
       continue;

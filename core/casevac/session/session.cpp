@@ -222,6 +222,11 @@ Result<UnitOutcome> Session::run_unit(uint64_t seed) const {
   return method_->run_unit(seed, {});
 }
 
+Result<std::optional<double>> Session::unit_optimum() const {
+  CASEVAC_CHECK_OK(ready());
+  return method_->unit_optimum();
+}
+
 Result<std::string> Session::network_json() const {
   CASEVAC_CHECK_OK(ready());
   return method_->network_json();

@@ -138,6 +138,10 @@ class Session {
   /// One unit of the current setting with unit seed `seed`, not kept (as `casevac compare` runs
   /// the units of a column: compare_unit_name's seed).
   Result<UnitOutcome> run_unit(uint64_t seed) const;
+  /// The exact optimum the current method's units are scored against (none when it is too
+  /// large; the optimum method fails with the limit then): `casevac compare` refuses a column
+  /// whose method fails here or in set_method.
+  Result<std::optional<double>> unit_optimum() const;
 
  private:
   Result<Ok> use_scenario(std::unique_ptr<const Scenario> loaded, std::optional<Movement> movement);
