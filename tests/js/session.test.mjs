@@ -169,3 +169,30 @@ test('DQN in WebAssembly: the reference network trains, stops at its first win, 
   assert.equal(unit.seed, session.replicationSeed(0));
   assert.equal(typeof unit.success, 'boolean');
 }));
+
+test('unset epochs (a negative number) train for the profile\'s own budget, which defaultEpochs gives', async () => {
+  await withSession(async (session) => {
+    session.load(scenarioText('paper-5x5'));
+    session.setMethod('tabular', { profile: 'improved', epochs: -1, observations: -1, phi: -1 });
+    session.reset('1');
+    const budget = session.defaultEpochs();
+    assert.ok(Number.isInteger(budget) && budget > 0, `defaultEpochs: ${budget}`);
+    assert.equal(session.snapshot().epochs, budget);
+    assert.equal(session.runUnit('3').training_games, budget);
+    session.setMethod('tabular', { profile: 'improved', epochs: 7, observations: -1, phi: -1 });
+    assert.equal(session.snapshot().epochs, 7);
+    assert.equal(session.defaultEpochs(), budget);  // the profile's, whatever the field says
+    session.setMethod('optimum', { profile: 'improved', epochs: -1, observations: -1, phi: -1 });
+    assert.equal(session.defaultEpochs(), null);
+  });
+  const names = new casevac.StringVector();
+  names.push_back('paper-5x5');
+  try {
+    const link = (epochs) => unwrap(casevac.Session.parseShareHash(`scenario=paper-5x5&method=tabular${epochs}`, names));
+    assert.equal(link('&epochs=default').epochs, null);
+    assert.equal(link('').epochs, 1000);  // links made before the choice existed
+    assert.equal(link('').profile, 'reference');
+  } finally {
+    names.delete();
+  }
+});

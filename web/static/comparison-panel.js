@@ -7,7 +7,6 @@ import { comparisonRows } from './comparison.mjs';
 import { compareCommandLine } from './share.js';
 
 const $ = (id) => document.getElementById(id);
-const kProfiles = ['improved', 'reference', 'paper'];
 
 const fixed = (x, d) => (x === null || x === undefined ? '-' : x.toFixed(d));
 
@@ -33,7 +32,8 @@ export class Comparison {
     this.methods = methods.filter((m) => m.hasCli);
     this.charts = {};
     checkboxes($('cmp-methods'), this.methods.map((m) => ({ value: m.name, label: m.label })), () => true);
-    checkboxes($('cmp-profiles'), kProfiles.map((p) => ({ value: p, label: p })), (p) => p === 'improved');
+    const profiles = [...new Set(this.methods.flatMap((m) => m.profiles))];
+    checkboxes($('cmp-profiles'), profiles.map((p) => ({ value: p, label: p })), (p) => p === 'improved');
     $('cmp-run').addEventListener('click', () => this.run());
     $('cmp-cancel').addEventListener('click', () => this.cancel());
   }
