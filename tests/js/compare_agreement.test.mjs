@@ -1,6 +1,7 @@
 // The page's Compare panel plays `casevac compare`'s units: for the same root seed, the units the
 // page's generator (web/static/comparison.mjs) runs in WebAssembly equal, field by field, the
-// native CLI's units.jsonl records (decision seconds aside, as they are times).
+// native CLI's units.jsonl records (decision seconds aside, as they are times; whether a unit has
+// them is compared).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
@@ -24,39 +25,53 @@ function record(u) {
   };
 }
 
-function nativeUnits(seed) {
+// The units.jsonl records of `casevac compare` on paper-5x5, by unit name.
+function nativeUnits({ seed, adversary, methods, profiles, units }) {
   const work = mkdtempSync(path.join(tmpdir(), 'casevac-compare-'));
   try {
     execFileSync(cli, ['compare', '--scenario', path.join(assetsDir, 'scenarios', 'paper-5x5.json'),
-      '--methods', 'tabular,online,optimum', '--profiles', 'improved', '--games', '2', '--seed', seed,
-      '--quiet', '--json', '--out', work], { stdio: ['ignore', 'ignore', 'inherit'] });
-    return readFileSync(path.join(work, 'units.jsonl'), 'utf8').trim().split('\n').map((l) => JSON.parse(l));
+      '--adversary', adversary, '--methods', methods.join(','), '--profiles', profiles.join(','),
+      '--games', String(units), '--seed', seed, '--quiet', '--json', '--out', work],
+    { stdio: ['ignore', 'ignore', 'inherit'] });
+    const lines = readFileSync(path.join(work, 'units.jsonl'), 'utf8').trim().split('\n');
+    return new Map(lines.map((l) => JSON.parse(l)).map((u) => [u.unit, u]));
   } finally {
     rmSync(work, { recursive: true, force: true });
   }
 }
 
-test('the Compare panel\'s units are `casevac compare`\'s for the same seed', async () => {
-  const seed = '5';
-  const native = new Map(nativeUnits(seed).map((u) => [u.unit, u]));
-  const columns = [
-    { method: 'tabular', profile: 'improved', name: 'tabular/improved' },
-    { method: 'online', profile: 'improved', name: 'online/improved' },
-    { method: 'optimum', profile: 'reference', name: 'optimum' },
-  ];
-  const session = await newSession(casevac);
-  const reports = [...comparisonUnits(casevac, unwrap, session, {
-    json: scenarioText('paper-5x5'), adversary: 'scenario', seed, columns, units: 2,
-  })];
-  session.delete();
-  assert.equal(reports.length, 6);
-  const index = [0, 0, 0];
-  for (const { column, unit, refused } of reports) {
-    assert.equal(refused, undefined);
-    const name = `compare/paper-5x5/scenario/${columns[column].name}/${index[column]++}`;
-    const theirs = native.get(name);
-    assert.ok(theirs, `the CLI has no unit ${name} (it has ${[...native.keys()].join(', ')})`);
-    assert.equal(unit.seed, String(theirs.seed), name);
-    assert.deepEqual(record(unit), record(theirs.outcome), name);
-  }
-});
+// The columns `casevac compare --methods --profiles` makes: one per profile, one for a method
+// without profiles (the registry's entries say which).
+const entries = unwrap(casevac.Session.methods());
+const columnsOf = (methods, profiles) => methods.flatMap((method) => (entries.find((e) => e.name === method).usesProfile
+  ? profiles.map((profile) => ({ method, profile, name: `${method}/${profile}` }))
+  : [{ method, profile: 'reference', name: method }]));
+
+const requests = [
+  { seed: '5', adversary: 'scenario', methods: ['tabular', 'online', 'optimum'], profiles: ['improved'], units: 2 },
+  // The other profiles, against random adversaries. The DQN is left out: its float rounding may
+  // differ between builds (README, Determinism).
+  { seed: '11', adversary: 'random', methods: ['tabular', 'online', 'optimum'], profiles: ['reference', 'paper'], units: 1 },
+];
+
+for (const request of requests) {
+  const { adversary, methods, profiles, units } = request;
+  test(`the Compare panel's units are \`casevac compare\`'s: ${methods.join(',')} ${profiles.join(',')}, adversary ${adversary}`, async () => {
+    const native = nativeUnits(request);
+    const columns = columnsOf(methods, profiles);
+    const session = await newSession(casevac);
+    const reports = [...comparisonUnits(casevac, unwrap, session, { ...request, json: scenarioText('paper-5x5'), columns })];
+    session.delete();
+    assert.equal(reports.length, columns.length * units);
+    assert.equal(native.size, reports.length);
+    const index = columns.map(() => 0);
+    for (const { column, unit, refused } of reports) {
+      assert.equal(refused, undefined);
+      const name = `compare/paper-5x5/${adversary}/${columns[column].name}/${index[column]++}`;
+      const theirs = native.get(name);
+      assert.ok(theirs, `the CLI has no unit ${name} (it has ${[...native.keys()].join(', ')})`);
+      assert.equal(unit.seed, theirs.seed, name);
+      assert.deepEqual(record(unit), record(theirs.outcome), name);
+    }
+  });
+}
