@@ -1,19 +1,20 @@
 // The page: the setting form, the shown game (play, pause, step, reset, manual moves), training
-// with live charts, overlays, replications, the share link and command line. The module runs in
-// the worker (client.js); this thread only draws.
+// with live charts, overlays, replications, the comparison, the share link and command line. The
+// module runs in the worker (client.js); this thread only draws.
 import { call, cancel } from './client.js';
 import { cellAt, drawBoard } from './board.js';
 import { TrainingCharts, drawTransitions } from './charts.js';
 import { commandLine, downloadText, encodeHash, publishedFigure } from './share.js';
 import { Editor } from './editor.js';
 import { Compare } from './compare.js';
+import { Comparison } from './comparison-panel.js';
 
 const $ = (id) => document.getElementById(id);
 const kForecastSteps = 12;
 const actionNames = ['up', 'right', 'down', 'left'];
 
 const help = {
-  tabular: 'Tabular Q-learning keeps one value Q(s, a) per situation (UAV cell and casualties picked up) and move, and learns it by playing the game over and over: after each move, Q moves toward the reward it got plus the best value of where the UAV landed. Early epochs explore at random (epsilon near 1); epsilon decays until the UAV just follows its best values. The table never sees the adversaries, so against a random adversary a learned route cannot dodge. Train, then Play the learned (greedy) policy. The reference profile is the authors\' code, bugs included; paper is the method as the paper describes it. The improved profile is the method as a practitioner builds it today: its table has a row for every game state (the UAV cell, each adversary\'s cell, the casualties picked up), so it can learn to dodge; it bootstraps from the best legal move, not after a win or capture, explores with epsilon falling from 1 to 0 over the first 80% of the epochs, and averages noisy targets against a random adversary. It needs more epochs than the paper\'s: set 5,000 on 5x5 and 20,000 on 9x9, where its greedy policy, scored exactly, came within 0.5% of the optimum on every seed we measured.',
+  tabular: 'Tabular Q-learning keeps one value Q(s, a) per situation (UAV cell and casualties picked up) and move, and learns it by playing the game over and over: after each move, Q moves toward the reward it got plus the best value of where the UAV landed. Early epochs explore at random (epsilon near 1); epsilon decays until the UAV just follows its best values. The table never sees the adversaries, so against a random adversary a learned route cannot dodge. Train, then Play the learned (greedy) policy. The reference profile is the authors\' code, bugs included; paper is the method as the paper describes it. The improved profile is the method as a practitioner builds it today: its table has a row for every game state (the UAV cell, each adversary\'s cell, the casualties picked up), so it can learn to dodge; it bootstraps from the best legal move, not after a win or capture, explores with epsilon falling from 1 to 0 over the first 80% of the epochs, and averages noisy targets against a random adversary. It needs more epochs than the paper\'s: leave Epochs empty for its own budget (the field\'s placeholder), with which its greedy policy, scored exactly, came within 0.5% of the optimum on every seed we measured.',
   dqn: 'Deep Q-learning replaces the table by a small neural network (n\u00b2 inputs, two hidden layers of n\u00b2, four outputs) that maps the grid to the four moves\' values, trained with Adam from a replay memory of the last 500 moves (the paper\'s Keras model, rewritten in C++). The network sees the UAV and the casualties, never the adversaries. In the reference profile (the authors\' code) it can only ever choose right or down, and training stops at the first win: the published results come from that bug, since a right/down walk soon wins the 5x5 game by chance. The paper profile chooses among the true moves and explores 20% of the time. The improved profile is the method as a practitioner builds it today: it sees the whole state (the UAV, each adversary, the casualties left), masks illegal moves, learns from a replay memory of up to 100,000 moves with a target network, the Double-DQN target and the Huber loss, explores less and less, and plays every game; its greedy policy is then scored exactly.',
   online: 'Online optimization needs no training: before the game the UAV watches the adversary for k moves and counts its transitions. At every step it forecasts where the adversaries may be (the cloud p_i^t), solves a small integer program for the cheapest route (each step costs, casualties pay, risk costs phi times p_i^t), flies the first move of the plan and plans again (GLPK, in this page\'s WebAssembly). The reference profile is the authors\' code (one estimate from adversary 0, never updated; the route planned leg by leg); paper is the method as the paper describes it. The improved profile plans the whole route to an exit with every casualty, updates each adversary\'s estimate from every move it sees (a Laplace prior), forecasts from where the adversaries are now, weighs risk by the capture\'s cost so the plan maximises its expected return, and may wait or double back to let a patrol pass; a dynamic program hands GLPK its first plan.',
   optimum: 'The exact optimum: value iteration over every state of the game (UAV cell, adversary cells, casualties picked up) gives the best possible expected return and the moves that reach it. It sees where the adversaries are and knows how they move, so it detours only when a capture is possible. It is the yardstick for the other methods.',
@@ -23,11 +24,12 @@ const help = {
 const app = {
   methods: [], results: null, texts: new Map(), optimum: null, scenario: null, snapshot: null,
   trail: [], moves: [], trained: false, overlays: {}, busy: false, playing: false,
-  setting: null, customJson: null, lastError: '', applying: 0,
+  setting: null, customJson: null, lastError: '', applying: 0, defaultEpochs: null,
 };
 let charts = null;
 let editor = null;
 let compare = null;
+let comparison = null;
 let readyResolve;
 const ready = new Promise((resolve) => { readyResolve = resolve; });
 
@@ -39,7 +41,7 @@ const entryOf = (name) => app.methods.find((m) => m.name === name);
 function readSetting() {
   return {
     scenario: $('scenario').value, method: $('method').value, profile: $('profile').value,
-    adversary: $('adversary').value, epochs: Number($('epochs').value),
+    adversary: $('adversary').value, epochs: $('epochs').value.trim() === '' ? null : Number($('epochs').value),
     observations: Number($('observations').value), phi: Number($('phi').value),
     seed: $('seed').value.trim(), customJson: app.customJson,
   };
@@ -50,7 +52,7 @@ function writeSetting(s) {
   $('method').value = s.method;
   $('profile').value = s.profile;
   $('adversary').value = s.adversary;
-  $('epochs').value = s.epochs;
+  $('epochs').value = s.epochs ?? '';
   $('observations').value = s.observations;
   $('phi').value = s.phi;
   $('seed').value = s.seed;
@@ -83,6 +85,7 @@ function updateControls() {
   $('step').disabled = busy || !ongoing || app.setting?.method === 'manual';
   $('reset').disabled = busy;
   $('rep-run').disabled = busy || app.setting?.method === 'manual';
+  $('cmp-run').disabled = busy;
   $('manual-pad').hidden = app.setting?.method !== 'manual';
   $('network-row').hidden = app.setting?.method !== 'dqn';
   $('network-save').disabled = busy;
@@ -90,6 +93,8 @@ function updateControls() {
   for (const b of $('manual-pad').querySelectorAll('button')) b.disabled = busy || !ongoing;
   $('play').textContent = app.playing ? 'Pause' : 'Play';
   $('method-help').textContent = help[app.setting?.method] ?? '';
+  const profileHelp = $('profile').selectedOptions[0]?.title ?? '';
+  $('profile-help').textContent = entry?.usesProfile ? profileHelp : `${profileHelp} (this method has no profiles)`;
 }
 
 /// Applies the form's setting in the worker: a new trial (untrained) with the seed.
@@ -113,7 +118,7 @@ async function configureMain() {
   }
   const reply = await call('configure', {
     view: 'main', json, adversary: setting.adversary, method: setting.method, seed: setting.seed,
-    params: { profile: setting.profile, epochs: setting.epochs, observations: setting.observations, phi: setting.phi },
+    params: { profile: setting.profile, epochs: setting.epochs ?? -1, observations: setting.observations, phi: setting.phi },
   });
   if (reply.error) {
     showError(reply.error);
@@ -124,6 +129,8 @@ async function configureMain() {
   showError('');
   app.setting = setting;
   app.scenario = reply.scenario;
+  app.defaultEpochs = reply.defaultEpochs;
+  $('epochs').placeholder = reply.defaultEpochs === null ? '' : `${reply.defaultEpochs} (default)`;
   startGame(reply.snapshot);
   app.trained = false;
   charts.clear();
@@ -139,8 +146,12 @@ async function configureMain() {
   });
   await refresh();
   compare.setScenario(json, setting);
+  comparison.setScenario(json, setting);
   return true;
 }
+
+/// The epochs the learner was asked for: the field's, or its profile's own budget.
+const plannedEpochs = () => app.setting?.epochs ?? app.defaultEpochs;
 
 function startGame(snapshot) {
   app.snapshot = snapshot;
@@ -169,7 +180,7 @@ function render() {
     forecastStep: Number($('forecast-step').value),
   });
   const s = app.snapshot;
-  const stopped = s.epochs && s.epochs < app.setting?.epochs ? ' (stopped at the first win)' : '';
+  const stopped = s.epochs && s.epochs < plannedEpochs() ? ' (stopped at the first win)' : '';
   const training = s.epochs ? ` · trained ${s.epochsDone} of ${s.epochs} epochs${stopped}` : '';
   const why = s.message ? ` (${s.message})` : '';
   $('status').textContent = `t = ${s.t} · score ${s.score} · ${s.status}${why}${training}`;
@@ -290,7 +301,7 @@ function effectiveMovement() {
 
 function clearReplications() {
   for (const id of ['rep-successes', 'rep-reward', 'rep-regret']) $(id).textContent = '-';
-  const figure = publishedFigure(app.results, app.setting, effectiveMovement());
+  const figure = publishedFigure(app.results, { ...app.setting, epochs: plannedEpochs() }, effectiveMovement());
   $('rep-paper').textContent = figure ? `Table ${figure.table}: ${figure.text}` : 'no published figure for this setting';
   $('rep-note').textContent = figure && app.setting.profile !== 'reference'
     ? 'The published figures come from the authors\' code: compare them with the reference profile.' : '';
@@ -342,8 +353,8 @@ function updateShare() {
 }
 
 const defaultSetting = {
-  scenario: 'paper-5x5', method: 'optimum', profile: 'reference', adversary: 'scenario',
-  epochs: 1000, observations: 8, phi: 100000, seed: '1',
+  scenario: 'paper-5x5', method: 'optimum', profile: 'improved', adversary: 'scenario',
+  epochs: null, observations: 8, phi: 100000, seed: '1',
 };
 
 /// Opens the run of a share link (checked by the core): the setting, the training, then the shown
@@ -446,6 +457,10 @@ async function main() {
   fillMethods();
   app.results = await (await fetch('assets/paper-results.json')).json();
   compare = new Compare(app.methods, { call, cancel, drawBoard });
+  comparison = new Comparison(app.methods, {
+    call, cancel,
+    setBusy: (busy) => { app.busy = busy; updateControls(); },
+  });
   editor = new Editor({
     call, drawBoard,
     current: () => app.scenario,
