@@ -16,23 +16,30 @@ Result<std::shared_ptr<const ColumnMethod>> ColumnMethod::make(const std::string
   return make(std::move(played), method, params);
 }
 
+ColumnGame::ColumnGame(Scenario played)
+    : scenario(std::move(played)), optimum(scenario, default_rules(scenario), exact_options()) {}
+
 Result<std::shared_ptr<const ColumnMethod>> ColumnMethod::make(Scenario played,
+                                                               const std::string& method,
+                                                               const MethodParams& params) {
+  return make(std::make_shared<ColumnGame>(std::move(played)), method, params);
+}
+
+Result<std::shared_ptr<const ColumnMethod>> ColumnMethod::make(std::shared_ptr<ColumnGame> game,
                                                                const std::string& method,
                                                                const MethodParams& params) {
   CASEVAC_TRY(const MethodEntry* entry, find_method(method));
   std::shared_ptr<ColumnMethod> column(new ColumnMethod());
-  column->scenario_ = std::make_unique<const Scenario>(std::move(played));
-  column->optimum_ = std::make_unique<ExactOptimum>(*column->scenario_, default_rules(*column->scenario_),
-                                                    exact_options());
-  CASEVAC_TRY(column->method_,
-              make_method(*entry, {*column->scenario_, params, /*seed=*/0, *column->optimum_}));
+  column->game_ = std::move(game);
+  CASEVAC_TRY(column->method_, make_method(*entry, {column->game_->scenario, params, /*seed=*/0,
+                                                    column->game_->optimum}));
   CASEVAC_TRY(column->unit_optimum_, column->method_->unit_optimum());
   return std::shared_ptr<const ColumnMethod>(std::move(column));
 }
 
 json ColumnMethod::inputs() const {
-  return {{"scenario", scenario_->name()},
-          {"adversary", movement_label(*scenario_)},
+  return {{"scenario", scenario().name()},
+          {"adversary", movement_label(scenario())},
           {"config", json::parse(method_->config_json())},
           {"exact_optimum", optional_json(unit_optimum_)}};
 }

@@ -13,6 +13,14 @@
 
 namespace casevac::cli {
 
+/// A game as a table's columns play it: the scenario with its movements and its exact optimum,
+/// shared by the columns of one block, so the game's model is built and held once.
+struct ColumnGame {
+  explicit ColumnGame(Scenario played);
+  const Scenario scenario;
+  ExactOptimum optimum;
+};
+
 class ColumnMethod {
  public:
   /// `method` (a registry name) on assets/scenarios/<scenario>.json with every adversary moving
@@ -25,7 +33,11 @@ class ColumnMethod {
   static Result<std::shared_ptr<const ColumnMethod>> make(Scenario played,
                                                           const std::string& method,
                                                           const MethodParams& params);
-  const Scenario& scenario() const { return *scenario_; }
+  /// `method` on `game`, sharing its exact model with the game's other columns.
+  static Result<std::shared_ptr<const ColumnMethod>> make(std::shared_ptr<ColumnGame> game,
+                                                          const std::string& method,
+                                                          const MethodParams& params);
+  const Scenario& scenario() const { return game_->scenario; }
   /// The column's inputs: scenario, adversary, config and exact_optimum.
   nlohmann::json inputs() const;
   /// Unit `seed`'s record (the method's JSON of it).
@@ -35,8 +47,7 @@ class ColumnMethod {
 
  private:
   ColumnMethod() = default;
-  std::unique_ptr<const Scenario> scenario_;
-  std::unique_ptr<ExactOptimum> optimum_;
+  std::shared_ptr<ColumnGame> game_;
   std::unique_ptr<SessionMethod> method_;
   std::optional<double> unit_optimum_;
 };

@@ -78,9 +78,10 @@ Result<std::vector<Column>> compare_columns(const ReplicateSettings& settings) {
     }
     std::set<std::string> blocks;
     for (const std::string& adversary : request.adversaries) {
-      CASEVAC_TRY(const Scenario played, with_adversary(base, adversary));
+      CASEVAC_TRY(Scenario played, with_adversary(base, adversary));
       const std::string block = base.name() + ", adversaries " + movement_label(played);
       if (!blocks.insert(block).second) continue;  // "scenario" and the movement its file gives
+      const auto game = std::make_shared<ColumnGame>(std::move(played));
       for (const std::string& name : request.methods) {
         CASEVAC_TRY(const MethodEntry* entry, find_method(name));
         for (Profile profile : profiles_for(*entry, settings.profiles)) {
@@ -90,7 +91,7 @@ Result<std::vector<Column>> compare_columns(const ReplicateSettings& settings) {
               entry->profiles.empty() ? "" : std::string(profile_name(profile));
           const std::string key = compare_column_key(base.name(), adversary, *entry, profile);
           const std::string label = name + (profile_text.empty() ? "" : " " + profile_text);
-          auto method = ColumnMethod::make(played, name, params);
+          auto method = ColumnMethod::make(game, name, params);
           if (!method) {
             CASEVAC_CHECK_OK(refusal(method.error()));
             columns.push_back(refused_column(key, label, block, method.error().message));

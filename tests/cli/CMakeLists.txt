@@ -10,7 +10,7 @@ add_test(NAME compare_tests
 add_test(NAME fault_tests
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/fault_test.sh" "$<TARGET_FILE:casevac>" "${CMAKE_SOURCE_DIR}/assets")
 if(CASEVAC_SANITIZE)
-  set_tests_properties(replicate_tests fault_tests PROPERTIES ENVIRONMENT "CASEVAC_LIGHT_TESTS=1")
+  set_tests_properties(replicate_tests fault_tests compare_tests PROPERTIES ENVIRONMENT "CASEVAC_LIGHT_TESTS=1")
 endif()
 # Results against stored copies (golden/results/): the release build only, whose floating point
 # the copies come from (the sanitizer build runs the same code slower).

@@ -22,6 +22,8 @@ expect 2 "unknown movement 'sideways'" -- optimum --scenario "$assets/scenarios/
 # The published optima, as a table and as JSON.
 expect 0 'paper-5x5 +clockwise +400 +294\.000000 +1\.000000' -- optimum --scenario "$assets/scenarios/paper-5x5.json"
 expect 0 'paper-9x9 +counterclockwise +20736 +475\.000000' -- optimum --scenario "$assets/scenarios/paper-9x9.json" --adversary counterclockwise
+# The shipped game beyond the exact model: refused at once, naming its size and the limit.
+expect 2 "^casevac optimum: .*evac-20.json: the exact model of 'evac-20' has 58982400 states and 747110400 transitions, 29\.3 GiB, more than the limit of [0-9.]+ GiB \(states = cells x territory sizes x 2\^rewards\)" -- optimum --scenario "$assets/scenarios/evac-20.json"
 expect 0 '"expected_return":294\.0.*"success_probability":1\.0|"adversary":"clockwise".*"expected_return":294' -- optimum --scenario "$assets/scenarios/paper-5x5.json" --json
 json=$("$casevac" optimum --scenario "$assets/scenarios/paper-5x5.json" --adversary clockwise,random --json)
 [ "$(wc -l <<<"$json")" -eq 2 ] || { fail "--json with two movements should print two lines"; }

@@ -103,9 +103,32 @@ grep -Eq "^Regret vs the best method here \(no exact optimum\) +0\.00 +- +-$" "$
   fail "regret against the best method: $(grep Regret "$work/wide.txt")"
 grep -Eq "^Units +2 +- +-$" "$work/wide.txt" || fail "units of the refused columns: $(grep ^Units "$work/wide.txt")"
 
-# `replicate --tables compare`: the shipped scenarios, every method (one shard's unit, to be quick).
-expect 0 "^Comparison\. Every method against the exact optimum \(profiles improved\)$" -- replicate --tables compare --profile improved --quick --shard 0/100000 --quiet
-expect 0 "partial: 1 of 36 units present" -- replicate --tables compare --profile improved --quick --shard 0/100000 --quiet
+# `replicate --tables compare`: the shipped scenarios, every method (one shard's unit, to be quick;
+# planning solves evac-16's exact model once, and holds evac-20's tabular Q tables, 5.6 GiB: the
+# release build only).
+if [ "${CASEVAC_LIGHT_TESTS:-0}" != 1 ]; then
+  "$casevac" replicate --tables compare --profile improved --quick --shard 0/100000 --quiet >"$work/shipped.txt" 2>&1 ||
+    fail "replicate --tables compare: $(tail -c 500 "$work/shipped.txt")"
+  grep -q "^Comparison\. Every method against the exact optimum (profiles improved)$" "$work/shipped.txt" ||
+    fail "replicate --tables compare: its heading"
+  # 5 scenarios x 4 methods x 3 games, less the 3 of the optimum on evac-20 (refused).
+  grep -q "partial: 1 of 57 units present" "$work/shipped.txt" || fail "units: $(grep partial "$work/shipped.txt")"
+  for game in "paper-5x5, adversaries clockwise" "paper-9x9, adversaries clockwise" "ace, adversaries random" \
+              "evac-16, adversaries clockwise+random+counterclockwise" "evac-20, adversaries clockwise+random+counterclockwise"; do
+    grep -q "^$game" "$work/shipped.txt" || fail "replicate --tables compare lacks the block '$game'"
+  done
+  # The larger exact game: its state count as README gives it (256 cells x 8 x 24 x 4 x 2^3), and
+  # an optimum within the best conceivable route (three casualties and the exit: 700 less steps).
+  "$casevac" optimum --scenario "$assets/scenarios/evac-16.json" --json >"$work/evac16.json" || fail "optimum of evac-16"
+  python3 -c '
+import json, sys
+o = json.load(open(sys.argv[1]))
+assert o["states"] == 256 * 8 * 24 * 4 * 2**3 and o["transitions"] == 17694720, o
+assert 0 < o["expected_return"] <= 700 - 30 and 0 <= o["success_probability"] <= 1, o' "$work/evac16.json" ||
+    fail "evac-16's exact model: $(cat "$work/evac16.json")"
+  grep -q "^  not run: optimum on evac-20, adversaries clockwise+random+counterclockwise: the exact model of 'evac-20' has 58982400 states" "$work/shipped.txt" ||
+    fail "the optimum's refusal of evac-20: $(grep 'not run' "$work/shipped.txt")"
+fi
 
 [ "$failures" -eq 0 ] || { echo "$failures failure(s)"; exit 1; }
 echo "compare tests passed"

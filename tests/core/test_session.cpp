@@ -508,6 +508,30 @@ TEST_CASE("an improved DQN unit is scored by its greedy network's exact value on
   CHECK(reference_unit->report.find("observation") == std::string::npos);
 }
 
+TEST_CASE("beyond the exact limit an improved DQN unit is scored by its greedy game") {
+  const Scenario scenario = casevac::testing::load_scenario("paper-5x5");
+  ExactOptions tiny;
+  tiny.max_bytes = 1000;  // no model fits
+  ExactOptimum optimum(scenario, default_rules(scenario), tiny);
+  const MethodParams params = learner_params(Profile::kImproved, 40);
+  auto method = make_method(**find_method("dqn"), {scenario, params, 1, optimum});
+  REQUIRE(method.ok());
+  const auto unit = (*method)->run_unit(5, {});
+  REQUIRE(unit.ok());
+  DqnConfig config = dqn_improved_config(scenario);
+  config.epochs = 40;
+  const auto cli = run_dqn_replication(scenario, config, 5);
+  REQUIRE(cli.ok());
+  const State greedy = play_dqn_greedy(scenario, config, cli->network, 5);
+  CHECK(unit->outcome == status_name(greedy.status));
+  CHECK(unit->success == (greedy.status == Status::kSuccess));
+  CHECK(unit->reward == greedy.score);
+  CHECK(!unit->optimum);
+  CHECK(!unit->policy);
+  CHECK(unit->record.find("\"scored_by\":\"greedy_game\"") != std::string::npos);
+  CHECK(unit->record.find("more than the limit") != std::string::npos);
+}
+
 TEST_CASE("a saved DQN network loads into another session and plays the same game") {
   Session trained;
   load(trained, "paper-5x5", "dqn", learner_params(Profile::kPaper, 15));

@@ -286,7 +286,7 @@ test('a malformed or hostile link shows why inline and opens the default setting
   const custom = Buffer.from(JSON.stringify(bad)).toString('base64url');
   const rest = 'profile=reference&adversary=scenario&k=8&phi=100000';
   for (const [hash, message] of [
-    [`scenario=mars&method=tabular&${rest}&seed=1`, "scenario: unknown scenario 'mars' (available: paper-5x5, paper-9x9, ace, custom)"],
+    [`scenario=mars&method=tabular&${rest}&seed=1`, "scenario: unknown scenario 'mars' (available: paper-5x5, paper-9x9, ace, evac-16, evac-20, custom)"],
     [`scenario=paper-5x5&method=sarsa&seed=1`, "method: unknown method 'sarsa' (available: tabular, dqn, online, optimum, manual)"],
     [`scenario=paper-5x5&method=tabular&${rest}&seed=abc`, "seed: must be an integer 0..18446744073709551615 (got 'abc')"],
     [`scenario=paper-5x5&method=tabular&${rest}&epochs=1e300&seed=1`, "epochs: must be an integer 1..10000000 (got '1e300')"],

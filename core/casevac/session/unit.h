@@ -23,8 +23,10 @@ struct UnitOutcome {
   /// How it ended: "success" or "failure" (a trial, a replication), or the game's end
   /// ("captured", "truncated", "infeasible", "solver_error", ...).
   std::string outcome;
-  /// The game's score (planners), the greedy policy's expected return (tabular; none when the
-  /// policy may run forever, or no exact model) or the best game's return (DQN).
+  /// The game's score (planners), the greedy policy's expected return (tabular and improved DQN;
+  /// none when the policy may run forever; a tabular trial without an exact model has none, an
+  /// improved DQN unit then has its greedy game's score) or the best game's return (reference and
+  /// paper DQN).
   std::optional<double> reward;
   /// The exact optimum of the unit's game (none when its exact model is too large to build).
   std::optional<double> optimum;
