@@ -49,7 +49,10 @@ std::string format_value(const std::optional<double>& value, int decimals) {
   if (!value) return "-";
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, "%.*f", decimals, *value);
-  return buffer;
+  std::string text = buffer;
+  // A tiny negative rounds to "-0.00": a regret of 660.9999999999995 against 661 is 0.
+  if (text.front() == '-' && text.find_first_not_of("-0.") == std::string::npos) text.erase(0, 1);
+  return text;
 }
 
 std::string render_text(const TableSummary& summary) {

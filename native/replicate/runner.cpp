@@ -1,6 +1,7 @@
 #include "runner.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -186,14 +187,42 @@ Result<Ok> check_own_files(const fs::path& dir, const std::string& shown) {
   return Ok{};
 }
 
-// Checks out_dir: empty/new, or a run of the same identity (then returns its units).
-Result<UnitsText> prepare_out_dir(const ReplicationPlan& plan, const RunnerOptions& options) {
+// An exclusive lock on a run directory, held while a run writes it: two runs appending to one
+// units.jsonl would each run and record the same units.
+class DirectoryLock {
+ public:
+  DirectoryLock() = default;
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+  ~DirectoryLock() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  // Where the file system cannot lock (e.g. some network file systems), the run goes on unlocked.
+  Result<Ok> lock(const fs::path& dir, const std::string& shown) {
+    fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd_ < 0) return invalid_input("--out " + shown + ": cannot open the directory");
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK) {
+      return invalid_input("--out " + shown +
+                           ": another casevac run is writing to this directory; wait for it to "
+                           "end or use another directory");
+    }
+    return Ok{};
+  }
+
+ private:
+  int fd_ = -1;
+};
+
+// Checks out_dir: empty/new, or a run of the same identity (then returns its units), and locks it.
+Result<UnitsText> prepare_out_dir(const ReplicationPlan& plan, const RunnerOptions& options,
+                                  DirectoryLock& lock) {
   const fs::path dir(options.out_dir);
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec || !fs::is_directory(dir)) {
     return invalid_input("--out " + options.out_dir + ": cannot create the directory");
   }
+  CASEVAC_CHECK_OK(lock.lock(dir, options.out_dir));
   const fs::path manifest_path = dir / "manifest.json";
   if (!fs::exists(fs::symlink_status(manifest_path, ec))) {
     if (!fs::is_empty(dir, ec)) {
@@ -356,8 +385,9 @@ Result<RunOutcome> run_plan(const ReplicationPlan& plan, const RunnerOptions& op
   RunOutcome outcome;
   std::map<std::string, UnitRecord> finished;
   std::string units_path;
+  DirectoryLock out_lock;
   if (!options.out_dir.empty()) {
-    CASEVAC_TRY(const UnitsText previous, prepare_out_dir(plan, options));
+    CASEVAC_TRY(const UnitsText previous, prepare_out_dir(plan, options, out_lock));
     outcome.skipped_lines = previous.corrupt.size();
     for (const UnitRecord& r : previous.records) finished.emplace(r.name, r);  // first record wins
     units_path = (fs::path(options.out_dir) / "units.jsonl").string();

@@ -128,6 +128,18 @@ expect 2 "manifest.json: malformed JSON" -- report manifest-torn
 rm -rf foreign && cp -r base foreign && echo notes >foreign/notes.txt
 expect 2 "holds 'notes.txt', which casevac did not write" -- replicate --tables 1 --trials 2 --seed 7 --out foreign
 
+# A directory another run is writing (it holds the directory's lock: flock(1) stands in for it):
+# refused on one line, nothing written; once it ends, the same run resumes there.
+rm -rf busy && cp -r base busy && head -n 2 base/units.jsonl >busy/units.jsonl
+flock -o busy sh -c 'while [ ! -e release ]; do sleep 0.1; done' >/dev/null 2>&1 &
+holder=$!
+for _ in $(seq 100); do flock -n busy true 2>/dev/null || break; sleep 0.1; done
+expect 2 "^casevac replicate: --out busy: another casevac run is writing to this directory; wait for it to end or use another directory$" -- replicate --out busy
+[ "$(wc -l <busy/units.jsonl)" -eq 2 ] || fail "a refused run wrote to the busy directory"
+touch release && wait "$holder"
+replicate --out busy >/dev/null || fail "the run after the lock's holder ended"
+[ "$(wc -l <busy/units.jsonl)" -eq 6 ] || fail "the resumed run should complete the 6 units"
+
 # ---- Shards: an incomplete or missing shard is refused unless --partial -------------------------
 for k in 0 1; do replicate --shard "$k/2" --out "shard$k" >/dev/null || fail "shard $k"; done
 head -n 1 shard1/units.jsonl >shard1/units.part && mv shard1/units.part shard1/units.jsonl
