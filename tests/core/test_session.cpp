@@ -3,6 +3,8 @@
 #include <cmath>
 #include <numeric>
 
+#include <nlohmann/json.hpp>
+
 #include "casevac/learn/dqn.h"
 #include "casevac/learn/tabular.h"
 #include "casevac/plan/optimal_method.h"
@@ -530,6 +532,30 @@ TEST_CASE("beyond the exact limit an improved DQN unit is scored by its greedy g
   CHECK(!unit->policy);
   CHECK(unit->record.find("\"scored_by\":\"greedy_game\"") != std::string::npos);
   CHECK(unit->record.find("more than the limit") != std::string::npos);
+}
+
+TEST_CASE("beyond the exact limit a tabular unit is scored by its greedy game") {
+  const Scenario scenario = casevac::testing::load_scenario("paper-5x5");
+  ExactOptions small;  // the exact model just does not fit; the two Q tables (400 rows) do
+  small.max_bytes = exact_size(scenario, default_rules(scenario)).bytes - 1;
+  REQUIRE(small.max_bytes > 2 * 400 * 48);
+  ExactOptimum optimum(scenario, default_rules(scenario), small);
+  MethodParams params;
+  params.profile = Profile::kImproved;  // its own 5,000 epochs learn the clockwise game
+  auto method = make_method(**find_method("tabular"), {scenario, params, 1, optimum});
+  REQUIRE(method.ok());
+  const auto unit = (*method)->run_unit(3, {});
+  REQUIRE(unit.ok());
+  CHECK(unit->outcome == "success");
+  CHECK(unit->success);
+  CHECK(unit->reward == 294);  // the optimum's route, played once
+  CHECK(!unit->optimum);
+  CHECK(!unit->policy);
+  const nlohmann::json report = nlohmann::json::parse(unit->report);
+  CHECK(report["greedy_game"] ==
+        nlohmann::json{{"outcome", "success"}, {"reward", 294}, {"steps", 8}});
+  CHECK(report["unscored"].get<std::string>().find("more than the limit") != std::string::npos);
+  CHECK(report["trial"]["greedy"].is_null());
 }
 
 TEST_CASE("a saved DQN network loads into another session and plays the same game") {

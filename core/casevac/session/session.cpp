@@ -1,15 +1,6 @@
 #include "casevac/session/session.h"
 
 namespace casevac {
-namespace {
-
-// A shown game without a step cap stops after 10 n^2 steps (the header explains why).
-Rules shown_game_rules(const Scenario& scenario, Rules rules) {
-  if (!rules.step_cap) rules.step_cap = 10 * scenario.size() * scenario.size();
-  return rules;
-}
-
-}  // namespace
 
 const MethodEntry& Session::initial_entry() { return *find_method("optimum").value(); }
 

@@ -9,6 +9,11 @@ Rules uncapped(Rules rules) {
   return rules;
 }
 
+Rules shown_game_rules(const Scenario& scenario, Rules rules) {
+  if (!rules.step_cap) rules.step_cap = 10 * scenario.size() * scenario.size();
+  return rules;
+}
+
 std::unique_ptr<ExactOptimum> ExactOptimum::for_rules(const Rules& rules) const {
   auto optimum = std::make_unique<ExactOptimum>(*scenario_, rules, options_);
   if (rules == rules_) optimum->solved_ = solved_;

@@ -135,6 +135,10 @@ class ExactOptimum {
 /// The game without a method's safety step cap: trials are scored and optima computed on it.
 Rules uncapped(Rules rules);
 
+/// A shown game (or a learner's one greedy game) without a step cap stops after 10 n^2 steps,
+/// so a policy that cycles still ends.
+Rules shown_game_rules(const Scenario& scenario, Rules rules);
+
 class SessionMethod {
  public:
   virtual ~SessionMethod() = default;

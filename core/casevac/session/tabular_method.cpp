@@ -94,8 +94,9 @@ class TabularSessionMethod final : public SessionMethod {
 
   Result<std::optional<double>> unit_optimum() const override { return exact_->expected_return(); }
 
-  // A trial, its greedy policy scored exactly on the game without the safety step cap; unscored
-  // when that game's exact model is beyond the limit. The trace has a line per epoch, and on the
+  // A trial, its greedy policy scored exactly on the game without the safety step cap. Beyond the
+  // exact model's limit the trial is unscored and the unit scored by one greedy game (success =
+  // that game won, reward = its score), as an improved DQN unit is. The trace has a line per epoch, and on the
   // learning curve's epochs of a scored trial the greedy policy's exact evaluation ("greedy":
   // null when its sweeps did not converge within kCurveSweeps).
   Result<UnitOutcome> run_unit(uint64_t seed, const UnitHooks& hooks) const override {
@@ -118,6 +119,7 @@ class TabularSessionMethod final : public SessionMethod {
       }
     };
     TabularTrial trial;
+    std::optional<State> greedy_game;  // beyond the exact model: the trial's one greedy game
     if (exact) {
       CASEVAC_TRY(trial, run_tabular_trial(scenario(), config_, seed, exact_->model(),
                                            exact_->solution().expected_return, on_epoch));
@@ -125,6 +127,7 @@ class TabularSessionMethod final : public SessionMethod {
       CASEVAC_TRY(const TabularTraining training,
                   train_tabular_trial(scenario(), config_, seed, on_epoch));
       trial = training.trial();
+      greedy_game = play_greedy_game(training.learner(), seed);
     }
     UnitOutcome unit;
     unit.seed = seed;
@@ -133,9 +136,14 @@ class TabularSessionMethod final : public SessionMethod {
     const json record = to_json(trial);
     unit.record = dump(record);
     json report = {{"config", to_json(config_)}, {"exact_optimum", nullptr}, {"trial", record}};
-    if (!trial.greedy) {
-      unit.outcome = "unscored";
+    if (!trial.greedy) {  // scored by its greedy game: success = won, reward = its score
+      unit.success = greedy_game->status == Status::kSuccess;
+      unit.reward = greedy_game->score;
+      unit.outcome = std::string(status_name(greedy_game->status));
       report["unscored"] = exact.error().message;
+      report["greedy_game"] = {{"outcome", unit.outcome},
+                               {"reward", greedy_game->score},
+                               {"steps", greedy_game->t}};
       unit.report = dump(report);
       return unit;
     }
@@ -178,6 +186,17 @@ class TabularSessionMethod final : public SessionMethod {
   }
 
  private:
+  // One game of the learner's greedy policy from the initial state, adversaries from stream
+  // "greedy/adversary" of the unit seed, under the trial's rules (capped as a shown game is).
+  State play_greedy_game(const TabularLearner& learner, uint64_t seed) const {
+    TabularGreedyPlayer player(learner);
+    Rng adversary = Rng::stream(seed, "greedy/adversary");
+    Rng unused = Rng::stream(seed, "greedy/method");
+    return play_episode(scenario(), shown_game_rules(scenario(), training_.rules()), player,
+                        adversary, unused)
+        .final_state;
+  }
+
   TabularConfig config_;
   TabularTraining training_;
   TabularGreedyPlayer player_;
