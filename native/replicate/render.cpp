@@ -22,6 +22,17 @@ nlohmann::json values_json(const std::vector<std::optional<double>>& values) {
   return array;
 }
 
+// A line's 95% intervals, per column [low, high] or null, and their kind ("wilson" for counts,
+// "bootstrap" for means).
+nlohmann::json intervals_json(const Line& line) {
+  nlohmann::json per_column = nlohmann::json::array();
+  for (const auto& interval : line.intervals) {
+    per_column.push_back(interval ? nlohmann::json::array({interval->low, interval->high})
+                                  : nlohmann::json(nullptr));
+  }
+  return {{"kind", line.interval_kind}, {"per_column", per_column}};
+}
+
 }  // namespace
 
 std::string table_heading(const TableSummary& summary) {
@@ -116,10 +127,13 @@ nlohmann::json to_json(const TableSummary& summary) {
   for (const Block& block : summary.blocks) {
     nlohmann::json lines = nlohmann::json::array();
     for (const Line& line : block.lines) {
-      lines.push_back({{"label", line.label},
-                       {"ours", values_json(line.ours)},
-                       {"paper", line.paper.empty() ? nlohmann::json(nullptr) : values_json(line.paper)},
-                       {"decimals", line.decimals}});
+      nlohmann::json entry = {
+          {"label", line.label},
+          {"ours", values_json(line.ours)},
+          {"paper", line.paper.empty() ? nlohmann::json(nullptr) : values_json(line.paper)},
+          {"decimals", line.decimals}};
+      if (!line.intervals.empty()) entry["intervals"] = intervals_json(line);
+      lines.push_back(std::move(entry));
     }
     blocks.push_back({{"heading", block.heading}, {"columns", block.columns}, {"lines", lines}});
   }

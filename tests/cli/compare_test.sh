@@ -42,6 +42,11 @@ for block in t["blocks"]:
     assert rows["Success probability of the final policy (exact)"][2] is None  # a planner's games
     assert rows["Decision milliseconds per step (mean)"][0] is None  # not measured for a learner
     assert rows["Training games per unit"][0] == 5000 and rows["Training games per unit"][1] == 1000
+    lines = {line["label"]: line for line in block["lines"]}
+    wins = lines["Successful units (the method's own test)"]["intervals"]  # Wilson, 2 units
+    assert wins["kind"] == "wilson" and all(0 <= low <= high <= 2 for low, high in wins["per_column"]), wins
+    ret = lines["Return (exact expected return of the policy, or the game's score)"]["intervals"]
+    assert ret["kind"] == "bootstrap" and len(ret["per_column"]) == 5, ret
 clockwise = {l["label"]: l["ours"] for l in t["blocks"][0]["lines"]}
 assert clockwise["Return (exact expected return of the policy, or the game's score)"][-1] == 294
 assert clockwise["Success probability of the final policy (exact)"][-1] == 1
