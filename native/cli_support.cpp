@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iostream>
 #include <optional>
+#include <sstream>
 #include <utility>
 
 #include <fcntl.h>
@@ -298,6 +299,14 @@ Result<Scenario> with_adversary(const Scenario& scenario, const std::string& adv
   auto movement = parse_adversary(adversary);
   if (!movement) return invalid_input("--" + movement.error().message);
   return casevac::with_adversary(scenario, *movement);
+}
+
+std::vector<std::string> comma_items(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream stream(text);
+  std::string item;
+  while (std::getline(stream, item, ',')) items.push_back(item);
+  return items;
 }
 
 std::string assets_dir() {

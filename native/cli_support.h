@@ -91,6 +91,9 @@ Result<Scenario> with_adversary(const Scenario& scenario, const std::string& adv
 /// The assets directory: $CASEVAC_ASSETS if set, else the source tree's assets/.
 std::string assets_dir();
 
+/// The items of a comma list flag, in order: "a,,b" has an empty item, "" and "a," none after a.
+std::vector<std::string> comma_items(const std::string& text);
+
 /// x with `decimals` digits after the point ("-inf" for -infinity).
 std::string fixed(double x, int decimals = 6);
 

@@ -2,7 +2,6 @@
 #include <chrono>
 #include <iostream>
 #include <memory>
-#include <sstream>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -28,9 +27,7 @@ using MovementChoice = std::optional<Movement>;
 Result<std::vector<MovementChoice>> parse_choices(const std::string& text, bool& skip_invalid) {
   std::vector<MovementChoice> choices;
   skip_invalid = false;
-  std::stringstream stream(text);
-  std::string item;
-  while (std::getline(stream, item, ',')) {
+  for (const std::string& item : comma_items(text)) {
     if (item == "all") {
       skip_invalid = true;
       for (Movement m : {Movement::kClockwise, Movement::kCounterclockwise, Movement::kRandom}) {

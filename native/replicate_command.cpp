@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
-#include <sstream>
 
 #include <CLI/CLI.hpp>
 
@@ -50,9 +49,7 @@ Result<std::vector<int>> parse_tables(const std::string& text) {
     }
     return tables;
   }
-  std::stringstream stream(text);
-  std::string item;
-  while (std::getline(stream, item, ',')) {
+  for (const std::string& item : comma_items(text)) {
     const bool number = !item.empty() && item.size() <= 2 &&
                         item.find_first_not_of("0123456789") == std::string::npos &&
                         std::stoi(item) >= 1 && std::stoi(item) <= 8;
@@ -74,9 +71,7 @@ Result<std::vector<Profile>> parse_profiles(const std::string& text, const std::
   if (text == "both") return std::vector<Profile>{Profile::kReference, Profile::kPaper};
   if (text == "all") return std::vector<Profile>{Profile::kReference, Profile::kPaper, Profile::kImproved};
   std::vector<Profile> profiles;
-  std::stringstream stream(text);
-  std::string item;
-  while (std::getline(stream, item, ',')) {
+  for (const std::string& item : comma_items(text)) {
     const auto profile = parse_profile(item);
     if (!profile) {
       return invalid_input(flag + ": unknown profile " + in_quotes(item) + " (expected " +
@@ -93,9 +88,7 @@ Result<std::vector<Profile>> parse_profiles(const std::string& text, const std::
 Result<std::vector<int>> parse_observations(const std::string& text) {
   std::vector<int> values;
   if (text.empty()) return values;
-  std::stringstream stream(text);
-  std::string item;
-  while (std::getline(stream, item, ',')) {
+  for (const std::string& item : comma_items(text)) {
     if (item.empty() || item.size() > 7 || item.find_first_not_of("0123456789") != std::string::npos ||
         std::stoi(item) < 1 || std::stoi(item) > kMaxObservations) {
       return invalid_input("--observations: expected a comma list of integers 1.." +
@@ -243,9 +236,7 @@ struct CompareOptions {
 // A comma list, each item once, in the order given.
 std::vector<std::string> comma_list(const std::string& text) {
   std::vector<std::string> items;
-  std::stringstream stream(text);
-  std::string item;
-  while (std::getline(stream, item, ',')) {
+  for (const std::string& item : comma_items(text)) {
     if (std::find(items.begin(), items.end(), item) == items.end()) items.push_back(item);
   }
   return items;
