@@ -125,6 +125,10 @@ TEST_CASE("bad input: an unknown field") {
   CHECK(error_with([](Json& j) { j["colour"] = "red"; }) == "colour: unknown field");
   CHECK(error_with([](Json& j) { j["adversaries"][0]["speed"] = 2; }) ==
         "adversaries[0].speed: unknown field");
+  // A key is shown on one line (found by fuzz_scenario: a key holding newlines) and cut.
+  CHECK(error_with([](Json& j) { j["scheme"]["a\r\nb"] = 1; }) == "scheme.a\\x0d\\nb: unknown field");
+  CHECK(error_with([](Json& j) { j[std::string(100, 'k')] = 1; }) ==
+        std::string(80, 'k') + "...: unknown field");
 }
 
 TEST_CASE("bad input: wrong types") {
