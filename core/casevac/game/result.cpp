@@ -23,9 +23,11 @@ std::string one_line(std::string_view text) {
   return out;
 }
 
-std::string in_quotes(std::string_view text) {
+std::string shortened(std::string_view text) {
   constexpr std::size_t kLongest = 80;
-  return "'" + one_line(text.substr(0, kLongest)) + (text.size() > kLongest ? "..." : "") + "'";
+  return one_line(text.substr(0, kLongest)) + (text.size() > kLongest ? "..." : "");
 }
+
+std::string in_quotes(std::string_view text) { return "'" + shortened(text) + "'"; }
 
 }  // namespace casevac

@@ -35,8 +35,11 @@ inline Error invalid_input(std::string message) {
 /// `text` on one line: control characters escaped (\n, \t, \xNN).
 std::string one_line(std::string_view text);
 
-/// User text for a one-line message: in single quotes, control characters escaped as one_line
-/// does, and cut after 80 bytes ("...").
+/// User text for a one-line message: control characters escaped as one_line does, and cut
+/// after 80 bytes ("...").
+std::string shortened(std::string_view text);
+
+/// shortened(text) in single quotes.
 std::string in_quotes(std::string_view text);
 
 /// The value of a `Result` that carries no payload.

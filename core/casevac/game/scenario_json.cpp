@@ -16,12 +16,9 @@ namespace {
 
 using Json = nlohmann::json;
 
-// A field's path; a key from the file is shown on one line and cut after 80 bytes (an unknown
-// key can hold any text).
+// A field's path; a key from the file is shortened (an unknown key can hold any text).
 std::string member(const std::string& path, std::string_view key) {
-  constexpr std::size_t kLongest = 80;
-  const std::string shown = one_line(key.substr(0, kLongest)) + (key.size() > kLongest ? "..." : "");
-  return path.empty() ? shown : path + "." + shown;
+  return path.empty() ? shortened(key) : path + "." + shortened(key);
 }
 
 std::string element(const std::string& path, std::size_t index) {
