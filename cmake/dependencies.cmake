@@ -29,15 +29,43 @@ if(EMSCRIPTEN)
   # proxy/main.c is a test driver with a main() (not in GLPK's Makefile.am): left in, it becomes
   # the entry point of every module that links GLPK but has no main of its own (the web module).
   list(FILTER _glpk_sources EXCLUDE REGEX "/src/proxy/main\\.c$")
-  add_library(glpk STATIC ${_glpk_sources})
+  list(SORT _glpk_sources)
   file(GLOB _glpk_dirs LIST_DIRECTORIES true "${CASEVAC_GLPK_SOURCE_DIR}/src/*")
   list(FILTER _glpk_dirs EXCLUDE REGEX "\\.[a-zA-Z]+$")
-  target_include_directories(glpk PRIVATE ${_glpk_dirs})
-  target_include_directories(glpk SYSTEM PUBLIC "${CASEVAC_GLPK_SOURCE_DIR}/src")
-  target_compile_options(glpk PRIVATE -O2 -w)
   # Without config.h GLPK's clock falls back to time(), whole seconds; gettimeofday gives the
   # millisecond clock its time limits and our solve timings need.
-  target_compile_definitions(glpk PRIVATE HAVE_SYS_TIME_H HAVE_GETTIMEOFDAY)
+  set(_glpk_flags ${CMAKE_C_FLAGS_RELEASE} -O2 -w -DHAVE_SYS_TIME_H -DHAVE_GETTIMEOFDAY
+      "-I${CASEVAC_GLPK_SOURCE_DIR}/src")
+  separate_arguments(_glpk_flags)
+  foreach(_dir ${_glpk_dirs})
+    list(APPEND _glpk_flags "-I${_dir}")
+  endforeach()
+  # The 191 files go to emcc in two calls (one per core) rather than one call each: every call of
+  # Debian's emcc starts Python, about half a second, which is more than most of these files
+  # take to compile (measured: 195 CPU-s one by one, about 90 in batches). emcc -c names each
+  # object after its source (the basenames are unique).
+  list(LENGTH _glpk_sources _count)
+  math(EXPR _half "${_count} / 2")
+  list(SUBLIST _glpk_sources 0 ${_half} _glpk_part0)
+  list(SUBLIST _glpk_sources ${_half} -1 _glpk_part1)
+  set(_glpk_objects)
+  foreach(_part 0 1)
+    set(_dir "${CMAKE_BINARY_DIR}/glpk-objects/${_part}")
+    file(MAKE_DIRECTORY "${_dir}")
+    set(_objects)
+    foreach(_source ${_glpk_part${_part}})
+      get_filename_component(_name "${_source}" NAME_WE)
+      list(APPEND _objects "${_dir}/${_name}.o")
+    endforeach()
+    add_custom_command(OUTPUT ${_objects}
+      COMMAND "${CMAKE_C_COMPILER}" ${_glpk_flags} -c ${_glpk_part${_part}}
+      WORKING_DIRECTORY "${_dir}" DEPENDS ${_glpk_part${_part}}
+      COMMENT "Compiling GLPK for WebAssembly (part ${_part} of 2)" VERBATIM)
+    list(APPEND _glpk_objects ${_objects})
+  endforeach()
+  add_library(glpk STATIC ${_glpk_objects})
+  set_target_properties(glpk PROPERTIES LINKER_LANGUAGE C)
+  target_include_directories(glpk SYSTEM INTERFACE "${CASEVAC_GLPK_SOURCE_DIR}/src")
   add_library(GLPK::glpk ALIAS glpk)
 else()
   find_package(nlohmann_json 3.10 REQUIRED)

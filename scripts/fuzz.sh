@@ -6,6 +6,8 @@
 # UndefinedBehaviorSanitizer) and runs TARGET on its corpus in build/fuzz/corpus/TARGET, seeded
 # from tests/fuzz/corpus/TARGET and the assets. Prints the executions run; exits 1 on a crash,
 # leak or timeout (libFuzzer writes the input that did it to build/fuzz/artifacts/).
+# CASEVAC_FUZZ_BUILT=1 skips the build: the native-debug ctest entries fuzz.TARGET set it, since
+# their build is the one under test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 targets=(scenario network units manifest share)
@@ -27,7 +29,8 @@ case " ${targets[*]} all " in
 esac
 [ "$1" = all ] || targets=("$1")
 
-if ! output=$( (cmake --preset native-debug && cmake --build --preset native-debug --target fuzzers) 2>&1); then
+if [ "${CASEVAC_FUZZ_BUILT:-0}" != 1 ] &&
+   ! output=$( (cmake --preset native-debug && cmake --build --preset native-debug --target fuzzers) 2>&1); then
   tail -30 <<<"$output" >&2
   echo "fuzz.sh: the fuzz build failed" >&2
   exit 1

@@ -3,7 +3,7 @@
 # suite: native doctest (release and ASan/UBSan debug) under ctest, the same doctest sources
 # under node, node:test for the JavaScript surface of the WebAssembly module, the web page in
 # headless chromium (tests/web/, screenshots in build/wasm-release/test-output/), and every fuzz
-# target on a fixed set of inputs (scripts/fuzz.sh; longer runs: scripts/fuzz.sh TARGET SECONDS).
+# target on a fixed set of inputs (in native-debug's ctest; longer runs: scripts/fuzz.sh).
 #   --slurm  also start a single-node Slurm here and run the job-array script through it
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -29,17 +29,12 @@ for preset in native-release native-debug wasm-release; do
   cmake --preset "$preset" >/dev/null
   stage "$preset: build" cmake --build --preset "$preset"
 done
+# native-debug's tests include the fuzz targets (ctest entries fuzz.<target>), each on a fixed
+# number of inputs from a fixed seed, so every run tries the same inputs. Longer runs:
+# scripts/fuzz.sh TARGET SECONDS.
 for preset in native-release native-debug wasm-release; do
   stage "$preset: tests" ctest --preset "$preset"
 done
-# The fuzz targets (built with native-debug) on a fixed number of inputs from a fixed seed, so
-# every run tries the same inputs; units.jsonl's target reads a whole plan per input (about 100
-# inputs a second), the others about 20,000. Longer runs: scripts/fuzz.sh TARGET SECONDS.
-fuzz_all() {
-  for target in scenario network manifest share; do scripts/fuzz.sh "$target" --runs 100000; done
-  scripts/fuzz.sh units --runs 1500
-}
-stage "fuzz: every target on fixed inputs (clang-14, AddressSanitizer + UndefinedBehaviorSanitizer)" fuzz_all
 if [ ${#slurm[@]} -gt 0 ]; then
   echo "== Slurm: job array and dependent merge on a single-node cluster"
   bash tests/slurm/slurm_test.sh build/native-release/native/casevac

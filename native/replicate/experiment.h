@@ -72,6 +72,10 @@ struct UnitRecord {
   double seconds = 0;
 };
 
+/// Whether the unit's game ended as `name` ("success", "captured", "infeasible", ...).
+inline bool outcome_is(const UnitRecord& u, const char* name) { return u.outcome["outcome"] == name; }
+inline bool succeeded(const UnitRecord& u) { return outcome_is(u, "success"); }
+
 /// A 95% interval around one of our figures.
 struct Interval {
   double low = 0;

@@ -15,7 +15,7 @@ namespace {
 
 using nlohmann::json;
 
-struct TableShape {
+struct DqnTableShape {
   int number;
   const char* scenario;
   const char* title;
@@ -26,14 +26,14 @@ struct TableShape {
   int quick_epochs;  ///< 0: the profile's own
 };
 
-constexpr TableShape kShapes[] = {
+constexpr DqnTableShape kDqnTables[] = {
     {2, "paper-5x5", "5x5 Environment, Deep Q-Learning Results", 294, "seconds", 1, 10, 0},
     {6, "paper-9x9", "9x9 Environment, Deep Q-Learning Results", 475, "days", 86400, 2, 10},
 };
 
-const TableShape& shape_of(int number) { return number == 2 ? kShapes[0] : kShapes[1]; }
+const DqnTableShape& dqn_table_shape(int number) { return number == 2 ? kDqnTables[0] : kDqnTables[1]; }
 
-Result<Column> make_column(const TableShape& shape, const ReplicateSettings& settings,
+Result<Column> make_column(const DqnTableShape& shape, const ReplicateSettings& settings,
                            const std::string& movement, std::string label) {
   MethodParams params;
   params.profile = settings.profile;
@@ -45,7 +45,7 @@ Result<Column> make_column(const TableShape& shape, const ReplicateSettings& set
 }
 
 Result<std::vector<Column>> dqn_columns(int number, const ReplicateSettings& settings) {
-  const TableShape& shape = shape_of(number);
+  const DqnTableShape& shape = dqn_table_shape(number);
   std::vector<Column> columns;
   for (const auto& [movement, label] : {std::pair{"clockwise", "Clockwise"},
                                         std::pair{"counterclockwise", "Counterclockwise"},
@@ -56,7 +56,6 @@ Result<std::vector<Column>> dqn_columns(int number, const ReplicateSettings& set
   return columns;
 }
 
-bool succeeded(const UnitRecord& u) { return u.outcome["outcome"] == "success"; }
 bool greedy_won(const UnitRecord& u) { return u.outcome["greedy_game"]["outcome"] == "success"; }
 double best_reward(const UnitRecord& u) { return u.outcome["best_total_reward"].get<double>(); }
 UnitValue field(const char* name) {
@@ -97,7 +96,7 @@ std::string improved_setup(const json& config) {
 }
 
 // The rows of a profile whose units are scored by their training games (spec 4.5).
-std::vector<Line> training_game_lines(const SummaryBuilder& b, const TableShape& shape,
+std::vector<Line> training_game_lines(const SummaryBuilder& b, const DqnTableShape& shape,
                                       const Line& time) {
   const double optimum = shape.published_optimum;
   return {
@@ -111,7 +110,7 @@ std::vector<Line> training_game_lines(const SummaryBuilder& b, const TableShape&
 }
 
 // The rows of a profile whose units are scored by their greedy policy's exact value.
-std::vector<Line> greedy_policy_lines(const SummaryBuilder& b, const TableShape& shape,
+std::vector<Line> greedy_policy_lines(const SummaryBuilder& b, const DqnTableShape& shape,
                                       const Line& time) {
   const double optimum = shape.published_optimum;
   return {
@@ -134,7 +133,7 @@ TableSummary dqn_summary(int number, const ReplicateSettings& settings,
                          const std::vector<Column>& columns,
                          const std::vector<std::vector<UnitRecord>>& units,
                          const Published& published) {
-  const TableShape& shape = shape_of(number);
+  const DqnTableShape& shape = dqn_table_shape(number);
   TableSummary summary = begin_summary(number, shape.title, settings, columns, "replications");
   const json& config = columns.front().inputs["config"];
   const bool exact_score = scores_greedy_policy(config);

@@ -16,7 +16,7 @@ namespace {
 
 using nlohmann::json;
 
-struct TableShape {
+struct OnlineTableShape {
   int number;
   const char* scenario;
   const char* title;
@@ -28,7 +28,7 @@ struct TableShape {
   int quick_replications;
 };
 
-constexpr TableShape kShapes[] = {
+constexpr OnlineTableShape kOnlineTables[] = {
     {3, "paper-5x5", "5x5 Environment, Online Optimization Results (8 observations)", 294, false,
      "seconds", 1, 50, 10},
     {4, "paper-5x5", "5x5 Environment, Online Optimization Results (random adversary)", 294, true,
@@ -39,24 +39,24 @@ constexpr TableShape kShapes[] = {
      "hours", 3600, 50, 2},
 };
 
-const TableShape& shape_of(int number) {
-  for (const TableShape& shape : kShapes) {
+const OnlineTableShape& online_table_shape(int number) {
+  for (const OnlineTableShape& shape : kOnlineTables) {
     if (shape.number == number) return shape;
   }
-  return kShapes[0];
+  return kOnlineTables[0];
 }
 
 // Spec 5.9: Table 8's 75-observation column (50 successes, 453.4, 8.75 h) is consistent with two
 // pooled runs of 25 replications, each with its own estimate (the stored 9x9 random run is 25
 // replications, 4.58 h, 454.76). The reference profile's column with shared estimates runs so.
-int estimate_runs(const TableShape& shape, const ReplicateSettings& settings, int observations) {
+int estimate_runs(const OnlineTableShape& shape, const ReplicateSettings& settings, int observations) {
   const bool pooled = shape.number == 8 && observations == 75 &&
                       settings.profile == Profile::kReference && settings.estimate == "per-run";
   return pooled ? 2 : 1;
 }
 
 Result<std::vector<Column>> online_columns(int number, const ReplicateSettings& settings) {
-  const TableShape& shape = shape_of(number);
+  const OnlineTableShape& shape = online_table_shape(number);
   const int replications =
       settings.replications.value_or(settings.quick ? shape.quick_replications : shape.replications);
   std::vector<Column> columns;
@@ -101,12 +101,10 @@ Result<std::vector<Column>> online_columns(int number, const ReplicateSettings& 
   return columns;
 }
 
-bool succeeded(const UnitRecord& u) { return u.outcome["outcome"] == "success"; }
-bool outcome_is(const UnitRecord& u, const char* name) { return u.outcome["outcome"] == name; }
 double reward(const UnitRecord& u) { return u.outcome["total_reward"].get<double>(); }
 
 // The published column a column of ours is compared with: the same observation count.
-int published_index(const TableShape& shape, const Column& column, int position) {
+int published_index(const OnlineTableShape& shape, const Column& column, int position) {
   if (!shape.random) return position;
   const int k = column.inputs["config"]["observations"].get<int>();
   const int published[] = {10, 25, 50, 75};
@@ -117,7 +115,7 @@ int published_index(const TableShape& shape, const Column& column, int position)
 }
 
 // Lines of our own with the published row aligned to our columns.
-Line aligned(Line line, const TableShape& shape, const std::vector<Column>& columns,
+Line aligned(Line line, const OnlineTableShape& shape, const std::vector<Column>& columns,
              const Published& published, const std::string& row) {
   line.paper.clear();
   if (row.empty()) return line;
@@ -128,7 +126,7 @@ Line aligned(Line line, const TableShape& shape, const std::vector<Column>& colu
   return line;
 }
 
-Chart success_chart(const TableShape& shape, const std::vector<Column>& columns,
+Chart success_chart(const OnlineTableShape& shape, const std::vector<Column>& columns,
                     const Line& successes, const Published& published) {
   Chart chart;
   chart.title = std::string(shape.number == 4 ? "5x5" : "9x9") +
@@ -161,7 +159,7 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
                             const std::vector<Column>& columns,
                             const std::vector<std::vector<UnitRecord>>& units,
                             const Published& published) {
-  const TableShape& shape = shape_of(number);
+  const OnlineTableShape& shape = online_table_shape(number);
   TableSummary summary = begin_summary(number, shape.title, settings, columns, "replications");
   const json& config = columns.front().inputs["config"];
   summary.setup.insert(summary.setup.end(), {

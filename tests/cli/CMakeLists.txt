@@ -9,6 +9,10 @@ add_test(NAME compare_tests
 # Fault injection: corrupt run directories, hostile input files and flags, kills.
 add_test(NAME fault_tests
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/fault_test.sh" "$<TARGET_FILE:casevac>" "${CMAKE_SOURCE_DIR}/assets")
+set_tests_properties(fault_tests PROPERTIES COST 70)
+set_tests_properties(replicate_tests PROPERTIES COST 33)
+set_tests_properties(cli_tests PROPERTIES COST 25)
+set_tests_properties(compare_tests PROPERTIES COST 25)
 if(CASEVAC_SANITIZE)
   set_tests_properties(replicate_tests fault_tests compare_tests PROPERTIES ENVIRONMENT "CASEVAC_LIGHT_TESTS=1")
 endif()
@@ -17,4 +21,5 @@ endif()
 if(NOT CASEVAC_SANITIZE)
   add_test(NAME results_tests
     COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/results_test.sh" "$<TARGET_FILE:casevac>" "${CMAKE_SOURCE_DIR}/assets")
+  set_tests_properties(results_tests PROPERTIES COST 25)
 endif()

@@ -201,13 +201,13 @@ bool run_guarded(Work& work, Guard& guard) {
   return true;
 }
 
-struct Outcome {
+struct GlpkRun {
   bool completed = false;  ///< false: a GLPK fatal error jumped out
   std::string output;      ///< the tail of what GLPK printed
 };
 
 // Runs `work` and frees GLPK's environment.
-Outcome run(Work& work, const SolveOptions& options) {
+GlpkRun run(Work& work, const SolveOptions& options) {
   const MipModel& m = *work.model;
   CASEVAC_ASSERT(
       m.column_lower.size() == m.objective.size() && m.column_upper.size() == m.objective.size() &&
@@ -232,7 +232,7 @@ Outcome run(Work& work, const SolveOptions& options) {
   work.row_values = values.data();
   Guard guard;
   guard.options = &options;
-  Outcome outcome;
+  GlpkRun outcome;
   outcome.completed = run_guarded(work, guard);
   glp_free_env();
   outcome.output = std::move(guard.output);
@@ -322,7 +322,7 @@ SolveResult solve_mip(const MipModel& model, const SolveOptions& options,
     first.insert(first.end(), incumbent.begin(), incumbent.end());
     work.search.incumbent = first.data();
   }
-  const Outcome outcome = run(work, options);
+  const GlpkRun outcome = run(work, options);
   if (!outcome.completed) {
     result.message = "GLPK fatal error" + glpk_said(outcome.output, 2);
     return result;
@@ -346,7 +346,7 @@ Result<Ok> write_cplex_lp(const MipModel& model, const std::string& path) {
   work.model = &model;
   work.lp_path = path.c_str();
   const SolveOptions options;
-  const Outcome outcome = run(work, options);
+  const GlpkRun outcome = run(work, options);
   if (!outcome.completed)
     return Error{ErrorCode::kInternal, "GLPK fatal error" + glpk_said(outcome.output, 2)};
   if (work.write_code != 0)
