@@ -54,6 +54,8 @@ endforeach()
 target_link_libraries(casevac_learn PUBLIC casevac_game)
 target_link_libraries(casevac_plan PUBLIC casevac_game PRIVATE GLPK::glpk)
 target_link_libraries(casevac_session PUBLIC casevac_learn casevac_plan)
+target_precompile_headers(casevac_session PRIVATE <nlohmann/json.hpp>
+                          <casevac/session/session_method.h>)
 # What the front ends link: the whole core.
 add_library(casevac_core INTERFACE)
 target_link_libraries(casevac_core INTERFACE casevac_session)

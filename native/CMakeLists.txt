@@ -12,6 +12,7 @@ endif()
 configure_file(build_info.h.in "${CMAKE_CURRENT_BINARY_DIR}/build_info.h" @ONLY)
 
 add_library(casevac_cli STATIC
+  cli_app.cpp
   cli_support.cpp
   optimum_command.cpp
   replicate/manifest.cpp
@@ -33,6 +34,10 @@ add_library(casevac_cli STATIC
 target_include_directories(casevac_cli PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}")
 target_compile_definitions(casevac_cli PRIVATE CASEVAC_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
 target_link_libraries(casevac_cli PUBLIC casevac_core casevac_headers CLI11::CLI11 Threads::Threads)
+# CLI11 (header-only, about 7 s of parsing in each translation unit), json and the registry,
+# precompiled once for the command line's unity batches.
+target_precompile_headers(casevac_cli PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp>
+                          <casevac/session/registry.h>)
 
 add_executable(casevac main.cpp)
 target_link_libraries(casevac PRIVATE casevac_cli)

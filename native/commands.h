@@ -10,6 +10,10 @@ class App;
 
 namespace casevac::cli {
 
+/// Parses the command line and runs the chosen subcommand; returns the exit code. Errors in the
+/// input are one line on stderr and exit 2; exceptions propagate to main.
+int run_cli(int argc, char** argv);
+
 void add_optimum_command(CLI::App& app, std::function<int()>& run);
 void add_run_command(CLI::App& app, std::function<int()>& run);
 void add_replicate_command(CLI::App& app, std::function<int()>& run);

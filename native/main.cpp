@@ -1,54 +1,14 @@
 // casevac: the command line. Exit codes: 0 done, 1 internal failure, 2 bad input; every message
 // is one line on stderr, also when memory, the system or a bug fails the command.
-#include <cstdio>
-#include <functional>
+#include <exception>
 #include <iostream>
 #include <new>
 #include <system_error>
 
-#include <CLI/CLI.hpp>
-
 #include "cli_support.h"
 #include "commands.h"
 
-namespace {
-
 using namespace casevac::cli;
-
-int run_cli(int argc, char** argv) {
-  CLI::App app{"casevac: UAV reward-collecting games against patrolling adversaries.\n"
-               "Reproduces 'Solving reward-collecting problems with UAVs: a comparison of online "
-               "optimization and Q-learning' and runs any scenario."};
-  app.set_version_flag("--version", version_line());
-  app.require_subcommand(1);
-  for (int i = 0; i < argc; ++i) invocation() += (i > 0 ? " " : "") + std::string(argv[i]);
-  std::function<int()> run;
-  add_optimum_command(app, run);
-  add_run_command(app, run);
-  add_replicate_command(app, run);
-  add_compare_command(app, run);
-  add_report_commands(app, run);
-  std::string known;
-  bool is_known = false;
-  for (const CLI::App* command : app.get_subcommands({})) {
-    known += (known.empty() ? "" : ", ") + command->get_name();
-    is_known = is_known || (argc > 1 && command->get_name() == argv[1]);
-  }
-  if (argc > 1 && argv[1][0] != '-' && !is_known) {
-    return report_error("", casevac::invalid_input("unknown command " + casevac::in_quotes(argv[1]) +
-                                                   " (commands: " + known + ")"));
-  }
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return app.exit(e);  // help, version
-    const std::string command = argc > 1 && is_known ? argv[1] : "";
-    return report_error(command, casevac::invalid_input(e.what()));
-  }
-  return run ? run() : kExitBadInput;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   try {

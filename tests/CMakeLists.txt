@@ -8,10 +8,18 @@ add_executable(casevac_tests main.cpp ${_core_sources})
 target_include_directories(casevac_tests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(casevac_tests PRIVATE casevac_core casevac_headers)
 target_compile_definitions(casevac_tests PRIVATE CASEVAC_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
+# Precompiled once, not once per unity batch: what every test file includes. main.cpp defines
+# doctest's implementation before including it, so it stays out of both.
+target_precompile_headers(casevac_tests PRIVATE support.h <nlohmann/json.hpp>
+                          <casevac/session/session.h>)
+set_source_files_properties(main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON
+                            SKIP_UNITY_BUILD_INCLUSION ON)
 
 if(EMSCRIPTEN)
   target_compile_options(casevac_tests PRIVATE -fexceptions)
-  target_link_options(casevac_tests PRIVATE -fexceptions -sSINGLE_FILE=1 -sNODERAWFS=1
+  # Linked at -O1: the release link's -O3 spends about 40 CPU-s in wasm-opt on a binary that
+  # runs once per test run (the objects are still compiled at -O3, as the page's are).
+  target_link_options(casevac_tests PRIVATE -O1 -fexceptions -sSINGLE_FILE=1 -sNODERAWFS=1
                       -sALLOW_MEMORY_GROWTH=1 -sEXIT_RUNTIME=1 -sENVIRONMENT=node)
   add_test(NAME core_tests_node COMMAND node "$<TARGET_FILE:casevac_tests>")
   add_test(NAME js_tests COMMAND node --test "${CMAKE_CURRENT_SOURCE_DIR}/js/")

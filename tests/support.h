@@ -40,6 +40,11 @@ inline constexpr bool kSlowLearningBuild = true;
 inline constexpr bool kSlowLearningBuild = kSanitizerBuild;
 #endif
 
+/// A test's size in the sanitizer build, where training and planning run several times slower:
+/// the same assertions on a smaller instance there (`sanitized`), the full size in the release
+/// and WebAssembly builds.
+inline constexpr int sized(int full, int sanitized) { return kSanitizerBuild ? sanitized : full; }
+
 inline std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   REQUIRE_MESSAGE(in.good(), "cannot open " << path);

@@ -458,7 +458,8 @@ void certify(const Scenario& s, const OnlineConfig& config, int games, Tally& ta
 
 TEST_CASE("the DP certifies GLPK: the same optimum on every step of 264 games") {
   // Small budgets keep GLPK's unbounded models small: short horizons (the improved and paper
-  // profiles' slack beyond the shortest route; the reference's T on 9x9).
+  // profiles' slack beyond the shortest route; the reference's T on 9x9). The sanitizer build
+  // plays a quarter of each case's games (66 in all).
   struct Case {
     const char* name;
     Movement movement;
@@ -481,10 +482,10 @@ TEST_CASE("the DP certifies GLPK: the same optimum on every step of 264 games") 
     OnlineConfig config = online_config(c.profile, s);
     config.observations = c.observations;
     config.horizon = c.horizon;
-    certify(s, config, c.games, tally);
+    certify(s, config, casevac::testing::sized(c.games, c.games / 4), tally);
   }
-  CHECK(tally.games == 264);
-  CHECK(tally.steps > 2500);
+  CHECK(tally.games == casevac::testing::sized(264, 66));
+  CHECK(tally.steps > casevac::testing::sized(2500, 500));
   MESSAGE("certified " << tally.steps << " steps, " << tally.infeasible << " without a plan");
 }
 

@@ -464,13 +464,15 @@ TEST_CASE("DQN overlays: the reference network chooses only right or down (D1)")
 }
 
 TEST_CASE("a DQN replication in a session is the CLI's replication of its unit seed") {
+  const int epochs = casevac::testing::sized(1000, 200);
   Session session;
-  load(session, "paper-5x5", "dqn", learner_params(Profile::kReference, 1000));
+  load(session, "paper-5x5", "dqn", learner_params(Profile::kReference, epochs));
   const auto unit = session.replicate_next();
   REQUIRE(unit.ok());
   const Scenario scenario = casevac::testing::load_scenario("paper-5x5");
-  const auto cli = run_dqn_replication(scenario, dqn_reference_config(scenario),
-                                       session.replication_seed(0));
+  DqnConfig config = dqn_reference_config(scenario);
+  config.epochs = epochs;
+  const auto cli = run_dqn_replication(scenario, config, session.replication_seed(0));
   REQUIRE(cli.ok());
   CHECK(unit->seed == session.replication_seed(0));
   CHECK(unit->success == cli->success);
@@ -480,16 +482,17 @@ TEST_CASE("a DQN replication in a session is the CLI's replication of its unit s
 }
 
 TEST_CASE("an improved DQN unit is scored by its greedy network's exact value on the game") {
+  const int epochs = casevac::testing::sized(150, 30);
   Session session;
-  load(session, "paper-5x5", "dqn", learner_params(Profile::kImproved, 150));
+  load(session, "paper-5x5", "dqn", learner_params(Profile::kImproved, epochs));
   const auto unit = session.replicate_next();
   REQUIRE(unit.ok());
   const Scenario scenario = casevac::testing::load_scenario("paper-5x5");
   DqnConfig config = dqn_improved_config(scenario);
-  config.epochs = 150;
+  config.epochs = epochs;
   const auto cli = run_dqn_replication(scenario, config, session.replication_seed(0));
   REQUIRE(cli.ok());
-  CHECK(cli->epochs == 150);  // every game played: no stop at the first win
+  CHECK(cli->epochs == epochs);  // every game played: no stop at the first win
   const ExactModel model = *ExactModel::build(scenario, default_rules(scenario));
   DqnPolicy player(scenario, config, cli->network);
   const PolicyEvaluation e = *evaluate_policy(model, *player.stationary_policy(model));
