@@ -46,8 +46,8 @@ stage() {
   echo "$name: done ($(elapsed "$begin"))"
 }
 
-echo "casevac: the first run on a fresh machine installs packages and compiles everything (about"
-echo "15 minutes on 2 cores, most of it the two builds); later runs take seconds. Logs: build/logs/"
+echo "casevac: the first run on a fresh machine installs packages and compiles everything (the two"
+echo "builds take about 4 minutes on 2 cores); later runs skip both. Logs: build/logs/"
 stage setup scripts/setup.sh
 export NODE_PATH=/usr/share/nodejs
 for preset in native-release wasm-release; do

@@ -22,13 +22,14 @@ if(EMSCRIPTEN)
   target_link_options(casevac_tests PRIVATE -O1 -fexceptions -sSINGLE_FILE=1 -sNODERAWFS=1
                       -sALLOW_MEMORY_GROWTH=1 -sEXIT_RUNTIME=1 -sENVIRONMENT=node)
   add_test(NAME core_tests_node COMMAND node "$<TARGET_FILE:casevac_tests>")
+  set_tests_properties(core_tests_node PROPERTIES COST 60)
   add_test(NAME js_tests COMMAND node --test "${CMAKE_CURRENT_SOURCE_DIR}/js/")
   set_tests_properties(js_tests PROPERTIES ENVIRONMENT
     "CASEVAC_WEB_DIR=${CMAKE_BINARY_DIR}/web;CASEVAC_NATIVE_CLI=${CMAKE_SOURCE_DIR}/build/native-release/native/casevac;CASEVAC_ASSETS_DIR=${CMAKE_SOURCE_DIR}/assets")
   # The page in headless Debian chromium (playwright-core from node_modules, scripts/setup.sh);
   # screenshots of each method go to build/wasm-release/test-output/.
   add_test(NAME browser_tests COMMAND node --test "${CMAKE_CURRENT_SOURCE_DIR}/web/")
-  set_tests_properties(browser_tests PROPERTIES TIMEOUT 300 ENVIRONMENT
+  set_tests_properties(browser_tests PROPERTIES TIMEOUT 300 COST 80 ENVIRONMENT
     "CASEVAC_WEB_DIR=${CMAKE_BINARY_DIR}/web;CASEVAC_TEST_OUTPUT=${CMAKE_BINARY_DIR}/test-output;CASEVAC_CHROMIUM=/usr/bin/chromium;CASEVAC_NATIVE_CLI=${CMAKE_SOURCE_DIR}/build/native-release/native/casevac;CASEVAC_ASSETS_DIR=${CMAKE_SOURCE_DIR}/assets")
 else()
   target_link_libraries(casevac_tests PRIVATE Threads::Threads)

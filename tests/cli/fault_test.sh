@@ -134,7 +134,7 @@ rm -rf busy && cp -r base busy && head -n 2 base/units.jsonl >busy/units.jsonl
 flock -o busy sh -c 'while [ ! -e release ]; do sleep 0.1; done' >/dev/null 2>&1 &
 holder=$!
 for _ in $(seq 100); do flock -n busy true 2>/dev/null || break; sleep 0.1; done
-expect 2 "^casevac replicate: --out busy: another casevac run is writing to this directory; wait for it to end or use another directory$" -- replicate --out busy
+expect 2 "^casevac replicate: --out busy: another casevac run is writing to this directory; wait for it to end or use another directory$" -- replicate --tables 1 --trials 2 --seed 7 --quiet --out busy
 [ "$(wc -l <busy/units.jsonl)" -eq 2 ] || fail "a refused run wrote to the busy directory"
 touch release && wait "$holder"
 replicate --out busy >/dev/null || fail "the run after the lock's holder ended"
@@ -232,8 +232,11 @@ fi
 # (300 units of about 3 ms each in the paper profile, whose trials do not cycle as T9's do: the
 # kill comes after the first few, long before the last.)
 # (exec: $! must be casevac itself, not a subshell that SIGKILL would end while casevac goes on.)
+# The sanitizer build (CASEVAC_LIGHT_TESTS) runs about 15 times slower: 30 trials (90 units) there.
+kill_trials=100
+[ "${CASEVAC_LIGHT_TESTS:-0}" = 1 ] && kill_trials=30
 kill_run() {
-  exec "$casevac" replicate --tables 1 --profile paper --trials 100 --seed 9 --jobs 2 --quiet --out "$1"
+  exec "$casevac" replicate --tables 1 --profile paper --trials "$kill_trials" --seed 9 --jobs 2 --quiet --out "$1"
 }
 (kill_run whole >/dev/null) || fail "the uninterrupted run"
 kill_run killed >/dev/null 2>&1 &
@@ -245,7 +248,7 @@ done
 kill -KILL "$pid" 2>/dev/null
 wait "$pid" 2>/dev/null
 written=$(wc -l <killed/units.jsonl)
-[ "$written" -lt 300 ] || fail "SIGKILL came after the run had finished ($written units): resume not exercised"
+[ "$written" -lt $((3 * kill_trials)) ] || fail "SIGKILL came after the run had finished ($written units): resume not exercised"
 (kill_run killed >/dev/null 2>&1) || fail "the rerun after SIGKILL"
 [ "$(units_without_time killed/units.jsonl)" = "$(units_without_time whole/units.jsonl)" ] ||
   fail "after SIGKILL and a rerun the units differ from the uninterrupted run"
