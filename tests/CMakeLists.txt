@@ -37,12 +37,12 @@ else()
   foreach(_suite ${_core_suites})
     add_test(NAME core_tests.${_suite} COMMAND casevac_tests "--source-file=*test_${_suite}.cpp")
   endforeach()
-  # ctest starts the costliest tests first (COST: about their seconds in the sanitizer build), so
+  # ctest starts the costliest tests first (COST: about their seconds in the slower native build), so
   # that no long test starts last and leaves a core idle; a clean clone has no timings to go on.
   set_tests_properties(core_tests.conformance PROPERTIES COST 50)
   set_tests_properties(core_tests.online PROPERTIES COST 35)
   set_tests_properties(core_tests.session PROPERTIES COST 32)
-  set_tests_properties(core_tests.dqn PROPERTIES COST 12)
+  set_tests_properties(core_tests.dqn PROPERTIES COST 20)
   set_tests_properties(core_tests.exact PROPERTIES COST 5)
   add_subdirectory(cli)
   add_test(NAME layering_tests COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh" "${CMAKE_SOURCE_DIR}")

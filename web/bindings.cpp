@@ -43,7 +43,7 @@ template <class T, uint64_t T::*Member>
 std::string seed_text(const T& value) { return std::to_string(value.*Member); }
 template <class T, std::optional<double> T::*Member>
 double number_or_nan(const T& value) { return (value.*Member).value_or(std::nan("")); }
-template <class T, std::optional<int> T::*Member>
+template <class T, class N, std::optional<N> T::*Member>
 val number_or_null(const T& value) { return to_val(value.*Member); }
 template <class T>
 std::string status_text(const T& value) { return std::string(status_name(value.status)); }
@@ -139,6 +139,12 @@ Result<UnitOutcome> run_unit(const Session& s, const std::string& seed) {
 Result<std::optional<int>> default_epochs(const Session& s) {
   if (!s.loaded()) return invalid_input("no scenario loaded");
   return casevac::default_epochs(s.method(), s.params().profile, s.scenario());
+}
+
+// The planner's phi when none is given: the profile's own (null: the method has no phi).
+Result<std::optional<double>> default_phi(const Session& s) {
+  if (!s.loaded()) return invalid_input("no scenario loaded");
+  return casevac::default_phi(s.method(), s.params().profile, s.scenario());
 }
 
 // The seed of unit `index` of `casevac compare`'s column (scenario, adversary keyword, method,
@@ -257,8 +263,8 @@ EMSCRIPTEN_BINDINGS(casevac) {
   value_object<SharedRun>("SharedRun")
       .field("scenario", &SharedRun::scenario).field("customJson", &SharedRun::custom_json)
       .field("method", &SharedRun::method).field("profile", &SharedRun::profile)
-      .field("adversary", &SharedRun::adversary).field("epochs", &number_or_null<SharedRun, &SharedRun::epochs>, &read_only<SharedRun, val>)
-      .field("observations", &SharedRun::observations).field("phi", &SharedRun::phi)
+      .field("adversary", &SharedRun::adversary).field("epochs", &number_or_null<SharedRun, int, &SharedRun::epochs>, &read_only<SharedRun, val>)
+      .field("observations", &SharedRun::observations).field("phi", &number_or_null<SharedRun, double, &SharedRun::phi>, &read_only<SharedRun, val>)
       .field("seed", &SharedRun::seed).field("trained", &SharedRun::trained)
       .field("t", &SharedRun::t).field("moves", &SharedRun::moves);
   value_object<UnitSummary>("UnitSummary")
@@ -298,6 +304,7 @@ EMSCRIPTEN_BINDINGS(casevac) {
       .function("runUnit", +[](const Session& s, std::string seed) { return reply(run_unit(s, seed)); })
       .function("unitOptimum", +[](const Session& s) { return reply(s.unit_optimum()); })
       .function("defaultEpochs", +[](const Session& s) { return reply(default_epochs(s)); })
+      .function("defaultPhi", +[](const Session& s) { return reply(default_phi(s)); })
       .function("replicateNext", +[](Session& s) { return reply(s.replicate_next()); })
       .function("replicationSummary", +[](const Session& s) { return reply(Result<UnitSummary>(s.replication_summary())); })
       .function("networkJson", +[](const Session& s) { return reply(s.network_json()); })

@@ -128,7 +128,8 @@ std::string report_markdown(const std::vector<TableSummary>& summaries, const js
       for (const Line& line : block.lines) {
         md += "| " + line.label + " |";
         for (std::size_t c = 0; c < line.ours.size(); ++c) {
-          md += " " + ours_text(line, c) + (paper ? " | " + paper_text(line, c) + " |" : " |");
+          md.append(" ").append(ours_text(line, c));
+          md += paper ? " | " + paper_text(line, c) + " |" : std::string(" |");
         }
         md += "\n";
       }

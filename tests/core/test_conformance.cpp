@@ -313,9 +313,12 @@ TEST_CASE("battery: every method runs a unit on every valid scenario, or refuses
         CHECK(unit->success == (unit->outcome == "success"));
         CHECK(json::parse(unit->record).is_object());
         CHECK(json::parse(unit->report).is_object());
+        // Same seed, same unit (checked in the release and WebAssembly builds; the sanitizer
+        // build, several times slower, plays each unit once).
+        if (casevac::testing::kSanitizerBuild) continue;
         const auto again = (*method)->run_unit(7, {});
         REQUIRE(again.ok());
-        CHECK(without_timings(again->record) == without_timings(unit->record));  // same seed, same unit
+        CHECK(without_timings(again->record) == without_timings(unit->record));
       }
     }
   }

@@ -108,6 +108,15 @@ TEST_CASE("the registry lists every method, each available in this build") {
   CHECK(session.method().name == "tabular");  // unchanged by the failures
 }
 
+TEST_CASE("the registry gives a planner's own phi: the capture's cost in the improved profile") {
+  const Scenario scenario = casevac::testing::load_scenario("paper-5x5");
+  const MethodEntry& online = **find_method("online");
+  CHECK(default_phi(online, Profile::kImproved, scenario) == 999.0);  // step - capture
+  CHECK(default_phi(online, Profile::kReference, scenario) == 100000.0);
+  CHECK(default_phi(online, Profile::kPaper, scenario) == 100000.0);
+  CHECK_FALSE(default_phi(**find_method("tabular"), Profile::kImproved, scenario).has_value());
+}
+
 TEST_CASE("the registry gives a learner's own epochs and a comparison unit's name") {
   const Scenario five = parse_scenario(scenario_text("paper-5x5")).value();
   const Scenario nine = parse_scenario(scenario_text("paper-9x9")).value();
@@ -617,6 +626,11 @@ TEST_CASE("share links: the core reads the page's hash and checks every field") 
   CHECK(r.t == 12);
   CHECK(parse_share_hash("", names).ok());
   CHECK_FALSE(parse_share_hash("#", names)->has_value());
+  // phi=default (an empty phi field) is the profile's own; a link without phi means 100000.
+  const auto own = parse_share_hash("scenario=paper-5x5&method=online&profile=improved&phi=default", names);
+  REQUIRE((own.ok() && own->has_value()));
+  CHECK_FALSE((*own)->phi.has_value());
+  CHECK((*parse_share_hash("scenario=paper-5x5&method=online", names))->phi == 100000.0);
   // Defaults as the page writes them; a manual game's moves; a custom scenario in base64url
   // (this one: {"name":"c","size":2,"start":[0,0],"exits":[[1,1]],"rewards":[],"adversaries":[]}).
   const auto manual = parse_share_hash("scenario=ace&method=manual&moves=DDRRUL", names);

@@ -184,6 +184,9 @@ test('unset epochs (a negative number) train for the profile\'s own budget, whic
     assert.equal(session.defaultEpochs(), budget);  // the profile's, whatever the field says
     session.setMethod('optimum', { profile: 'improved', epochs: -1, observations: -1, phi: -1 });
     assert.equal(session.defaultEpochs(), null);
+    assert.equal(session.defaultPhi(), null);
+    session.setMethod('online', { profile: 'improved', epochs: -1, observations: 25, phi: -1 });
+    assert.equal(session.defaultPhi(), 999);  // step - capture: the improved planner's own
   });
   const names = new casevac.StringVector();
   names.push_back('paper-5x5');

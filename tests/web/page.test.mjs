@@ -102,6 +102,12 @@ test('the page opens on the improved profile; the Compare panel holds every meth
   assert.equal(await page.inputValue('#epochs'), '');
   assert.match(await page.getAttribute('#epochs', 'placeholder'), /^\d+ \(default\)$/);
   assert.doesNotMatch(await page.textContent('#command-line'), /--epochs/);
+  // An empty phi field is the planner's own: the capture's cost in the improved profile.
+  await choose(page, { method: 'online' });
+  assert.equal(await page.inputValue('#phi'), '');
+  assert.equal(await page.getAttribute('#phi', 'placeholder'), '999 (default)');
+  assert.doesNotMatch(await page.textContent('#command-line'), /--phi/);
+  await choose(page, { method: 'tabular' });
   // The DQN's units take the longest: this test runs the others, one unit each.
   await page.uncheck('#cmp-methods input[value="dqn"]');
   await page.fill('#cmp-units', '1');

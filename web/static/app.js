@@ -42,7 +42,7 @@ function readSetting() {
   return {
     scenario: $('scenario').value, method: $('method').value, profile: $('profile').value,
     adversary: $('adversary').value, epochs: $('epochs').value.trim() === '' ? null : Number($('epochs').value),
-    observations: Number($('observations').value), phi: Number($('phi').value),
+    observations: Number($('observations').value), phi: $('phi').value.trim() === '' ? null : Number($('phi').value),
     seed: $('seed').value.trim(), customJson: app.customJson,
   };
 }
@@ -54,7 +54,7 @@ function writeSetting(s) {
   $('adversary').value = s.adversary;
   $('epochs').value = s.epochs ?? '';
   $('observations').value = s.observations;
-  $('phi').value = s.phi;
+  $('phi').value = s.phi ?? '';
   $('seed').value = s.seed;
   if (s.customJson) app.customJson = s.customJson;
 }
@@ -118,7 +118,7 @@ async function configureMain() {
   }
   const reply = await call('configure', {
     view: 'main', json, adversary: setting.adversary, method: setting.method, seed: setting.seed,
-    params: { profile: setting.profile, epochs: setting.epochs ?? -1, observations: setting.observations, phi: setting.phi },
+    params: { profile: setting.profile, epochs: setting.epochs ?? -1, observations: setting.observations, phi: setting.phi ?? -1 },
   });
   if (reply.error) {
     showError(reply.error);
@@ -131,6 +131,7 @@ async function configureMain() {
   app.scenario = reply.scenario;
   app.defaultEpochs = reply.defaultEpochs;
   $('epochs').placeholder = reply.defaultEpochs === null ? '' : `${reply.defaultEpochs} (default)`;
+  $('phi').placeholder = reply.defaultPhi === null ? '' : `${reply.defaultPhi} (default)`;
   startGame(reply.snapshot);
   app.trained = false;
   charts.clear();
@@ -354,7 +355,7 @@ function updateShare() {
 
 const defaultSetting = {
   scenario: 'paper-5x5', method: 'optimum', profile: 'improved', adversary: 'scenario',
-  epochs: null, observations: 8, phi: 100000, seed: '1',
+  epochs: null, observations: 8, phi: null, seed: '1',
 };
 
 /// Opens the run of a share link (checked by the core): the setting, the training, then the shown

@@ -64,7 +64,7 @@ export class Compare {
       v.caption.textContent = `${v.label}: preparing...`;
       const reply = await this.call('configure', {
         view: v.view, json: this.json, adversary: s.adversary, method: v.name, seed: s.seed,
-        params: { profile: s.profile, epochs: s.epochs ?? -1, observations: s.observations, phi: s.phi },
+        params: { profile: s.profile, epochs: s.epochs ?? -1, observations: s.observations, phi: s.phi ?? -1 },
       });
       if (reply.error) { v.caption.textContent = `${v.label}: ${reply.error}`; continue; }
       v.scenario = reply.scenario;

@@ -8,11 +8,12 @@ const moveLetters = 'URDL';
 
 /// The hash of a run: the setting, whether the learner was trained, and the shown game (its
 /// length, or the moves of a manual game). The core reads it back (core/casevac/session/share.h,
-/// the worker's 'decodeHash'), checking every field; epochs=default is an empty Epochs field.
+/// the worker's 'decodeHash'), checking every field; epochs=default and phi=default are empty
+/// Epochs and phi fields (the profile's own).
 export function encodeHash(setting, run) {
   const fields = {
     scenario: setting.scenario, method: setting.method, profile: setting.profile,
-    adversary: setting.adversary, epochs: setting.epochs ?? 'default', k: setting.observations, phi: setting.phi,
+    adversary: setting.adversary, epochs: setting.epochs ?? 'default', k: setting.observations, phi: setting.phi ?? 'default',
     seed: setting.seed,
   };
   if (setting.scenario === 'custom') fields.custom = base64url(setting.customJson);
@@ -40,7 +41,8 @@ export function commandLine(setting, entry) {
   if (entry.usesProfile) parts.push(`--profile ${setting.profile}`);
   if (setting.adversary !== 'scenario') parts.push(`--adversary ${setting.adversary}`);
   if (entry.learns && setting.epochs !== null) parts.push(`--epochs ${setting.epochs}`);
-  if (entry.usesObservations) parts.push(`--observations ${setting.observations}`, `--phi ${setting.phi}`);
+  if (entry.usesObservations) parts.push(`--observations ${setting.observations}`);
+  if (entry.usesObservations && setting.phi !== null) parts.push(`--phi ${setting.phi}`);
   parts.push(`--seed ${setting.seed}`);
   return parts.join(' ');
 }

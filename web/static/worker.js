@@ -51,7 +51,10 @@ function configure(s, { json, adversary, method, params, seed }) {
   s.setAdversary(adversary);
   s.setMethod(method, params);
   s.reset(String(seed));
-  return { scenario: JSON.parse(s.scenarioJson()), snapshot: s.snapshot(), defaultEpochs: s.defaultEpochs() };
+  return {
+    scenario: JSON.parse(s.scenarioJson()), snapshot: s.snapshot(),
+    defaultEpochs: s.defaultEpochs(), defaultPhi: s.defaultPhi(),
+  };
 }
 
 function dispose(view) {

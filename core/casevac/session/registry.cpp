@@ -3,6 +3,8 @@
 #include <array>
 #include <cmath>
 
+#include "casevac/plan/online.h"
+
 namespace casevac {
 
 // The factories, one per adaptor file.
@@ -160,6 +162,11 @@ Result<std::unique_ptr<SessionMethod>> make_method(const MethodEntry& entry,
 std::optional<int> default_epochs(const MethodEntry& entry, Profile profile, const Scenario& scenario) {
   if (entry.default_epochs == nullptr) return std::nullopt;
   return entry.default_epochs(profile, scenario);
+}
+
+std::optional<double> default_phi(const MethodEntry& entry, Profile profile, const Scenario& scenario) {
+  if (!entry.uses(Param::kPhi)) return std::nullopt;
+  return online_config(profile, scenario).phi;
 }
 
 std::string compare_column_key(std::string_view scenario, std::string_view adversary,

@@ -94,6 +94,10 @@ Result<std::unique_ptr<SessionMethod>> make_method(const MethodEntry& entry,
 /// budget on `scenario` (nullopt: the method does not learn).
 std::optional<int> default_epochs(const MethodEntry& entry, Profile profile, const Scenario& scenario);
 
+/// The risk weight phi a planner of `entry` uses when MethodParams.phi is unset: the profile's
+/// own on `scenario` (the improved profile's is step - capture; nullopt: the method has no phi).
+std::optional<double> default_phi(const MethodEntry& entry, Profile profile, const Scenario& scenario);
+
 /// A comparison's column (`casevac compare`, the page's Compare panel) of `entry` under
 /// `profile` on the scenario named `scenario` with adversary keyword `adversary`:
 /// "<scenario>/<adversary>/<method>[/<profile>]", the profile only for a method that has profiles.

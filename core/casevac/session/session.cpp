@@ -223,9 +223,9 @@ Result<std::string> Session::network_json() const {
   return method_->network_json();
 }
 
-Result<Ok> Session::load_network(std::string_view json) {
+Result<Ok> Session::load_network(std::string_view text) {
   CASEVAC_CHECK_OK(ready());
-  CASEVAC_CHECK_OK(method_->load_network(json));
+  CASEVAC_CHECK_OK(method_->load_network(text));
   new_game();
   return Ok{};
 }

@@ -126,7 +126,7 @@ class Session {
   /// The DQN plays a saved network (e.g. `casevac run --save-model`'s) and a new game starts;
   /// its training is over. Errors: no scenario, not a DQN, a malformed network or one for
   /// another grid size; nothing changes then.
-  Result<Ok> load_network(std::string_view json);
+  Result<Ok> load_network(std::string_view text);
 
   /// The unit seed of replication `index`: derive_seed(seed(), "replication/<index>").
   uint64_t replication_seed(int index) const;

@@ -113,6 +113,13 @@ Result<std::optional<int>> epochs_field(const std::string& text) {
   return std::optional<int>(epochs);
 }
 
+// phi: a number, or "default" for the profile's own.
+Result<std::optional<double>> phi_field(const std::string& text) {
+  if (text == "default") return std::optional<double>();
+  CASEVAC_TRY(const double phi, number_field(text, "phi"));
+  return std::optional<double>(phi);
+}
+
 Result<std::vector<int>> moves_field(const std::string& text) {
   constexpr std::string_view kLetters = "URDL";
   if (text.size() > static_cast<std::size_t>(kMaxSharedSteps)) {
@@ -198,7 +205,7 @@ Result<std::optional<SharedRun>> parse_share_hash(std::string_view hash,
   CASEVAC_CHECK_OK(parse_adversary(run.adversary));
   CASEVAC_TRY(run.epochs, epochs_field(text("epochs", "1000")));
   CASEVAC_TRY(run.observations, integer_field(text("k", "8"), "k", 0, kMaxObservations));
-  CASEVAC_TRY(run.phi, number_field(text("phi", "100000"), "phi"));
+  CASEVAC_TRY(run.phi, phi_field(text("phi", "100000")));
   CASEVAC_CHECK_OK(check_method(run, fields));
   run.seed = text("seed", "1");
   CASEVAC_CHECK_OK(parse_seed(run.seed));

@@ -35,7 +35,7 @@ struct SharedRun {
   std::string adversary;  ///< "scenario" or a movement
   std::optional<int> epochs = 1000;  ///< none: the profile's own budget ("default")
   int observations = 8;
-  double phi = 100000;
+  std::optional<double> phi = 100000;  ///< none: the profile's own ("default")
   std::string seed = "1";  ///< decimal, 0 .. 2^64-1
   bool trained = false;
   int t = 0;               ///< steps of the shown game to replay (without moves)
