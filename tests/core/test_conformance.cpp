@@ -348,7 +348,7 @@ TEST_CASE("battery: the page's Session plays every method on every valid scenari
           continue;
         }
         REQUIRE(session.reset(11).ok());
-        if (entry.learns) REQUIRE(session.train(1000).ok());
+        if (entry.learns) REQUIRE(session.train(casevac::testing::sized(1000, 100)).ok());
         for (int step = 0; step < 12 && session.snapshot().status == "ongoing"; ++step) {
           const bool manual = entry.name == "manual";
           const auto action = manual ? std::optional<Action>(nth_action(
