@@ -21,6 +21,8 @@ add_library(casevac_learn STATIC
   casevac/learn/adam.cpp
   casevac/learn/dqn.cpp
   casevac/learn/mlp.cpp
+  casevac/learn/mlp_double.cpp
+  casevac/learn/mlp_float.cpp
   casevac/learn/replay.cpp
   casevac/learn/tabular.cpp
 )
@@ -63,5 +65,6 @@ target_link_libraries(casevac_core INTERFACE casevac_session)
 # those files in every build type, so that debug (sanitizer) builds run the learning tests in
 # seconds. The sanitizers still instrument them and Eigen's range assertions stay on (no NDEBUG).
 set_source_files_properties(casevac/learn/adam.cpp casevac/learn/dqn.cpp casevac/learn/mlp.cpp
+                            casevac/learn/mlp_double.cpp casevac/learn/mlp_float.cpp
                             casevac/learn/replay.cpp
                             PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Debug>:-O2>")
