@@ -42,8 +42,9 @@ if(EMSCRIPTEN)
   endforeach()
   # The 191 files go to emcc in two calls (one per core) rather than one call each: every call of
   # Debian's emcc starts Python, about half a second, which is more than most of these files
-  # take to compile (measured: 195 CPU-s one by one, about 90 in batches). emcc -c names each
-  # object after its source (the basenames are unique).
+  # take to compile (measured: GLPK took 195 CPU-s one file per call; ten of its files took
+  # 8.0 s one by one and 2.6 s in one call). emcc -c names each object after its source (the
+  # basenames are unique).
   list(LENGTH _glpk_sources _count)
   math(EXPR _half "${_count} / 2")
   list(SUBLIST _glpk_sources 0 ${_half} _glpk_part0)
