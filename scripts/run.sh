@@ -17,8 +17,8 @@ elapsed() {
   printf '%dm%02ds' $((s / 60)) $((s % 60))
 }
 
-# stage NAME COMMAND...: runs COMMAND with its output in build/logs/NAME.log, showing the last
-# "[ NN%]" build percentage it printed.
+# stage NAME COMMAND...: runs COMMAND with its output in build/logs/NAME.log, showing how far the
+# build is from the last "[done/total]" step Ninja printed.
 stage() {
   local name=$1 log="build/logs/$1.log" begin=$SECONDS shown=""
   shift
@@ -26,7 +26,8 @@ stage() {
   local pid=$!
   while kill -0 "$pid" 2>/dev/null; do
     local percent
-    percent=$(grep -o '^\[ *[0-9]*%\]' "$log" 2>/dev/null | tail -n 1 | tr -d '[] ' || true)
+    percent=$(grep -o '^\[[0-9]*/[0-9]*\]' "$log" 2>/dev/null | tail -n 1 |
+              awk -F'[][/]' '$3 > 0 { printf "%d%%", 100 * $2 / $3 }' || true)
     local line="$name: ${percent:-working} ($(elapsed "$begin"))"
     if [ -t 1 ]; then
       printf '\r%-60s' "$line"
@@ -50,6 +51,9 @@ echo "casevac: the first run on a fresh machine installs packages and compiles e
 echo "builds take about 4 minutes on 2 cores); later runs skip both. Logs: build/logs/"
 stage setup scripts/setup.sh
 export NODE_PATH=/usr/share/nodejs
+# Debian's tools, which setup.sh installs, ahead of any shim earlier in PATH: emcc starts python3 at
+# every call (one per compiled file), and a pyenv shim costs 0.3 s per start.
+export PATH="/usr/bin:$PATH"
 for preset in native-release wasm-release; do
   stage "$preset" bash -c "cmake --preset $preset && cmake --build --preset $preset"
 done

@@ -20,7 +20,7 @@ as_root() {
   if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi
 }
 
-packages=(cmake g++ make git python3 dpkg-dev
+packages=(cmake ninja-build g++ git python3 dpkg-dev
           libeigen3-dev libglpk-dev doctest-dev libcli11-dev nlohmann-json3-dev
           emscripten node-acorn parallel chromium clang-14 libfuzzer-14-dev)
 [ "$with_slurm" = 1 ] && packages+=(slurmctld slurmd slurm-client munge)
@@ -71,3 +71,12 @@ if ! cmp -s package-lock.json "$stamp"; then
   npm ci --no-audit --no-fund --loglevel=error >/dev/null
   cp package-lock.json "$stamp"
 fi
+
+# The presets build with Ninja; a build directory configured by an older checkout with Make would
+# stop CMake with a generator mismatch, so its cache goes (the next build compiles afresh).
+for cache in build/*/CMakeCache.txt; do
+  if [ -f "$cache" ] && grep -q '^CMAKE_GENERATOR:INTERNAL=Unix Makefiles$' "$cache"; then
+    echo "setup: $(dirname "$cache") was configured for Make; clearing it for Ninja"
+    rm -rf "$cache" "$(dirname "$cache")/CMakeFiles"
+  fi
+done

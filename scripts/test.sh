@@ -16,6 +16,9 @@ for arg in "$@"; do
 done
 scripts/setup.sh "${slurm[@]}"
 export NODE_PATH=/usr/share/nodejs
+# Debian's tools, which setup.sh installs, ahead of any shim earlier in PATH: emcc starts python3 at
+# every call and the CLI tests start it 85 times per build, and a pyenv shim costs 0.3 s per start.
+export PATH="/usr/bin:$PATH"
 
 # stage NAME COMMAND...: runs COMMAND and says how long it took (the CI log's time budget).
 stage() {
