@@ -196,7 +196,9 @@ function render() {
   drawTransitions($('chart-transitions'), app.overlays.transitions);
 }
 
-async function stepOnce(action = -1) {
+/// Plays one move (-1: the method's own) and shows it; `{ shown: false }` skips the redraw, for a
+/// replay that shows only where it ends.
+async function stepOnce(action = -1, { shown = true } = {}) {
   if (app.snapshot?.status !== 'ongoing') return false;
   const reply = await call('step', { view: 'main', action });
   showError(reply.error);
@@ -204,7 +206,7 @@ async function stepOnce(action = -1) {
   app.snapshot = reply.snapshot;
   app.trail.push(reply.snapshot.agent);
   if (app.setting.method === 'manual') app.moves.push(action);
-  await refresh();
+  if (shown) await refresh();
   return app.snapshot.status === 'ongoing';
 }
 
@@ -369,11 +371,13 @@ async function openLink(hash) {
     writeSetting({ ...run, customJson: run.scenario === 'custom' ? run.customJson : null });
     if (await applySetting()) {
       if (run.trained && entryOf(app.setting.method)?.learns) await train();
+      // The game up to the link's step, drawn once at the end (a redraw per move took 16 ms).
       if (run.moves.length) {
-        for (const action of run.moves) await stepOnce(action);
+        for (const action of run.moves) await stepOnce(action, { shown: false });
       } else {
-        for (let i = 0; i < run.t && app.snapshot.status === 'ongoing'; ++i) await stepOnce();
+        for (let i = 0; i < run.t && app.snapshot.status === 'ongoing'; ++i) await stepOnce(-1, { shown: false });
       }
+      await refresh();
       return '';
     }
   }
