@@ -85,11 +85,11 @@ class TabularSessionMethod final : public SessionMethod {
                        const ExactOptimum& optimum)
       : SessionMethod(scenario),
         config_(config),
-        training_(scenario, config, seed),
-        player_(training_.learner()),
-        exact_(optimum.for_rules(uncapped(training_.rules()))) {}
+        seed_(seed),
+        rules_(tabular_rules(scenario, config)),
+        exact_(optimum.for_rules(uncapped(rules_))) {}
 
-  const Rules& rules() const override { return training_.rules(); }
+  const Rules& rules() const override { return rules_; }
   std::string config_json() const override { return dump(to_json(config_)); }
 
   Result<std::optional<double>> unit_optimum() const override { return exact_->expected_return(); }
@@ -160,15 +160,15 @@ class TabularSessionMethod final : public SessionMethod {
   }
 
   int epochs() const override { return config_.epochs; }
-  int epochs_done() const override { return training_.learner().epochs_done(); }
+  int epochs_done() const override { return shown_ ? shown_->training.learner().epochs_done() : 0; }
   TrainingEpisode train_epoch(const StepObserver& on_step) override {
-    const TabularEpisode& e = training_.run_epoch(on_step);
+    const TabularEpisode& e = shown().training.run_epoch(on_step);
     return {e.epoch, e.epsilon, e.steps, e.score, e.status};
   }
-  Method* player() override { return &player_; }
+  Method* player() override { return &shown().player; }
 
   Result<std::optional<ActionValues>> action_values(const State& state) override {
-    const TabularLearner& learner = training_.learner();
+    const TabularLearner& learner = shown().training.learner();
     return std::optional<ActionValues>(action_values_around(
         scenario(), state,
         [&](const State& s, Action a) { return learner.q(s, a); },
@@ -181,7 +181,7 @@ class TabularSessionMethod final : public SessionMethod {
       return std::optional<PolicyEvaluation>();
     }
     CASEVAC_CHECK_OK(exact);
-    CASEVAC_TRY(PolicyEvaluation e, evaluate_greedy(training_.learner(), exact_->model()));
+    CASEVAC_TRY(PolicyEvaluation e, evaluate_greedy(shown().training.learner(), exact_->model()));
     return std::optional<PolicyEvaluation>(e);
   }
 
@@ -192,15 +192,29 @@ class TabularSessionMethod final : public SessionMethod {
     TabularGreedyPlayer player(learner);
     Rng adversary = Rng::stream(seed, "greedy/adversary");
     Rng unused = Rng::stream(seed, "greedy/method");
-    return play_episode(scenario(), shown_game_rules(scenario(), training_.rules()), player,
+    return play_episode(scenario(), shown_game_rules(scenario(), rules_), player,
                         adversary, unused)
         .final_state;
   }
 
+  // The shown trial (the page's: trained epoch by epoch, played greedily), made when first used:
+  // replicate's units train tables of their own, and a table of a large game takes gigabytes.
+  struct ShownTrial {
+    ShownTrial(const Scenario& scenario, const TabularConfig& config, uint64_t seed)
+        : training(scenario, config, seed), player(training.learner()) {}
+    TabularTraining training;
+    TabularGreedyPlayer player;
+  };
+  ShownTrial& shown() {
+    if (!shown_) shown_ = std::make_unique<ShownTrial>(scenario(), config_, seed_);
+    return *shown_;
+  }
+
   TabularConfig config_;
-  TabularTraining training_;
-  TabularGreedyPlayer player_;
+  uint64_t seed_;
+  Rules rules_;
   std::unique_ptr<ExactOptimum> exact_;
+  std::unique_ptr<ShownTrial> shown_;
 };
 
 }  // namespace
@@ -213,7 +227,7 @@ Result<std::unique_ptr<SessionMethod>> make_tabular_method(const MethodContext& 
   const int epochs = c.params.epochs.value_or(tabular_default_epochs(c.params.profile, c.scenario));
   const TabularConfig config = tabular_config(c.params.profile, c.scenario, epochs);
   CASEVAC_CHECK_OK(check_rules(c.scenario, tabular_rules(c.scenario, config)));
-  // The adaptor holds two Q tables (the shown trial's and a unit's), allocated up front.
+  // The adaptor may hold two Q tables at once (the shown trial's and a unit's).
   const uint64_t rows = tabular_table_rows(c.scenario, config);
   const uint64_t per_row = tabular_bytes_per_row(config);
   const uint64_t limit = c.optimum.options().max_bytes;
