@@ -48,7 +48,7 @@ stage() {
 }
 
 echo "casevac: the first run on a fresh machine installs packages and compiles everything (the two"
-echo "builds take about 4 minutes on 2 cores); later runs skip both. Logs: build/logs/"
+echo "builds take about 3.5 minutes on 2 cores); later runs skip both. Logs: build/logs/"
 stage setup scripts/setup.sh
 export NODE_PATH=/usr/share/nodejs
 # Debian's tools, which setup.sh installs, ahead of any shim earlier in PATH: emcc starts python3 at
