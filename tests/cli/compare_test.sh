@@ -109,10 +109,11 @@ grep -Eq "^Regret vs the best method here \(no exact optimum\) +0\.00 +- +-$" "$
 grep -Eq "^Units +2 +- +-$" "$work/wide.txt" || fail "units of the refused columns: $(grep ^Units "$work/wide.txt")"
 
 # `replicate --tables compare`: the shipped scenarios, every method (one shard's unit, to be quick;
-# planning solves evac-16's exact model once, and holds evac-20's tabular Q tables, 5.6 GiB: the
-# release build only).
+# planning solves evac-16's exact model once: the release build only). Within 2 GB of address
+# space: planning builds every column's method, and a tabular column's table for the page's shown
+# trial (2.8 GB on evac-20) is made only when the page uses it.
 if [ "${CASEVAC_LIGHT_TESTS:-0}" != 1 ]; then
-  "$casevac" replicate --tables compare --profile improved --quick --shard 0/100000 --quiet >"$work/shipped.txt" 2>&1 ||
+  (ulimit -v 2000000; "$casevac" replicate --tables compare --profile improved --quick --shard 0/100000 --quiet) >"$work/shipped.txt" 2>&1 ||
     fail "replicate --tables compare: $(tail -c 500 "$work/shipped.txt")"
   grep -q "^Comparison\. Every method against the exact optimum (profiles improved)$" "$work/shipped.txt" ||
     fail "replicate --tables compare: its heading"
