@@ -371,7 +371,8 @@ async function openLink(hash) {
     writeSetting({ ...run, customJson: run.scenario === 'custom' ? run.customJson : null });
     if (await applySetting()) {
       if (run.trained && entryOf(app.setting.method)?.learns) await train();
-      // The game up to the link's step, drawn once at the end (a redraw per move took 16 ms).
+      // The game up to the link's step, drawn once at the end (a move and its redraw took 16 ms:
+      // 4.1 s for a link of 250 moves).
       if (run.moves.length) {
         for (const action of run.moves) await stepOnce(action, { shown: false });
       } else {
