@@ -82,16 +82,12 @@ double seconds_per_game(const Scenario& s, const OnlineConfig& config, int games
   return seconds / games;
 }
 
-// GLPK's limit per solve in the worst-step runs, so that a hard step shows as such instead of
-// stalling the benchmark (some reference-profile steps without a DP incumbent branch for minutes).
-constexpr double kStepLimit = 10.0;
-
 // Every step's solve of a set of games: the planner's wall time (model, DP and GLPK) and GLPK's
 // own clock, and the games' outcomes.
 struct Steps {
   std::vector<double> plan;  // seconds per step, the whole plan() call
   std::vector<double> glpk;  // seconds per step, GLPK's clock
-  int time_limited = 0;      // steps whose solve hit kStepLimit
+  int capped = 0;            // steps whose solve the node limit stopped (online.h, kNodeLimit)
   int games = 0;
   int successes = 0;
   double total_return = 0;  // every game's score, captures included
@@ -112,7 +108,7 @@ void play(const Scenario& s, const OnlineConfig& config, uint64_t seed, Steps& s
     steps.plan.push_back(
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     steps.glpk.push_back(plan.stats.seconds);
-    steps.time_limited += plan.stats.status == SolveStatus::kTimeLimit;
+    steps.capped += plan.stats.status == SolveStatus::kNodeLimit;
     if (!plan.action) break;
     const StepResult result = step(s, rules, state, *plan.action, adversary);
     planner.observe(state, *plan.action, result);
@@ -138,8 +134,8 @@ void report_steps(const std::string& label, const Steps& steps) {
   report("online", label + " median step", median(steps.plan) * 1e3, "ms");
   report("online", label + " worst glpk solve", *std::max_element(steps.glpk.begin(), steps.glpk.end()) * 1e3, "ms");
   report("online", label + " median glpk solve", median(steps.glpk) * 1e3, "ms");
-  report("online", label + " steps at the time limit", steps.time_limited,
-         "(GLPK stopped after " + std::to_string(static_cast<int>(kStepLimit)) + " s)");
+  report("online", label + " steps at the node limit", steps.capped,
+         "(GLPK stopped after " + std::to_string(kNodeLimit) + " nodes; plan unproven)");
 }
 
 // The random-adversary tables' games with per-replication estimates (Table 4 on 5x5, Table 8 on
@@ -150,7 +146,6 @@ void worst_steps(const char* name, Profile profile, int games, const std::string
   for (int k : {10, 25, 50, 75}) {
     OnlineConfig config = online_config(profile, s);
     config.observations = k;
-    config.solve.time_limit_seconds = kStepLimit;
     for (int g = 0; g < games; ++g) play(s, config, kSeed + static_cast<uint64_t>(g), all);
   }
   report_steps(label, all);

@@ -238,6 +238,8 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
                return u.outcome["solve_seconds"].get<double>() / steps;
              }, 4),
       worst_solve,
+      b.count("Games with a step stopped at the node limit (its plan unproven)", "",
+              [](const UnitRecord& u) { return u.outcome["capped_steps"].get<int>() > 0; }),
   };
   summary.blocks.push_back(std::move(block));
   if (shape.random) summary.charts.push_back(success_chart(shape, columns, successes, published));
@@ -286,7 +288,8 @@ std::vector<TableDefinition> online_tables() {
                                          {"/early_exit", OutcomeField::kBoolean},
                                          {"/steps", OutcomeField::kNumber},
                                          {"/solve_seconds", OutcomeField::kNumber},
-                                         {"/max_solve_seconds", OutcomeField::kNumber}};
+                                         {"/max_solve_seconds", OutcomeField::kNumber},
+                                         {"/capped_steps", OutcomeField::kNumber}};
   return numbered_tables({3, 4, 7, 8}, "online", fields, online_columns, online_summary);
 }
 

@@ -163,6 +163,31 @@ TEST_CASE("a time limit of one millisecond stops the search at its first check")
   CHECK(full.nodes >= 1);
 }
 
+TEST_CASE("a node limit stops branch-and-bound at the same node every time, with its incumbent") {
+  const SolveResult full = solve_mip(multi_knapsack());
+  REQUIRE(full.status == SolveStatus::kOptimal);
+  REQUIRE(full.nodes > 3);
+  SolveOptions options;
+  options.node_limit = 3;
+  const SolveResult capped = solve_mip(multi_knapsack(), options);
+  CHECK(capped.status == SolveStatus::kNodeLimit);
+  CHECK(capped.nodes > 3);  // stopped at the first check past the limit (a branching adds two)
+  CHECK(capped.nodes <= 5);
+  CHECK(solve_status_name(capped.status) == "node_limit");
+  if (capped.has_solution()) {
+    CHECK(violation(multi_knapsack(), capped.values) == 0.0);
+    CHECK(capped.objective >= full.objective - 1e-9);
+  }
+  const SolveResult again = solve_mip(multi_knapsack(), options);
+  CHECK(again.nodes == capped.nodes);
+  CHECK(again.values == capped.values);
+  options.node_limit = full.nodes;  // never passed: the search ends as without a limit
+  const SolveResult roomy = solve_mip(multi_knapsack(), options);
+  CHECK(roomy.status == SolveStatus::kOptimal);
+  CHECK(roomy.nodes == full.nodes);
+  CHECK(roomy.values == full.values);
+}
+
 TEST_CASE("an objective target stops the search at a good enough plan; branching rules agree") {
   const SolveResult optimum = solve_mip(multi_knapsack());
   REQUIRE(optimum.status == SolveStatus::kOptimal);

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <set>
 
 #include "casevac/plan/online.h"
 #include "casevac/plan/online_walks.h"
@@ -41,10 +42,17 @@ std::vector<double> exact_occupancy(const Scenario& s, const AdversaryCells& now
   return occupancy;
 }
 
+// GLPK's solve of the step's model to its end (the planner's node limit off: the tests compare
+// whole models, which without the DP's pruning and incumbent need more nodes).
+SolveResult solve_to_the_end(const MipModel& model, const OnlineConfig& config) {
+  SolveOptions options = config.solve;
+  options.node_limit.reset();
+  return solve_mip(model, options);
+}
+
 SolveResult solve(const Scenario& s, const OnlineConfig& config, const TransitionEstimate& estimate,
                   const State& state) {
-  const OnlineModel model = build_online_model(s, config, estimate, state);
-  return solve_mip(model.mip, config.solve);
+  return solve_to_the_end(build_online_model(s, config, estimate, state).mip, config);
 }
 
 // States met when the planner plays `moves` steps from the start with seed `seed`.
@@ -287,6 +295,71 @@ TEST_CASE("risk_steps: the risk term counts the next steps in full, later ones w
   }
 }
 
+TEST_CASE("a step the node limit stops is reported as such, with GLPK's incumbent as its plan") {
+  const Scenario s = load_scenario("paper-9x9", Movement::kRandom);
+  OnlineConfig config = reference_online_config(s);
+  config.horizon = 18;  // short enough for quick unpruned solves, long enough to branch
+  config.observations = 50;
+  auto estimate = observe_adversaries(s, config, 5);
+  REQUIRE(estimate.ok());
+  const std::vector<State> states = states_along_a_game(s, config, *estimate, 12, 9);
+  config.prune = false;  // no DP incumbent: GLPK branches on the whole model
+  int capped = 0;
+  for (const State& state : states) {
+    if (state.t < 6) continue;  // the unpruned models of the first steps take seconds
+    CAPTURE(state.t);
+    const SolveResult full = solve(s, config, *estimate, state);
+    REQUIRE(full.status == SolveStatus::kOptimal);
+    OnlineConfig limited = config;
+    limited.solve.node_limit = 1;
+    OnlinePlanner planner(s, limited, *estimate);
+    const Plan plan = planner.plan(state);
+    if (full.nodes <= 1) {
+      CHECK(plan.stats.status == SolveStatus::kOptimal);
+      continue;
+    }
+    CHECK(plan.stats.status == SolveStatus::kNodeLimit);
+    CHECK(plan.stats.nodes > 1);
+    if (plan.action) {
+      CHECK(plan.stats.objective >= full.objective - 1e-9 * std::abs(full.objective));
+    } else {
+      CHECK(plan.message == "the node limit stopped the solver before it found a plan");
+    }
+    if (++capped == 2) break;  // the larger models take seconds more
+  }
+  CHECK(capped == 2);
+}
+
+TEST_CASE("out of budget before any walk, the search still returns a simple walk, unproven") {
+  const Scenario s = load_scenario("paper-9x9", Movement::kRandom);
+  OnlineConfig config = reference_online_config(s);
+  config.observations = 25;
+  auto estimate = observe_adversaries(s, config, 5);
+  REQUIRE(estimate.ok());
+  int searched = 0;
+  for (const State& state : states_along_a_game(s, config, *estimate, 20, 5)) {
+    const walks::Problem problem(s, config, *estimate, state);
+    const walks::Dp dp(problem);
+    if (dp.walk_is_plan() || dp.bound() == kInfinity) continue;  // nothing to search
+    CAPTURE(state.t);
+    const walks::SimpleWalkSearch full = walks::best_simple_walk(dp, walks::kSearchBudget);
+    REQUIRE(full.exhaustive);
+    REQUIRE(full.walk.has_value());
+    // One extension: the rounds stop at once, and the fallback pass finds a walk on its own.
+    const walks::SimpleWalkSearch capped = walks::best_simple_walk(dp, 1);
+    CHECK_FALSE(capped.exhaustive);
+    CHECK(capped.nodes <= 1 + walks::kFallbackBudget + 2);  // each stop counts the one past it
+    REQUIRE(capped.walk.has_value());
+    const std::vector<int>& cells = capped.walk->cells;
+    CHECK(cells.front() == state.agent);
+    CHECK(problem.is_destination(cells.back()));
+    CHECK(std::set<int>(cells.begin(), cells.end()).size() == cells.size());  // simple
+    CHECK(capped.walk->objective >= full.walk->objective - 1e-9 * std::abs(full.walk->objective));
+    ++searched;
+  }
+  CHECK(searched > 0);
+}
+
 TEST_CASE("the improved profile plays any layout; the reference's shared estimate refuses some") {
   const Scenario odd = casevac::testing::scenario_from(R"({
     "name": "odd", "size": 6, "start": [0, 0], "exits": [[5, 5]], "rewards": [{"cell": [2, 2]}],
@@ -432,7 +505,7 @@ void certify(const Scenario& s, const OnlineConfig& config, int games, Tally& ta
       CAPTURE(state.t);
       const OnlineModel model = build_online_model(s, unbounded, planner.estimate(), state);
       REQUIRE(model.incumbent_optimal == !model.incumbent.empty());  // the DP decided
-      const SolveResult glpk = solve_mip(model.mip, config.solve);
+      const SolveResult glpk = solve_to_the_end(model.mip, config);
       const Plan plan = planner.plan(state);
       ++tally.steps;
       if (model.incumbent.empty()) {

@@ -45,6 +45,8 @@ struct Search {
   int64_t nodes = 0;
   const std::optional<double>* target = nullptr;
   bool reached_target = false;
+  std::optional<int64_t> node_limit;
+  bool reached_node_limit = false;
   const double* incumbent = nullptr;  // x[1..n], GLPK's first incumbent; nullptr: none
   bool incumbent_given = false;
 };
@@ -62,6 +64,11 @@ void on_search_event(glp_tree* tree, void* info) {
   int total = 0;
   glp_ios_tree_size(tree, nullptr, nullptr, &total);
   search.nodes = total;
+  if (search.node_limit && total > *search.node_limit) {
+    search.reached_node_limit = true;
+    glp_ios_terminate(tree);
+    return;
+  }
   // Incumbents come from integral subproblems and from heuristics (the latter raise no
   // GLP_IBINGO), so the incumbent is checked at every call.
   glp_prob* incumbent = glp_ios_get_prob(tree);
@@ -171,6 +178,7 @@ void solve(glp_prob* problem, Work& work) {
   parameters.sr_heur = on_off(options.heuristics.simple_rounding);
   parameters.cb_func = on_search_event;
   work.search.target = &options.objective_target;
+  work.search.node_limit = options.node_limit;
   parameters.cb_info = &work.search;
   work.intopt_code = glp_intopt(problem, &parameters);
   work.mip_status = glp_mip_status(problem);
@@ -266,6 +274,7 @@ SolveStatus intopt_status(const Work& work, std::string& message) {
       return SolveStatus::kFeasible;
     case GLP_ESTOP:
       if (work.search.reached_target) return SolveStatus::kFeasible;
+      if (work.search.reached_node_limit) return SolveStatus::kNodeLimit;
       message = "the search was stopped";
       return SolveStatus::kError;
     case GLP_ETMLIM:

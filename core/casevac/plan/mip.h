@@ -74,10 +74,11 @@ enum class SolveStatus : uint8_t {
   kFeasible,    ///< a feasible solution; the search stopped at the gap tolerance or the target
   kInfeasible,  ///< no integer feasible solution exists
   kTimeLimit,   ///< the time limit stopped the search; values hold the incumbent, if any
+  kNodeLimit,   ///< the node limit stopped the search; values hold the incumbent, if any
   kError,       ///< GLPK failed (numerical trouble, unbounded relaxation, a fatal error...)
 };
 
-/// "optimal", "feasible", "infeasible", "time_limit" or "error".
+/// "optimal", "feasible", "infeasible", "time_limit", "node_limit" or "error".
 std::string_view solve_status_name(SolveStatus status);
 
 /// Which fractional variable branch-and-bound branches on.
@@ -107,6 +108,9 @@ struct Heuristics {
 
 struct SolveOptions {
   double time_limit_seconds = kInfinity;  ///< per solve; GLPK counts milliseconds
+  /// Stop branch-and-bound once it has created more nodes than this: unlike the time limit, the
+  /// same model stops at the same node on every machine (same seed, same result).
+  std::optional<int64_t> node_limit;
   double relative_gap = 0.0;              ///< stop once (incumbent - bound) / |incumbent| <= gap
   /// Stop at the first solution whose objective is at most this (e.g. a known lower bound).
   std::optional<double> objective_target;

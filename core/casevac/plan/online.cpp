@@ -101,6 +101,9 @@ Result<Ok> check_online_config(const OnlineConfig& config) {
   if (!(config.solve.time_limit_seconds > 0)) {
     return invalid_input("online.solve.time_limit_seconds: must be > 0");
   }
+  if (config.solve.node_limit && *config.solve.node_limit < 1) {
+    return invalid_input("online.solve.node_limit: must be >= 1");
+  }
   if (!(config.solve.relative_gap >= 0)) {
     return invalid_input("online.solve.relative_gap: must be >= 0");
   }
@@ -214,6 +217,8 @@ Plan OnlinePlanner::plan(const State& state) {
         ", T = " + std::to_string(model.horizon_end) + ")";
   } else if (solved.status == SolveStatus::kTimeLimit) {
     plan.message = "the time limit stopped the solver before it found a plan";
+  } else if (solved.status == SolveStatus::kNodeLimit) {
+    plan.message = "the node limit stopped the solver before it found a plan";
   } else {
     plan.message = solved.message;
   }

@@ -153,6 +153,14 @@ enum class HorizonRule : uint8_t {
               ///< remaining reward and exits (Manhattan lengths), counted from t0
 };
 
+/// GLPK's branch-and-bound nodes per step at most. A few steps of the simple-walk formulations
+/// have a fractional relaxation whose bound only a long branching meets (paper-9x9 random, k = 25:
+/// up to 1,367 nodes and 114 s for one step); past the limit the step's plan is GLPK's incumbent,
+/// unproven, and its status kNodeLimit. Every step that stops before the limit is solved exactly
+/// as without it. A node limit, unlike a time limit, stops a model at the same point on every
+/// machine, so a seed's game stays the same.
+inline constexpr int64_t kNodeLimit = 10;
+
 struct OnlineConfig {
   OnlineFormulation formulation = OnlineFormulation::kLegByLeg;  ///< O2 / 5.5.1
   double phi = 100000;  ///< importance of avoiding adversaries (5.4 `importance`; paper: unset)
@@ -190,6 +198,7 @@ struct OnlineConfig {
   SolveOptions solve = [] {
     SolveOptions options;
     options.branching = Branching::kMostFractional;
+    options.node_limit = kNodeLimit;
     return options;
   }();
 };

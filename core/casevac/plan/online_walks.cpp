@@ -481,13 +481,26 @@ class Search {
       slack = std::max(1.0, 2 * slack);
     }
     SimpleWalkSearch result;
-    result.nodes = nodes_;
     result.exhaustive = nodes_ <= budget_;
+    if (!result.exhaustive && best_.cells.empty()) find_any();
+    result.nodes = nodes_;
     if (!best_.cells.empty()) result.walk = best_;
     return result;
   }
 
  private:
+  // When the rounds ran out of budget before any walk: one more pass with no threshold, the
+  // cheapest bound first, for kFallbackBudget more extensions. Its first dive usually ends in a
+  // walk (can_finish leaves out the moves that box it in) and the rest of the pass improves it;
+  // the best is a plan, not a proven one.
+  void find_any() {
+    stopped_ = false;
+    budget_ = nodes_ + kFallbackBudget;
+    threshold_ = kInfinity;
+    open_arcs();
+    extend(p_.cur(), p_.t0(), Dp::kStart, 0, 0.0);
+  }
+
   struct Child {
     double bound;  // the least objective of a walk that goes on from here
     double cost;   // what entering the head costs the walk

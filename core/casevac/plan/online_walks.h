@@ -212,7 +212,8 @@ class Dp {
 /// The cheapest simple walk of a simple-walk problem: the DP's own walk when it is one, else a
 /// depth-first branch and bound over simple walks, cheapest extension first, cut where the walk so
 /// far plus the DP's backward cost reaches the best walk found. It stops at a walk that meets the
-/// DP's bound, or after `node_budget` extensions.
+/// DP's bound, or after `node_budget` extensions; when those found no walk at all, a last pass of
+/// kFallbackBudget extensions returns the best walk it finds, unproven.
 struct SimpleWalkSearch {
   std::optional<Walk> walk;  ///< the cheapest found (none: no simple walk, or none in the budget)
   bool exhaustive = false;   ///< no simple walk is cheaper (the search ran to its end)
@@ -220,11 +221,13 @@ struct SimpleWalkSearch {
 };
 SimpleWalkSearch best_simple_walk(const Dp& dp, int64_t node_budget);
 
-/// The extensions the search makes at most per model (about 1 microsecond each). Past it GLPK
-/// gets no incumbent and branches on the whole model, which takes far longer (paper-9x9 random
-/// k = 25, seed 2030, t0 = 0: the search finds the optimum at 934k extensions; without it GLPK
-/// ran for minutes).
+/// The extensions the search makes at most per model (about 1 microsecond each) to prove its
+/// plan (paper-9x9 random k = 25, seed 2030, t0 = 0: it finds the optimum at 934k extensions).
 inline constexpr int64_t kSearchBudget = 2'000'000;
+/// The extensions of the last pass when kSearchBudget found no walk. Without any incumbent GLPK
+/// branched on the whole model for minutes (seeds 2030, 2038 and 2071 of the same column); with
+/// this pass's walk it starts from a plan, and online.h's kNodeLimit bounds its branching.
+inline constexpr int64_t kFallbackBudget = 200'000;
 
 /// The (time, cell, collected rewards) states a kExpectedReturn model of `scenario` would track at
 /// the start of a game under `config` (for check_online_scenario).

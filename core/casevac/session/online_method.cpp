@@ -55,8 +55,9 @@ json to_json(const PlanStats& s) {
           {"dp_optimal", s.dp_optimal}};
 }
 
-// A game: outcome, reward, steps, moves (as letters u/r/d/l), counts of the solve statuses and
-// the solve statistics summed over the game.
+// A game: outcome, reward, steps, moves (as letters u/r/d/l), counts of the solve statuses (and
+// of the steps the node limit stopped, whose plans are unproven) and the solve statistics summed
+// over the game.
 json to_json(const Replication& r, const Scenario& scenario) {
   std::string moves;
   for (Action a : r.moves) moves += action_name(a).front();
@@ -65,7 +66,9 @@ json to_json(const Replication& r, const Scenario& scenario) {
   double max_seconds = 0;
   int64_t nodes = 0;
   int max_columns = 0;
+  int capped = 0;
   for (const PlanStats& s : r.solves) {
+    capped += s.status == SolveStatus::kNodeLimit;
     statuses[std::string(solve_status_name(s.status))] =
         statuses.value(std::string(solve_status_name(s.status)), 0) + 1;
     seconds += s.seconds;
@@ -83,6 +86,7 @@ json to_json(const Replication& r, const Scenario& scenario) {
           {"solve_statuses", statuses},
           {"solve_seconds", seconds},
           {"max_solve_seconds", max_seconds},
+          {"capped_steps", capped},
           {"nodes", nodes},
           {"max_columns", max_columns},
           {"message", r.message}};
