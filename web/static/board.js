@@ -19,6 +19,17 @@ function fitCanvas(canvas) {
 }
 
 /// The grid cell [row, col] under a mouse event, or null.
+// The times at which a planned path is on each of its cells, in path order: [[cell, [t...]]...].
+function plannedTimes(path) {
+  const byCell = new Map();
+  for (const step of path) {
+    const key = step.cell.join(',');
+    if (!byCell.has(key)) byCell.set(key, [step.cell, []]);
+    byCell.get(key)[1].push(step.t);
+  }
+  return [...byCell.values()];
+}
+
 export function cellAt(canvas, n, event) {
   const rect = canvas.getBoundingClientRect();
   const col = Math.floor(((event.clientX - rect.left) / rect.width) * n);
@@ -165,10 +176,11 @@ export function drawBoard(canvas, view) {
     ctx.font = `bold ${Math.round(cell * 0.26)}px system-ui, sans-serif`;
     ctx.textAlign = 'left';
     ctx.textBaseline = 'top';
-    for (const step of overlays.plannedPath) {
-      const [row, col] = step.cell;
-      ctx.fillStyle = colours.plan;
-      ctx.fillText(`t${step.t}`, col * cell + cell * 0.06, row * cell + cell * 0.04);
+    ctx.fillStyle = colours.plan;
+    for (const [[row, col], times] of plannedTimes(overlays.plannedPath)) {
+      // A revisited cell (waiting by stepping back and forth) stacks its times, three at most.
+      const lines = times.length > 3 ? [...times.slice(0, 2).map((t) => `t${t}`), '…'] : times.map((t) => `t${t}`);
+      lines.forEach((text, k) => ctx.fillText(text, col * cell + cell * 0.06, row * cell + cell * (0.04 + 0.27 * k)));
     }
   }
 
