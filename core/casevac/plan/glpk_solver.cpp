@@ -64,17 +64,16 @@ void on_search_event(glp_tree* tree, void* info) {
   int total = 0;
   glp_ios_tree_size(tree, nullptr, nullptr, &total);
   search.nodes = total;
-  if (search.node_limit && total > *search.node_limit) {
-    search.reached_node_limit = true;
-    glp_ios_terminate(tree);
-    return;
-  }
   // Incumbents come from integral subproblems and from heuristics (the latter raise no
-  // GLP_IBINGO), so the incumbent is checked at every call.
+  // GLP_IBINGO), so the incumbent is checked at every call, before the node limit: a plan that
+  // meets the target is reported as such even at the node that passes the limit.
   glp_prob* incumbent = glp_ios_get_prob(tree);
   if (search.target->has_value() && glp_mip_status(incumbent) == GLP_FEAS &&
       glp_mip_obj_val(incumbent) <= **search.target) {
     search.reached_target = true;
+    glp_ios_terminate(tree);
+  } else if (search.node_limit && total > *search.node_limit) {
+    search.reached_node_limit = true;
     glp_ios_terminate(tree);
   }
 }
