@@ -82,16 +82,45 @@ double seconds_per_game(const Scenario& s, const OnlineConfig& config, int games
   return seconds / games;
 }
 
+// A step this build plans differently from the previous one (1c75b98): its GLPK solve hit the
+// node limit, or its first incumbent was the search's fallback walk. Every other step runs the
+// same code as there.
+struct ChangedStep {
+  double seconds = -1;  // this build's plan() call
+  State state;
+  std::optional<TransitionEstimate> estimate;  // the planner's, at the step
+  OnlineConfig config;
+  bool fallback_walk = false;
+};
+
 // Every step's solve of a set of games: the planner's wall time (model, DP and GLPK) and GLPK's
 // own clock, and the games' outcomes.
 struct Steps {
   std::vector<double> plan;  // seconds per step, the whole plan() call
   std::vector<double> glpk;  // seconds per step, GLPK's clock
   int capped = 0;            // steps whose solve the node limit stopped (online.h, kNodeLimit)
+  double worst_unchanged = 0;  // seconds of the slowest step the previous build planned alike
+  ChangedStep worst_changed;   // the slowest of the others
   int games = 0;
   int successes = 0;
   double total_return = 0;  // every game's score, captures included
 };
+
+// The previous build's solve of a changed step, emulated: no node limit and, where this build's
+// first incumbent was the fallback walk, no incumbent and no bound (that build's search returned
+// no walk). GLPK stops after kPreviousLimit seconds so that the benchmark ends.
+constexpr double kPreviousLimit = 120.0;
+
+Plan previous_build_plan(const Scenario& s, const ChangedStep& changed, double& seconds) {
+  OnlineConfig config = changed.config;
+  config.solve.node_limit.reset();
+  config.solve.time_limit_seconds = kPreviousLimit;
+  if (changed.fallback_walk) config.prune_by_bound = false;
+  OnlinePlanner planner(s, config, *changed.estimate);
+  Plan plan;
+  seconds = best_seconds([&] { plan = planner.plan(changed.state); }, 1);
+  return plan;
+}
 
 // Plays game `seed` with an estimate from its own seed (--estimate per-replication), timing
 // every step.
@@ -105,10 +134,17 @@ void play(const Scenario& s, const OnlineConfig& config, uint64_t seed, Steps& s
   while (state.status == Status::kOngoing) {
     const auto start = std::chrono::steady_clock::now();
     const Plan plan = planner.plan(state);
-    steps.plan.push_back(
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    steps.plan.push_back(seconds);
     steps.glpk.push_back(plan.stats.seconds);
-    steps.capped += plan.stats.status == SolveStatus::kNodeLimit;
+    const bool capped = plan.stats.status == SolveStatus::kNodeLimit;
+    steps.capped += capped;
+    if (!capped && !plan.stats.fallback_walk) {
+      steps.worst_unchanged = std::max(steps.worst_unchanged, seconds);
+    } else if (seconds > steps.worst_changed.seconds) {
+      steps.worst_changed = {seconds, state, planner.estimate(), config, plan.stats.fallback_walk};
+    }
     if (!plan.action) break;
     const StepResult result = step(s, rules, state, *plan.action, adversary);
     planner.observe(state, *plan.action, result);
@@ -138,6 +174,25 @@ void report_steps(const std::string& label, const Steps& steps) {
          "(GLPK stopped after " + std::to_string(kNodeLimit) + " nodes; plan unproven)");
 }
 
+// The worst step against the previous build's on the same games: the steps it planned alike
+// take the same time, so its worst is that of those or of its solve of this build's slowest
+// changed step (a lower bound when GLPK ran into kPreviousLimit).
+void report_previous_build(const std::string& label, const Scenario& s, const Steps& steps) {
+  const double worst = *std::max_element(steps.plan.begin(), steps.plan.end());
+  double previous = steps.worst_unchanged;
+  std::string note = "(no step planned differently)";
+  if (steps.worst_changed.estimate) {
+    double seconds = 0;
+    const Plan plan = previous_build_plan(s, steps.worst_changed, seconds);
+    const bool limited = plan.stats.status == SolveStatus::kTimeLimit;
+    report("online", label + " previous build's solve of the slowest changed step", seconds * 1e3,
+           limited ? "ms (GLPK's time limit: a lower bound)" : "ms");
+    previous = std::max(previous, seconds);
+    note = limited ? "(a lower bound)" : "";
+  }
+  report("online", label + " worst step, previous build / this build", previous / worst, note);
+}
+
 // The random-adversary tables' games with per-replication estimates (Table 4 on 5x5, Table 8 on
 // 9x9: k = 10, 25, 50, 75, `games` each), in a profile.
 void worst_steps(const char* name, Profile profile, int games, const std::string& label) {
@@ -149,6 +204,7 @@ void worst_steps(const char* name, Profile profile, int games, const std::string
     for (int g = 0; g < games; ++g) play(s, config, kSeed + static_cast<uint64_t>(g), all);
   }
   report_steps(label, all);
+  report_previous_build(label, s, all);
 }
 
 void run() {

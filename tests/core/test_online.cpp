@@ -345,11 +345,13 @@ TEST_CASE("out of budget before any walk, the search still returns a simple walk
     const walks::SimpleWalkSearch full = walks::best_simple_walk(dp, walks::kSearchBudget);
     REQUIRE(full.exhaustive);
     REQUIRE(full.walk.has_value());
+    CHECK_FALSE(full.fallback);
     // One extension: the rounds stop at once, and the fallback pass finds a walk on its own.
     const walks::SimpleWalkSearch capped = walks::best_simple_walk(dp, 1);
     CHECK_FALSE(capped.exhaustive);
     CHECK(capped.nodes <= 1 + walks::kFallbackBudget + 2);  // each stop counts the one past it
     REQUIRE(capped.walk.has_value());
+    CHECK(capped.fallback);
     const std::vector<int>& cells = capped.walk->cells;
     CHECK(cells.front() == state.agent);
     CHECK(problem.is_destination(cells.back()));

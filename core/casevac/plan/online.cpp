@@ -197,6 +197,7 @@ Plan OnlinePlanner::plan(const State& state) {
         model.incumbent_objective + 1e-7 * std::max(1.0, std::abs(model.incumbent_objective));
   }
   plan.stats.search_nodes = model.search_nodes;
+  plan.stats.fallback_walk = seeded && model.fallback_walk;
   plan.stats.dp_optimal = seeded && model.incumbent_optimal;
   const SolveResult solved =
       solve_model(state, model, solve, seeded ? std::span<const double>(model.incumbent)

@@ -269,6 +269,7 @@ struct OnlineModel {
   /// meets the relaxation's bound, or the search for it was exhaustive.
   bool incumbent_optimal = false;
   int64_t search_nodes = 0;  ///< partial walks the simple-walk search extended
+  bool fallback_walk = false;  ///< the search's walk came from its last pass (online_walks.h)
   /// The objective the columns were pruned against (nullopt: none).
   std::optional<double> bound;
 };
@@ -298,6 +299,9 @@ struct PlanStats {
   double seconds = 0;  ///< GLPK's clock
   double objective = 0;
   int64_t search_nodes = 0;  ///< partial walks the DP's simple-walk search extended
+  /// GLPK's first incumbent was the search's fallback walk: out of budget before any walk, the
+  /// search's last pass found it (online_walks.h, kFallbackBudget), unproven.
+  bool fallback_walk = false;
   bool dp_optimal = false;   ///< the DP had proven its plan (GLPK's first incumbent) optimal
 };
 

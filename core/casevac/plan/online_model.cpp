@@ -130,6 +130,7 @@ class Builder {
       walk_ = search.walk;
       model_.incumbent_optimal = search.exhaustive;
       model_.search_nodes = search.nodes;
+      model_.fallback_walk = search.fallback;
     }
     std::optional<double> bound = options_.bound;
     if (config_.prune_by_bound && walk_) bound = std::min(bound.value_or(kInfinity), walk_->objective);

@@ -482,7 +482,10 @@ class Search {
     }
     SimpleWalkSearch result;
     result.exhaustive = nodes_ <= budget_;
-    if (!result.exhaustive && best_.cells.empty()) find_any();
+    if (!result.exhaustive && best_.cells.empty()) {
+      find_any();
+      result.fallback = !best_.cells.empty();
+    }
     result.nodes = nodes_;
     if (!best_.cells.empty()) result.walk = best_;
     return result;

@@ -218,6 +218,7 @@ struct SimpleWalkSearch {
   std::optional<Walk> walk;  ///< the cheapest found (none: no simple walk, or none in the budget)
   bool exhaustive = false;   ///< no simple walk is cheaper (the search ran to its end)
   int64_t nodes = 0;         ///< partial walks extended
+  bool fallback = false;     ///< the walk is the last pass's (kFallbackBudget), found unproven
 };
 SimpleWalkSearch best_simple_walk(const Dp& dp, int64_t node_budget);
 
