@@ -109,7 +109,14 @@ int run_optimum(const OptimumOptions& options) {
     auto model = ExactModel::build(row.scenario, row.rules, limits);
     auto solution = model ? solve_optimum(*model, limits) : Result<ExactSolution>(model.error());
     if (!solution) {
-      return report_error("optimum", {solution.error().code, row.file + ": " + solution.error().message});
+      const Error error{solution.error().code, row.file + ": " + solution.error().message};
+      // In a batch, a scenario beyond the exact model's size limit is skipped, like an invalid
+      // movement under --adversary all; alone, it is the command's error.
+      if (error.code != ErrorCode::kLimitExceeded || rows->size() == 1) {
+        return report_error("optimum", error);
+      }
+      notes.push_back("skipped " + error.message);
+      continue;
     }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

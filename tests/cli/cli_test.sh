@@ -25,6 +25,14 @@ expect 0 'paper-9x9 +counterclockwise +20736 +475\.000000' -- optimum --scenario
 # The shipped game beyond the exact model: refused at once, naming its size and the limit.
 expect 2 "^casevac optimum: .*evac-20.json: the exact model of 'evac-20' has 58982400 states and 747110400 transitions, 29\.3 GiB, more than the limit of [0-9.]+ GiB \(states = cells x territory sizes x 2\^rewards\)" -- optimum --scenario "$assets/scenarios/evac-20.json"
 expect 0 '"expected_return":294\.0.*"success_probability":1\.0|"adversary":"clockwise".*"expected_return":294' -- optimum --scenario "$assets/scenarios/paper-5x5.json" --json
+# In a batch (scripts/run.sh: every shipped scenario) a scenario beyond the limit is skipped with
+# a note, and the rows after it are still solved.
+batch=$("$casevac" optimum --scenario "$assets/scenarios/evac-20.json" "$assets/scenarios/paper-5x5.json" 2>&1) ||
+  fail "optimum over evac-20 and paper-5x5 -> exit $? (want 0): $batch"
+grep -Eq 'paper-5x5 +clockwise +400 +294\.000000' <<<"$batch" || fail "no paper-5x5 row after evac-20: $batch"
+grep -Eq "^casevac optimum: skipped .*evac-20.json: the exact model of 'evac-20' has" <<<"$batch" ||
+  fail "no note on the skipped evac-20: $batch"
+
 json=$("$casevac" optimum --scenario "$assets/scenarios/paper-5x5.json" --adversary clockwise,random --json)
 [ "$(wc -l <<<"$json")" -eq 2 ] || { fail "--json with two movements should print two lines"; }
 for key in scenario scenario_file adversary expected_return success_probability states; do
