@@ -82,15 +82,15 @@ double seconds_per_game(const Scenario& s, const OnlineConfig& config, int games
   return seconds / games;
 }
 
-// A step this build plans differently from the previous one (1c75b98): its GLPK solve hit the
-// node limit, or its first incumbent was the search's fallback walk. Every other step runs the
-// same code as there.
+// A step this build plans differently from the build before the node limit (1c75b98): its GLPK
+// solve hit the node limit, its first incumbent was the search's fallback walk, or a second
+// search ran (under the LP relaxation's penalties). Every other step runs the same code as there.
 struct ChangedStep {
   double seconds = -1;  // this build's plan() call
   State state;
   std::optional<TransitionEstimate> estimate;  // the planner's, at the step
   OnlineConfig config;
-  bool fallback_walk = false;
+  bool fallback_walk = false;  // the first search fell back to its last pass
 };
 
 // Every step's solve of a set of games: the planner's wall time (model, DP and GLPK) and GLPK's
@@ -99,6 +99,7 @@ struct Steps {
   std::vector<double> plan;  // seconds per step, the whole plan() call
   std::vector<double> glpk;  // seconds per step, GLPK's clock
   int capped = 0;            // steps whose solve the node limit stopped (online.h, kNodeLimit)
+  int second_searches = 0;   // steps whose first search proved no plan (a second one ran)
   double worst_unchanged = 0;  // seconds of the slowest step the previous build planned alike
   ChangedStep worst_changed;   // the slowest of the others
   int games = 0;
@@ -106,15 +107,16 @@ struct Steps {
   double total_return = 0;  // every game's score, captures included
 };
 
-// The previous build's solve of a changed step, emulated: no node limit and, where this build's
-// first incumbent was the fallback walk, no incumbent and no bound (that build's search returned
-// no walk). GLPK stops after kPreviousLimit seconds so that the benchmark ends.
+// The previous build's solve of a changed step, emulated: no node limit, no second search and,
+// where the first search fell back to its last pass, no incumbent and no bound (that build's
+// search returned no walk). GLPK stops after kPreviousLimit seconds so that the benchmark ends.
 constexpr double kPreviousLimit = 120.0;
 
 Plan previous_build_plan(const Scenario& s, const ChangedStep& changed, double& seconds) {
   OnlineConfig config = changed.config;
   config.solve.node_limit.reset();
   config.solve.time_limit_seconds = kPreviousLimit;
+  config.search.second = 0;
   if (changed.fallback_walk) config.prune_by_bound = false;
   OnlinePlanner planner(s, config, *changed.estimate);
   Plan plan;
@@ -140,7 +142,8 @@ void play(const Scenario& s, const OnlineConfig& config, uint64_t seed, Steps& s
     steps.glpk.push_back(plan.stats.seconds);
     const bool capped = plan.stats.status == SolveStatus::kNodeLimit;
     steps.capped += capped;
-    if (!capped && !plan.stats.fallback_walk) {
+    steps.second_searches += plan.stats.second_search;
+    if (!capped && !plan.stats.fallback_walk && !plan.stats.second_search) {
       steps.worst_unchanged = std::max(steps.worst_unchanged, seconds);
     } else if (seconds > steps.worst_changed.seconds) {
       steps.worst_changed = {seconds, state, planner.estimate(), config, plan.stats.fallback_walk};
@@ -172,6 +175,8 @@ void report_steps(const std::string& label, const Steps& steps) {
   report("online", label + " median glpk solve", median(steps.glpk) * 1e3, "ms");
   report("online", label + " steps at the node limit", steps.capped,
          "(GLPK stopped after " + std::to_string(kNodeLimit) + " nodes; plan unproven)");
+  report("online", label + " steps with a second search", steps.second_searches,
+         "(the first proved no plan; LP relaxation's penalties)");
 }
 
 // The worst step against the previous build's on the same games: the steps it planned alike

@@ -152,6 +152,33 @@ TEST_CASE("infeasible models: relaxation infeasible, and integer infeasible only
   }
 }
 
+TEST_CASE("the LP relaxation: its optimum, values and row duals; infeasible and fatal cases") {
+  // The knapsack's relaxation takes a and b whole and half of c: -22, and a unit more capacity
+  // is worth c's ratio, 6/4, so the row's dual is -1.5 (minimising, an upper bound held tight).
+  const LpSolution lp = solve_relaxation(knapsack());
+  REQUIRE(lp.status == SolveStatus::kOptimal);
+  CHECK(lp.objective == doctest::Approx(-22.0));
+  REQUIRE(lp.values.size() == 4);
+  CHECK(lp.values[0] == doctest::Approx(1.0));
+  CHECK(lp.values[1] == doctest::Approx(1.0));
+  CHECK(lp.values[2] == doctest::Approx(0.5));
+  CHECK(lp.values[3] == doctest::Approx(0.0));
+  REQUIRE(lp.row_duals.size() == 1);
+  CHECK(lp.row_duals[0] == doctest::Approx(-1.5));
+  CHECK(solve_mip(knapsack()).objective > lp.objective);  // a lower bound: -21 > -22
+  MipModel infeasible;
+  infeasible.add_binary(1.0);
+  infeasible.add_row(2.0, kInfinity, {0}, {1.0});
+  const LpSolution none = solve_relaxation(infeasible);
+  CHECK(none.status == SolveStatus::kInfeasible);
+  CHECK(none.row_duals.empty());
+  MipModel duplicate = knapsack();  // a row naming one column twice: a GLPK fatal error
+  duplicate.add_row(-kInfinity, 1.0, {0, 0}, {1.0, 1.0});
+  const LpSolution failed = solve_relaxation(duplicate);
+  CHECK(failed.status == SolveStatus::kError);
+  CHECK(failed.message.find("GLPK fatal error") == 0);
+}
+
 TEST_CASE("a time limit of one millisecond stops the search at its first check") {
   // GLPK tests (limit - 1 ms) <= elapsed before each node: with 1 ms that holds at once.
   SolveOptions options;

@@ -254,6 +254,14 @@ TEST_CASE("the improved profile, switch by switch") {
   bad = improved;
   bad.later_risk_weight = 1.5;
   CHECK(check_online_config(bad).error().message.find("online.later_risk_weight") == 0);
+  bad = improved;
+  bad.search.first = 0;
+  CHECK(check_online_config(bad).error().message.find("online.search") == 0);
+  bad = improved;
+  bad.search.second = -1;
+  CHECK(check_online_config(bad).error().message.find("online.search") == 0);
+  bad.search.second = 0;  // no second search
+  CHECK(check_online_config(bad).ok());
   CHECK(check_online_config(improved).ok());
   CHECK(check_online_scenario(s, improved).ok());
   CHECK(paper_online_config(s).prior == 0.0);  // 5.2: no smoothing in the other profiles
@@ -342,7 +350,7 @@ TEST_CASE("out of budget before any walk, the search still returns a simple walk
     const walks::Dp dp(problem);
     if (dp.walk_is_plan() || dp.bound() == kInfinity) continue;  // nothing to search
     CAPTURE(state.t);
-    const walks::SimpleWalkSearch full = walks::best_simple_walk(dp, walks::kSearchBudget);
+    const walks::SimpleWalkSearch full = walks::best_simple_walk(dp, kSearchBudget);
     REQUIRE(full.exhaustive);
     REQUIRE(full.walk.has_value());
     CHECK_FALSE(full.fallback);
@@ -360,6 +368,86 @@ TEST_CASE("out of budget before any walk, the search still returns a simple walk
     ++searched;
   }
   CHECK(searched > 0);
+}
+
+TEST_CASE("visit penalties keep the DP's bound below every simple walk; a second search keeps or beats its walk") {
+  const Scenario s = load_scenario("paper-9x9", Movement::kRandom);
+  OnlineConfig config = reference_online_config(s);
+  config.observations = 25;
+  auto estimate = observe_adversaries(s, config, 5);
+  REQUIRE(estimate.ok());
+  int searched = 0;
+  for (const State& state : states_along_a_game(s, config, *estimate, 20, 5)) {
+    const walks::Problem problem(s, config, *estimate, state);
+    const walks::Dp dp(problem);
+    if (dp.walk_is_plan() || dp.bound() == kInfinity) continue;
+    CAPTURE(state.t);
+    const walks::SimpleWalkSearch full = walks::best_simple_walk(dp, kSearchBudget);
+    REQUIRE(full.exhaustive);
+    const double optimum = full.walk->objective;
+    const double tolerance = 1e-9 * std::abs(optimum);
+    walks::Problem penalized = problem;
+    std::vector<double> penalties(s.grid().cell_count());
+    for (int i = 0; i < s.grid().cell_count(); ++i) penalties[i] = 20.0 * ((i * 37) % 11);
+    penalized.set_visit_penalties(penalties);
+    const walks::Dp penalized_dp(penalized);
+    CHECK(penalized_dp.bound() <= optimum + tolerance);
+    const walks::SimpleWalkSearch capped = walks::best_simple_walk(dp, 1);  // the fallback walk
+    REQUIRE(capped.walk.has_value());
+    for (const walks::Dp* under : {&dp, &penalized_dp}) {
+      const walks::SimpleWalkSearch again =
+          walks::better_simple_walk(*under, 20'000, *capped.walk);
+      REQUIRE(again.walk.has_value());
+      const std::vector<int>& cells = again.walk->cells;
+      CHECK(cells.front() == state.agent);
+      CHECK(problem.is_destination(cells.back()));
+      CHECK(std::set<int>(cells.begin(), cells.end()).size() == cells.size());
+      CHECK(again.walk->objective <= capped.walk->objective);
+      CHECK(again.walk->objective >= optimum - tolerance);
+      if (again.exhaustive) CHECK(again.walk->objective == doctest::Approx(optimum).epsilon(1e-9));
+    }
+    // A known walk that meets the lower bound given ends the search at once.
+    const walks::SimpleWalkSearch known =
+        walks::better_simple_walk(dp, 20'000, *full.walk, optimum);
+    CHECK(known.exhaustive);
+    CHECK(known.nodes == 0);
+    ++searched;
+  }
+  CHECK(searched > 0);
+}
+
+TEST_CASE("steps the first search leaves unproven are proven under the LP's penalties; GLPK agrees") {
+  const Scenario s = load_scenario("paper-9x9", Movement::kRandom);
+  OnlineConfig config = reference_online_config(s);
+  config.observations = 25;
+  auto estimate = observe_adversaries(s, config, 5);
+  REQUIRE(estimate.ok());
+  OnlineConfig starved = config;
+  starved.search.first = 1;  // the first search proves nothing: every step goes to the second
+  starved.search.second = 20'000;
+  int proven = 0;
+  int searched = 0;
+  for (const State& state : states_along_a_game(s, config, *estimate, 20, 5)) {
+    const walks::Problem problem(s, config, *estimate, state);
+    const walks::Dp dp(problem);
+    if (dp.walk_is_plan() || dp.bound() == kInfinity) continue;
+    CAPTURE(state.t);
+    const double optimum = walks::best_simple_walk(dp, kSearchBudget).walk->objective;
+    const OnlineModel model = build_online_model(s, starved, *estimate, state);
+    REQUIRE_FALSE(model.incumbent.empty());
+    CHECK(model.relaxation_bound <= optimum + 1e-7 * std::abs(optimum));
+    CHECK(model.incumbent_objective >= optimum - 1e-9 * std::abs(optimum));
+    if (model.incumbent_optimal) {
+      CHECK(model.incumbent_objective == doctest::Approx(optimum).epsilon(1e-9));
+      ++proven;
+    }
+    const SolveResult solved = solve_mip(model.mip, {}, model.incumbent);
+    REQUIRE(solved.status == SolveStatus::kOptimal);
+    CHECK(solved.objective == doctest::Approx(optimum).epsilon(1e-9));
+    if (++searched == 3) break;  // each LP takes a while on the models a fallback walk prunes
+  }
+  CHECK(searched == 3);
+  CHECK(proven > 0);
 }
 
 TEST_CASE("the improved profile plays any layout; the reference's shared estimate refuses some") {

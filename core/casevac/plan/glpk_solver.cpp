@@ -110,6 +110,7 @@ struct Work {
   const int* row_columns = nullptr;    // per row: one unused entry, then 1-based column numbers
   const double* row_values = nullptr;  // per row: one unused entry, then the coefficients
   const char* lp_path = nullptr;       // write the model there instead of solving it
+  bool relaxation_only = false;        // solve the LP relaxation only
   // Results.
   int simplex_code = 0;
   int lp_status = 0;
@@ -118,6 +119,7 @@ struct Work {
   int write_code = 0;
   double objective = 0;
   double* values = nullptr;  // column_count entries, written when a solution exists
+  double* row_duals = nullptr;  // row_count entries, written by a relaxation_only solve
   Search search;
   double milliseconds = 0;
 };
@@ -147,18 +149,27 @@ void load(glp_prob* problem, const Work& work) {
 
 int on_off(bool on) { return on ? GLP_ON : GLP_OFF; }
 
+void solve_lp(glp_prob* problem, Work& work, bool presolve) {
+  const SolveOptions& options = *work.options;
+  glp_smcp simplex;
+  glp_init_smcp(&simplex);
+  simplex.msg_lev = options.verbose ? GLP_MSG_ON : GLP_MSG_ERR;
+  simplex.presolve = on_off(presolve);  // the LP presolver keeps the columns
+  simplex.tm_lim = milliseconds(options.time_limit_seconds);
+  work.simplex_code = glp_simplex(problem, &simplex);
+  work.lp_status = glp_get_status(problem);
+  if (!work.relaxation_only || work.simplex_code != 0 || work.lp_status != GLP_OPT) return;
+  work.objective = glp_get_obj_val(problem);
+  for (int i = 0; i < work.model->row_count(); ++i) work.row_duals[i] = glp_get_row_dual(problem, i + 1);
+  for (int j = 0; j < work.model->column_count(); ++j) work.values[j] = glp_get_col_prim(problem, j + 1);
+}
+
 void solve(glp_prob* problem, Work& work) {
   const SolveOptions& options = *work.options;
   const int message_level = options.verbose ? GLP_MSG_ON : GLP_MSG_ERR;
   const bool presolve = options.presolve && work.search.incumbent == nullptr;
   if (!presolve) {  // glp_intopt then needs an optimal basis of the relaxation
-    glp_smcp simplex;
-    glp_init_smcp(&simplex);
-    simplex.msg_lev = message_level;
-    simplex.presolve = on_off(options.presolve);  // the LP presolver keeps the columns
-    simplex.tm_lim = milliseconds(options.time_limit_seconds);
-    work.simplex_code = glp_simplex(problem, &simplex);
-    work.lp_status = glp_get_status(problem);
+    solve_lp(problem, work, options.presolve);
     if (work.simplex_code != 0 || work.lp_status != GLP_OPT) return;
   }
   glp_iocp parameters;
@@ -200,6 +211,8 @@ bool run_guarded(Work& work, Guard& guard) {
   load(problem, work);
   if (work.lp_path != nullptr) {
     work.write_code = glp_write_lp(problem, nullptr, work.lp_path);
+  } else if (work.relaxation_only) {
+    solve_lp(problem, work, false);
   } else {
     solve(problem, work);
   }
@@ -346,6 +359,34 @@ SolveResult solve_mip(const MipModel& model, const SolveOptions& options,
     result.objective = work.objective;
     result.values = std::move(values);
   }
+  return result;
+}
+
+LpSolution solve_relaxation(const MipModel& model, const SolveOptions& options) {
+  LpSolution result;
+  std::vector<double> duals(model.row_count());
+  std::vector<double> values(model.column_count());
+  Work work;
+  work.model = &model;
+  work.options = &options;
+  work.relaxation_only = true;
+  work.row_duals = duals.data();
+  work.values = values.data();
+  const GlpkRun outcome = run(work, options);
+  if (!outcome.completed) {
+    result.message = "GLPK fatal error" + glpk_said(outcome.output, 2);
+    return result;
+  }
+  result.seconds = work.milliseconds / 1000.0;
+  if (work.simplex_code == 0 && work.lp_status == GLP_OPT) {
+    result.status = SolveStatus::kOptimal;
+    result.objective = work.objective;
+    result.row_duals = std::move(duals);
+    result.values = std::move(values);
+    return result;
+  }
+  result.status = simplex_status(work, result.message);
+  if (result.status == SolveStatus::kError) result.message += glpk_said(outcome.output);
   return result;
 }
 

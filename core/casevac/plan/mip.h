@@ -141,6 +141,20 @@ struct SolveResult {
 SolveResult solve_mip(const MipModel& model, const SolveOptions& options = {},
                       std::span<const double> incumbent = {});
 
+/// The LP relaxation of a model (integrality dropped), as GLPK's primal simplex solves it.
+struct LpSolution {
+  SolveStatus status = SolveStatus::kError;  ///< kOptimal, kInfeasible, kTimeLimit or kError
+  double objective = 0;          ///< offset included; a lower bound on the model's optimum
+  std::vector<double> values;     ///< one per column when optimal
+  std::vector<double> row_duals;  ///< one per row when optimal (for minimising: <= 0 on an upper bound that holds tight)
+  double seconds = 0;
+  std::string message;  ///< why, for kError
+};
+
+/// Solves the LP relaxation of `model` (its rows and columns as given: no presolver). Never
+/// aborts. Uses `options`' time limit and log only.
+LpSolution solve_relaxation(const MipModel& model, const SolveOptions& options = {});
+
 /// The largest amount by which `values` (one per column) violate the model's column bounds, rows
 /// or integrality; 0 for a feasible solution.
 double violation(const MipModel& model, std::span<const double> values);

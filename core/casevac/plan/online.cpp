@@ -101,6 +101,9 @@ Result<Ok> check_online_config(const OnlineConfig& config) {
   if (!(config.solve.time_limit_seconds > 0)) {
     return invalid_input("online.solve.time_limit_seconds: must be > 0");
   }
+  if (config.search.first < 1 || config.search.second < 0) {
+    return invalid_input("online.search: the first budget must be >= 1, the second >= 0");
+  }
   if (config.solve.node_limit && *config.solve.node_limit < 1) {
     return invalid_input("online.solve.node_limit: must be >= 1");
   }
@@ -156,7 +159,7 @@ SolveResult OnlinePlanner::solve_model(const State& state, const OnlineModel& mo
   stats.columns = model.mip.column_count();
   stats.nonzeros = model.mip.nonzero_count();
   stats.nodes = solved.nodes;
-  stats.seconds = solved.seconds;
+  stats.seconds = model.lp_seconds + solved.seconds;
   stats.objective = solved.objective;
   return solved;
 }
@@ -198,6 +201,7 @@ Plan OnlinePlanner::plan(const State& state) {
   }
   plan.stats.search_nodes = model.search_nodes;
   plan.stats.fallback_walk = seeded && model.fallback_walk;
+  plan.stats.second_search = model.second_search;
   plan.stats.dp_optimal = seeded && model.incumbent_optimal;
   const SolveResult solved =
       solve_model(state, model, solve, seeded ? std::span<const double>(model.incumbent)

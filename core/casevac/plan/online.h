@@ -161,6 +161,21 @@ enum class HorizonRule : uint8_t {
 /// machine, so a seed's game stays the same.
 inline constexpr int64_t kNodeLimit = 10;
 
+/// The simple-walk search's extensions per step at most (about 1 microsecond each; online_walks.h)
+/// to prove its plan (paper-9x9 random k = 25, seed 2030, t0 = 0: it finds the optimum at 934k).
+inline constexpr int64_t kSearchBudget = 2'000'000;
+/// The extensions of each of the two searches that follow one that proved no plan, under the DP
+/// with the LP relaxation's visit penalties (online_model.cpp). On paper-9x9 random k = 25 they
+/// prove most of the steps the first search cannot (seed 2071: all 5).
+inline constexpr int64_t kSecondSearchBudget = 2'000'000;
+
+/// How long the DP's searches may look for a plan GLPK then only confirms. They change no
+/// optimum, only how many steps end proven (the others at kNodeLimit).
+struct SearchBudgets {
+  int64_t first = kSearchBudget;
+  int64_t second = kSecondSearchBudget;  ///< 0: no second search
+};
+
 struct OnlineConfig {
   OnlineFormulation formulation = OnlineFormulation::kLegByLeg;  ///< O2 / 5.5.1
   double phi = 100000;  ///< importance of avoiding adversaries (5.4 `importance`; paper: unset)
@@ -193,6 +208,7 @@ struct OnlineConfig {
   /// more than its best plan, give GLPK that plan as its first incumbent and, when the DP has
   /// proven it optimal, stop GLPK there. The optimum is unchanged.
   bool prune_by_bound = true;
+  SearchBudgets search;  ///< with prune_by_bound
   /// Most-fractional branching: about 3x faster than GLPK's default on these models (the
   /// relaxation is usually tight but fractional), with the same optimum.
   SolveOptions solve = [] {
@@ -269,7 +285,13 @@ struct OnlineModel {
   /// meets the relaxation's bound, or the search for it was exhaustive.
   bool incumbent_optimal = false;
   int64_t search_nodes = 0;  ///< partial walks the simple-walk search extended
-  bool fallback_walk = false;  ///< the search's walk came from its last pass (online_walks.h)
+  /// The first search's walk came from its last pass (online_walks.h); a second search may have
+  /// replaced it.
+  bool fallback_walk = false;
+  /// The search proved no plan, so the LP relaxation was solved for the DP's visit penalties and
+  /// searched again under them (online_model.cpp); lp_seconds: GLPK's time on that LP.
+  bool second_search = false;
+  double lp_seconds = 0;
   /// The objective the columns were pruned against (nullopt: none).
   std::optional<double> bound;
 };
@@ -296,12 +318,18 @@ struct PlanStats {
   int columns = 0;
   int64_t nonzeros = 0;
   int64_t nodes = 0;   ///< branch-and-bound nodes
-  double seconds = 0;  ///< GLPK's clock
+  /// GLPK's clock: the MIP solve, and the LP relaxation the model's second search solved
+  /// (OnlineModel::lp_seconds)
+  double seconds = 0;
   double objective = 0;
-  int64_t search_nodes = 0;  ///< partial walks the DP's simple-walk search extended
-  /// GLPK's first incumbent was the search's fallback walk: out of budget before any walk, the
-  /// search's last pass found it (online_walks.h, kFallbackBudget), unproven.
+  int64_t search_nodes = 0;  ///< partial walks the DP's simple-walk searches extended
+  /// GLPK was given a first incumbent and the first search had found it only in its last pass
+  /// (online_walks.h, kFallbackBudget: out of budget before any walk), unproven; a second search
+  /// may have replaced it by a better one.
   bool fallback_walk = false;
+  /// The first search proved no plan and a second one ran, under the LP relaxation's penalties
+  /// (OnlineModel::second_search).
+  bool second_search = false;
   bool dp_optimal = false;   ///< the DP had proven its plan (GLPK's first incumbent) optimal
 };
 

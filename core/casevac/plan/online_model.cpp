@@ -96,6 +96,22 @@ class Builder {
 
   OnlineModel build() {
     if (config_.prune) plan_by_dp();
+    assemble();
+    if (config_.prune && config_.prune_by_bound && config_.search.second > 0 && !p_.revisits() &&
+        walk_ && !model_.incumbent_optimal) {
+      search_again();  // only a seeded GLPK uses its plan (online.cpp)
+    }
+    if (walk_) set_incumbent(*walk_);
+    return std::move(model_);
+  }
+
+ private:
+  // The columns and rows (from scratch: a model may be assembled twice).
+  void assemble() {
+    model_.mip = MipModel{};
+    model_.arcs.clear();
+    model_.first_move.fill(-1);
+    visit_rows_.assign(cells_, -1);
     if (p_.revisits()) {
       add_route_state_columns();
       add_route_state_rows();
@@ -112,11 +128,58 @@ class Builder {
       const int column = x(arc, p_.t0(), 0);
       if (column >= 0) model_.first_move[net_.action[arc]] = column;
     }
-    if (walk_) set_incumbent(*walk_);
-    return std::move(model_);
   }
 
- private:
+  // After a search that proved no plan: the search again under the DP with the LP relaxation's
+  // visit penalties, by Warnsdorff's rule, twice (ties to the move the LP uses most, then in the
+  // first search's order: each finds plans the other misses); the model is pruned again against
+  // a better plan.
+  void search_again() {
+    if (!penalize_by_lp()) return;
+    bool better = improve(&lp_moves_);
+    if (!model_.incumbent_optimal) better = improve(nullptr) || better;
+    if (better) assemble();
+  }
+
+  // The LP relaxation of the model as assembled: its duals on the simple-walk rows ((b2) /
+  // (1c)) become the DP's visit penalties, a Lagrangian bound as high as the LP's for these duals
+  // (online_walks.h, Problem::set_visit_penalties). False when the LP has no optimum.
+  bool penalize_by_lp() {
+    const LpSolution lp = solve_relaxation(model_.mip);
+    model_.lp_seconds = lp.seconds;
+    if (lp.status != SolveStatus::kOptimal) return false;
+    model_.second_search = true;
+    std::vector<double> penalties(cells_, 0.0);
+    for (int i = 0; i < cells_; ++i) {
+      if (visit_rows_[i] >= 0) penalties[i] = std::max(0.0, -lp.row_duals[visit_rows_[i]]);
+    }
+    penalized_.emplace(p_);
+    penalized_->set_visit_penalties(penalties);
+    dp_.reset();
+    dp_.emplace(*penalized_);
+    lp_objective_ = lp.objective;
+    lp_moves_.assign(static_cast<std::size_t>(p_.steps()) * arcs_, 0.0);
+    for (const OnlineModel::ArcColumn& arc : model_.arcs) {
+      lp_moves_[static_cast<std::size_t>(arc.t - p_.t0()) * arcs_ + arc_of(arc.from, arc.to)] =
+          lp.values[arc.column];
+    }
+    model_.relaxation_bound = std::max({model_.relaxation_bound, dp_->bound(), lp.objective});
+    return true;
+  }
+
+  // better_simple_walk under the penalized DP from the plan so far; true when it found a cheaper
+  // one (then the new limit to prune against).
+  bool improve(const std::vector<double>* move_values) {
+    const walks::SimpleWalkSearch search = walks::better_simple_walk(
+        *dp_, config_.search.second, *walk_, lp_objective_, move_values);
+    model_.search_nodes += search.nodes;
+    model_.incumbent_optimal = search.exhaustive;
+    if (!(search.walk->objective < walk_->objective)) return false;
+    walk_ = search.walk;
+    set_limit(walk_->objective);
+    return true;
+  }
+
   // The DP, its best plan (the simple-walk search's, for the simple-walk formulations) and the
   // objective to prune against.
   void plan_by_dp() {
@@ -126,18 +189,26 @@ class Builder {
       if (dp_->bound() < kInfinity) walk_ = dp_->walk();
       model_.incumbent_optimal = true;
     } else {
-      const walks::SimpleWalkSearch search = walks::best_simple_walk(*dp_, walks::kSearchBudget);
+      const walks::SimpleWalkSearch search = walks::best_simple_walk(*dp_, config_.search.first);
       walk_ = search.walk;
       model_.incumbent_optimal = search.exhaustive;
       model_.search_nodes = search.nodes;
       model_.fallback_walk = search.fallback;
     }
-    std::optional<double> bound = options_.bound;
-    if (config_.prune_by_bound && walk_) bound = std::min(bound.value_or(kInfinity), walk_->objective);
-    model_.bound = bound;
-    limit_ = bound ? *bound + 1e-7 * std::max(1.0, std::abs(*bound)) : kInfinity;
+    set_limit(walk_ ? walk_->objective : kInfinity);
     if (walk_ && walk_->objective > limit_) walk_.reset();  // a lower bound cuts the DP's plan out
     model_.incumbent_optimal = model_.incumbent_optimal && walk_;
+  }
+
+  // The objective to prune against: options_.bound, or the plan's when lower (with
+  // prune_by_bound).
+  void set_limit(double plan_objective) {
+    std::optional<double> bound = options_.bound;
+    if (config_.prune_by_bound && plan_objective < kInfinity) {
+      bound = std::min(bound.value_or(kInfinity), plan_objective);
+    }
+    model_.bound = bound;
+    limit_ = bound ? *bound + 1e-7 * std::max(1.0, std::abs(*bound)) : kInfinity;
   }
 
   int y(int cell, int t) const {
@@ -271,12 +342,14 @@ class Builder {
   void departures(int cell, int t, double value) {
     for (int arc : net_.out[cell]) entry(x(arc, t, 0), value);
   }
-  // Appends the row of the entries added since the last one; a row left empty by pruning is
-  // dropped when 0 satisfies it (an empty row that 0 violates keeps the model infeasible).
-  void row(double lower, double upper, const std::string& name) {
-    if (model_.mip.open_entries() == 0 && lower <= 0.0 && 0.0 <= upper) return;
-    model_.mip.close_row(lower, upper);
+  // Appends the row of the entries added since the last one and returns its index; a row left
+  // empty by pruning is dropped (-1) when 0 satisfies it (an empty row that 0 violates keeps the
+  // model infeasible).
+  int row(double lower, double upper, const std::string& name) {
+    if (model_.mip.open_entries() == 0 && lower <= 0.0 && 0.0 <= upper) return -1;
+    const int index = model_.mip.close_row(lower, upper);
     if (options_.with_names) model_.mip.row_names.push_back(name);
+    return index;
   }
   std::string named(const char* prefix, int cell, int t) const {
     if (!options_.with_names) return {};
@@ -297,7 +370,7 @@ class Builder {
     }
     for (int i = 0; i < cells_; ++i) {
       for (int t = t0; t < end; ++t) entry(y(i, t), 1.0);
-      row(-kInfinity, 1.0, named("b2", i, -1));
+      visit_rows_[i] = row(-kInfinity, 1.0, named("b2", i, -1));
     }
     for (int t = t0 + 1; t < end; ++t) {
       for (int i = 0; i < cells_; ++i) {
@@ -331,7 +404,7 @@ class Builder {
     for (int i = 0; i < cells_; ++i) {
       if (p_.is_destination(i)) continue;
       for (int t = t0; t <= end; ++t) entry(y(i, t), 1.0);
-      row(-kInfinity, 1.0, named("p1c", i, -1));
+      visit_rows_[i] = row(-kInfinity, 1.0, named("p1c", i, -1));
     }
     for (int t = t0; t < end; ++t) {
       for (int i = 0; i < cells_; ++i) {
@@ -358,12 +431,17 @@ class Builder {
     row(1.0, 1.0, p_.leg_by_leg() ? "f" : "p1f");
   }
 
+  // The arc from `from` to `to` (neighbours).
+  int arc_of(int from, int to) const {
+    for (int arc : net_.out[from]) {
+      if (net_.head[arc] == to) return arc;
+    }
+    CASEVAC_ASSERT(false);
+    return -1;
+  }
   // The column of the move from `from` to `to` during step t (with `mask`), or -1.
   int move_column(int from, int to, int t, int mask) const {
-    for (int arc : net_.out[from]) {
-      if (net_.head[arc] == to) return x(arc, t, mask);
-    }
-    return -1;
+    return x(arc_of(from, to), t, mask);
   }
 
   // The walk as column values: its moves, its presence (the simple-walk formulations; the
@@ -407,11 +485,15 @@ class Builder {
   const int cells_;
   const int arcs_;
   const int layers_;  // masks per state in the columns (kExpectedReturn), else 1
+  std::optional<Problem> penalized_;  // the problem with the LP's visit penalties
+  double lp_objective_ = -kInfinity;  // the LP relaxation's optimum, once solved
+  std::vector<double> lp_moves_;      // its value of each x_a^t, by (t - t0) * arcs + a
   std::optional<Dp> dp_;
   std::optional<walks::Walk> walk_;
   double limit_ = kInfinity;
   std::vector<bool> keep_y_;
   std::vector<bool> keep_x_;
+  std::vector<int> visit_rows_;  // the simple-walk row ((b2) / (1c)) of each cell, or -1
   std::vector<int> y_;  // column of y_i^t, or -1
   std::vector<int> x_;  // column of x_a^t (per mask in kExpectedReturn), or -1
   OnlineModel model_;

@@ -161,6 +161,7 @@ void Problem::assign_masks(const Scenario& scenario, const State& state) {
   const int cells = grid_->cell_count();
   reward_bit_.assign(cells, -1);
   loose_reward_.assign(cells, 0);
+  credit_.assign(cells, 0.0);
   int bits = 0;
   for (int r = 0; r < scenario.reward_count(); ++r) {
     const int cell = scenario.reward_cell(r);
@@ -174,10 +175,21 @@ void Problem::assign_masks(const Scenario& scenario, const State& state) {
       reward_bit_[cell] = bits++;
     } else {
       loose_reward_[cell] = 1;
-      loose_total_ += reward_[cell];
+      credit_[cell] = reward_[cell];
+      credit_total_ += reward_[cell];
     }
   }
   masks_ = 1 << bits;
+}
+
+void Problem::set_visit_penalties(const std::vector<double>& penalties) {
+  CASEVAC_ASSERT(!revisits() && static_cast<int>(penalties.size()) == grid_->cell_count());
+  credit_total_ = 0.0;
+  for (int i = 0; i < grid_->cell_count(); ++i) {
+    CASEVAC_ASSERT(penalties[i] >= 0.0);
+    credit_[i] = (loose_reward_[i] ? reward_[i] : 0.0) + (i == cur_ ? 0.0 : penalties[i]);
+    credit_total_ += credit_[i];
+  }
 }
 
 bool Problem::reachable(int cell, int t) const {
@@ -230,9 +242,8 @@ std::pair<int, double> Problem::enter(int cell, int t, int mask) const {
     if (collects) return {next, risk - reward_[cell]};
     return {next, risk - (terminal(cell, next) ? exit_reward_ : step_reward_)};
   }
-  const double c = walk_cost(cell, t);
-  if (collects) return {next, c};
-  if (bit >= 0 || loose_reward_[cell]) return {next, c + reward_[cell]};  // paid already / loose
+  const double c = walk_cost(cell, t) + credit_[cell];
+  if (bit >= 0 && !collects) return {next, c + reward_[cell]};  // paid already
   return {next, c};
 }
 
@@ -347,7 +358,7 @@ void Dp::run_backward() {
 }
 
 // The cheapest walk ends at its first destination; for the simple-walk formulations it is a plan
-// if it is simple (and no reward is loose).
+// if it is simple (and nothing is credited: no loose reward, no penalty).
 void Dp::read_walk(const std::vector<uint32_t>& from) {
   const Problem& p = *problem_;
   const std::size_t none = forward_.size();
@@ -376,7 +387,7 @@ void Dp::read_walk(const std::vector<uint32_t>& from) {
     simple = simple && !seen[cell];
     seen[cell] = true;
   }
-  walk_is_plan_ = simple && p.loose_total() == 0.0;
+  walk_is_plan_ = simple && p.credit_total() == 0.0;
   walk_.objective = bound_;
 }
 
@@ -456,28 +467,31 @@ namespace {
 
 class Search {
  public:
-  Search(const Dp& dp, int64_t budget)
-      : dp_(dp), p_(dp.problem()), budget_(budget), visited_(p_.grid().cell_count(), 0) {
-    target_ = dp.bound() + tolerance(dp.bound());
-    for (int i = 0; i < p_.grid().cell_count(); ++i) {
-      if (p_.is_loose(i)) loose_left_ += p_.reward(i);
-    }
+  Search(const Dp& dp, int64_t budget, const Walk* known, double lower_bound, bool warnsdorff,
+         const std::vector<double>* move_values)
+      : dp_(dp), p_(dp.problem()), budget_(budget), warnsdorff_(warnsdorff),
+        move_values_(move_values), visited_(p_.grid().cell_count(), 0) {
+    const double least = std::max(dp.bound(), lower_bound);
+    target_ = least + tolerance(least);
+    credit_left_ = p_.credit_total();
+    if (known != nullptr) best_ = *known;
   }
 
   // Iterative deepening on the bound: first the walks the DP's bound leaves exactly (the
   // relaxation is usually tight, and its ties many), then ever looser thresholds, until a walk
-  // is found within one (then optimal: every walk that could cost less was tried) or the budget
-  // runs out.
+  // is found within one (then optimal: every walk that could cost less was tried), no walk
+  // cheaper than the known one is left beyond the threshold, or the budget runs out.
   SimpleWalkSearch run() {
     visited_[p_.cur()] = 1;
     path_.push_back(p_.cur());
     double slack = 0.0;
-    for (;;) {
+    stopped_ = !best_.cells.empty() && best_.objective <= target_;  // known, and meets the bound
+    while (!stopped_) {
       threshold_ = target_ + slack;
       exceeded_ = false;
       open_arcs();
       extend(p_.cur(), p_.t0(), Dp::kStart, 0, 0.0);
-      if (stopped_ || !best_.cells.empty() || !exceeded_) break;
+      if (found_ || !exceeded_) break;
       slack = std::max(1.0, 2 * slack);
     }
     SimpleWalkSearch result;
@@ -506,6 +520,8 @@ class Search {
 
   struct Child {
     double bound;  // the least objective of a walk that goes on from here
+    int onward;    // Warnsdorff's rule: the open moves from the head into unentered cells
+    double value;  // the move's value in move_values_
     double cost;   // what entering the head costs the walk
     int arc;
     int mask;
@@ -556,6 +572,35 @@ class Search {
     return false;
   }
 
+  // The open moves out of `head` at time t into cells the walk has not entered (nor `from`,
+  // which it is about to leave for head).
+  int onward_moves(int from, int head, int t) const {
+    if (t >= p_.end()) return 0;
+    int count = 0;
+    for (int b : p_.network().out[head]) {
+      const int next = p_.network().head[b];
+      count += open_[arc_slot(b, t)] && !visited_[next] && next != from;
+    }
+    return count;
+  }
+
+  // Cheapest bound first. With Warnsdorff's rule, the moves that meet the target (as cheap as
+  // any walk can be) go first to the head with the fewest onward moves, then to the highest
+  // value: on the plateaus of equally cheap walks a long simple walk is found by keeping to the
+  // edge of what it has left open.
+  void order(Child* children, int count) const {
+    if (!warnsdorff_) {
+      std::stable_sort(children, children + count,
+                       [](const Child& x, const Child& y) { return x.bound < y.bound; });
+      return;
+    }
+    const auto key = [this](const Child& c) { return std::max(c.bound, target_); };
+    std::stable_sort(children, children + count, [&](const Child& x, const Child& y) {
+      if (key(x) != key(y)) return key(x) < key(y);
+      return x.onward != y.onward ? x.onward < y.onward : x.value > y.value;
+    });
+  }
+
   // Extends the simple walk in path_ (on `cell` at time t, entered by `came`, with `mask` and
   // cost g so far) by every move that could still beat the best walk, cheapest bound first.
   void extend(int cell, int t, int came, int mask, double g) {
@@ -576,20 +621,21 @@ class Search {
         if (visited_[head] && !ends) continue;
         const int next_mask = p_.enter(head, t + 1, mask).first;
         const double c = p_.walk_cost(head, t + 1);
-        const double loose = p_.is_loose(head) ? p_.reward(head) : 0.0;
-        const double after =
-            ends ? 0.0 : dp_.backward(head, t + 1, dp_.came_by(a), next_mask) - (loose_left_ - loose);
+        const double after = ends ? 0.0
+                                  : dp_.backward(head, t + 1, dp_.came_by(a), next_mask) -
+                                        (credit_left_ - p_.credit(head));
         const double bound = g + c + after + p_.unlinked_floor();
         if (!(bound < cutoff())) continue;
         if (bound > threshold_) {
           exceeded_ = true;  // a walk beyond this round's threshold
           continue;
         }
-        children[count++] = {bound, c, a, next_mask, ends};
+        const int onward = warnsdorff_ && !ends ? onward_moves(cell, head, t + 1) : 0;
+        const double value = move_values_ ? (*move_values_)[arc_slot(a, t)] : 0.0;
+        children[count++] = {bound, onward, value, c, a, next_mask, ends};
       }
     }
-    std::stable_sort(children.begin(), children.begin() + count,
-                     [](const Child& x, const Child& y) { return x.bound < y.bound; });
+    order(children.data(), count);
     for (int k = 0; k < count && !stopped_; ++k) {
       const Child& child = children[k];
       if (!(child.bound < cutoff())) break;
@@ -598,13 +644,13 @@ class Search {
       if (child.ends) {
         best_.cells = path_;
         best_.objective = child.bound;
-        stopped_ = best_.objective <= target_;  // meets the DP's bound: optimal
+        found_ = true;
+        stopped_ = best_.objective <= target_;  // meets the bound: optimal
       } else {
-        const double loose = p_.is_loose(head) ? p_.reward(head) : 0.0;
         visited_[head] = 1;
-        loose_left_ -= loose;
+        credit_left_ -= p_.credit(head);
         extend(head, t + 1, net.action[child.arc], child.mask, g + child.cost);
-        loose_left_ += loose;
+        credit_left_ += p_.credit(head);
         visited_[head] = 0;
       }
       path_.pop_back();
@@ -614,12 +660,15 @@ class Search {
   const Dp& dp_;
   const Problem& p_;
   int64_t budget_;
+  bool warnsdorff_;
+  const std::vector<double>* move_values_;  // by arc slot, or nullptr
   int64_t nodes_ = 0;
   bool stopped_ = false;
   bool exceeded_ = false;
+  bool found_ = false;  // a walk of this search's own (not the known one)
   double target_ = 0;
   double threshold_ = 0;
-  double loose_left_ = 0;
+  double credit_left_ = 0;  // the credits of the cells the walk has not entered
   std::vector<uint8_t> visited_;
   std::vector<int> path_;
   Walk best_;
@@ -643,7 +692,13 @@ SimpleWalkSearch best_simple_walk(const Dp& dp, int64_t node_budget) {
     result.exhaustive = true;
     return result;
   }
-  return Search(dp, node_budget).run();
+  return Search(dp, node_budget, nullptr, -kInfinity, false, nullptr).run();
+}
+
+SimpleWalkSearch better_simple_walk(const Dp& dp, int64_t node_budget, const Walk& known,
+                                    double lower_bound, const std::vector<double>* move_values) {
+  CASEVAC_ASSERT(!dp.problem().revisits() && dp.bound() < kInfinity);
+  return Search(dp, node_budget, &known, lower_bound, true, move_values).run();
 }
 
 }  // namespace casevac::walks

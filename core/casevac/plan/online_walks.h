@@ -87,8 +87,8 @@ class Problem {
   /// The mask of kExpectedReturn when every reward is collected.
   int full_mask() const { return masks_ - 1; }
   /// Entering `cell` at time t with rewards `mask`: the new mask and what the DP pays. A reward
-  /// pays once; in the simple-walk relaxation the loose rewards never (their sum is taken off the
-  /// bound instead, `loose_total`); kExpectedReturn pays a reward's value on its first entry and
+  /// pays once; in the simple-walk relaxation the loose rewards never and every entry pays its
+  /// cell's credit (their sum is taken off the bound instead, `credit_total`); kExpectedReturn pays a reward's value on its first entry and
   /// the exit's on the entry that ends the walk, the step reward otherwise.
   std::pair<int, double> enter(int cell, int t, int mask) const;
   /// Whether a walk entering `cell` with `mask` ends there.
@@ -105,9 +105,16 @@ class Problem {
   int reward_bit(int cell) const { return reward_bit_[cell]; }
   /// The planning reward of an uncollected reward on `cell` (0 elsewhere).
   double reward(int cell) const { return reward_[cell]; }
-  /// The loose rewards' cell flags and total (simple-walk relaxation only).
-  bool is_loose(int cell) const { return loose_reward_[cell]; }
-  double loose_total() const { return loose_total_; }
+  /// Simple-walk relaxation: what the DP overcharges for entering `cell`, credited back to the
+  /// bound as `credit_total` (a walk enters a cell once): a loose reward, which the DP never pays,
+  /// plus the cell's visit penalty (set_visit_penalties).
+  double credit(int cell) const { return credit_[cell]; }
+  double credit_total() const { return credit_total_; }
+  /// Lagrangian penalties on the simple-walk rule (b2) / (1c), one per cell, each >= 0: the DP
+  /// pays penalties[i] on every entry of cell i and the bound takes their total off, which keeps
+  /// it a lower bound on every simple walk (one that enters each cell once) for any penalties,
+  /// and raises it toward the LP relaxation's for the LP's own duals. The current cell's is 0.
+  void set_visit_penalties(const std::vector<double>& penalties);
 
  private:
   std::size_t slot(int cell, int t) const {
@@ -138,7 +145,8 @@ class Problem {
   std::vector<int> reward_bit_;      // the mask bit of a reward's cell, or -1
   std::vector<int> bit_cell_;        // the cell of each mask bit
   std::vector<uint8_t> loose_reward_;
-  double loose_total_ = 0.0;
+  std::vector<double> credit_;
+  double credit_total_ = 0.0;
   int masks_ = 1;
 };
 
@@ -197,7 +205,7 @@ class Dp {
   void run_backward();
   void read_walk(const std::vector<uint32_t>& from);
   void read_route();
-  double constant() const { return problem_->unlinked_floor() - problem_->loose_total(); }
+  double constant() const { return problem_->unlinked_floor() - problem_->credit_total(); }
 
   const Problem* problem_;
   int cells_;
@@ -222,10 +230,21 @@ struct SimpleWalkSearch {
 };
 SimpleWalkSearch best_simple_walk(const Dp& dp, int64_t node_budget);
 
-/// The extensions the search makes at most per model (about 1 microsecond each) to prove its
-/// plan (paper-9x9 random k = 25, seed 2030, t0 = 0: it finds the optimum at 934k extensions).
-inline constexpr int64_t kSearchBudget = 2'000'000;
-/// The extensions of the last pass when kSearchBudget found no walk. Without any incumbent GLPK
+/// The search again, for a simple walk cheaper than `known` (the result when none is), after
+/// best_simple_walk proved none optimal: among the moves that keep a walk as cheap as the bound,
+/// the one into the cell with the fewest onward moves first (Warnsdorff's rule), which finds the
+/// long simple walks of the reference's 81- or 91-step horizon that the cheapest-first order
+/// misses. `lower_bound` is a bound known besides the DP's (the LP relaxation's): a walk that
+/// meets either is optimal and ends the search, as does `known` if it meets one already. Ties
+/// of Warnsdorff's rule go to the move of highest `move_values` (by (t - t0) * arcs + arc; e.g.
+/// the LP relaxation's x_a^t), when given, else stay in best_simple_walk's order. No fallback
+/// pass.
+SimpleWalkSearch better_simple_walk(const Dp& dp, int64_t node_budget, const Walk& known,
+                                    double lower_bound = -kInfinity,
+                                    const std::vector<double>* move_values = nullptr);
+
+/// The extensions of the last pass when the search's budget (online.h, kSearchBudget) found no
+/// walk. Without any incumbent GLPK
 /// branched on the whole model for minutes (seeds 2030, 2038 and 2071 of the same column); with
 /// this pass's walk it starts from a plan, and online.h's kNodeLimit bounds its branching.
 inline constexpr int64_t kFallbackBudget = 200'000;

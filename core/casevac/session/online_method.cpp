@@ -52,7 +52,8 @@ json to_json(const PlanStats& s) {
           {"columns", s.columns},                  {"nonzeros", s.nonzeros},
           {"nodes", s.nodes},                      {"seconds", s.seconds},
           {"objective", finite_or_null(s.objective)}, {"search_nodes", s.search_nodes},
-          {"dp_optimal", s.dp_optimal}, {"fallback_walk", s.fallback_walk}};
+          {"dp_optimal", s.dp_optimal}, {"fallback_walk", s.fallback_walk},
+          {"second_search", s.second_search}};
 }
 
 // A game: outcome, reward, steps, moves (as letters u/r/d/l), counts of the solve statuses (and
