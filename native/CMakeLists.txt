@@ -8,6 +8,17 @@ if(GIT_FOUND)
   if(_rev_status EQUAL 0 AND _rev)
     set(CASEVAC_GIT_REVISION "${_rev}")
   endif()
+  # Every commit or checkout appends to HEAD's reflog: configure again then, so that reports name
+  # the revision they ran (a loose branch file may not exist in a fresh clone).
+  execute_process(COMMAND "${GIT_EXECUTABLE}" rev-parse --git-path logs/HEAD
+                  WORKING_DIRECTORY "${CMAKE_SOURCE_DIR}" OUTPUT_VARIABLE _reflog
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(_reflog AND NOT IS_ABSOLUTE "${_reflog}")
+    set(_reflog "${CMAKE_SOURCE_DIR}/${_reflog}")
+  endif()
+  if(_reflog AND EXISTS "${_reflog}")
+    set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_reflog}")
+  endif()
 endif()
 configure_file(build_info.h.in "${CMAKE_CURRENT_BINARY_DIR}/build_info.h" @ONLY)
 
