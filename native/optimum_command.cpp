@@ -93,16 +93,18 @@ Result<std::vector<Row>> build_rows(const OptimumOptions& options,
   return rows;
 }
 
+void print_table_head() {
+  std::cout << "Exact optimum: value iteration over the whole game (expected undiscounted total "
+               "reward of the optimal policy, and that policy's success probability)\n\n";
+  std::printf("%-16s %-26s %10s %17s %20s %9s\n", "scenario", "adversary", "states",
+              "expected return", "success probability", "seconds");
+}
+
 int run_optimum(const OptimumOptions& options) {
   std::vector<std::string> notes;
   auto rows = build_rows(options, notes);
   if (!rows) return report_error("optimum", rows.error());
-  if (!options.json) {
-    std::cout << "Exact optimum: value iteration over the whole game (expected undiscounted total "
-                 "reward of the optimal policy, and that policy's success probability)\n\n";
-    std::printf("%-16s %-26s %10s %17s %20s %9s\n", "scenario", "adversary", "states",
-                "expected return", "success probability", "seconds");
-  }
+  int solved = 0;
   for (const Row& row : *rows) {
     const auto started = std::chrono::steady_clock::now();
     const ExactOptions limits = exact_options();
@@ -120,6 +122,7 @@ int run_optimum(const OptimumOptions& options) {
     }
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    if (solved++ == 0 && !options.json) print_table_head();
     if (options.json) {
       std::cout << dump(row_json(row, *model, *solution, seconds)) << "\n";
     } else {
@@ -130,6 +133,10 @@ int run_optimum(const OptimumOptions& options) {
     }
   }
   for (const std::string& note : notes) std::cerr << "casevac optimum: " << note << "\n";
+  if (solved == 0) {  // every row skipped: nothing to show
+    return report_error("optimum", invalid_input("--scenario: no scenario (with its --adversary) "
+                                                 "could be solved; the notes above say why"));
+  }
   return kExitOk;
 }
 

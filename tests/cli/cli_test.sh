@@ -32,6 +32,13 @@ batch=$("$casevac" optimum --scenario "$assets/scenarios/evac-20.json" "$assets/
 grep -Eq 'paper-5x5 +clockwise +400 +294\.000000' <<<"$batch" || fail "no paper-5x5 row after evac-20: $batch"
 grep -Eq "^casevac optimum: skipped .*evac-20.json: the exact model of 'evac-20' has" <<<"$batch" ||
   fail "no note on the skipped evac-20: $batch"
+# A batch with nothing left to solve is an error, and prints no table.
+none=$("$casevac" optimum --scenario "$assets/scenarios/evac-20.json" "$assets/scenarios/evac-20.json" 2>"$work/none.err")
+status=$?
+[ "$status" -eq 2 ] || fail "optimum over evac-20 twice -> exit $status (want 2)"
+[ -z "$none" ] || fail "optimum over evac-20 twice printed a table: $none"
+grep -Eq "^casevac optimum: --scenario: no scenario .*could be solved" "$work/none.err" ||
+  fail "no error for a batch with nothing solved: $(cat "$work/none.err")"
 
 json=$("$casevac" optimum --scenario "$assets/scenarios/paper-5x5.json" --adversary clockwise,random --json)
 [ "$(wc -l <<<"$json")" -eq 2 ] || { fail "--json with two movements should print two lines"; }
