@@ -108,6 +108,9 @@ import json, sys
 summary = json.load(open(sys.argv[1]))
 epochs = [json.loads(l) for l in open(sys.argv[2])]
 assert summary["profile"] == "improved" and summary["config"]["full_game_state"], summary["config"]
+# A linear epsilon schedule: the harmonic decay's beta would be a dead switch.
+assert summary["config"]["epsilon_linear_fraction"] is not None, summary["config"]
+assert "epsilon_beta" not in summary["config"], summary["config"]
 assert summary["trial"]["greedy"]["printed_successful"] is None  # a per-cell criterion
 assert len(epochs) == 300, len(epochs)
 curve = [e for e in epochs if "greedy" in e]

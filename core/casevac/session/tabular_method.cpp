@@ -28,19 +28,19 @@ json to_json(const GreedyAssessment& a) {
 }
 
 // The improved profile's switches appear only when it is on, so that the reference and paper
-// profiles' JSON stays as it was.
+// profiles' JSON stays as it was; epsilon_beta only when the harmonic decay it shapes is used.
 json to_json(const TabularConfig& c) {
   json out{{"epochs", c.epochs},
           {"alpha", c.alpha},
           {"gamma", c.gamma},
           {"epsilon_start", c.epsilon_start},
-          {"epsilon_beta", c.epsilon_beta},
           {"bootstrap_with_pre_step_level", c.bootstrap_with_pre_step_level},
           {"bootstrap_over_illegal_actions", c.bootstrap_over_illegal_actions},
           {"bootstrap_row_union", c.bootstrap_row_union},
           {"bootstrap_terminal_steps", c.bootstrap_terminal_steps},
           {"shared_random_coin", c.shared_random_coin},
           {"step_cap", optional_json(c.step_cap)}};
+  if (!c.epsilon_linear_fraction) out["epsilon_beta"] = c.epsilon_beta;
   if (c.full_game_state) {
     out["full_game_state"] = true;
     out["alpha_decay"] = c.alpha_decay;
