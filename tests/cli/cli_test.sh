@@ -2,10 +2,6 @@
 # Usage: cli_test.sh CASEVAC_BINARY ASSETS_DIR. Each check runs the CLI and asserts the exit
 # code and the output; the script reports every failure and exits 1 if there was any.
 set -uo pipefail
-casevac=$(realpath "$1")
-assets=$(realpath "$2")
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
 source "$(dirname "$0")/lib.sh"
 
 bad() { printf '%s' "$2" >"$work/$1.json"; echo "$work/$1.json"; }

@@ -3,10 +3,6 @@
 # the exact optimum as the yardstick, the same table for any --jobs, resume and report, and a
 # one-line refusal of every bad flag or file.
 set -uo pipefail
-casevac=$1
-assets=$2
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
 source "$(dirname "$0")/lib.sh"
 five="$assets/scenarios/paper-5x5.json"
 compare() { "$casevac" compare --scenario "$five" --methods tabular,online,optimum --games 2 --quiet "$@"; }

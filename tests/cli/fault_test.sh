@@ -5,10 +5,6 @@
 # the middle of a replication then a rerun equals an uninterrupted run; Ctrl-C stops `run`
 # cleanly. Exit 1 if any check failed.
 set -uo pipefail
-casevac=$(realpath "$1")
-assets=$(realpath "$2")
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
 source "$(dirname "$0")/lib.sh"
 cd "$work" || exit 1
 

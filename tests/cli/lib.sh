@@ -1,5 +1,12 @@
-# Shared by the CLI test scripts: `expect CODE PATTERN -- ARGS...` runs "$casevac" ARGS and checks
-# the exit code and that PATTERN (grep -E) appears in stdout+stderr; failures are counted.
+# Shared by the CLI test scripts, sourced with the script's own arguments CASEVAC_BINARY
+# [ASSETS_DIR]: sets $casevac and $assets (absolute) and $work, a scratch directory removed on
+# exit. `expect CODE PATTERN -- ARGS...` runs "$casevac" ARGS and checks the exit code and that
+# PATTERN (grep -E) appears in stdout+stderr; failures are counted.
+casevac=$(realpath "$1")
+assets=
+if [ $# -ge 2 ]; then assets=$(realpath "$2"); fi
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 expect() {

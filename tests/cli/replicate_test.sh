@@ -2,9 +2,6 @@
 # Usage: replicate_test.sh CASEVAC_BINARY. The batch runner: bad input, identical units for any
 # --jobs, resume after a simulated kill, refusal of foreign output directories, shards.
 set -uo pipefail
-casevac=$1
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
 source "$(dirname "$0")/lib.sh"
 
 expect 2 "unknown table '9'" -- replicate --tables 9
