@@ -5,6 +5,7 @@
 // column shares one transition estimate, made from the column's own seed; per-replication
 // estimates from each game's seed.
 #include <algorithm>
+#include <map>
 #include <memory>
 
 #include "experiment.h"
@@ -195,16 +196,11 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
   const Line time = b.column_time("Time (" + std::string(shape.time_row) + ")", "",
                                   shape.time_divisor, shape.time_divisor > 1 ? 6 : 4);
   // Regret against the exact optimum of each column's own game.
-  Line exact_regret{"Regret vs the exact optimum (over successes)", {}, {}, 2, {}, ""};
-  const auto rewards = b.values(succeeded, reward);
-  for (std::size_t c = 0; c < columns.size(); ++c) {
-    double sum = 0;
-    for (double r : rewards[c]) sum += r;
-    exact_regret.ours.push_back(
-        rewards[c].empty() ? std::nullopt
-                           : std::optional<double>(columns[c].inputs["exact_optimum"].get<double>() -
-                                                   sum / static_cast<double>(rewards[c].size())));
-  }
+  std::map<std::string, double> optimum_of;  // by column key
+  for (const Column& c : columns) optimum_of[c.key] = c.inputs["exact_optimum"].get<double>();
+  const Line exact_regret =
+      b.mean("Regret vs the exact optimum (over successes)", "", succeeded,
+             [&](const UnitRecord& u) { return optimum_of.at(u.column) - reward(u); }, 2);
   // The return of every game (captures included): what the exact optimum is the expectation of.
   Line mean_return = b.mean("Mean return (every game)", "", every_unit, reward, 2, true);
   // The slowest single step's GLPK solve of each column.
@@ -245,6 +241,7 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
   if (shape.random) summary.charts.push_back(success_chart(shape, columns, successes, published));
   Chart rewards_chart{"Table " + std::to_string(number) + ": rewards of the successful games",
                       "histogram", "total reward", "games", {}, "", {}};
+  const auto rewards = b.values(succeeded, reward);
   for (std::size_t c = 0; c < columns.size(); ++c) {
     rewards_chart.series.push_back({columns[c].label, {}, rewards[c]});
   }
