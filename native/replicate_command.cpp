@@ -260,7 +260,7 @@ Result<ReplicateRequest> compare_request(const CompareOptions& options) {
   compare.adversaries = comma_list(options.adversaries);
   for (const std::string& keyword : compare.adversaries) {
     auto valid = parse_adversary(keyword);
-    if (!valid) return invalid_input("--adversary: " + valid.error().message);
+    if (!valid && keyword != "all") return invalid_input("--adversary: " + valid.error().message);
   }
   if (compare.adversaries.empty()) return invalid_input("--adversary: must not be empty");
   compare.methods = options.methods == "all" ? shipped_comparison_methods() : comma_list(options.methods);
@@ -297,7 +297,8 @@ void add_compare_command(CLI::App& app, std::function<int()>& run) {
       ->expected(1, -1);
   command->add_option("--adversary", options->adversaries,
                       "Adversary movements: a comma list of scenario (as the file says), "
-                      "clockwise, counterclockwise, random")
+                      "clockwise, counterclockwise, random, or all (the three, skipping those a "
+                      "territory does not allow)")
       ->capture_default_str();
   command->add_option("--methods", options->methods, "Methods: a comma list or all")
       ->capture_default_str();

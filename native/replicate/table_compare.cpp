@@ -65,6 +65,34 @@ Column refused_column(std::string key, std::string label, std::string block, con
   return column;
 }
 
+// The games `requested` (the --adversary keywords) makes of `base`, in order: "all" is
+// clockwise, counterclockwise and random, leaving out (with a note in `skipped`) those its
+// territories do not allow; a movement asked for by name that they do not allow is an error.
+struct Movements {
+  std::vector<std::pair<std::string, Scenario>> played;  // (keyword, the game)
+  std::vector<std::string> skipped;
+};
+Result<Movements> movements_of(const Scenario& base, const std::vector<std::string>& requested) {
+  Movements movements;
+  for (const std::string& keyword : requested) {
+    if (keyword != "all") {
+      CASEVAC_TRY(Scenario played, with_adversary(base, keyword));
+      movements.played.emplace_back(keyword, std::move(played));
+      continue;
+    }
+    for (Movement m : {Movement::kClockwise, Movement::kCounterclockwise, Movement::kRandom}) {
+      auto played = casevac::with_adversary(base, m);
+      if (played) {
+        movements.played.emplace_back(std::string(movement_name(m)), std::move(*played));
+      } else {
+        movements.skipped.push_back(base.name() + " with --adversary " +
+                                    std::string(movement_name(m)) + ": " + played.error().message);
+      }
+    }
+  }
+  return movements;
+}
+
 Result<std::vector<Column>> compare_columns(const ReplicateSettings& settings) {
   const CompareSettings& request = settings.compare;
   const int units = request.games.value_or(settings.quick ? kQuickGames : kGames);
@@ -77,8 +105,8 @@ Result<std::vector<Column>> compare_columns(const ReplicateSettings& settings) {
                            " (names label the comparison's blocks)");
     }
     std::set<std::string> blocks;
-    for (const std::string& adversary : request.adversaries) {
-      CASEVAC_TRY(Scenario played, with_adversary(base, adversary));
+    CASEVAC_TRY(Movements movements, movements_of(base, request.adversaries));
+    for (auto& [adversary, played] : movements.played) {
       const std::string block = base.name() + ", adversaries " + movement_label(played);
       if (!blocks.insert(block).second) continue;  // "scenario" and the movement its file gives
       const auto game = std::make_shared<ColumnGame>(std::move(played));
@@ -228,6 +256,13 @@ TableSummary compare_summary(const ReplicateSettings& settings, const std::vecto
   summary.setup.push_back(
       "regret is against the exact optimum of the game as each column's profile plays it (the "
       "reference planner's rules differ slightly, spec O10)");
+  for (const json& file : settings.compare.scenarios) {  // parsed and checked by compare_columns
+    const Result<Scenario> base = parse_scenario(file.dump());
+    const Result<Movements> movements =
+        base ? movements_of(*base, settings.compare.adversaries) : Result<Movements>(base.error());
+    if (!movements) continue;
+    for (const std::string& note : movements->skipped) summary.setup.push_back("skipped: " + note);
+  }
   std::vector<std::string> blocks;
   for (const Column& c : columns) {
     if (std::find(blocks.begin(), blocks.end(), c.block) == blocks.end()) blocks.push_back(c.block);

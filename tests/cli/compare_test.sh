@@ -16,6 +16,22 @@ expect 2 "^casevac compare: .*missing.json" -- compare --scenario "$work/missing
 expect 2 "^casevac compare: --scenario: two scenarios are named 'paper-5x5'" -- compare --scenario "$five" "$five" --methods optimum
 expect 2 "--games" -- compare --scenario "$five" --games 0
 expect 2 "--scenario is required" -- compare
+# --adversary all: the three movements, leaving out (and naming) those a territory does not allow;
+# asked for by name, such a movement is an error.
+ace="$assets/scenarios/ace.json"
+expect 2 "^casevac compare: .*clockwise needs a territory that is a simple loop" -- compare --scenario "$ace" --adversary clockwise --methods optimum
+"$casevac" compare --scenario "$ace" "$five" --adversary all --methods optimum --games 1 --quiet --json >"$work/all.json" ||
+  fail "compare --adversary all"
+python3 - "$work/all.json" <<'EOF' || fail "compare --adversary all: blocks and notes"
+import json, sys
+t = json.load(open(sys.argv[1]))
+assert [b["heading"] for b in t["blocks"]] == [
+    "ace, adversaries random", "paper-5x5, adversaries clockwise",
+    "paper-5x5, adversaries counterclockwise", "paper-5x5, adversaries random"], [b["heading"] for b in t["blocks"]]
+skipped = [s for s in t["setup"] if s.startswith("skipped: ")]
+assert len(skipped) == 2 and all(s.startswith("skipped: ace with --adversary ") for s in skipped), skipped
+assert "clockwise needs a territory that is a simple loop" in skipped[0], skipped
+EOF
 expect 2 "unknown table 'comparison'" -- replicate --tables comparison
 
 # The rows: every method beside the optimum, whose regret is 0 by definition; the optimum's
