@@ -154,7 +154,7 @@ TEST_CASE("tabular training in slices is the CLI's trial, epoch for epoch") {
     Rules rules = tabular_rules(scenario, config);
     rules.step_cap.reset();
     const auto game = casevac::testing::solve_game(scenario, rules);
-    std::vector<TabularEpisode> cli;  // the epochs as the CLI's trace sees them
+    std::vector<TrainingEpisode> cli;  // the epochs as the CLI's trace sees them
     const auto trial = run_tabular_trial(scenario, config, 11, game.model,
                                          game.solution.expected_return,
                                          [&](const TabularTraining& t) { cli.push_back(t.last_episode()); });

@@ -38,6 +38,15 @@ struct EpisodeSummary {
   State final_state;  ///< status, score and t of the finished game
 };
 
+/// A learner's training epoch, as every learner reports it (its trace line, the page's charts).
+struct TrainingEpisode {
+  int epoch = 0;
+  double epsilon = 0;
+  int steps = 0;
+  int score = 0;
+  Status status = Status::kOngoing;
+};
+
 // The loop is a template over the method's type (any Method) so that a learner's hot loop calls
 // its final class directly, without virtual calls: the same code, inlined.
 

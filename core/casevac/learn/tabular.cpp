@@ -379,7 +379,7 @@ TabularTraining::TabularTraining(const Scenario& scenario, const TabularConfig& 
       exploration_(Rng::stream(seed, "exploration")),
       shortest_(shortest_route(scenario)) {}
 
-const TabularEpisode& TabularTraining::run_epoch(const StepObserver& on_step) {
+const TrainingEpisode& TabularTraining::run_epoch(const StepObserver& on_step) {
   CASEVAC_ASSERT(!finished());
   const double epsilon = learner_.epsilon();
   const int epoch = learner_.epochs_done();

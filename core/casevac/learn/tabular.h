@@ -170,14 +170,6 @@ struct GreedyAssessment {
 Result<GreedyAssessment> assess_greedy_policy(const ExactModel& model, double optimum,
                                               const TabularLearner& learner);
 
-struct TabularEpisode {
-  int epoch = 0;
-  double epsilon = 0;
-  int steps = 0;
-  int score = 0;
-  Status status = Status::kOngoing;
-};
-
 /// One trial: a whole training run, then its greedy policy scored exactly. The epochs are counted,
 /// not kept (a trial of millions of epochs holds no log; an observer sees each epoch).
 struct TabularTrial {
@@ -205,9 +197,9 @@ class TabularTraining {
   /// True once config.epochs epochs are done.
   bool finished() const { return learner_.epochs_done() >= config_.epochs; }
   /// Plays the next epoch (the training must not be finished) and counts it in trial().
-  const TabularEpisode& run_epoch(const StepObserver& on_step = {});
+  const TrainingEpisode& run_epoch(const StepObserver& on_step = {});
   /// The epoch run_epoch played last.
-  const TabularEpisode& last_episode() const { return last_; }
+  const TrainingEpisode& last_episode() const { return last_; }
   const TabularLearner& learner() const { return learner_; }
   const Rules& rules() const { return rules_; }
   /// The counts so far; `greedy` is empty.
@@ -223,7 +215,7 @@ class TabularTraining {
   Rng exploration_;
   int shortest_;
   TabularTrial trial_;
-  TabularEpisode last_;
+  TrainingEpisode last_;
 };
 
 /// Trains for config.epochs epochs with seed `seed` (streams "adversary" and "exploration"),

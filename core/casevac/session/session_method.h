@@ -62,15 +62,6 @@ struct UnitHooks {
   std::function<void(const UnitProgress& progress)> progress;
 };
 
-/// A learner's training epoch, as every learner reports it.
-struct TrainingEpisode {
-  int epoch = 0;
-  double epsilon = 0;
-  int steps = 0;
-  int score = 0;
-  Status status = Status::kOngoing;
-};
-
 /// The action values overlay: the UAV placed on every cell, the rest of the state as now.
 struct ActionValues {
   std::vector<std::array<double, kActionCount>> values;  ///< per cell; NaN for illegal moves

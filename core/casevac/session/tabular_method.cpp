@@ -60,7 +60,7 @@ json to_json(const TabularTrial& t) {
 }
 
 // One line of the trace.
-json to_json(const TabularEpisode& e) {
+json to_json(const TrainingEpisode& e) {
   return {{"epoch", e.epoch},
           {"epsilon", e.epsilon},
           {"steps", e.steps},
@@ -103,7 +103,7 @@ class TabularSessionMethod final : public SessionMethod {
     const auto exact = exact_->ensure();
     if (!exact && exact.error().code != ErrorCode::kLimitExceeded) return exact.error();
     const TabularEpochObserver on_epoch = [&](const TabularTraining& training) {
-      const TabularEpisode& episode = training.last_episode();
+      const TrainingEpisode& episode = training.last_episode();
       if (hooks.trace) {
         json line = to_json(episode);
         if (exact && is_curve_epoch(training)) {
@@ -162,8 +162,7 @@ class TabularSessionMethod final : public SessionMethod {
   int epochs() const override { return config_.epochs; }
   int epochs_done() const override { return shown_ ? shown_->training.learner().epochs_done() : 0; }
   TrainingEpisode train_epoch(const StepObserver& on_step) override {
-    const TabularEpisode& e = shown().training.run_epoch(on_step);
-    return {e.epoch, e.epsilon, e.steps, e.score, e.status};
+    return shown().training.run_epoch(on_step);
   }
   Method* player() override { return &shown().player; }
 
