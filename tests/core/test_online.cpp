@@ -338,18 +338,53 @@ TEST_CASE("a step the node limit stops is reported as such, with GLPK's incumben
   CHECK(capped == 2);
 }
 
+namespace {
+
+// The simple-walk searches' test bed: paper-9x9 random, reference, k = 25, the states of a game
+// (seed 5) whose DP's own walk is not a plan. Calls `check(state, problem, dp)` on each until it
+// returns false; returns how many it checked.
+struct SearchBed {
+  Scenario s = load_scenario("paper-9x9", Movement::kRandom);
+  OnlineConfig config = [this] {
+    OnlineConfig c = reference_online_config(s);
+    c.observations = 25;
+    return c;
+  }();
+  TransitionEstimate estimate = [this] {
+    auto observed = observe_adversaries(s, config, 5);
+    REQUIRE(observed.ok());
+    return *observed;
+  }();
+
+  template <class Check>
+  int for_each_searched_step(Check&& check) const {
+    int searched = 0;
+    for (const State& state : states_along_a_game(s, config, estimate, 20, 5)) {
+      const walks::Problem problem(s, config, estimate, state);
+      const walks::Dp dp(problem);
+      if (dp.walk_is_plan() || dp.bound() == kInfinity) continue;  // nothing to search
+      CAPTURE(state.t);
+      ++searched;
+      if (!check(state, problem, dp)) break;
+    }
+    return searched;
+  }
+};
+
+// A plan of the simple-walk formulations: from the agent to a destination, no cell twice.
+void check_simple_walk(const walks::Problem& problem, const State& state, const walks::Walk& walk) {
+  const std::vector<int>& cells = walk.cells;
+  CHECK(cells.front() == state.agent);
+  CHECK(problem.is_destination(cells.back()));
+  CHECK(std::set<int>(cells.begin(), cells.end()).size() == cells.size());
+}
+
+}  // namespace
+
 TEST_CASE("out of budget before any walk, the search still returns a simple walk, unproven") {
-  const Scenario s = load_scenario("paper-9x9", Movement::kRandom);
-  OnlineConfig config = reference_online_config(s);
-  config.observations = 25;
-  auto estimate = observe_adversaries(s, config, 5);
-  REQUIRE(estimate.ok());
-  int searched = 0;
-  for (const State& state : states_along_a_game(s, config, *estimate, 20, 5)) {
-    const walks::Problem problem(s, config, *estimate, state);
-    const walks::Dp dp(problem);
-    if (dp.walk_is_plan() || dp.bound() == kInfinity) continue;  // nothing to search
-    CAPTURE(state.t);
+  const SearchBed bed;
+  const int searched = bed.for_each_searched_step([](const State& state, const walks::Problem& problem,
+                                                    const walks::Dp& dp) {
     const walks::SimpleWalkSearch full = walks::best_simple_walk(dp, kSearchBudget);
     REQUIRE(full.exhaustive);
     REQUIRE(full.walk.has_value());
@@ -360,35 +395,26 @@ TEST_CASE("out of budget before any walk, the search still returns a simple walk
     CHECK(capped.nodes <= 1 + walks::kFallbackBudget + 2);  // each stop counts the one past it
     REQUIRE(capped.walk.has_value());
     CHECK(capped.fallback);
-    const std::vector<int>& cells = capped.walk->cells;
-    CHECK(cells.front() == state.agent);
-    CHECK(problem.is_destination(cells.back()));
-    CHECK(std::set<int>(cells.begin(), cells.end()).size() == cells.size());  // simple
+    check_simple_walk(problem, state, *capped.walk);
     CHECK(capped.walk->objective >= full.walk->objective - 1e-9 * std::abs(full.walk->objective));
-    ++searched;
-  }
+    return true;
+  });
   CHECK(searched > 0);
 }
 
 TEST_CASE("visit penalties keep the DP's bound below every simple walk; a second search keeps or beats its walk") {
-  const Scenario s = load_scenario("paper-9x9", Movement::kRandom);
-  OnlineConfig config = reference_online_config(s);
-  config.observations = 25;
-  auto estimate = observe_adversaries(s, config, 5);
-  REQUIRE(estimate.ok());
-  int searched = 0;
-  for (const State& state : states_along_a_game(s, config, *estimate, 20, 5)) {
-    const walks::Problem problem(s, config, *estimate, state);
-    const walks::Dp dp(problem);
-    if (dp.walk_is_plan() || dp.bound() == kInfinity) continue;
-    CAPTURE(state.t);
+  const SearchBed bed;
+  const int searched = bed.for_each_searched_step([&bed](const State& state,
+                                                        const walks::Problem& problem,
+                                                        const walks::Dp& dp) {
     const walks::SimpleWalkSearch full = walks::best_simple_walk(dp, kSearchBudget);
     REQUIRE(full.exhaustive);
     const double optimum = full.walk->objective;
     const double tolerance = 1e-9 * std::abs(optimum);
     walks::Problem penalized = problem;
-    std::vector<double> penalties(s.grid().cell_count());
-    for (int i = 0; i < s.grid().cell_count(); ++i) penalties[i] = 20.0 * ((i * 37) % 11);
+    const int cells = bed.s.grid().cell_count();
+    std::vector<double> penalties(cells);
+    for (int i = 0; i < cells; ++i) penalties[i] = 20.0 * ((i * 37) % 11);
     penalized.set_visit_penalties(penalties);
     const walks::Dp penalized_dp(penalized);
     CHECK(penalized_dp.bound() <= optimum + tolerance);
@@ -398,10 +424,7 @@ TEST_CASE("visit penalties keep the DP's bound below every simple walk; a second
       const walks::SimpleWalkSearch again =
           walks::better_simple_walk(*under, 20'000, *capped.walk);
       REQUIRE(again.walk.has_value());
-      const std::vector<int>& cells = again.walk->cells;
-      CHECK(cells.front() == state.agent);
-      CHECK(problem.is_destination(cells.back()));
-      CHECK(std::set<int>(cells.begin(), cells.end()).size() == cells.size());
+      check_simple_walk(problem, state, *again.walk);
       CHECK(again.walk->objective <= capped.walk->objective);
       CHECK(again.walk->objective >= optimum - tolerance);
       if (again.exhaustive) CHECK(again.walk->objective == doctest::Approx(optimum).epsilon(1e-9));
@@ -411,29 +434,23 @@ TEST_CASE("visit penalties keep the DP's bound below every simple walk; a second
         walks::better_simple_walk(dp, 20'000, *full.walk, optimum);
     CHECK(known.exhaustive);
     CHECK(known.nodes == 0);
-    ++searched;
-  }
+    return true;
+  });
   CHECK(searched > 0);
 }
 
 TEST_CASE("steps the first search leaves unproven are proven under the LP's penalties; GLPK agrees") {
-  const Scenario s = load_scenario("paper-9x9", Movement::kRandom);
-  OnlineConfig config = reference_online_config(s);
-  config.observations = 25;
-  auto estimate = observe_adversaries(s, config, 5);
-  REQUIRE(estimate.ok());
-  OnlineConfig starved = config;
+  const SearchBed bed;
+  OnlineConfig starved = bed.config;
   starved.search.first = 1;  // the first search proves nothing: every step goes to the second
   starved.search.second = 20'000;
   int proven = 0;
-  int searched = 0;
-  for (const State& state : states_along_a_game(s, config, *estimate, 20, 5)) {
-    const walks::Problem problem(s, config, *estimate, state);
-    const walks::Dp dp(problem);
-    if (dp.walk_is_plan() || dp.bound() == kInfinity) continue;
-    CAPTURE(state.t);
+  int checked = 0;
+  const int searched = bed.for_each_searched_step([&](const State& state,
+                                                     const walks::Problem& /*problem*/,
+                                                     const walks::Dp& dp) {
     const double optimum = walks::best_simple_walk(dp, kSearchBudget).walk->objective;
-    const OnlineModel model = build_online_model(s, starved, *estimate, state);
+    const OnlineModel model = build_online_model(bed.s, starved, bed.estimate, state);
     REQUIRE_FALSE(model.incumbent.empty());
     CHECK(model.relaxation_bound <= optimum + 1e-7 * std::abs(optimum));
     CHECK(model.incumbent_objective >= optimum - 1e-9 * std::abs(optimum));
@@ -444,8 +461,8 @@ TEST_CASE("steps the first search leaves unproven are proven under the LP's pena
     const SolveResult solved = solve_mip(model.mip, {}, model.incumbent);
     REQUIRE(solved.status == SolveStatus::kOptimal);
     CHECK(solved.objective == doctest::Approx(optimum).epsilon(1e-9));
-    if (++searched == 3) break;  // each LP takes a while on the models a fallback walk prunes
-  }
+    return ++checked < 3;  // each LP takes a while on the models a fallback walk prunes
+  });
   CHECK(searched == 3);
   CHECK(proven > 0);
 }

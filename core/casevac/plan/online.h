@@ -275,8 +275,9 @@ struct OnlineModel {
   std::vector<ArcColumn> arcs;
   // The DP's answer (online_walks.h), with pruning only.
   /// No plan has a lower objective (the DP's least cost: the optimum for kExpectedReturn, the
-  /// (node, time) relaxation's for the simple-walk formulations; +infinity when no walk reaches
-  /// a destination in time).
+  /// (node, time) relaxation's for the simple-walk formulations, raised to the LP relaxation's
+  /// and the penalized DP's after a second search; +infinity when no walk reaches a destination
+  /// in time).
   double relaxation_bound = kInfinity;
   /// The DP's best plan as one value per column (empty: none found), a feasible solution of `mip`.
   std::vector<double> incumbent;
