@@ -3,6 +3,7 @@
 // relaxation bound), then whole games and the time a full Table 3, 4, 7 or 8 would take.
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -86,11 +87,11 @@ double seconds_per_game(const Scenario& s, const OnlineConfig& config, int games
 // solve hit the node limit, its first incumbent was the search's fallback walk, or a second
 // search ran (under the LP relaxation's penalties). Every other step runs the same code as there.
 struct ChangedStep {
-  double seconds = -1;  // this build's plan() call
+  double seconds;  // this build's plan() call
   State state;
-  std::optional<TransitionEstimate> estimate;  // the planner's, at the step
+  TransitionEstimate estimate;  // the planner's, at the step
   OnlineConfig config;
-  bool fallback_walk = false;  // the first search fell back to its last pass
+  bool fallback_walk;  // the first search fell back to its last pass
 };
 
 // Every step's solve of a set of games: the planner's wall time (model, DP and GLPK) and GLPK's
@@ -101,7 +102,7 @@ struct Steps {
   int capped = 0;            // steps whose solve the node limit stopped (online.h, kNodeLimit)
   int second_searches = 0;   // steps whose first search proved no plan (a second one ran)
   double worst_unchanged = 0;  // seconds of the slowest step the previous build planned alike
-  ChangedStep worst_changed;   // the slowest of the others
+  std::optional<ChangedStep> worst_changed;  // the slowest of the others
   int games = 0;
   int successes = 0;
   double total_return = 0;  // every game's score, captures included
@@ -118,7 +119,7 @@ Plan previous_build_plan(const Scenario& s, const ChangedStep& changed, double& 
   config.solve.time_limit_seconds = kPreviousLimit;
   config.search.second = 0;
   if (changed.fallback_walk) config.prune_by_bound = false;
-  OnlinePlanner planner(s, config, *changed.estimate);
+  OnlinePlanner planner(s, config, changed.estimate);
   Plan plan;
   seconds = best_seconds([&] { plan = planner.plan(changed.state); }, 1);
   return plan;
@@ -145,8 +146,9 @@ void play(const Scenario& s, const OnlineConfig& config, uint64_t seed, Steps& s
     steps.second_searches += plan.stats.second_search;
     if (!capped && !plan.stats.fallback_walk && !plan.stats.second_search) {
       steps.worst_unchanged = std::max(steps.worst_unchanged, seconds);
-    } else if (seconds > steps.worst_changed.seconds) {
-      steps.worst_changed = {seconds, state, planner.estimate(), config, plan.stats.fallback_walk};
+    } else if (!steps.worst_changed || seconds > steps.worst_changed->seconds) {
+      steps.worst_changed =
+          ChangedStep{seconds, state, planner.estimate(), config, plan.stats.fallback_walk};
     }
     if (!plan.action) break;
     const StepResult result = step(s, rules, state, *plan.action, adversary);
@@ -186,9 +188,9 @@ void report_previous_build(const std::string& label, const Scenario& s, const St
   const double worst = *std::max_element(steps.plan.begin(), steps.plan.end());
   double previous = steps.worst_unchanged;
   std::string note = "(no step planned differently)";
-  if (steps.worst_changed.estimate) {
+  if (steps.worst_changed) {
     double seconds = 0;
-    const Plan plan = previous_build_plan(s, steps.worst_changed, seconds);
+    const Plan plan = previous_build_plan(s, *steps.worst_changed, seconds);
     const bool limited = plan.stats.status == SolveStatus::kTimeLimit;
     report("online", label + " previous build's solve of the slowest changed step", seconds * 1e3,
            limited ? "ms (GLPK's time limit: a lower bound)" : "ms");

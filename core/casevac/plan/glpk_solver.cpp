@@ -160,8 +160,12 @@ void solve_lp(glp_prob* problem, Work& work, bool presolve) {
   work.lp_status = glp_get_status(problem);
   if (!work.relaxation_only || work.simplex_code != 0 || work.lp_status != GLP_OPT) return;
   work.objective = glp_get_obj_val(problem);
-  for (int i = 0; i < work.model->row_count(); ++i) work.row_duals[i] = glp_get_row_dual(problem, i + 1);
-  for (int j = 0; j < work.model->column_count(); ++j) work.values[j] = glp_get_col_prim(problem, j + 1);
+  for (int i = 0; i < work.model->row_count(); ++i) {
+    work.row_duals[i] = glp_get_row_dual(problem, i + 1);
+  }
+  for (int j = 0; j < work.model->column_count(); ++j) {
+    work.values[j] = glp_get_col_prim(problem, j + 1);
+  }
 }
 
 void solve(glp_prob* problem, Work& work) {

@@ -135,19 +135,27 @@ class Builder {
   // first search's order: each finds plans the other misses); the model is pruned again against
   // a better plan.
   void search_again() {
-    if (!penalize_by_lp()) return;
-    bool better = improve(&lp_moves_);
-    if (!model_.incumbent_optimal) better = improve(nullptr) || better;
+    const std::optional<LpGuide> lp = penalize_by_lp();
+    if (!lp) return;
+    bool better = improve(lp->objective, &lp->moves);
+    if (!model_.incumbent_optimal) better = improve(lp->objective, nullptr) || better;
     if (better) assemble();
   }
 
+  // What the LP relaxation tells the second search: its optimum, a lower bound, and the value of
+  // each x_a^t, by (t - t0) * arcs + a.
+  struct LpGuide {
+    double objective;
+    std::vector<double> moves;
+  };
+
   // The LP relaxation of the model as assembled: its duals on the simple-walk rows ((b2) /
   // (1c)) become the DP's visit penalties, a Lagrangian bound as high as the LP's for these duals
-  // (online_walks.h, Problem::set_visit_penalties). False when the LP has no optimum.
-  bool penalize_by_lp() {
+  // (online_walks.h, Problem::set_visit_penalties). None when the LP has no optimum.
+  std::optional<LpGuide> penalize_by_lp() {
     const LpSolution lp = solve_relaxation(model_.mip);
     model_.lp_seconds = lp.seconds;
-    if (lp.status != SolveStatus::kOptimal) return false;
+    if (lp.status != SolveStatus::kOptimal) return std::nullopt;
     model_.second_search = true;
     std::vector<double> penalties(cells_, 0.0);
     for (int i = 0; i < cells_; ++i) {
@@ -157,21 +165,20 @@ class Builder {
     penalized_->set_visit_penalties(penalties);
     dp_.reset();
     dp_.emplace(*penalized_);
-    lp_objective_ = lp.objective;
-    lp_moves_.assign(static_cast<std::size_t>(p_.steps()) * arcs_, 0.0);
+    LpGuide guide{lp.objective, std::vector<double>(static_cast<std::size_t>(p_.steps()) * arcs_)};
     for (const OnlineModel::ArcColumn& arc : model_.arcs) {
-      lp_moves_[static_cast<std::size_t>(arc.t - p_.t0()) * arcs_ + arc_of(arc.from, arc.to)] =
+      guide.moves[static_cast<std::size_t>(arc.t - p_.t0()) * arcs_ + arc_of(arc.from, arc.to)] =
           lp.values[arc.column];
     }
     model_.relaxation_bound = std::max({model_.relaxation_bound, dp_->bound(), lp.objective});
-    return true;
+    return guide;
   }
 
-  // better_simple_walk under the penalized DP from the plan so far; true when it found a cheaper
-  // one (then the new limit to prune against).
-  bool improve(const std::vector<double>* move_values) {
+  // better_simple_walk under the penalized DP from the plan so far, done at a walk that meets
+  // `lower_bound`; true when it found a cheaper one (then the new limit to prune against).
+  bool improve(double lower_bound, const std::vector<double>* move_values) {
     const walks::SimpleWalkSearch search = walks::better_simple_walk(
-        *dp_, config_.search.second, *walk_, lp_objective_, move_values);
+        *dp_, config_.search.second, *walk_, lower_bound, move_values);
     model_.search_nodes += search.nodes;
     model_.incumbent_optimal = search.exhaustive;
     if (!(search.walk->objective < walk_->objective)) return false;
@@ -486,8 +493,6 @@ class Builder {
   const int arcs_;
   const int layers_;  // masks per state in the columns (kExpectedReturn), else 1
   std::optional<Problem> penalized_;  // the problem with the LP's visit penalties
-  double lp_objective_ = -kInfinity;  // the LP relaxation's optimum, once solved
-  std::vector<double> lp_moves_;      // its value of each x_a^t, by (t - t0) * arcs + a
   std::optional<Dp> dp_;
   std::optional<walks::Walk> walk_;
   double limit_ = kInfinity;

@@ -103,8 +103,6 @@ class Problem {
   int route_to_go(int cell, int mask) const;
   /// The mask bit of the reward on `cell`, or -1 (no reward the DP tracks).
   int reward_bit(int cell) const { return reward_bit_[cell]; }
-  /// The planning reward of an uncollected reward on `cell` (0 elsewhere).
-  double reward(int cell) const { return reward_[cell]; }
   /// Simple-walk relaxation: what the DP overcharges for entering `cell`, credited back to the
   /// bound as `credit_total` (a walk enters a cell once): a loose reward, which the DP never pays,
   /// plus the cell's visit penalty (set_visit_penalties).
