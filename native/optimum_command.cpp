@@ -30,7 +30,7 @@ Result<std::vector<MovementChoice>> parse_choices(const std::string& text, bool&
   for (const std::string& item : comma_items(text)) {
     if (item == "all") {
       skip_invalid = true;
-      for (Movement m : {Movement::kClockwise, Movement::kCounterclockwise, Movement::kRandom}) {
+      for (Movement m : kMovements) {
         choices.push_back(m);
       }
     } else if (auto movement = parse_adversary(item)) {

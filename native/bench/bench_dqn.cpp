@@ -130,7 +130,7 @@ Replications replications(const Scenario& scenario, const DqnConfig& config, int
 void table2_projection() {
   const int count = 10;
   double projected = 0;
-  for (Movement movement : {Movement::kClockwise, Movement::kCounterclockwise, Movement::kRandom}) {
+  for (Movement movement : kMovements) {
     const Scenario scenario = paper_scenario("paper-5x5", movement);
     const Replications r = replications(scenario, dqn_reference_config(scenario), count);
     const std::string label = "paper-5x5 " + std::string(movement_name(movement));

@@ -80,7 +80,7 @@ Result<Movements> movements_of(const Scenario& base, const std::vector<std::stri
       movements.played.emplace_back(keyword, std::move(played));
       continue;
     }
-    for (Movement m : {Movement::kClockwise, Movement::kCounterclockwise, Movement::kRandom}) {
+    for (Movement m : kMovements) {
       auto played = casevac::with_adversary(base, m);
       if (played) {
         movements.played.emplace_back(std::string(movement_name(m)), std::move(*played));

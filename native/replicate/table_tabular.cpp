@@ -24,7 +24,8 @@ using nlohmann::json;
 constexpr double kAuthorsClockwiseRate = 0.78;
 constexpr double kAuthorsCounterclockwiseRate = 0.48;
 
-const std::pair<const char*, const char*> kMovements[] = {
+// The tables' movement columns: keyword and header.
+const std::pair<const char*, const char*> kMovementColumns[] = {
     {"clockwise", "Clockwise"}, {"counterclockwise", "Counter-clockwise"}, {"random", "Random"}};
 
 Result<Column> make_column(const std::string& scenario, const std::string& movement,
@@ -206,7 +207,7 @@ TableSummary start_summary(int number, std::string title, const ReplicateSetting
 Result<std::vector<Column>> table1_columns(const ReplicateSettings& settings) {
   const int trials = settings.trials.value_or(10);
   std::vector<Column> columns;
-  for (const auto& [movement, label] : kMovements) {
+  for (const auto& [movement, label] : kMovementColumns) {
     CASEVAC_TRY(Column column,
                 make_column("paper-5x5", movement, settings,
                                             epochs_for(settings, "paper-5x5", 1000), movement,
@@ -318,7 +319,7 @@ Result<std::vector<Column>> table5_columns(const ReplicateSettings& settings) {
   std::vector<Column> columns;
   for (int published : {2500, 5000}) {
     const int epochs = table5_epochs(settings, published);
-    for (const auto& [movement, label] : kMovements) {
+    for (const auto& [movement, label] : kMovementColumns) {
       CASEVAC_TRY(Column column, make_column("paper-9x9", movement, settings, epochs,
                                              std::to_string(published) + "/" + movement, label,
                                              std::to_string(published), trials));

@@ -21,7 +21,7 @@ std::vector<Scenario> every_variant() {
   for (const std::string& file : casevac::testing::scenario_files()) {
     const Scenario base = casevac::testing::scenario_from(casevac::testing::read_text(file));
     variants.push_back(base);
-    for (Movement m : {Movement::kClockwise, Movement::kCounterclockwise, Movement::kRandom}) {
+    for (Movement m : kMovements) {
       auto moved = with_movement(base, m);
       if (moved.ok()) variants.push_back(*moved);
     }

@@ -31,6 +31,9 @@ inline constexpr int kMaxRewards = 16;
 inline constexpr int kMaxAdversaries = 4;
 
 enum class Movement : uint8_t { kClockwise, kCounterclockwise, kRandom };
+/// Every movement, in the enum's order.
+inline constexpr std::array<Movement, 3> kMovements{Movement::kClockwise,
+                                                   Movement::kCounterclockwise, Movement::kRandom};
 
 /// "clockwise", "counterclockwise" or "random".
 std::string_view movement_name(Movement movement);
