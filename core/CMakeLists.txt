@@ -11,11 +11,13 @@ add_library(casevac_game STATIC
   casevac/game/exact.cpp
   casevac/game/game.cpp
   casevac/game/grid.cpp
+  casevac/game/input_limits.cpp
   casevac/game/method.cpp
   casevac/game/result.cpp
   casevac/game/rng.cpp
   casevac/game/scenario.cpp
   casevac/game/scenario_json.cpp
+  casevac/game/strict_json.cpp
 )
 add_library(casevac_learn STATIC
   casevac/learn/adam.cpp

@@ -1,4 +1,5 @@
 // The game rules of spec sections 1-2, one rule per test.
+#include <limits>
 #include <map>
 #include <set>
 #include <vector>
@@ -127,6 +128,23 @@ TEST_CASE("a score cutoff loses the game (DQN min_reward)") {
   CHECK(lost.next.score == -101);
   CHECK(lost.next.status == Status::kFailed);
   CHECK(lost.terminated);
+}
+
+TEST_CASE("a score saturates at the 32-bit limits instead of wrapping") {
+  const Scenario s = load_scenario("paper-5x5");
+  const Rules rules = default_rules(s);
+  State state = at(s, {0, 0}, {1, 1});
+  state.score = std::numeric_limits<int32_t>::min() + 1;
+  CHECK(only_outcome(s, rules, state, Action::kRight).next.score ==
+        std::numeric_limits<int32_t>::min());
+  state.score = std::numeric_limits<int32_t>::min();
+  CHECK(only_outcome(s, rules, state, Action::kRight).next.score ==
+        std::numeric_limits<int32_t>::min());
+  state = at(s, {1, 2}, {3, 3});  // one move down to the reward (200)
+  state.score = std::numeric_limits<int32_t>::max() - 10;
+  const StepResult collected = only_outcome(s, rules, state, Action::kDown);
+  CHECK(collected.reward == 200);
+  CHECK(collected.next.score == std::numeric_limits<int32_t>::max());
 }
 
 TEST_CASE("random adversaries move only to ring neighbours, 1/2 each") {

@@ -210,6 +210,9 @@ TEST_CASE("load_mlp rejects malformed networks with the field") {
     return loaded.error().message;
   };
   CHECK(error_of("{") == "mlp: not a JSON object");
+  std::string bomb = R"({"format":"casevac-mlp","layers":)";
+  bomb.append(100'000, '[').append(100'000, ']').append("}");
+  CHECK(error_of(bomb) == "mlp: arrays and objects nested deeper than the limit of 64 levels (at byte 96)");
   CHECK(error_of("[1]") == "mlp: not a JSON object");
   std::string text = good;
   text.replace(text.find("casevac-mlp"), 11, "other");

@@ -266,6 +266,13 @@ TEST_CASE("the improved profile, switch by switch") {
   CHECK(check_online_scenario(s, improved).ok());
   CHECK(paper_online_config(s).prior == 0.0);  // 5.2: no smoothing in the other profiles
   CHECK(reference_online_config(s).prior == 0.0);
+  // A capture that pays no less than a step: meetings are free for the plan (phi 0), not an
+  // invalid phi that nobody gave.
+  ScenarioSpec lenient = s.spec();
+  lenient.scheme.capture = 0;
+  const Scenario free = make_scenario(lenient).value();
+  CHECK(improved_online_config(free).phi == 0.0);
+  CHECK(check_online_config(improved_online_config(free)).ok());
 }
 
 TEST_CASE("risk_steps: the risk term counts the next steps in full, later ones weighted") {

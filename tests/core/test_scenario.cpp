@@ -2,6 +2,7 @@
 // input (each error must name the field and the problem).
 #include <nlohmann/json.hpp>
 
+#include "casevac/game/input_limits.h"
 #include "casevac/game/scenario.h"
 #include "support.h"
 
@@ -239,4 +240,50 @@ TEST_CASE("bad input: beyond the documented limits") {
 TEST_CASE("bad input: a non-negative step reward") {
   CHECK(error_with([](Json& j) { j["scheme"] = {{"step", 0}}; }) ==
         "scheme.step: must be negative (got 0): otherwise endless wandering pays");
+}
+
+TEST_CASE("bad input: nesting and length beyond the input limits, refused before parsing") {
+  // A value nested 150,000 deep: refused at the 65th level, in time and memory linear in the text.
+  std::string bomb = R"({"name":"t","description":)";
+  bomb.append(150'000, '[').append(150'000, ']').append("}");
+  CHECK(error_of(bomb) == "arrays and objects nested deeper than the limit of 64 levels (at byte 89)");
+  // Brackets inside strings, escaped quotes among them, do not count.
+  Json deep_text = paper_5x5();
+  deep_text["description"] = std::string(100, '[') + "\"\\" + std::string(100, '{');
+  CHECK(parse_scenario(deep_text.dump()).ok());
+  const std::string nested_64 = std::string(63, '[') + std::string(63, ']');
+  CHECK(check_json_limits(R"({"a":)" + nested_64 + "}").ok());
+  CHECK(!check_json_limits(R"({"a":[)" + nested_64 + "]}").ok());
+  CHECK(check_json_limits(std::string(kMaxInputBytes + 1, ' ')).error().message ==
+        "16777217 bytes, longer than the limit of 16 MiB");
+}
+
+TEST_CASE("bad input: the size is checked before \"periphery\" and rings use it") {
+  CHECK(error_with([](Json& j) {
+          j["size"] = 2147483647;
+          j["exits"] = "periphery";
+        }) == "size: must be between 2 and 32 (got 2147483647)");
+  // A ring centred off the grid reaches further off it (and near INT_MAX would overflow).
+  CHECK(error_with([](Json& j) {
+          j["adversaries"][0]["territory"] = {{"ring", {{"center", {2147483646, 2}}}}};
+        }) == "adversaries[0].territory.ring.center: (2147483646, 2) is off the 5x5 grid");
+  CHECK(error_with([](Json& j) {
+          j["adversaries"][0]["territory"] = {{"ring", {{"center", {-1, 2}}}}};
+        }) == "adversaries[0].territory.ring.center: (-1, 2) is off the 5x5 grid");
+}
+
+TEST_CASE("bad input: scheme and reward values beyond +-1,000,000") {
+  CHECK(error_with([](Json& j) { j["scheme"] = {{"exit", 2147483647}}; }) ==
+        "scheme.exit: must be between -1000000 and 1000000 (got 2147483647)");
+  CHECK(error_with([](Json& j) { j["scheme"] = {{"capture", -1000001}}; }) ==
+        "scheme.capture: must be between -1000000 and 1000000 (got -1000001)");
+  CHECK(error_with([](Json& j) { j["rewards"][0]["value"] = 1000001; }) ==
+        "rewards[0].value: must be between -1000000 and 1000000 (got 1000001)");
+  CHECK(parse_scenario([] {
+          Json j = paper_5x5();
+          j["scheme"] = {{"step", -1000000}, {"reward", 1000000}, {"capture", -1000000},
+                         {"exit", 1000000}};
+          return j.dump();
+        }())
+            .ok());
 }

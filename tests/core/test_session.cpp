@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "casevac/game/input_limits.h"
 #include "casevac/learn/dqn.h"
 #include "casevac/learn/tabular.h"
 #include "casevac/plan/optimal_method.h"
@@ -626,6 +627,10 @@ TEST_CASE("share links: the core reads the page's hash and checks every field") 
   CHECK(r.t == 12);
   CHECK(parse_share_hash("", names).ok());
   CHECK_FALSE(parse_share_hash("#", names)->has_value());
+  std::string long_link = "#scenario=ace&method=optimum&x=";
+  long_link.append(kMaxInputBytes, 'x');
+  CHECK(parse_share_hash(long_link, names).error().message ==
+        "link: 16777247 bytes, longer than the limit of 16 MiB");
   // phi=default (an empty phi field) is the profile's own; a link without phi means 100000.
   const auto own = parse_share_hash("scenario=paper-5x5&method=online&profile=improved&phi=default", names);
   REQUIRE((own.ok() && own->has_value()));

@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -243,7 +244,12 @@ inline StepResult resolve_step(const Scenario& scenario, const Rules& rules, con
   } else {
     result.reward = scheme.step;
   }
-  next.score = state.score + result.reward;
+  // A score saturates instead of wrapping: with scheme values within kMaxRewardMagnitude it
+  // takes over 2,000 steps of the largest step cost to reach 2^31.
+  if (__builtin_add_overflow(state.score, result.reward, &next.score)) {
+    next.score = result.reward < 0 ? std::numeric_limits<int32_t>::min()
+                                   : std::numeric_limits<int32_t>::max();
+  }
   if (next.status == Status::kOngoing && rules.lose_below_score &&
       next.score < *rules.lose_below_score) {
     next.status = Status::kFailed;

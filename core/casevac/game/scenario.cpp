@@ -46,7 +46,21 @@ long long shoelace(const Grid& grid, const std::vector<int>& cycle) {
   return sum;
 }
 
+// Checks that a scheme value or a reward's value lies within +-kMaxRewardMagnitude.
+Result<Ok> check_magnitude(int value, const std::string& path) {
+  if (value >= -kMaxRewardMagnitude && value <= kMaxRewardMagnitude) return Ok{};
+  return field_error(path, "must be between " + std::to_string(-kMaxRewardMagnitude) + " and " +
+                               std::to_string(kMaxRewardMagnitude) + " (got " +
+                               std::to_string(value) + ")");
+}
+
 }  // namespace
+
+Result<Ok> check_grid_size(int size) {
+  if (size >= kMinSize && size <= kMaxSize) return Ok{};
+  return field_error("size", "must be between " + std::to_string(kMinSize) + " and " +
+                                 std::to_string(kMaxSize) + " (got " + std::to_string(size) + ")");
+}
 
 int shortest_route(const Scenario& scenario) {
   const Grid& grid = scenario.grid();
@@ -129,17 +143,18 @@ class ScenarioBuilder {
 
   Result<Ok> check_header() {
     if (spec().name.empty()) return field_error("name", "must not be empty");
-    if (spec().size < kMinSize || spec().size > kMaxSize) {
-      return field_error("size", "must be between " + std::to_string(kMinSize) + " and " +
-                                     std::to_string(kMaxSize) + " (got " +
-                                     std::to_string(spec().size) + ")");
-    }
+    CASEVAC_CHECK_OK(check_grid_size(spec().size));
     scenario_.grid_ = Grid(spec().size);
     if (!grid().contains(spec().start)) {
       return field_error("start", to_string(spec().start) + " is off the " +
                                       grid_name(spec().size) + " grid");
     }
     scenario_.start_ = grid().index(spec().start);
+    const RewardScheme& scheme = spec().scheme;
+    for (const auto& [field, value] : {std::pair{"step", scheme.step}, {"reward", scheme.reward},
+                                       {"capture", scheme.capture}, {"exit", scheme.exit}}) {
+      CASEVAC_CHECK_OK(check_magnitude(value, std::string("scheme.") + field));
+    }
     if (spec().scheme.step >= 0) {
       return field_error("scheme.step", "must be negative (got " +
                                             std::to_string(spec().scheme.step) +
@@ -186,6 +201,7 @@ class ScenarioBuilder {
         return field_error(path + ".value",
                            "must be positive (got " + std::to_string(rewards[i].value) + ")");
       }
+      CASEVAC_CHECK_OK(check_magnitude(rewards[i].value, path + ".value"));
       scenario_.reward_at_[cell] = static_cast<int>(i);
       scenario_.reward_cells_.push_back(cell);
     }

@@ -29,6 +29,10 @@ inline constexpr int kMinSize = 2;
 inline constexpr int kMaxSize = 32;
 inline constexpr int kMaxRewards = 16;
 inline constexpr int kMaxAdversaries = 4;
+/// The largest magnitude of a scheme value or a reward's value: every sum a game or a method
+/// forms of them (a score, a plan's objective, an expected return) stays far inside 32-bit
+/// integers and is exact in doubles.
+inline constexpr int kMaxRewardMagnitude = 1'000'000;
 
 enum class Movement : uint8_t { kClockwise, kCounterclockwise, kRandom };
 /// Every movement, in the enum's order.
@@ -156,6 +160,9 @@ class Scenario {
   std::vector<int> moves_;
   std::vector<uint8_t> legal_;
 };
+
+/// Ok when `size` is a supported grid size (kMinSize..kMaxSize), else the "size" field's error.
+Result<Ok> check_grid_size(int size);
 
 /// Reads a scenario file's JSON into a spec (syntax, fields and types; no semantic checks).
 Result<ScenarioSpec> parse_scenario_spec(std::string_view json);

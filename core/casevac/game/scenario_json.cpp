@@ -1,8 +1,8 @@
 // Scenario files: JSON <-> ScenarioSpec. Syntax, field names and types are checked here; the
 // meaning (cells on the grid, connected territories...) is checked by make_scenario.
 //
-// nlohmann-json is used privately (never in a public header) and without exceptions: parse errors
-// come back through a SAX handler, and every value's type is checked before it is read.
+// nlohmann-json is used without exceptions: parse errors come back from parse_strict_json, and
+// every value's type is checked before it is read.
 #include <initializer_list>
 #include <limits>
 #include <set>
@@ -10,104 +10,19 @@
 #include <nlohmann/json.hpp>
 
 #include "casevac/game/scenario.h"
+#include "casevac/game/strict_json.h"
 
 namespace casevac {
 namespace {
 
 using Json = nlohmann::json;
 
-// A field's path; a key from the file is shortened (an unknown key can hold any text).
-std::string member(const std::string& path, std::string_view key) {
-  return path.empty() ? shortened(key) : path + "." + shortened(key);
-}
-
-std::string element(const std::string& path, std::size_t index) {
-  return path + "[" + std::to_string(index) + "]";
-}
-
-// The DOM parser, keeping the parser's message instead of throwing it, and refusing a key that
-// appears twice in one object (the DOM would keep the last), naming its path.
-class StrictParser : public nlohmann::detail::json_sax_dom_parser<Json> {
- public:
-  using Base = nlohmann::detail::json_sax_dom_parser<Json>;
-  explicit StrictParser(Json& result) : Base(result, false) {}
-
-  bool null() { return value() && Base::null(); }
-  bool boolean(bool b) { return value() && Base::boolean(b); }
-  bool number_integer(number_integer_t n) { return value() && Base::number_integer(n); }
-  bool number_unsigned(number_unsigned_t n) { return value() && Base::number_unsigned(n); }
-  bool number_float(number_float_t n, const string_t& text) {
-    return value() && Base::number_float(n, text);
-  }
-  bool string(string_t& text) { return value() && Base::string(text); }
-  bool start_object(std::size_t length) { return open(true) && Base::start_object(length); }
-  bool start_array(std::size_t length) { return open(false) && Base::start_array(length); }
-  bool end_object() {
-    frames_.pop_back();
-    return Base::end_object();
-  }
-  bool end_array() {
-    frames_.pop_back();
-    return Base::end_array();
-  }
-  bool key(string_t& name) {
-    Frame& frame = frames_.back();
-    if (!frame.keys.insert(name).second) {
-      message = member(frame.path, name) + ": appears twice (duplicate key)";
-      return false;
-    }
-    frame.key = name;
-    return Base::key(name);
-  }
-  bool parse_error(std::size_t /*position*/, const std::string& /*last_token*/,
-                   const nlohmann::detail::exception& exception) {
-    std::string what = exception.what();
-    const auto bracket = what.find("] ");
-    if (what.rfind("[json.exception", 0) == 0 && bracket != std::string::npos) {
-      what = what.substr(bracket + 2);
-    }
-    message = "malformed JSON: " + what;
-    return false;
-  }
-
-  std::string message;  ///< why parsing stopped
-
- private:
-  struct Frame {
-    bool object = false;
-    std::string path;
-    std::set<std::string> keys;  // objects: the keys so far
-    std::string key;             // objects: the current key
-    std::size_t index = 0;       // arrays: the next element's index
-  };
-
-  // The path of the value that starts now (advancing the enclosing array's index).
-  std::string next_path() {
-    if (frames_.empty()) return "";
-    Frame& frame = frames_.back();
-    return frame.object ? member(frame.path, frame.key) : element(frame.path, frame.index++);
-  }
-  bool value() {
-    next_path();
-    return true;
-  }
-  bool open(bool object) {
-    Frame frame;
-    frame.object = object;
-    frame.path = next_path();
-    frames_.push_back(std::move(frame));
-    return true;
-  }
-
-  std::vector<Frame> frames_;
-};
-
-Error field_error(const std::string& path, const std::string& problem) {
+Error read_error(const std::string& path, const std::string& problem) {
   return invalid_input((path.empty() ? std::string("scenario") : path) + ": " + problem);
 }
 
 Error wrong_type(const std::string& path, std::string_view expected, const Json& value) {
-  return field_error(path, "must be " + std::string(expected) + " (got " +
+  return read_error(path, "must be " + std::string(expected) + " (got " +
                                std::string(value.type_name()) + ")");
 }
 
@@ -119,10 +34,10 @@ Result<Ok> check_object(const Json& value, const std::string& path,
   for (const auto& item : value.items()) {
     bool known = false;
     for (std::string_view key : allowed) known = known || key == item.key();
-    if (!known) return field_error(member(path, item.key()), "unknown field");
+    if (!known) return read_error(json_member(path, item.key()), "unknown field");
   }
   for (std::string_view key : required) {
-    if (!value.contains(key)) return field_error(member(path, key), "missing field");
+    if (!value.contains(key)) return read_error(json_member(path, key), "missing field");
   }
   return Ok{};
 }
@@ -130,11 +45,11 @@ Result<Ok> check_object(const Json& value, const std::string& path,
 Result<int> read_int(const Json& value, const std::string& path) {
   if (!value.is_number_integer()) return wrong_type(path, "an integer", value);
   if (value.is_number_unsigned() && value.get<uint64_t>() > uint64_t{std::numeric_limits<int>::max()}) {
-    return field_error(path, "is out of range");
+    return read_error(path, "is out of range");
   }
   const auto wide = value.get<int64_t>();
   if (wide < std::numeric_limits<int>::min() || wide > std::numeric_limits<int>::max()) {
-    return field_error(path, "is out of range");
+    return read_error(path, "is out of range");
   }
   return static_cast<int>(wide);
 }
@@ -146,10 +61,10 @@ Result<std::string> read_string(const Json& value, const std::string& path) {
 
 Result<Cell> read_cell(const Json& value, const std::string& path) {
   if (!value.is_array() || value.size() != 2) {
-    return field_error(path, "must be a cell [row, col]");
+    return read_error(path, "must be a cell [row, col]");
   }
-  CASEVAC_TRY(const int row, read_int(value[0], element(path, 0)));
-  CASEVAC_TRY(const int col, read_int(value[1], element(path, 1)));
+  CASEVAC_TRY(const int row, read_int(value[0], json_element(path, 0)));
+  CASEVAC_TRY(const int col, read_int(value[1], json_element(path, 1)));
   return Cell{row, col};
 }
 
@@ -157,7 +72,7 @@ Result<std::vector<Cell>> read_cells(const Json& value, const std::string& path)
   if (!value.is_array()) return wrong_type(path, "an array of cells", value);
   std::vector<Cell> cells;
   for (std::size_t i = 0; i < value.size(); ++i) {
-    CASEVAC_TRY(const Cell cell, read_cell(value[i], element(path, i)));
+    CASEVAC_TRY(const Cell cell, read_cell(value[i], json_element(path, i)));
     cells.push_back(cell);
   }
   return cells;
@@ -177,28 +92,34 @@ std::vector<Cell> periphery(int size) {
 Result<std::vector<Cell>> read_exits(const Json& value, const std::string& path, int size) {
   if (value.is_string()) {
     if (value.get<std::string>() == "periphery") return periphery(size);
-    return field_error(path, "must be an array of cells or \"periphery\"");
+    return read_error(path, "must be an array of cells or \"periphery\"");
   }
   return read_cells(value, path);
 }
 
 // {"ring": {"center": [r, c], "radius": R, "width": W}}: the cells whose Chebyshev distance
-// from the center is R .. R + W - 1 (R and W default to 1: the 8 cells around the center).
-Result<std::vector<Cell>> read_ring(const Json& value, const std::string& path) {
+// from the center is R .. R + W - 1 (R and W default to 1: the 8 cells around the center). A
+// ring centred off the grid reaches further off it, so its center must be on the grid.
+Result<std::vector<Cell>> read_ring(const Json& value, const std::string& path, int size) {
   CASEVAC_CHECK_OK(check_object(value, path, {"center", "radius", "width"}, {"center"}));
-  CASEVAC_TRY(const Cell center, read_cell(value["center"], member(path, "center")));
+  CASEVAC_TRY(const Cell center, read_cell(value["center"], json_member(path, "center")));
+  if (!Grid(size).contains(center)) {
+    return read_error(json_member(path, "center"), to_string(center) + " is off the " +
+                                                   std::to_string(size) + "x" +
+                                                   std::to_string(size) + " grid");
+  }
   int radius = 1;
   int width = 1;
   if (value.contains("radius")) {
-    CASEVAC_TRY(radius, read_int(value["radius"], member(path, "radius")));
+    CASEVAC_TRY(radius, read_int(value["radius"], json_member(path, "radius")));
     if (radius < 1 || radius > kMaxSize) {
-      return field_error(member(path, "radius"), "must be between 1 and 32");
+      return read_error(json_member(path, "radius"), "must be between 1 and 32");
     }
   }
   if (value.contains("width")) {
-    CASEVAC_TRY(width, read_int(value["width"], member(path, "width")));
+    CASEVAC_TRY(width, read_int(value["width"], json_member(path, "width")));
     if (width < 1 || width > kMaxSize) {
-      return field_error(member(path, "width"), "must be between 1 and 32");
+      return read_error(json_member(path, "width"), "must be between 1 and 32");
     }
   }
   std::vector<Cell> cells;
@@ -212,25 +133,25 @@ Result<std::vector<Cell>> read_ring(const Json& value, const std::string& path) 
   return cells;
 }
 
-Result<std::vector<Cell>> read_territory(const Json& value, const std::string& path) {
+Result<std::vector<Cell>> read_territory(const Json& value, const std::string& path, int size) {
   CASEVAC_CHECK_OK(check_object(value, path, {"cells", "ring"}, {}));
   if (value.contains("cells") == value.contains("ring")) {
-    return field_error(path, "must have exactly one of \"cells\" or \"ring\"");
+    return read_error(path, "must have exactly one of \"cells\" or \"ring\"");
   }
-  if (value.contains("cells")) return read_cells(value["cells"], member(path, "cells"));
-  return read_ring(value["ring"], member(path, "ring"));
+  if (value.contains("cells")) return read_cells(value["cells"], json_member(path, "cells"));
+  return read_ring(value["ring"], json_member(path, "ring"), size);
 }
 
-Result<AdversarySpec> read_adversary(const Json& value, const std::string& path) {
+Result<AdversarySpec> read_adversary(const Json& value, const std::string& path, int size) {
   CASEVAC_CHECK_OK(check_object(value, path, {"start", "territory", "movement"},
                                 {"start", "territory", "movement"}));
   AdversarySpec adversary;
-  CASEVAC_TRY(adversary.start, read_cell(value["start"], member(path, "start")));
-  CASEVAC_TRY(adversary.territory, read_territory(value["territory"], member(path, "territory")));
-  CASEVAC_TRY(const std::string movement, read_string(value["movement"], member(path, "movement")));
+  CASEVAC_TRY(adversary.start, read_cell(value["start"], json_member(path, "start")));
+  CASEVAC_TRY(adversary.territory, read_territory(value["territory"], json_member(path, "territory"), size));
+  CASEVAC_TRY(const std::string movement, read_string(value["movement"], json_member(path, "movement")));
   const auto parsed = parse_movement(movement);
   if (!parsed) {
-    return field_error(member(path, "movement"),
+    return read_error(json_member(path, "movement"),
                        "must be \"clockwise\", \"counterclockwise\" or \"random\" (got \"" +
                            movement + "\")");
   }
@@ -247,7 +168,7 @@ Result<RewardScheme> read_scheme(const Json& value, const std::string& path) {
                                                        {"exit", &scheme.exit}};
   for (const auto& [key, target] : fields) {
     if (value.contains(key)) {
-      CASEVAC_TRY(*target, read_int(value[std::string(key)], member(path, key)));
+      CASEVAC_TRY(*target, read_int(value[std::string(key)], json_member(path, key)));
     }
   }
   return scheme;
@@ -258,12 +179,12 @@ Result<std::vector<RewardSpec>> read_rewards(const Json& value, const std::strin
   if (!value.is_array()) return wrong_type(path, "an array", value);
   std::vector<RewardSpec> rewards;
   for (std::size_t i = 0; i < value.size(); ++i) {
-    const std::string item = element(path, i);
+    const std::string item = json_element(path, i);
     CASEVAC_CHECK_OK(check_object(value[i], item, {"cell", "value"}, {"cell"}));
     RewardSpec reward{.cell = {}, .value = default_value};
-    CASEVAC_TRY(reward.cell, read_cell(value[i]["cell"], member(item, "cell")));
+    CASEVAC_TRY(reward.cell, read_cell(value[i]["cell"], json_member(item, "cell")));
     if (value[i].contains("value")) {
-      CASEVAC_TRY(reward.value, read_int(value[i]["value"], member(item, "value")));
+      CASEVAC_TRY(reward.value, read_int(value[i]["value"], json_member(item, "value")));
     }
     rewards.push_back(reward);
   }
@@ -285,9 +206,9 @@ Result<ScenarioSpec> parse_scenario_spec(std::string_view text) {
     return invalid_input("scenario: holds a NUL byte (at byte " + std::to_string(nul) +
                          "): not a text file");
   }
-  Json root;
-  StrictParser parser(root);
-  if (!Json::sax_parse(text.begin(), text.end(), &parser)) return invalid_input(parser.message);
+  CASEVAC_TRY(StrictJson parsed, parse_strict_json(text));
+  if (!parsed.duplicates.empty()) return invalid_input(parsed.duplicates.front());
+  const Json& root = parsed.value;
   CASEVAC_CHECK_OK(check_object(root, "",
                                 {"name", "description", "size", "start", "exits", "rewards",
                                  "adversaries", "scheme", "step_cap"},
@@ -298,6 +219,7 @@ Result<ScenarioSpec> parse_scenario_spec(std::string_view text) {
     CASEVAC_TRY(spec.description, read_string(root["description"], "description"));
   }
   CASEVAC_TRY(spec.size, read_int(root["size"], "size"));
+  CASEVAC_CHECK_OK(check_grid_size(spec.size));  // before "periphery" and rings use it
   CASEVAC_TRY(spec.start, read_cell(root["start"], "start"));
   if (root.contains("scheme")) {
     CASEVAC_TRY(spec.scheme, read_scheme(root["scheme"], "scheme"));
@@ -307,7 +229,7 @@ Result<ScenarioSpec> parse_scenario_spec(std::string_view text) {
   const Json& adversaries = root["adversaries"];
   if (!adversaries.is_array()) return wrong_type("adversaries", "an array", adversaries);
   for (std::size_t i = 0; i < adversaries.size(); ++i) {
-    CASEVAC_TRY(AdversarySpec adversary, read_adversary(adversaries[i], element("adversaries", i)));
+    CASEVAC_TRY(AdversarySpec adversary, read_adversary(adversaries[i], json_element("adversaries", i), spec.size));
     spec.adversaries.push_back(std::move(adversary));
   }
   if (root.contains("step_cap") && !root["step_cap"].is_null()) {

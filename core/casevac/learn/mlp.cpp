@@ -20,6 +20,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "casevac/game/input_limits.h"
+
 namespace casevac {
 namespace {
 
@@ -94,6 +96,9 @@ std::string save_mlp(const Mlp& mlp) {
 }
 
 Result<Mlp> load_mlp(std::string_view json) {
+  if (auto limits = check_json_limits(json, kMaxNetworkBytes); !limits) {
+    return Error{limits.error().code, "mlp: " + limits.error().message};
+  }
   const FloatJson root = FloatJson::parse(json.begin(), json.end(), nullptr, false);
   if (root.is_discarded() || !root.is_object()) return invalid_input("mlp: not a JSON object");
   const FloatJson* format = find_member(root, "format");

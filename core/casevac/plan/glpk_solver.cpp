@@ -403,7 +403,7 @@ Result<Ok> write_cplex_lp(const MipModel& model, const std::string& path) {
   if (!outcome.completed)
     return Error{ErrorCode::kInternal, "GLPK fatal error" + glpk_said(outcome.output, 2)};
   if (work.write_code != 0)
-    return Error{ErrorCode::kInternal, "cannot write " + path + glpk_said(outcome.output)};
+    return invalid_input("cannot write " + path + glpk_said(outcome.output));
   return Ok{};
 }
 

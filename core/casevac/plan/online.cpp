@@ -43,8 +43,9 @@ OnlineConfig improved_online_config(const Scenario& scenario) {
   config.formulation = OnlineFormulation::kExpectedReturn;
   config.planning_reward = std::nullopt;
   // A meeting costs what a capture costs in place of the step (against 5.4's 1e5): the objective
-  // is minus the plan's expected return under the forecast.
-  config.phi = static_cast<double>(scheme.step) - scheme.capture;
+  // is minus the plan's expected return under the forecast. A capture that pays no less than a
+  // step makes a meeting free for the plan (the risk weight cannot be negative).
+  config.phi = std::max(0.0, static_cast<double>(scheme.step) - scheme.capture);
   config.horizon_rule = HorizonRule::kRelative;  // against O4's shrinking T
   config.horizon = 2 * n;                        // room to wait for a patrol to pass
   config.observed = ObservedAdversaries::kEach;  // against O5: every adversary watched, any layout

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <map>
 
+#include "casevac/game/input_limits.h"
 #include "casevac/game/rng.h"
 #include "casevac/game/scenario.h"
 #include "casevac/session/registry.h"
@@ -181,6 +182,11 @@ Result<Ok> check_method(SharedRun& run, const std::map<std::string, std::string>
 
 Result<std::optional<SharedRun>> parse_share_hash(std::string_view hash,
                                                   std::span<const std::string> scenarios) {
+  if (hash.size() > kMaxInputBytes) {
+    return Error{ErrorCode::kLimitExceeded, "link: " + std::to_string(hash.size()) +
+                                                " bytes, longer than the limit of " +
+                                                std::to_string(kMaxInputBytes >> 20) + " MiB"};
+  }
   CASEVAC_TRY(const auto fields, fields_of(hash));
   if (fields.count("scenario") == 0 && fields.count("method") == 0) return std::optional<SharedRun>();
   for (const auto& [key, value] : fields) {
