@@ -24,6 +24,7 @@ configure_file(build_info.h.in "${CMAKE_CURRENT_BINARY_DIR}/build_info.h" @ONLY)
 
 add_library(casevac_cli STATIC
   cli_app.cpp
+  cli_flags.cpp
   cli_support.cpp
   optimum_command.cpp
   replicate/manifest.cpp
@@ -31,6 +32,7 @@ add_library(casevac_cli STATIC
   replicate/published.cpp
   replicate/report.cpp
   replicate/render.cpp
+  replicate/run_directory.cpp
   replicate/runner.cpp
   replicate/summary.cpp
   replicate/table_dqn.cpp

@@ -151,6 +151,29 @@ Result<int> open_through(const fs::path& target, const fs::path& shown) {
   return fd;
 }
 
+// The temporary files beside `target` that a casevac process left when it was killed: named
+// TARGET.tmp.PID.N, with no process PID running any more.
+void remove_stale_temporaries(const fs::path& target) {
+  const std::string prefix = target.filename().string() + ".tmp.";
+  std::error_code ec;
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string rest = name.substr(prefix.size());
+    const std::size_t dot = rest.find('.');
+    if (dot == 0 || dot == std::string::npos ||
+        rest.find_first_not_of("0123456789") != dot || dot > 9) {
+      continue;
+    }
+    const pid_t pid = static_cast<pid_t>(std::stol(rest.substr(0, dot)));
+    if (pid != ::getpid() && ::kill(pid, 0) != 0 && errno == ESRCH) {
+      std::error_code ignored;
+      fs::remove(entry.path(), ignored);
+    }
+  }
+}
+
 // A new temporary file beside `target`.
 Result<int> open_temporary(const fs::path& target, const fs::path& shown, fs::path& temporary) {
   static std::atomic<unsigned> counter{0};
@@ -175,6 +198,7 @@ Result<ResultFile> ResultFile::open(const fs::path& path) {
   switch (status.type()) {
     case fs::file_type::not_found:
     case fs::file_type::regular: {
+      remove_stale_temporaries(file.target_);
       CASEVAC_TRY(file.fd_, open_temporary(file.target_, path, file.temporary_));
       remember_temporary(file.temporary_);
       return file;
@@ -263,6 +287,82 @@ Result<Ok> write_file_atomically(const fs::path& path, std::string_view content)
 void exit_on_interrupt(const char* message) {
   interrupt_message = message;
   std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
+}
+
+namespace {
+
+// Two paths name the same file: an existing file by its identity (links, hard links, relative
+// paths), a file still to be written by its absolute path with links resolved.
+bool same_file(const fs::path& a, const fs::path& b) {
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+  const auto resolved = [](const fs::path& path) {
+    std::error_code ignored;
+    const auto followed = follow_links(path);
+    return fs::weakly_canonical(fs::absolute(followed ? *followed : path, ignored), ignored);
+  };
+  return resolved(a) == resolved(b);
+}
+
+// A device or a FIFO (/dev/null, /dev/stdout) may take several outputs: nothing is replaced.
+bool is_written_through(const fs::path& path) {
+  std::error_code ec;
+  const fs::file_type type = fs::status(path, ec).type();
+  return type == fs::file_type::character || type == fs::file_type::fifo;
+}
+
+}  // namespace
+
+Result<Ok> check_distinct_paths(const std::vector<NamedPath>& inputs,
+                                const std::vector<NamedPath>& outputs) {
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const NamedPath& output = outputs[i];
+    if (output.path.empty()) return invalid_input(output.flag + ": the path is empty");
+    if (is_written_through(output.path)) continue;
+    for (const NamedPath& input : inputs) {
+      if (same_file(output.path, input.path)) {
+        return invalid_input(output.flag + " " + output.path + ": is the " + input.flag +
+                             " file this command reads; write it elsewhere");
+      }
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (same_file(output.path, outputs[j].path)) {
+        return invalid_input(output.flag + " " + output.path + ": is also the " +
+                             outputs[j].flag + " output; give each output its own path");
+      }
+    }
+  }
+  return Ok{};
+}
+
+namespace {
+
+bool standard_output_closed = false;
+
+}  // namespace
+
+void guard_standard_streams() {
+  for (int fd = 0; fd <= 2; ++fd) {
+    if (::fcntl(fd, F_GETFD) != -1 || errno != EBADF) continue;
+    // open() takes the lowest free number: this one, as every lower one is open by now.
+    if (::open("/dev/null", fd == 0 ? O_RDONLY : O_WRONLY) != fd) continue;
+    if (fd == STDOUT_FILENO) standard_output_closed = true;
+  }
+  if (standard_output_closed) std::cout.setstate(std::ios::badbit);
+}
+
+Result<Ok> finish_standard_output() {
+  if (standard_output_closed) {
+    return Error{ErrorCode::kInternal, "standard output is closed: the command's output was lost"};
+  }
+  std::cout.flush();
+  const bool failed = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout) != 0;
+  if (failed) {
+    return Error{ErrorCode::kInternal, std::string("cannot write to standard output (") +
+                                           std::strerror(errno) + "): the command's output was lost"};
+  }
+  return Ok{};
 }
 
 namespace {

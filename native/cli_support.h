@@ -1,15 +1,17 @@
 // Shared pieces of the casevac command line: exit codes and one-line error reports, reading
 // input files within a size limit, writing result files (atomically, or streamed as they are
-// produced), the exact solver's limits on this machine, and number formatting that every
-// subcommand prints the same way.
+// produced) that never replace an input of the same command, the exact solver's limits on this
+// machine, and number formatting that every subcommand prints the same way.
 #pragma once
 
 #include <cstddef>
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "casevac/game/exact.h"
+#include "casevac/game/input_limits.h"
 #include "casevac/game/scenario.h"
 
 namespace casevac::cli {
@@ -26,13 +28,11 @@ int exit_code(const Error& error);
 /// (control characters escaped), and returns exit_code(error).
 int report_error(std::string_view command, const Error& error);
 
-/// The largest input file casevac reads (a scenario, a manifest): 16 MiB.
-inline constexpr std::size_t kInputLimit = std::size_t{16} << 20;
-
 /// The content of an input file of at most `limit` bytes, or an error naming the path (a
 /// directory, a file that cannot be opened or is longer than the limit). Devices and FIFOs are
 /// read as they are, within the limit; a FIFO without a writer reads as empty, never blocks.
-Result<std::string> read_file(const std::filesystem::path& path, std::size_t limit = kInputLimit);
+Result<std::string> read_file(const std::filesystem::path& path,
+                              std::size_t limit = kMaxInputBytes);
 
 /// A file casevac wrote itself (manifest.json, units.jsonl): a regular file, else an error; read
 /// as read_file.
@@ -44,7 +44,8 @@ Result<std::string> read_own_file(const std::filesystem::path& path, std::size_t
 /// (/dev/null) or a FIFO with a reader is written through, never replaced; a directory, a FIFO
 /// nobody reads and other special files are refused (kInvalidInput, naming the path). Destroyed
 /// without a commit, it leaves the path as it was (the temporary file is removed, also on
-/// Ctrl-C under exit_on_interrupt).
+/// Ctrl-C or SIGTERM under exit_on_interrupt). The temporary files that a killed casevac left
+/// beside the path (`PATH.tmp.PID.N` of a process that no longer runs) are removed on open.
 class ResultFile {
  public:
   static Result<ResultFile> open(const std::filesystem::path& path);
@@ -74,9 +75,30 @@ class ResultFile {
 /// Writes a whole result file through ResultFile.
 Result<Ok> write_file_atomically(const std::filesystem::path& path, std::string_view content);
 
-/// From now on, Ctrl-C (SIGINT) removes the temporary files of unfinished result files, prints
-/// `message` on stderr and ends the process with exit code 130.
+/// From now on, Ctrl-C (SIGINT) and SIGTERM remove the temporary files of unfinished result
+/// files, print `message` on stderr and end the process with exit code 130.
 void exit_on_interrupt(const char* message);
+
+/// A path a command reads or writes, with the flag that named it ("--scenario", "--trace").
+struct NamedPath {
+  std::string flag;
+  std::string path;
+};
+
+/// Ok when no output is one of the inputs or another output (the same file, by any name: links
+/// and relative paths are resolved). Checked before anything is written, so that `--trace` can
+/// never replace the `--scenario` it reads, nor two outputs overwrite each other. An empty
+/// output path is refused too.
+Result<Ok> check_distinct_paths(const std::vector<NamedPath>& inputs,
+                                const std::vector<NamedPath>& outputs);
+
+/// Standard input, output and error that the caller closed are opened on /dev/null, so that no
+/// file the command opens lands on their numbers; a closed standard output is remembered.
+void guard_standard_streams();
+
+/// Flushes standard output: Ok, or an error naming why the command's output was lost (closed,
+/// a full disk, a broken pipe).
+Result<Ok> finish_standard_output();
 
 /// The exact solver's limits on this machine: half its memory (or of the control group's limit),
 /// and at least the core's default.
@@ -88,7 +110,7 @@ Result<Scenario> load_scenario_file(const std::filesystem::path& path);
 /// `scenario` with every adversary's movement set to `adversary` ("scenario" keeps its own).
 Result<Scenario> with_adversary(const Scenario& scenario, const std::string& adversary);
 
-/// The assets directory: $CASEVAC_ASSETS if set, else the source tree's assets/.
+/// The assets directory: $CASEVAC_ASSETS if set and not empty, else the source tree's assets/.
 std::string assets_dir();
 
 /// The items of a comma list flag, in order: "a,,b" has an empty item, "" and "a," none after a.

@@ -1,5 +1,6 @@
-// casevac: the command line. Exit codes: 0 done, 1 internal failure, 2 bad input; every message
-// is one line on stderr, also when memory, the system or a bug fails the command.
+// casevac: the command line. Exit codes: 0 done, 1 internal failure (a lost standard output
+// among them), 2 bad input; every message is one line on stderr, also when memory, the system or
+// a bug fails the command.
 #include <exception>
 #include <iostream>
 #include <new>
@@ -11,8 +12,13 @@
 using namespace casevac::cli;
 
 int main(int argc, char** argv) {
+  guard_standard_streams();
   try {
-    return run_cli(argc, argv);
+    const int code = run_cli(argc, argv);
+    if (auto finished = finish_standard_output(); !finished && code == kExitOk) {
+      return report_error("", finished.error());
+    }
+    return code;
   } catch (const std::bad_alloc&) {
     std::cerr << "casevac: out of memory (std::bad_alloc)\n";
   } catch (const std::system_error& e) {

@@ -126,13 +126,13 @@ int run_optimum(const OptimumOptions& options) {
     if (options.json) {
       std::cout << dump(row_json(row, *model, *solution, seconds)) << "\n";
     } else {
-      std::printf("%-16s %-26s %10d %17s %20s %9.3f\n", row.scenario.name().c_str(),
+      std::printf("%-16s %-26s %10d %17s %20s %9.3f\n", one_line(row.scenario.name()).c_str(),
                   (row.adversary + (row.rules.shared_random_coin ? " (shared coin)" : "")).c_str(),
                   model->state_count(), fixed(solution->expected_return).c_str(),
                   fixed(solution->success_probability).c_str(), seconds);
     }
   }
-  for (const std::string& note : notes) std::cerr << "casevac optimum: " << note << "\n";
+  for (const std::string& note : notes) std::cerr << one_line("casevac optimum: " + note) << "\n";
   if (solved == 0) {  // every row skipped: nothing to show
     return report_error("optimum", invalid_input("--scenario: no scenario (with its --adversary) "
                                                  "could be solved; the notes above say why"));

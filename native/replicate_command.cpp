@@ -13,6 +13,7 @@
 
 #include "casevac/game/rng.h"
 #include "casevac/session/registry.h"
+#include "cli_flags.h"
 #include "cli_support.h"
 #include "commands.h"
 #include "replicate/manifest.h"
@@ -101,7 +102,8 @@ Result<std::vector<int>> parse_observations(const std::string& text) {
 
 void on_interrupt(int /*signal*/) {
   interrupt_flag().store(true);
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C (or SIGTERM) ends the process at once
+  std::signal(SIGTERM, SIG_DFL);
 }
 
 int fail(const Error& error) { return report_error("replicate", error); }
@@ -134,9 +136,13 @@ std::vector<std::string> shipped_comparison_methods() {
 Result<CompareSettings> shipped_comparison() {
   CompareSettings compare;
   std::vector<std::filesystem::path> files;
-  for (const auto& entry : std::filesystem::directory_iterator(assets_dir() + "/scenarios")) {
+  const std::string dir = assets_dir() + "/scenarios";
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
     if (entry.path().extension() == ".json") files.push_back(entry.path());
   }
+  if (ec) return invalid_input(dir + ": cannot list the shipped scenarios (" + ec.message() +
+                               "; set CASEVAC_ASSETS to casevac's assets directory)");
   std::sort(files.begin(), files.end());
   for (const auto& file : files) {
     CASEVAC_TRY(const Scenario scenario, load_scenario_file(file));
@@ -162,6 +168,7 @@ int execute(const ReplicateRequest& request, const Display& display) {
                                                 : ProgressStyle::kLines;
   run.manifest = make_manifest(request, display.jobs);
   std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
   const auto outcome = run_plan(*plan, run);
   if (!outcome) return fail(outcome.error());
   if (outcome->interrupted) {
@@ -307,14 +314,17 @@ void add_compare_command(CLI::App& app, std::function<int()>& run) {
       ->capture_default_str();
   command->add_option("--games", options->games,
                       "Units per method (trials, replications or games; default 10, --quick 3)")
+      ->check(decimal_integer())
       ->check(CLI::Range(1, kMaxUnitsPerColumn));
   command->add_option("--seed", options->seed, "Root seed; every unit derives its own")
       ->capture_default_str();
   command->add_option("--jobs", options->display.jobs, "Units run on this many threads (same results)")
+      ->check(decimal_integer())
       ->check(CLI::Range(1, 1024))
       ->capture_default_str();
   command->add_option("--out", options->display.out,
-                      "Directory for units.jsonl, manifest.json and the report (rerunning resumes)");
+                      "Directory for units.jsonl, manifest.json and the report (rerunning resumes)")
+      ->check(non_empty_path());
   command->add_option("--shard", options->shard, "Run only the units whose index is K mod N")
       ->capture_default_str();
   command->add_flag("--quick", options->quick, "Fewer units (stated in the output)");
@@ -333,14 +343,18 @@ void add_replicate_command(CLI::App& app, std::function<int()>& run) {
   command->add_option("--profile", options->profile, "reference (the authors' code), paper, improved, a comma list, both (reference,paper) or all")
       ->capture_default_str();
   command->add_option("--out", options->out,
-                      "Directory for units.jsonl and manifest.json (rerunning resumes)");
+                      "Directory for units.jsonl and manifest.json (rerunning resumes)")
+      ->check(non_empty_path());
   command->add_option("--trials", options->trials, "Trials per column of Tables 1 and 5")
+      ->check(decimal_integer())
       ->check(CLI::Range(1, kMaxUnitsPerColumn));
   command->add_option("--reps", options->reps, "Replications per column of Tables 2-4 and 6-8")
+      ->check(decimal_integer())
       ->check(CLI::Range(1, kMaxUnitsPerColumn));
   command->add_option("--seed", options->seed, "Root seed; every unit derives its own")
       ->capture_default_str();
   command->add_option("--jobs", options->jobs, "Units run on this many threads (same results)")
+      ->check(decimal_integer())
       ->check(CLI::Range(1, 1024))
       ->capture_default_str();
   command->add_option("--shard", options->shard, "Run only the units whose index is K mod N")

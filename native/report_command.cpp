@@ -6,12 +6,15 @@
 
 #include <CLI/CLI.hpp>
 
+#include "casevac/game/strict_json.h"
 #include "casevac/session/json_forms.h"
+#include "cli_flags.h"
 #include "cli_support.h"
 #include "commands.h"
 #include "replicate/manifest.h"
 #include "replicate/render.h"
 #include "replicate/report.h"
+#include "replicate/run_directory.h"
 
 namespace casevac::cli {
 namespace {
@@ -36,6 +39,14 @@ int report_to(const char* command, const std::string& dir, const ReplicationPlan
 int run_report(const std::string& dir, bool strict) {
   auto run = load_run(dir, strict);
   if (!run) return fail("report", run.error());
+  if (run->records.empty()) {
+    return fail("report", invalid_input(dir + ": holds no finished unit of its run" +
+                                        (run->skipped_lines > 0
+                                             ? " (" + std::to_string(run->skipped_lines) +
+                                                   " units.jsonl lines skipped)"
+                                             : std::string()) +
+                                        ": nothing to report"));
+  }
   return report_to("report", dir, run->plan, run->records, run->manifest);
 }
 
@@ -101,6 +112,29 @@ Result<Ok> check_shards(const std::vector<LoadedRun>& runs, const std::vector<st
   return Ok{};
 }
 
+// The merge's --out, locked: new, empty once a killed write's leftovers are gone, or holding an
+// earlier (or cut short) merge of the same shards, which is written again.
+Result<DirectoryLock> prepare_merge_dir(const MergeOptions& options) {
+  const std::string shown = "--out " + options.out;
+  std::error_code ec;
+  fs::create_directories(options.out, ec);
+  if (ec || !fs::is_directory(options.out)) return invalid_input(shown + ": cannot create the directory");
+  CASEVAC_TRY(DirectoryLock lock,
+              DirectoryLock::acquire(options.out, shown, DirectoryLock::Mode::kExclusive));
+  remove_leftovers(options.out);
+  if (is_empty_directory(options.out)) return lock;
+  const auto text = read_own_file(fs::path(options.out) / "manifest.json", kMaxInputBytes);
+  const auto previous = text ? parse_strict_json(*text) : Result<StrictJson>(text.error());
+  const bool same_merge = previous && previous->value.is_object() &&
+                          previous->value.value("merged_from", json()) == json(options.shards);
+  if (!same_merge) {
+    return invalid_input(shown + ": must be a new or empty directory, or one that an earlier "
+                                 "merge of the same shards wrote");
+  }
+  CASEVAC_CHECK_OK(check_run_files(options.out, shown));
+  return lock;
+}
+
 int run_merge(const MergeOptions& options) {
   std::vector<LoadedRun> runs;
   for (const std::string& dir : options.shards) {
@@ -110,12 +144,8 @@ int run_merge(const MergeOptions& options) {
   }
   auto checked = check_shards(runs, options.shards, options.partial);
   if (!checked) return fail("merge", checked.error());
-  std::error_code ec;
-  if (fs::exists(options.out) && !fs::is_empty(options.out, ec)) {
-    return fail("merge", invalid_input("--out " + options.out + ": must be a new or empty directory"));
-  }
-  fs::create_directories(options.out, ec);
-  if (ec) return fail("merge", invalid_input("--out " + options.out + ": cannot create the directory"));
+  auto out_lock = prepare_merge_dir(options);
+  if (!out_lock) return fail("merge", out_lock.error());
   std::map<std::string, UnitRecord> units;
   for (const LoadedRun& run : runs) {
     for (const UnitRecord& r : run.records) {
@@ -137,8 +167,13 @@ int run_merge(const MergeOptions& options) {
   manifest["shard"] = "0/1";
   manifest["merged_from"] = options.shards;
   manifest["command_line"] = invocation();
-  auto written = write_file_atomically(fs::path(options.out) / "units.jsonl", lines);
-  if (written) written = write_file_atomically(fs::path(options.out) / "manifest.json", dump(manifest, 2) + "\n");
+  seal_manifest(manifest);
+  auto text = manifest_text(manifest);
+  if (!text) return fail("merge", text.error());
+  // The manifest first: a merge cut short leaves a directory that names its shards, which the
+  // same merge then writes again.
+  auto written = write_file_atomically(fs::path(options.out) / "manifest.json", *text);
+  if (written) written = write_file_atomically(fs::path(options.out) / "units.jsonl", lines);
   if (!written) return fail("merge", written.error());
   return report_to("merge", options.out, runs[0].plan, merged, manifest);
 }
@@ -157,7 +192,9 @@ void add_report_commands(CLI::App& app, std::function<int()>& run) {
   auto options = std::make_shared<MergeOptions>();
   CLI::App* merge = app.add_subcommand(
       "merge", "Combine the --out directories of shards (replicate --shard K/N) into one");
-  merge->add_option("--out", options->out, "New directory for the merged run")->required();
+  merge->add_option("--out", options->out, "New directory for the merged run")
+      ->required()
+      ->check(non_empty_path());
   merge->add_option("SHARD_DIR", options->shards, "Shard directories")->required()->check(CLI::ExistingDirectory);
   merge->add_flag("--strict", options->strict, "Stop at a corrupt units.jsonl line");
   merge->add_flag("--partial", options->partial,

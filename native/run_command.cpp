@@ -14,6 +14,7 @@
 
 #include "casevac/session/json_forms.h"
 #include "casevac/session/registry.h"
+#include "cli_flags.h"
 #include "cli_support.h"
 #include "commands.h"
 
@@ -39,7 +40,7 @@ struct RunFlags {
   bool json = false;
 };
 
-int fail(const Error& error) { return report_error("run", error); }
+int run_failed(const Error& error) { return report_error("run", error); }
 
 // The registry's parameters and hooks that were given but do not apply to `entry`.
 Result<Ok> check_applicable(const RunFlags& flags, const MethodEntry& entry) {
@@ -68,6 +69,17 @@ Result<Ok> check_applicable(const RunFlags& flags, const MethodEntry& entry) {
     return invalid_input("--profile: --method " + std::string(entry.name) + " has no profiles");
   }
   return Ok{};
+}
+
+// The result files and directories the flags name.
+std::vector<NamedPath> outputs(const RunFlags& flags) {
+  std::vector<NamedPath> paths;
+  for (const auto& [flag, path] : {std::pair{"--trace", &flags.trace},
+                                   {"--save-model", &flags.save_model},
+                                   {"--dump-lp", &flags.dump_lp}}) {
+    if (!path->empty()) paths.push_back({flag, *path});
+  }
+  return paths;
 }
 
 Result<MethodParams> params_of(const RunFlags& flags, const MethodEntry& entry) {
@@ -170,32 +182,37 @@ void print(const json& summary, bool as_json) {
     if (value.is_object()) {
       for (const auto& [inner, v] : value.items()) std::cout << key << "." << inner << ": " << dump(v) << "\n";
     } else {
-      std::cout << key << ": " << (value.is_string() ? value.get<std::string>() : dump(value)) << "\n";
+      std::cout << key << ": " << (value.is_string() ? one_line(value.get<std::string>()) : dump(value))
+                << "\n";
     }
   }
 }
 
 int run_unit(const RunFlags& flags) {
   auto found = find_method(flags.method);
-  if (!found) return fail(invalid_input("--" + found.error().message));
+  if (!found) return run_failed(invalid_input("--" + found.error().message));
   const MethodEntry& entry = **found;
   if (!entry.has_cli) {
-    return fail(invalid_input("--method: " + std::string(entry.name) + " is played on the page only"));
+    return run_failed(invalid_input("--method: " + std::string(entry.name) + " is played on the page only"));
   }
-  if (auto applicable = check_applicable(flags, entry); !applicable) return fail(applicable.error());
+  if (auto applicable = check_applicable(flags, entry); !applicable) return run_failed(applicable.error());
+  if (auto distinct = check_distinct_paths({{"--scenario", flags.scenario}}, outputs(flags));
+      !distinct) {
+    return run_failed(distinct.error());
+  }
   auto params = params_of(flags, entry);
-  if (!params) return fail(params.error());
+  if (!params) return run_failed(params.error());
   auto seed = parse_seed(flags.seed, "--seed");
-  if (!seed) return fail(seed.error());
+  if (!seed) return run_failed(seed.error());
   auto movement = parse_adversary(flags.adversary);
-  if (!movement) return fail(invalid_input("--" + movement.error().message));
+  if (!movement) return run_failed(invalid_input("--" + movement.error().message));
   auto base = load_scenario_file(flags.scenario);
-  if (!base) return fail(base.error());
+  if (!base) return run_failed(base.error());
   auto scenario = with_adversary(*base, *movement);
-  if (!scenario) return fail(invalid_input(flags.scenario + ": " + scenario.error().message));
+  if (!scenario) return run_failed(invalid_input(flags.scenario + ": " + scenario.error().message));
   ExactOptimum optimum(*scenario, default_rules(*scenario), exact_options());
   auto method = make_method(entry, {*scenario, *params, *seed, optimum});
-  if (!method) return fail(method.error());
+  if (!method) return run_failed(method.error());
   const bool terminal = isatty(STDERR_FILENO) != 0;
   exit_on_interrupt(terminal ? "\ncasevac run: interrupted; no result file was written\n"
                              : "casevac run: interrupted; no result file was written\n");
@@ -203,15 +220,15 @@ int run_unit(const RunFlags& flags) {
   std::optional<ProgressLine> progress;
   if (terminal && entry.learns) progress.emplace();
   if (auto installed = install_extras(flags, extras, progress ? &*progress : nullptr); !installed) {
-    return fail(installed.error());
+    return run_failed(installed.error());
   }
   const auto started = std::chrono::steady_clock::now();
   auto unit = (*method)->run_unit(*seed, extras.hooks);
   progress.reset();
-  if (!unit) return fail(unit.error());
-  if (extras.error) return fail(*extras.error);
+  if (!unit) return run_failed(unit.error());
+  if (extras.error) return run_failed(*extras.error);
   if (extras.trace) {
-    if (auto written = extras.trace->commit(); !written) return fail(written.error());
+    if (auto written = extras.trace->commit(); !written) return run_failed(written.error());
   }
   json summary = {{"scenario", scenario->name()},
                   {"scenario_file", flags.scenario},
@@ -258,15 +275,18 @@ void add_run_command(CLI::App& app, std::function<int()>& run) {
                       "scenario (its own), clockwise, counterclockwise or random")
       ->capture_default_str();
   const auto help = [](Param p) { return std::string(param_info(p).help); };
-  command->add_option("--epochs", flags->epochs, help(Param::kEpochs) + " (default 1000)");
-  command->add_option("--observations", flags->observations, help(Param::kObservations));
-  command->add_option("--phi", flags->phi, help(Param::kPhi));
+  command->add_option("--epochs", flags->epochs, help(Param::kEpochs) + " (default 1000)")
+      ->check(decimal_integer());
+  command->add_option("--observations", flags->observations, help(Param::kObservations))
+      ->check(decimal_integer());
+  command->add_option("--phi", flags->phi, help(Param::kPhi))->check(decimal_number());
   command->add_option("--estimate-seed", flags->estimate_seed, help(Param::kEstimateSeed));
   command->add_flag("--all-epochs", flags->all_epochs, help(Param::kAllEpochs));
   const auto hook = [](Hook h) { return std::string(hook_info(h).help); };
-  command->add_option("--dump-lp", flags->dump_lp, hook(Hook::kDumpLp));
-  command->add_option("--save-model", flags->save_model, hook(Hook::kSaveModel));
-  command->add_option("--trace", flags->trace, hook(Hook::kTrace));
+  command->add_option("--dump-lp", flags->dump_lp, hook(Hook::kDumpLp))->check(non_empty_path());
+  command->add_option("--save-model", flags->save_model, hook(Hook::kSaveModel))
+      ->check(non_empty_path());
+  command->add_option("--trace", flags->trace, hook(Hook::kTrace))->check(non_empty_path());
   command->add_option("--seed", flags->seed, "The unit's seed (0 .. 2^64-1)")->capture_default_str();
   command->add_flag("--json", flags->json, "Print one JSON object");
   command->callback([flags, &run] { run = [flags] { return run_unit(*flags); }; });

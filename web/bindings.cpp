@@ -12,6 +12,7 @@
 #include <emscripten/val.h>
 
 #include "casevac/game/exact.h"
+#include "casevac/game/input_limits.h"
 #include "casevac/game/rng.h"
 #include "casevac/session/session.h"
 #include "casevac/session/share.h"
@@ -275,6 +276,12 @@ EMSCRIPTEN_BINDINGS(casevac) {
   class_<Session>("Session")
       .constructor<>()
       .class_function("methods", +[] { return reply(Result<std::vector<MethodInfo>>(methods())); })
+      .class_function("inputLimits", +[] {  // the longest uploads, checked before they are read
+        val limits = val::object();
+        limits.set("scenarioBytes", static_cast<double>(kMaxInputBytes));
+        limits.set("networkBytes", static_cast<double>(kMaxNetworkBytes));
+        return limits;
+      })
       .class_function("validate", +[](std::string json) { return reply(validate(json)); })
       .class_function("compareUnitSeed", +[](std::string root, std::string scenario, std::string adversary,
                                              std::string method, std::string profile, int index) {

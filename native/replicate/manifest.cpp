@@ -3,14 +3,20 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
+#include <map>
 #include <thread>
 
 #include <Eigen/Core>
 
 #include "build_info.h"
+#include "casevac/game/rng.h"
+#include "casevac/game/strict_json.h"
+#include "casevac/session/json_forms.h"
 #include "casevac/session/registry.h"
 #include "cli_support.h"
+#include "run_directory.h"
 
 namespace casevac::cli {
 
@@ -57,6 +63,7 @@ json make_manifest(const ReplicateRequest& request, int jobs) {
                                        {"methods", s.compare.methods},
                                        {"games", s.compare.games ? json(*s.compare.games) : json()}};
   }
+  seal_manifest(manifest);
   return manifest;
 }
 
@@ -175,14 +182,110 @@ Result<ReplicateRequest> request_from_manifest(const json& m) {
   return r;
 }
 
-Result<json> read_manifest(const std::string& dir) {
-  const std::string path = (std::filesystem::path(dir) / "manifest.json").string();
-  CASEVAC_TRY(const std::string text, read_own_file(path, kInputLimit));
-  const json manifest = json::parse(text, nullptr, false);
-  if (manifest.is_discarded() || !manifest.is_object()) {
-    return invalid_input(path + ": malformed JSON");
+namespace {
+
+// The fields casevac writes in a manifest's objects: the object's path, its JSON pointer and
+// its fields.
+struct KnownFields {
+  const char* path;
+  const char* pointer;
+  std::vector<std::string> names;
+};
+
+const std::vector<KnownFields>& known_fields() {
+  static const std::vector<KnownFields> fields{
+      {"", "",
+       {"casevac_version", "git_revision", "compiler", "build_type", "simd", "machine", "seed",
+        "profiles", "tables", "settings", "shard", "jobs", "command_line", "merged_from",
+        "identity_digest"}},
+      {"machine", "/machine", {"hostname", "hardware_threads"}},
+      {"settings", "/settings",
+       {"trials", "replications", "quick", "observations", "estimate", "compare"}},
+      {"settings.compare", "/settings/compare", {"scenarios", "adversaries", "methods", "games"}}};
+  return fields;
+}
+
+// The fields a manifest holds that casevac does not write, as "PATH: unknown field".
+std::vector<std::string> unknown_fields(const json& manifest) {
+  std::vector<std::string> found;
+  for (const KnownFields& known : known_fields()) {
+    const json::json_pointer pointer(known.pointer);
+    if (!manifest.contains(pointer) || !manifest.at(pointer).is_object()) continue;
+    for (const auto& item : manifest.at(pointer).items()) {
+      if (std::find(known.names.begin(), known.names.end(), item.key()) == known.names.end()) {
+        found.push_back(json_member(known.path, item.key()) + ": unknown field");
+      }
+    }
   }
-  return manifest;
+  return found;
+}
+
+std::string identity_digest(const json& manifest) {
+  json identity = json::object();
+  for (const char* field : {"casevac_version", "seed", "profiles", "tables", "settings", "shard",
+                            "simd"}) {
+    identity[field] = manifest.value(field, json());
+  }
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx",
+                static_cast<unsigned long long>(derive_seed(0, dump(identity))));
+  return hex;
+}
+
+}  // namespace
+
+void seal_manifest(json& manifest) { manifest["identity_digest"] = identity_digest(manifest); }
+
+Result<std::string> manifest_text(const json& manifest) {
+  std::string text = dump(manifest, 2) + "\n";
+  if (text.size() > kMaxInputBytes) {
+    return Error{ErrorCode::kLimitExceeded,
+                 "manifest.json: would be " + std::to_string(text.size()) +
+                     " bytes, longer than the " + std::to_string(kMaxInputBytes >> 20) +
+                     " MiB that reading a run back allows (a comparison's manifest holds its "
+                     "scenarios: use smaller scenario files)"};
+  }
+  return text;
+}
+
+Result<ManifestFile> read_manifest(const std::string& dir, bool strict) {
+  const std::string path = (std::filesystem::path(dir) / "manifest.json").string();
+  CASEVAC_TRY(const std::string text, read_own_file(path, kMaxInputBytes));
+  return parse_manifest(text, path, strict);
+}
+
+Result<ManifestFile> parse_manifest(std::string_view text, const std::string& path, bool strict) {
+  auto parsed = parse_strict_json(text);
+  if (!parsed) return Error{parsed.error().code, path + ": " + parsed.error().message};
+  ManifestFile file;
+  file.manifest = std::move(parsed->value);
+  if (!file.manifest.is_object()) return invalid_input(path + ": not a JSON object");
+  if (text.rfind("\xEF\xBB\xBF", 0) == 0) {
+    CASEVAC_CHECK_OK(corruption(path + ": starts with a byte-order mark, which casevac never writes",
+                                strict));
+  }
+  for (const std::string& duplicate : parsed->duplicates) {
+    CASEVAC_CHECK_OK(corruption(path + ": " + duplicate, strict));
+  }
+  for (const std::string& unknown : unknown_fields(file.manifest)) {
+    CASEVAC_CHECK_OK(corruption(path + ": " + unknown, strict));
+  }
+  const json version = file.manifest.value("casevac_version", json());
+  if (version != CASEVAC_VERSION) {
+    CASEVAC_CHECK_OK(corruption(path + ": casevac_version: written by casevac " + dump(version) +
+                                    ", this is casevac " + CASEVAC_VERSION,
+                                strict));
+  }
+  const json digest = file.manifest.value("identity_digest", json());
+  file.sealed = !digest.is_null();
+  file.intact = file.sealed && digest == identity_digest(file.manifest);
+  if (file.sealed && !file.intact) {
+    CASEVAC_CHECK_OK(corruption(path + ": identity_digest: does not match the run's identity fields "
+                                "(casevac_version, seed, profiles, tables, settings, shard, "
+                                "simd): one was edited after the run wrote it",
+                                strict));
+  }
+  return file;
 }
 
 }  // namespace casevac::cli

@@ -72,22 +72,24 @@ std::string render_text(const TableSummary& summary) {
   auto add = [&out](std::initializer_list<std::string_view> pieces) {
     for (std::string_view piece : pieces) out += piece;
   };
+  // Scenario names and other user text, with their control characters escaped: a name cannot
+  // move the cursor or break a table's lines.
   if (summary.number == kCompareTable) {
-    add({table_heading(summary), "\n"});
+    add({one_line(table_heading(summary)), "\n"});
   } else {
     add({"Table ", std::to_string(summary.number), ". ", summary.title, "  [profile: ",
          summary.profile, "]\n"});
   }
-  for (const std::string& line : summary.setup) add({"  ", line, "\n"});
+  for (const std::string& line : summary.setup) add({"  ", one_line(line), "\n"});
   for (const Block& block : summary.blocks) {
     std::size_t label_width = 0;
     for (const Line& line : block.lines) label_width = std::max(label_width, line.label.size());
     constexpr std::size_t kCell = 11;
     add({"\n"});
-    if (!block.heading.empty()) add({block.heading, "\n"});
+    if (!block.heading.empty()) add({one_line(block.heading), "\n"});
     if (!has_published(block)) {  // ours only, a column as wide as its label
       add({pad_right("", label_width)});
-      for (const std::string& column : block.columns) add({"  ", pad_left(column, kCell)});
+      for (const std::string& column : block.columns) add({"  ", pad_left(one_line(column), kCell)});
       add({"\n"});
       for (const Line& line : block.lines) {
         add({pad_right(line.label, label_width)});
@@ -100,7 +102,9 @@ std::string render_text(const TableSummary& summary) {
       continue;
     }
     add({pad_right("", label_width)});
-    for (const std::string& column : block.columns) add({"  ", pad_left(column, 2 * kCell + 1)});
+    for (const std::string& column : block.columns) {
+      add({"  ", pad_left(one_line(column), 2 * kCell + 1)});
+    }
     add({"\n", pad_right("", label_width)});
     for (std::size_t c = 0; c < block.columns.size(); ++c) {
       add({"  ", pad_left("ours", kCell), " ", pad_left("paper", kCell)});
@@ -118,7 +122,7 @@ std::string render_text(const TableSummary& summary) {
   }
   if (summary.differences.empty()) return out;
   add({"\nWhere and why ours differ:\n"});
-  for (const std::string& line : summary.differences) add({"  - ", line, "\n"});
+  for (const std::string& line : summary.differences) add({"  - ", one_line(line), "\n"});
   return out;
 }
 

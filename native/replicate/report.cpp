@@ -112,15 +112,16 @@ std::string report_markdown(const std::vector<TableSummary>& summaries, const js
   for (const std::string& line : manifest_lines(manifest)) md += "- " + line + "\n";
   md += "\n" + std::string(kIntervalNote) + " Charts are in report.html.\n";
   for (const TableSummary& s : summaries) {
-    md += "\n## " + table_heading(s) + "\n\n";
-    for (const std::string& line : s.setup) md += "- " + line + "\n";
+    // User text (scenario names) on one line each, so that it cannot break the document.
+    md += "\n## " + one_line(table_heading(s)) + "\n\n";
+    for (const std::string& line : s.setup) md += "- " + one_line(line) + "\n";
     for (const Block& block : s.blocks) {
       md += "\n";
-      if (!block.heading.empty()) md += "**" + block.heading + "**\n\n";
+      if (!block.heading.empty()) md += "**" + one_line(block.heading) + "**\n\n";
       const bool paper = has_published(block);
       md += "| |";
       for (const std::string& column : block.columns) {
-        md += " " + column + (paper ? " (ours) | paper |" : " |");
+        md.append(" ").append(one_line(column)).append(paper ? " (ours) | paper |" : " |");
       }
       md += "\n|---|";
       for (std::size_t c = 0; c < block.columns.size(); ++c) md += paper ? "---:|---:|" : "---:|";
@@ -136,7 +137,7 @@ std::string report_markdown(const std::vector<TableSummary>& summaries, const js
     }
     if (s.differences.empty()) continue;
     md += "\nWhere and why ours differ:\n\n";
-    for (const std::string& line : s.differences) md += "- " + line + "\n";
+    for (const std::string& line : s.differences) md += "- " + one_line(line) + "\n";
   }
   return md;
 }
@@ -333,13 +334,15 @@ std::string report_html(const std::vector<TableSummary>& summaries, const json& 
 
 Result<LoadedRun> load_run(const std::string& dir, bool strict) {
   LoadedRun run;
-  CASEVAC_TRY(run.manifest, read_manifest(dir));
+  CASEVAC_TRY(run.lock, DirectoryLock::acquire(dir, dir, DirectoryLock::Mode::kShared));
+  CASEVAC_TRY(const ManifestFile manifest, read_manifest(dir, strict));
+  run.manifest = manifest.manifest;
   CASEVAC_TRY(const ReplicateRequest request, request_from_manifest(run.manifest));
   CASEVAC_TRY(run.plan, make_plan(request.tables, request.profiles, request.settings));
   const std::filesystem::path units = std::filesystem::path(dir) / "units.jsonl";
   std::error_code ec;
   if (std::filesystem::exists(std::filesystem::symlink_status(units, ec))) {
-    CASEVAC_TRY(UnitsText text, read_units(units.string(), run.plan, strict));
+    CASEVAC_TRY(UnitsText text, read_units(units.string(), run.plan, strict, manifest.sealed));
     run.records = std::move(text.records);
     run.skipped_lines = text.corrupt.size();
   }

@@ -3,12 +3,14 @@
 // intervals, the exact optimum of each game, the differences, and charts.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "experiment.h"
+#include "run_directory.h"
 #include "runner.h"
 
 namespace casevac::cli {
@@ -25,15 +27,18 @@ std::string report_html(const std::vector<TableSummary>& summaries,
 /// An SVG drawing of `chart` (inline-able in HTML).
 std::string chart_svg(const Chart& chart);
 
-/// A replication directory: its manifest, the plan it describes and its finished units.
+/// A replication directory: its manifest, the plan it describes and its finished units, read
+/// under a shared lock (no run writes it meanwhile; the lock is held as long as this is).
 struct LoadedRun {
   nlohmann::json manifest;
   ReplicationPlan plan;
   std::vector<UnitRecord> records;
   std::size_t skipped_lines = 0;
+  std::optional<DirectoryLock> lock;
 };
 
-/// Reads DIR/manifest.json and DIR/units.jsonl (corrupt lines skipped, or an error if strict).
+/// Reads DIR/manifest.json and DIR/units.jsonl: each corruption a warning (its units skipped),
+/// or with `strict` an error. A directory that a run is writing is refused.
 Result<LoadedRun> load_run(const std::string& dir, bool strict);
 
 /// Writes DIR/report.md and DIR/report.html atomically.

@@ -18,10 +18,12 @@
 #include <thread>
 
 #include "casevac/game/rng.h"
+#include "casevac/game/strict_json.h"
 #include "casevac/session/json_forms.h"
 #include "casevac/session/registry.h"
 #include "cli_support.h"
 #include "manifest.h"
+#include "run_directory.h"
 
 namespace casevac::cli {
 namespace {
@@ -35,7 +37,8 @@ Result<UnitRecord> record_from_json(const json& j) {
                                                  "seed", "outcome", "seconds"};
   if (!j.is_object()) return invalid_input("not a JSON object");
   for (const auto& item : j.items()) {
-    if (std::find(std::begin(kFields), std::end(kFields), item.key()) == std::end(kFields)) {
+    if (std::find(std::begin(kFields), std::end(kFields), item.key()) == std::end(kFields) &&
+        item.key() != "check") {
       return invalid_input("unknown field " + in_quotes(item.key()));
     }
   }
@@ -95,11 +98,56 @@ Result<Ok> check_outcome(const json& outcome, const std::vector<OutcomeField>& f
   return Ok{};
 }
 
+// The record without its check and without what measures time (every field whose name holds
+// "seconds", at any depth): what the check covers.
+json checked_part(const json& value) {
+  if (value.is_object()) {
+    json kept = json::object();
+    for (const auto& item : value.items()) {
+      if (item.key() != "check" && item.key().find("seconds") == std::string::npos) {
+        kept[item.key()] = checked_part(item.value());
+      }
+    }
+    return kept;
+  }
+  if (!value.is_array()) return value;
+  json kept = json::array();
+  for (const json& item : value) kept.push_back(checked_part(item));
+  return kept;
+}
+
+// The check of a units.jsonl line: a hash of its checked part, 16 hexadecimal digits.
+std::string record_check(const json& line) {
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx",
+                static_cast<unsigned long long>(derive_seed(0, dump(checked_part(line)))));
+  return hex;
+}
+
+// A line's check field: required in runs whose manifest is sealed, and equal to the check of
+// the line's content.
+Result<Ok> verify_check(const json& j, bool required) {
+  if (!j.contains("check")) {
+    if (required) return invalid_input("missing field 'check'");
+    return Ok{};
+  }
+  if (!j["check"].is_string() || j["check"].get<std::string>() != record_check(j)) {
+    return invalid_input("check: does not match the line (changed after casevac wrote it)");
+  }
+  return Ok{};
+}
+
 // The record of one line, checked against the plan's unit of that name.
 Result<UnitRecord> unit_of_line(std::string_view line, const ReplicationPlan& plan,
-                                const std::map<std::string_view, const PlannedUnit*>& by_name) {
-  const json j = json::parse(line.begin(), line.end(), nullptr, false);
-  if (j.is_discarded()) return invalid_input("not valid JSON");
+                                const std::map<std::string_view, const PlannedUnit*>& by_name,
+                                bool checks_required) {
+  auto parsed = parse_strict_json(line);
+  if (!parsed) {
+    const bool limit = parsed.error().code == ErrorCode::kLimitExceeded;
+    return invalid_input(limit ? parsed.error().message : "not valid JSON");
+  }
+  if (!parsed->duplicates.empty()) return invalid_input(parsed->duplicates.front());
+  const json& j = parsed->value;
   CASEVAC_TRY(UnitRecord record, record_from_json(j));
   const auto it = by_name.find(record.name);
   if (it == by_name.end()) return invalid_input("unit " + in_quotes(record.name) + " is not a unit of this run");
@@ -111,6 +159,7 @@ Result<UnitRecord> unit_of_line(std::string_view line, const ReplicationPlan& pl
                          ": its table, column, index or seed differ from the run's");
   }
   CASEVAC_CHECK_OK(check_outcome(record.outcome, table.definition->outcome_fields));
+  CASEVAC_CHECK_OK(verify_check(j, checks_required));
   return record;
 }
 
@@ -160,92 +209,47 @@ class Progress {
   std::mutex mutex_;
 };
 
-// True for the files a run directory holds: casevac's own, and the temporary files of a
-// write cut short (removed when the run resumes).
-bool is_own_file(const std::string& name, bool& leftover) {
-  for (const char* own : {"manifest.json", "units.jsonl", "report.md", "report.html"}) {
-    leftover = name.rfind(std::string(own) + ".tmp.", 0) == 0;
-    if (name == own || leftover) return true;
-  }
-  leftover = name.find(".svg.tmp.") != std::string::npos;
-  return leftover || (name.size() > 4 && name.compare(name.size() - 4, 4, ".svg") == 0);
-}
-
-// Every entry of `dir` is casevac's; leftover temporary files are removed.
-Result<Ok> check_own_files(const fs::path& dir, const std::string& shown) {
-  std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    bool leftover = false;
-    const std::string name = entry.path().filename().string();
-    if (!is_own_file(name, leftover)) {
-      return invalid_input("--out " + shown + ": holds " + in_quotes(name) +
-                           ", which casevac did not write; use another directory");
-    }
-    if (leftover) fs::remove(entry.path(), ec);
-  }
-  if (ec) return invalid_input("--out " + shown + ": cannot list the directory");
-  return Ok{};
-}
-
-// An exclusive lock on a run directory, held while a run writes it: two runs appending to one
-// units.jsonl would each run and record the same units.
-class DirectoryLock {
- public:
-  DirectoryLock() = default;
-  DirectoryLock(const DirectoryLock&) = delete;
-  DirectoryLock& operator=(const DirectoryLock&) = delete;
-  ~DirectoryLock() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  // Where the file system cannot lock (e.g. some network file systems), the run goes on unlocked.
-  Result<Ok> lock(const fs::path& dir, const std::string& shown) {
-    fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (fd_ < 0) return invalid_input("--out " + shown + ": cannot open the directory");
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK) {
-      return invalid_input("--out " + shown +
-                           ": another casevac run is writing to this directory; wait for it to "
-                           "end or use another directory");
-    }
-    return Ok{};
-  }
-
- private:
-  int fd_ = -1;
-};
-
-// Checks out_dir: empty/new, or a run of the same identity (then returns its units), and locks it.
+// The directory the run writes to, locked, and the units it holds already: a new or empty
+// directory (once the leftovers of a run killed before its manifest was written are removed),
+// or a run of the same identity whose manifest was not edited since it was written.
 Result<UnitsText> prepare_out_dir(const ReplicationPlan& plan, const RunnerOptions& options,
-                                  DirectoryLock& lock) {
+                                  std::optional<DirectoryLock>& lock) {
   const fs::path dir(options.out_dir);
+  const std::string shown = "--out " + options.out_dir;
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (ec || !fs::is_directory(dir)) {
-    return invalid_input("--out " + options.out_dir + ": cannot create the directory");
-  }
-  CASEVAC_CHECK_OK(lock.lock(dir, options.out_dir));
+  if (ec || !fs::is_directory(dir)) return invalid_input(shown + ": cannot create the directory");
+  CASEVAC_TRY(lock, DirectoryLock::acquire(dir, shown, DirectoryLock::Mode::kExclusive));
+  remove_leftovers(dir);
   const fs::path manifest_path = dir / "manifest.json";
   if (!fs::exists(fs::symlink_status(manifest_path, ec))) {
-    if (!fs::is_empty(dir, ec)) {
-      return invalid_input("--out " + options.out_dir +
+    if (!is_empty_directory(dir)) {
+      return invalid_input(shown +
                            ": the directory is not empty and holds no casevac run (manifest.json)");
     }
     return UnitsText{};
   }
-  CASEVAC_TRY(const json previous, read_manifest(options.out_dir));
+  CASEVAC_TRY(const ManifestFile previous, read_manifest(options.out_dir, options.strict));
+  if (previous.sealed && !previous.intact) {
+    return invalid_input(shown + ": its manifest.json was edited after the run wrote it, so its "
+                                 "units cannot be trusted; use another directory");
+  }
   std::vector<std::string> fields = identity_fields(options.manifest);
   fields.push_back("shard");
   for (const std::string& field : fields) {
-    if (previous.value(field, json()) != options.manifest.value(field, json())) {
-      return invalid_input("--out " + options.out_dir + ": holds a run with a different " + field +
-                           " (" + dump(previous.value(field, json())) + " there, " +
-                           dump(options.manifest.value(field, json())) +
-                           " now); use another directory");
+    const json there = previous.manifest.value(field, json());
+    const json now = options.manifest.value(field, json());
+    if (there != now) {
+      return invalid_input(shown + ": holds a run with a different " + field + " (" + dump(there) +
+                           " there, " + dump(now) + " now); use another directory");
     }
   }
-  CASEVAC_CHECK_OK(check_own_files(dir, options.out_dir));
+  CASEVAC_CHECK_OK(check_run_files(dir, shown));
   const fs::path units_path = dir / "units.jsonl";
   if (!fs::exists(fs::symlink_status(units_path, ec))) return UnitsText{};
-  return read_units(units_path.string(), plan, options.strict);
+  CASEVAC_TRY(UnitsText units, read_units(units_path.string(), plan, options.strict, previous.sealed));
+  units.sealed = previous.sealed;
+  return units;
 }
 
 // Appends a unit's line and its newline in one write, so a kill leaves at most one torn line.
@@ -286,37 +290,63 @@ std::atomic<bool>& interrupt_flag() {
 }
 
 json to_json(const UnitRecord& r) {
-  return {{"unit", r.name},       {"table", r.table},     {"column", r.column},
-          {"index", r.index},     {"seed", std::to_string(r.seed)},
-          {"outcome", r.outcome}, {"seconds", r.seconds}};
+  json line = {{"unit", r.name},       {"table", r.table},     {"column", r.column},
+               {"index", r.index},     {"seed", std::to_string(r.seed)},
+               {"outcome", r.outcome}, {"seconds", r.seconds}};
+  line["check"] = record_check(line);
+  return line;
 }
 
-UnitsText parse_units(std::string_view text, const ReplicationPlan& plan) {
+UnitsText parse_units(std::string_view text, const ReplicationPlan& plan, bool checks_required) {
   std::map<std::string_view, const PlannedUnit*> by_name;
   for (const PlannedUnit& unit : plan.units) by_name.emplace(unit.name, &unit);
   UnitsText units;
   units.unterminated = !text.empty() && text.back() != '\n';
+  std::map<std::string, std::pair<int, std::size_t>> first_line;  // unit: its line, its record
+  std::vector<bool> conflicting;
   for (int number = 1; !text.empty(); ++number) {
     const std::size_t end = text.find('\n');
     const std::string_view line = text.substr(0, end);
     text = end == std::string_view::npos ? std::string_view() : text.substr(end + 1);
-    if (line.empty()) continue;
-    auto record = unit_of_line(line, plan, by_name);
-    if (record) {
-      units.records.push_back(std::move(record).value());
-    } else {
-      units.corrupt.push_back("line " + std::to_string(number) + ": " + record.error().message);
+    const std::string where = "line " + std::to_string(number) + ": ";
+    if (line.empty()) {
+      units.corrupt.push_back(where + "an empty line (casevac writes none)");
+      continue;
     }
+    auto record = unit_of_line(line, plan, by_name, checks_required);
+    if (!record) {
+      units.corrupt.push_back(where + record.error().message);
+      continue;
+    }
+    const auto [first, inserted] =
+        first_line.emplace(record->name, std::pair{number, units.records.size()});
+    if (inserted) {
+      units.records.push_back(std::move(record).value());
+      conflicting.push_back(false);
+      continue;
+    }
+    const auto& [line_number, index] = first->second;
+    const bool same = units.records[index].outcome == record->outcome;
+    units.corrupt.push_back(where + "unit " + in_quotes(record->name) +
+                            (same ? " repeats line " + std::to_string(line_number)
+                                  : " conflicts with line " + std::to_string(line_number) +
+                                        " (another outcome); both are dropped"));
+    if (!same) conflicting[index] = true;
   }
+  std::vector<UnitRecord> kept;
+  for (std::size_t i = 0; i < units.records.size(); ++i) {
+    if (!conflicting[i]) kept.push_back(std::move(units.records[i]));
+  }
+  units.records = std::move(kept);
   return units;
 }
 
-Result<UnitsText> read_units(const std::string& path, const ReplicationPlan& plan, bool strict) {
+Result<UnitsText> read_units(const std::string& path, const ReplicationPlan& plan, bool strict,
+                             bool checks_required) {
   CASEVAC_TRY(const std::string text, read_own_file(path, kUnitsLimit));
-  UnitsText units = parse_units(text, plan);
+  UnitsText units = parse_units(text, plan, checks_required);
   for (const std::string& corrupt : units.corrupt) {
-    if (strict) return invalid_input(path + " " + corrupt + " (--strict)");
-    std::cerr << one_line("casevac: " + path + " " + corrupt) << "; skipped (the unit reruns)\n";
+    CASEVAC_CHECK_OK(corruption(path + " " + corrupt, strict, "skipped (a resume reruns what is missing)"));
   }
   return units;
 }
@@ -385,21 +415,23 @@ Result<RunOutcome> run_plan(const ReplicationPlan& plan, const RunnerOptions& op
   RunOutcome outcome;
   std::map<std::string, UnitRecord> finished;
   std::string units_path;
-  DirectoryLock out_lock;
+  std::optional<DirectoryLock> out_lock;
   if (!options.out_dir.empty()) {
+    // Before the directory is made: a manifest too long to read back is refused up front.
+    CASEVAC_TRY(const std::string manifest, manifest_text(options.manifest));
     CASEVAC_TRY(const UnitsText previous, prepare_out_dir(plan, options, out_lock));
     outcome.skipped_lines = previous.corrupt.size();
-    for (const UnitRecord& r : previous.records) finished.emplace(r.name, r);  // first record wins
+    for (const UnitRecord& r : previous.records) finished.emplace(r.name, r);
     units_path = (fs::path(options.out_dir) / "units.jsonl").string();
-    // Corrupt lines, repeated units and an unterminated last line are repaired first, so that
-    // appending starts on a line of its own.
-    if (!previous.corrupt.empty() || previous.unterminated || finished.size() != previous.records.size()) {
+    // Corrupt lines and an unterminated last line are repaired first, so that appending starts
+    // on a line of its own; the lines of an unsealed run get their checks.
+    if (!previous.corrupt.empty() || previous.unterminated ||
+        (!previous.sealed && !previous.records.empty())) {
       std::vector<UnitRecord> kept;
       for (const auto& [name, r] : finished) kept.push_back(r);
       CASEVAC_CHECK_OK(rewrite_units(units_path, kept));
     }
-    CASEVAC_CHECK_OK(write_file_atomically(fs::path(options.out_dir) / "manifest.json",
-                                           dump(options.manifest, 2) + "\n"));
+    CASEVAC_CHECK_OK(write_file_atomically(fs::path(options.out_dir) / "manifest.json", manifest));
   }
   std::vector<const PlannedUnit*> todo;
   std::size_t in_shard = 0;
@@ -458,15 +490,21 @@ Result<RunOutcome> run_plan(const ReplicationPlan& plan, const RunnerOptions& op
       progress.finished(unit, seconds);
     }
   };
+  // No more threads than units; where the system starts fewer, the ones started run every unit
+  // (results do not depend on the thread count).
+  const std::size_t wanted = std::clamp<std::size_t>(todo.size(), 1, std::max(1, options.jobs));
   std::vector<std::thread> threads;
-  for (int j = 0; j < std::max(1, options.jobs); ++j) {
+  while (threads.size() < wanted) {
     try {
       threads.emplace_back(worker);
     } catch (const std::system_error& e) {
-      std::lock_guard lock(mutex);
-      fail(Error{ErrorCode::kInternal, "cannot start thread " + std::to_string(j + 1) + " of --jobs " +
-                                           std::to_string(options.jobs) + " (" + e.what() +
-                                           "); finished units are kept: rerun with fewer --jobs"});
+      if (threads.empty()) {
+        fail(Error{ErrorCode::kInternal, std::string("cannot start a thread (") + e.what() + ")"});
+        break;
+      }
+      std::cerr << "casevac: warning: --jobs " << options.jobs << ": the system started "
+                << threads.size() << " threads, not " << wanted << " (" << one_line(e.what())
+                << "); they run every unit\n";
       break;
     }
   }

@@ -69,9 +69,10 @@ struct RunOutcome {
 
 /// What a units.jsonl text holds for a plan.
 struct UnitsText {
-  std::vector<UnitRecord> records;   ///< the valid records, in file order
-  std::vector<std::string> corrupt;  ///< "line N: why", for every other non-empty line
+  std::vector<UnitRecord> records;   ///< the valid records, each unit once, in file order
+  std::vector<std::string> corrupt;  ///< "line N: why", for every other line
   bool unterminated = false;         ///< the last line lacks its newline (a cut-short write)
+  bool sealed = false;               ///< its run's manifest is sealed (every line has a check)
 };
 
 /// The largest units.jsonl casevac reads: 1 GiB.
@@ -87,16 +88,22 @@ Result<RunOutcome> run_plan(const ReplicationPlan& plan, const RunnerOptions& op
 std::vector<std::vector<std::vector<UnitRecord>>> records_by_column(
     const ReplicationPlan& plan, const std::vector<UnitRecord>& records);
 
-/// The unit records of a units.jsonl text. A line is corrupt unless it is a JSON object with
-/// exactly a record's fields and types, names a unit of `plan` with the table, column, index and
-/// seed the plan gives it, and has an outcome with every field its table summarises.
-UnitsText parse_units(std::string_view text, const ReplicationPlan& plan);
+/// The unit records of a units.jsonl text. A line is corrupt unless it is a JSON object within
+/// the input limits with exactly a record's fields and types, each key once, names a unit of
+/// `plan` with the table, column, index and seed the plan gives it, has an outcome with every
+/// field its table summarises, and carries the check of its content (required when
+/// `checks_required`: in the runs of a sealed manifest). An empty line is corrupt; a unit's
+/// second line is corrupt, and when its outcome differs both lines are dropped.
+UnitsText parse_units(std::string_view text, const ReplicationPlan& plan, bool checks_required);
 
 /// Reads a units.jsonl file (casevac's own: a regular file, at most kUnitsLimit bytes) against
-/// `plan`. Each corrupt line is reported on stderr by number, its unit to be rerun; with
-/// `strict` the first is an error instead.
-Result<UnitsText> read_units(const std::string& path, const ReplicationPlan& plan, bool strict);
+/// `plan`. Each corrupt line is a warning on stderr naming its number, its unit to be rerun;
+/// with `strict` the first is an error instead.
+Result<UnitsText> read_units(const std::string& path, const ReplicationPlan& plan, bool strict,
+                             bool checks_required);
 
+/// A record as its units.jsonl line, with the check of its content ("check": a hash of every
+/// field but the timings, whose names hold "seconds"), so that an edit to a line is found.
 nlohmann::json to_json(const UnitRecord& record);
 
 /// A JSON integer that fits an int, else nullopt (a float, a string, a number out of range).

@@ -9,12 +9,18 @@ add_test(NAME compare_tests
 # Fault injection: corrupt run directories, hostile input files and flags, kills.
 add_test(NAME fault_tests
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/fault_test.sh" "$<TARGET_FILE:casevac>" "${CMAKE_SOURCE_DIR}/assets")
+# Issue 27's probe, a check per finding: depth bombs, clashing outputs, kills at 20 moments,
+# corruptions of a run directory, strict flags.
+add_test(NAME reliability_tests
+  COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/reliability_test.sh" "$<TARGET_FILE:casevac>" "${CMAKE_SOURCE_DIR}/assets")
 set_tests_properties(fault_tests PROPERTIES COST 70)
+set_tests_properties(reliability_tests PROPERTIES COST 60)
 set_tests_properties(replicate_tests PROPERTIES COST 33)
 set_tests_properties(cli_tests PROPERTIES COST 25)
 set_tests_properties(compare_tests PROPERTIES COST 25)
 if(CASEVAC_SANITIZE)
-  set_tests_properties(replicate_tests fault_tests compare_tests PROPERTIES ENVIRONMENT "CASEVAC_LIGHT_TESTS=1")
+  set_tests_properties(replicate_tests fault_tests compare_tests reliability_tests
+                       PROPERTIES ENVIRONMENT "CASEVAC_LIGHT_TESTS=1")
 endif()
 # Results against stored copies (golden/results/): the release build only, whose floating point
 # the copies come from (the sanitizer build runs the same code slower).

@@ -107,9 +107,11 @@ expect 2 "holds a run with a different settings" -- replicate --tables 4 --reps 
 grep -q "Greedy game of the trained network won" "$work/d1/report.md" || fail "table 2 report lacks the greedy row"
 
 # The DQN's units follow the SIMD width: a Table 2 run from another SIMD build is refused; a
-# Table 1 run (integer and double arithmetic, the same on every build) resumes.
+# Table 1 run (integer and double arithmetic, the same on every build) resumes. The other build
+# is played by an edited manifest without its identity_digest (a manifest as casevac wrote it
+# before the digest, taken as it is; an edit under a digest is refused, see fault_test.sh).
 grep -q '"simd": *"[^"]' "$work/d1/manifest.json" || fail "manifest lacks the SIMD instruction sets"
-mark_other_simd() { python3 -c 'import json,sys; p=sys.argv[1]; m=json.load(open(p)); m["simd"]="other"; json.dump(m,open(p,"w"))' "$1"; }
+mark_other_simd() { python3 -c 'import json,sys; p=sys.argv[1]; m=json.load(open(p)); m["simd"]="other"; del m["identity_digest"]; json.dump(m,open(p,"w"))' "$1"; }
 mark_other_simd "$work/d1/manifest.json"
 expect 2 "holds a run with a different simd" -- replicate --tables 2 --reps 3 --seed 5 --out "$work/d1"
 mark_other_simd "$work/one/manifest.json"

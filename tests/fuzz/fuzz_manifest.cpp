@@ -1,16 +1,20 @@
-// A run directory's manifest.json, as `report`, `merge` and a resume read it.
+// A run directory's manifest.json, as `report`, `merge` and a resume read it: its text (limits,
+// repeated keys, unknown fields, the identity digest), then the request it describes.
 #include <cstddef>
 #include <cstdint>
-
-#include <nlohmann/json.hpp>
+#include <string_view>
 
 #include "replicate/manifest.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   using namespace casevac;
-  const auto manifest = nlohmann::json::parse(data, data + size, nullptr, false);
-  if (manifest.is_discarded() || !manifest.is_object()) return 0;
-  const auto request = cli::request_from_manifest(manifest);
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
+  const auto manifest = cli::parse_manifest(text, "manifest.json", /*strict=*/true);
+  if (!manifest) {
+    CASEVAC_ASSERT(manifest.error().message.find('\n') == std::string::npos);
+    return 0;
+  }
+  const auto request = cli::request_from_manifest(manifest->manifest);
   if (!request) CASEVAC_ASSERT(request.error().message.find('\n') == std::string::npos);
   return 0;
 }

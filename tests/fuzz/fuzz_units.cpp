@@ -43,7 +43,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   using namespace casevac;
   const cli::ReplicationPlan& the_plan = *plan();
   const cli::UnitsText units =
-      cli::parse_units(std::string_view(reinterpret_cast<const char*>(data), size), the_plan);
+      cli::parse_units(std::string_view(reinterpret_cast<const char*>(data), size), the_plan,
+                       /*checks_required=*/false);
   if (!units.records.empty()) CASEVAC_ASSERT(cli::summarize_plan(the_plan, units.records).ok());
   return 0;
 }

@@ -338,6 +338,16 @@ test('an invalid scenario upload shows the validator\'s message', async () => {
   assert.equal(await page.textContent('#ed-error'), 'bad.json: rewards[0].cell: (4, 4) is an exit');
   await page.setInputFiles('#ed-file', { name: 'broken.json', mimeType: 'application/json', buffer: Buffer.from('{"name": ') });
   await page.waitForFunction(() => document.getElementById('ed-error').textContent.startsWith('broken.json: malformed JSON'));
+  // A depth bomb is refused by the core's nesting limit; a file over the input limit is refused
+  // before it is read.
+  const bomb = '{"name":' + '['.repeat(100000) + ']'.repeat(100000) + '}';
+  await page.setInputFiles('#ed-file', { name: 'bomb.json', mimeType: 'application/json', buffer: Buffer.from(bomb) });
+  await page.waitForFunction(() => document.getElementById('ed-error').textContent.startsWith('bomb.json: '));
+  assert.equal(await page.textContent('#ed-error'), 'bomb.json: arrays and objects nested deeper than the limit of 64 levels (at byte 71)');
+  const huge = Buffer.alloc(16 * 2 ** 20 + 1, 32);
+  await page.setInputFiles('#ed-file', { name: 'huge.json', mimeType: 'application/json', buffer: huge });
+  await page.waitForFunction(() => document.getElementById('ed-error').textContent.startsWith('huge.json: '));
+  assert.equal(await page.textContent('#ed-error'), 'huge.json: 16777217 bytes, longer than the limit of 16 MiB');
   // A valid file is played at once.
   const good = { ...bad, rewards: [{ cell: [2, 2], value: 200 }] };
   await page.setInputFiles('#ed-file', { name: 'good.json', mimeType: 'application/json', buffer: Buffer.from(JSON.stringify(good)) });

@@ -4,7 +4,7 @@
 import { call, cancel } from './client.js';
 import { cellAt, drawBoard } from './board.js';
 import { TrainingCharts, drawTransitions } from './charts.js';
-import { commandLine, downloadText, encodeHash, publishedFigure } from './share.js';
+import { commandLine, downloadText, encodeHash, publishedFigure, uploadText } from './share.js';
 import { Editor } from './editor.js';
 import { Compare } from './compare.js';
 import { Comparison } from './comparison-panel.js';
@@ -281,8 +281,10 @@ async function saveNetwork() {
 async function loadNetwork(file) {
   if (!file) return undefined;
   stop();
-  const reply = await call('loadNetwork', { view: 'main', json: await file.text() });
+  const { text, error } = await uploadText(file, app.limits.networkBytes);
   $('network-file').value = '';
+  if (error) return showError(error);
+  const reply = await call('loadNetwork', { view: 'main', json: text });
   if (reply.error) {
     $('network-note').textContent = '';
     return showError(`${file.name}: ${reply.error}`);
@@ -460,6 +462,7 @@ async function main() {
   charts = new TrainingCharts($('chart-returns'), $('chart-success'));
   const hello = await call('hello');
   app.methods = hello.methods;
+  app.limits = hello.limits;
   fillMethods();
   app.results = await (await fetch('assets/paper-results.json')).json();
   compare = new Compare(app.methods, { call, cancel, drawBoard });
@@ -468,7 +471,7 @@ async function main() {
     setBusy: (busy) => { app.busy = busy; updateControls(); },
   });
   editor = new Editor({
-    call, drawBoard,
+    call, drawBoard, limits: app.limits,
     current: () => app.scenario,
     use: async (json) => {
       app.customJson = json;

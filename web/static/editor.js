@@ -1,7 +1,7 @@
 // The scenario editor: click cells to place casualties, exits, the start, patrol cells and an
 // adversary's start. Every edit is checked by the core validator (in the worker); a valid
 // scenario is played at once. Download the JSON, or load a scenario file.
-import { downloadText } from './share.js';
+import { downloadText, uploadText } from './share.js';
 
 const $ = (id) => document.getElementById(id);
 const same = (a, b) => a[0] === b[0] && a[1] === b[1];
@@ -18,8 +18,8 @@ function defaultDraft() {
 }
 
 export class Editor {
-  constructor({ call, drawBoard, current, use }) {
-    Object.assign(this, { call, drawBoard, current, use });
+  constructor({ call, drawBoard, current, use, limits }) {
+    Object.assign(this, { call, drawBoard, current, use, limits });
     this.draft = defaultDraft();
     this.selected = 0;
     this.timer = null;
@@ -158,8 +158,12 @@ export class Editor {
 
   async loadFile(file) {
     if (!file) return;
-    const text = await file.text();
+    const { text, error } = await uploadText(file, this.limits.scenarioBytes);
     $('ed-file').value = '';
+    if (error) {
+      $('ed-error').textContent = error;
+      return;
+    }
     const reply = await this.call('normalize', { json: text });
     $('ed-ok').textContent = '';
     if (reply.error) {

@@ -32,6 +32,15 @@ export function downloadText(name, text) {
   URL.revokeObjectURL(link.href);
 }
 
+/// An uploaded file's text, or {error} naming the file when it is longer than `limit` bytes (the
+/// core's input limit for its kind, from the module): never read whole into memory then.
+export async function uploadText(file, limit) {
+  if (file.size > limit) {
+    return { error: `${file.name}: ${file.size} bytes, longer than the limit of ${limit / 2 ** 20} MiB` };
+  }
+  return { text: await file.text() };
+}
+
 /// `casevac run ...` for the setting (null for a method without a command line); without epochs
 /// (an empty field) both train for the profile's own budget.
 export function commandLine(setting, entry) {

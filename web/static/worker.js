@@ -64,7 +64,7 @@ function dispose(view) {
 
 
 const commands = {
-  hello: () => ({ methods: unwrap(Module.Session.methods()) }),
+  hello: () => ({ methods: unwrap(Module.Session.methods()), limits: Module.Session.inputLimits() }),
   validate: ({ json }) => attempt(() => (unwrap(Module.Session.validate(json)), {})),
   // The run of a share link, checked by the core ({run: null} for a hash without one).
   decodeHash: ({ hash, scenarios }) => {
