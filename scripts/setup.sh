@@ -1,20 +1,16 @@
 #!/usr/bin/env bash
 # Installs everything casevac needs on Debian/Ubuntu (run as root or with sudo available):
 # Debian packages (chromium included, for the browser tests; clang-14 and libFuzzer for the fuzz
-# targets), GLPK's C sources (for the
-# WebAssembly build) and the npm packages of package-lock.json (uPlot for the page, playwright-core
-# for the browser tests). Idempotent and quiet when everything is present. Used by run.sh and test.sh.
-# With --slurm it also installs a single-node Slurm (slurmctld, slurmd, munge) for the opt-in
-# cluster test.
+# targets; slurmctld, slurmd, slurm-client and munge for the single-node Slurm test), GLPK's C
+# sources (for the WebAssembly build) and the npm packages of package-lock.json (uPlot for the
+# page, playwright-core for the browser tests). Idempotent and quiet when everything is present.
+# Used by run.sh and test.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-with_slurm=0
-for arg in "$@"; do
-  case "$arg" in
-    --slurm) with_slurm=1 ;;
-    *) echo "setup.sh: unknown option '$arg' (known: --slurm)" >&2; exit 2 ;;
-  esac
-done
+if [ $# -gt 0 ]; then
+  echo "setup.sh: takes no options (got '$1')" >&2
+  exit 2
+fi
 
 as_root() {
   if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi
@@ -22,8 +18,8 @@ as_root() {
 
 packages=(cmake ninja-build g++ git python3 dpkg-dev
           libeigen3-dev libglpk-dev doctest-dev libcli11-dev nlohmann-json3-dev
-          emscripten node-acorn parallel chromium clang-14 libfuzzer-14-dev)
-[ "$with_slurm" = 1 ] && packages+=(slurmctld slurmd slurm-client munge)
+          emscripten node-acorn parallel chromium clang-14 libfuzzer-14-dev
+          slurmctld slurmd slurm-client munge)
 missing=()
 for package in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" ||

@@ -20,15 +20,5 @@ expect() {
   fi
 }
 
-# The units of a units.jsonl without their timings (every field named *seconds*, at any depth),
-# sorted: what must not depend on --jobs, shards or the machine.
-units_without_time() {
-  python3 -c '
-import json, sys
-def untimed(value):
-    if isinstance(value, dict):
-        return {k: untimed(v) for k, v in value.items() if "seconds" not in k}
-    return [untimed(v) for v in value] if isinstance(value, list) else value
-rows = [untimed(json.loads(l)) for l in open(sys.argv[1]) if l.strip()]
-print("\n".join(sorted(json.dumps(r, sort_keys=True) for r in rows)))' "$1"
-}
+# units_without_time FILE (also used by tests/slurm/slurm_test.sh).
+source "$(dirname "${BASH_SOURCE[0]}")/units.sh"
