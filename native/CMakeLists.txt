@@ -1,4 +1,10 @@
-# The casevac command line (CLI11) and its benchmark.
+# The casevac command line (CLI11) and its benchmark, a folder per concern:
+#   cli/        main, the app and one file per subcommand (flags read strictly)
+#   io/         errors and exit codes, files (bounded reads, atomic result files), standard
+#               streams, the machine and build, scenario files, text
+#   replicate/  engine/ (tables' model, plan, units.jsonl, run directory, manifest, executor),
+#               tables/ (the paper's tables and the comparison), report/ (text, Markdown, HTML)
+#   bench/      casevac-bench
 find_package(Git QUIET)
 set(CASEVAC_GIT_REVISION "unknown")
 if(GIT_FOUND)
@@ -23,26 +29,36 @@ endif()
 configure_file(build_info.h.in "${CMAKE_CURRENT_BINARY_DIR}/build_info.h" @ONLY)
 
 add_library(casevac_cli STATIC
-  cli_app.cpp
-  cli_flags.cpp
-  cli_support.cpp
-  optimum_command.cpp
-  replicate/manifest.cpp
-  replicate/method_column.cpp
-  replicate/published.cpp
-  replicate/report.cpp
-  replicate/render.cpp
-  replicate/run_directory.cpp
-  replicate/runner.cpp
-  replicate/summary.cpp
-  replicate/table_dqn.cpp
-  replicate/table_compare.cpp
-  replicate/table_online.cpp
-  replicate/table_tabular.cpp
-  replicate/tables.cpp
-  replicate_command.cpp
-  report_command.cpp
-  run_command.cpp
+  cli/app.cpp
+  cli/compare_command.cpp
+  cli/flags.cpp
+  cli/merge_command.cpp
+  cli/optimum_command.cpp
+  cli/replicate_command.cpp
+  cli/report_command.cpp
+  cli/run_command.cpp
+  cli/table_run.cpp
+  io/errors.cpp
+  io/files.cpp
+  io/machine.cpp
+  io/scenario_files.cpp
+  io/standard_streams.cpp
+  io/text.cpp
+  replicate/engine/executor.cpp
+  replicate/engine/manifest.cpp
+  replicate/engine/method_column.cpp
+  replicate/engine/plan.cpp
+  replicate/engine/run_directory.cpp
+  replicate/engine/units_file.cpp
+  replicate/report/render.cpp
+  replicate/report/report.cpp
+  replicate/tables/published.cpp
+  replicate/tables/summary.cpp
+  replicate/tables/table_compare.cpp
+  replicate/tables/table_dqn.cpp
+  replicate/tables/table_online.cpp
+  replicate/tables/table_tabular.cpp
+  replicate/tables/tables.cpp
 )
 target_include_directories(casevac_cli PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}")
 target_compile_definitions(casevac_cli PRIVATE CASEVAC_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
@@ -52,7 +68,7 @@ target_link_libraries(casevac_cli PUBLIC casevac_core casevac_headers CLI11::CLI
 target_precompile_headers(casevac_cli PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp>
                           <casevac/session/registry.h>)
 
-add_executable(casevac main.cpp)
+add_executable(casevac cli/main.cpp)
 target_link_libraries(casevac PRIVATE casevac_cli)
 
 # The benchmark measures release builds only; the sanitizer build skips it.

@@ -3,8 +3,12 @@
 # game on nothing, learn and plan on game only (never on each other), session on all three;
 # core/ includes nothing of native/ or web/, GLPK only in plan/glpk_solver.cpp, and no
 # <emscripten/...>, <iostream>, <fstream> or <chrono> (no printing, no I/O by path, no clock).
+# The front ends reach the methods through the registry: native/ and web/ include the core's
+# game/ and session/ rooms only (native/bench/, which times the hot paths below the adaptors,
+# may include every room), and neither includes the other.
 set -uo pipefail
-cd "$1/core/casevac" || exit 1
+source_dir=$1
+cd "$source_dir/core/casevac" || exit 1
 failures=0
 allowed() {
   case $1 in
@@ -28,4 +32,15 @@ while read -r line; do
   failures=$((failures + 1))
 done < <(grep -rn -E '#include <(emscripten/|iostream|fstream|chrono)|#include "(native|web)/' . ;
          grep -rln '#include <glpk.h>' . | grep -v '^./plan/glpk_solver.cpp$' | sed 's/$/: includes <glpk.h>/')
+cd "$source_dir" || exit 1
+while read -r line; do
+  echo "FAIL: $line (front ends include casevac/game/ and casevac/session/ only)"
+  failures=$((failures + 1))
+done < <(grep -rn -E '#include "casevac/(learn|plan)/' native web --include='*.h' --include='*.cpp' |
+         grep -v '^native/bench/')
+while read -r line; do
+  echo "FAIL: $line (native/ and web/ do not include each other)"
+  failures=$((failures + 1))
+done < <(grep -rn -E '#include "(\.\./)*web/' native --include='*.h' --include='*.cpp';
+         grep -rn -E '#include "(\.\./)*native/|#include "(io|cli|replicate)/' web --include='*.h' --include='*.cpp')
 [ "$failures" -eq 0 ] && echo "layering: every include points one way" || exit 1

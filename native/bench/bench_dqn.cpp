@@ -13,7 +13,7 @@
 
 #include "bench.h"
 #include "casevac/learn/dqn.h"
-#include "cli_support.h"
+#include "io/scenario_files.h"
 
 namespace casevac::bench {
 namespace {

@@ -1,7 +1,7 @@
 // Exact model: build and value-iteration time of the shipped games.
 #include "bench.h"
 #include "casevac/game/exact.h"
-#include "cli_support.h"
+#include "io/scenario_files.h"
 
 namespace casevac::bench {
 

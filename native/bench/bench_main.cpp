@@ -4,7 +4,7 @@
 #include <iostream>
 
 #include "bench.h"
-#include "cli_support.h"
+#include "io/machine.h"
 
 namespace casevac::bench {
 

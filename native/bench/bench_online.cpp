@@ -9,7 +9,7 @@
 
 #include "bench.h"
 #include "casevac/plan/online.h"
-#include "cli_support.h"
+#include "io/scenario_files.h"
 
 namespace casevac::bench {
 namespace {

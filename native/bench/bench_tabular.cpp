@@ -1,7 +1,7 @@
 // Tabular Q-learning: environment steps per second and the time of whole trials.
 #include "bench.h"
 #include "casevac/learn/tabular.h"
-#include "cli_support.h"
+#include "io/scenario_files.h"
 
 namespace casevac::bench {
 namespace {

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "replicate/manifest.h"
+#include "replicate/engine/manifest.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   using namespace casevac;

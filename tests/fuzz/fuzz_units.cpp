@@ -9,9 +9,10 @@
 #include <optional>
 #include <string_view>
 
-#include "cli_support.h"
-#include "replicate/report.h"
-#include "replicate/runner.h"
+#include "io/scenario_files.h"
+#include "replicate/report/report.h"
+#include "replicate/engine/plan.h"
+#include "replicate/engine/units_file.h"
 
 namespace {
 
