@@ -44,6 +44,7 @@ add_library(casevac_session STATIC
   casevac/session/online_method.cpp
   casevac/session/optimum_method.cpp
   casevac/session/registry.cpp
+  casevac/session/run_spec.cpp
   casevac/session/session.cpp
   casevac/session/session_method.cpp
   casevac/session/share.cpp

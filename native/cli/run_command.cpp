@@ -1,7 +1,7 @@
 // `casevac run`: one unit (a trial, replication or game) of one method on one scenario, with its
-// summary and optional trace. The method comes from the registry (core/casevac/session/
-// registry.h), which also says which flags apply to it. `--seed` is the unit's own seed: the seed
-// a units.jsonl record lists reproduces it.
+// summary and optional trace. The flags are the run request's fields (session/run_spec.h), one
+// per row of the registry's parameter and hook tables, read and prepared by the core. `--seed`
+// is the unit's own seed: the seed a units.jsonl record lists reproduces it.
 #include <unistd.h>
 
 #include <chrono>
@@ -14,98 +14,64 @@
 
 #include "casevac/session/json_forms.h"
 #include "casevac/session/registry.h"
+#include "casevac/session/run_spec.h"
+#include "cli/commands.h"
 #include "cli/flags.h"
 #include "io/errors.h"
 #include "io/files.h"
 #include "io/machine.h"
 #include "io/scenario_files.h"
-#include "cli/commands.h"
 
 namespace casevac::cli {
 namespace {
 
 using nlohmann::json;
 
+// The flags as given: the run request's fields (the registry's parameter table included) and
+// the CLI's extras (the hook table's paths), each set only when given.
 struct RunFlags {
-  std::string scenario;
-  std::string method;
-  std::optional<std::string> profile;
-  std::string adversary = "scenario";
-  std::optional<int> epochs;
-  std::optional<int> observations;
-  std::optional<double> phi;
-  std::optional<std::string> estimate_seed;
-  bool all_epochs = false;
-  std::string dump_lp;
-  std::string save_model;
-  std::string trace;
-  std::string seed = "1";
+  std::vector<std::pair<std::string, std::optional<std::string>>> fields;
+  std::vector<std::pair<Hook, std::string>> hooks;  ///< the path of each hook (empty: none)
   bool json = false;
+
+  /// The fields given, in the order of the flags' table.
+  RunFields given() const {
+    RunFields out;
+    for (const auto& [name, value] : fields) {
+      if (value) out.emplace_back(name, *value);
+    }
+    return out;
+  }
+  const std::string& hook(Hook which) const {
+    for (const auto& [h, path] : hooks) {
+      if (h == which) return path;
+    }
+    static const std::string none;
+    return none;
+  }
 };
 
 int run_failed(const Error& error) { return report_error("run", error); }
 
-// The registry's parameters and hooks that were given but do not apply to `entry`.
-Result<Ok> check_applicable(const RunFlags& flags, const MethodEntry& entry) {
-  const std::pair<Param, bool> params[] = {
-      {Param::kEpochs, flags.epochs.has_value()},
-      {Param::kObservations, flags.observations.has_value()},
-      {Param::kPhi, flags.phi.has_value()},
-      {Param::kEstimateSeed, flags.estimate_seed.has_value()},
-      {Param::kAllEpochs, flags.all_epochs}};
-  for (const auto& [param, given] : params) {
-    if (given && !entry.uses(param)) {
-      return invalid_input("--" + std::string(param_info(param).name) + ": applies to --method " +
-                           methods_using(param) + " only, not to --method " + std::string(entry.name));
+// The hooks that were given but that the method's units do not offer.
+Result<Ok> check_hooks(const RunFlags& flags, const MethodEntry& entry) {
+  for (const auto& [hook, path] : flags.hooks) {
+    if (!path.empty() && !entry.offers(hook)) {
+      return invalid_input("--" + std::string(hook_spec(hook).name) + ": applies to method " +
+                           methods_offering(hook) + " only, not to method " +
+                           std::string(entry.name));
     }
-  }
-  const std::pair<Hook, bool> hooks[] = {{Hook::kTrace, !flags.trace.empty()},
-                                         {Hook::kSaveModel, !flags.save_model.empty()},
-                                         {Hook::kDumpLp, !flags.dump_lp.empty()}};
-  for (const auto& [hook, given] : hooks) {
-    if (given && !entry.offers(hook)) {
-      return invalid_input("--" + std::string(hook_info(hook).name) + ": applies to --method " +
-                           methods_offering(hook) + " only, not to --method " + std::string(entry.name));
-    }
-  }
-  if (flags.profile && entry.profiles.empty()) {
-    return invalid_input("--profile: --method " + std::string(entry.name) + " has no profiles");
   }
   return Ok{};
 }
 
-// The result files and directories the flags name.
+// The result files and directories the hooks name.
 std::vector<NamedPath> outputs(const RunFlags& flags) {
   std::vector<NamedPath> paths;
-  for (const auto& [flag, path] : {std::pair{"--trace", &flags.trace},
-                                   {"--save-model", &flags.save_model},
-                                   {"--dump-lp", &flags.dump_lp}}) {
-    if (!path->empty()) paths.push_back({flag, *path});
+  for (const auto& [hook, path] : flags.hooks) {
+    if (!path.empty()) paths.push_back({"--" + std::string(hook_spec(hook).name), path});
   }
   return paths;
-}
-
-Result<MethodParams> params_of(const RunFlags& flags, const MethodEntry& entry) {
-  MethodParams params;
-  params.profile = entry.default_profile();
-  if (flags.profile) {
-    const auto profile = parse_profile(*flags.profile);
-    if (!profile) {
-      return invalid_input("--profile: unknown profile " + in_quotes(*flags.profile) +
-                           " (expected one of " + profile_names() + ")");
-    }
-    params.profile = *profile;
-  }
-  params.epochs = flags.epochs;
-  params.observations = flags.observations;
-  params.phi = flags.phi;
-  if (flags.estimate_seed) {
-    CASEVAC_TRY(params.estimate_seed, parse_seed(*flags.estimate_seed, "--estimate-seed"));
-  }
-  params.all_epochs = flags.all_epochs;
-  auto valid = check_params(entry, params);
-  if (!valid) return invalid_input("--" + valid.error().message);
-  return params;
 }
 
 // The CLI's extras as unit hooks: the trace streamed into its result file, the network and LP
@@ -147,23 +113,23 @@ class ProgressLine {
 };
 
 Result<Ok> install_extras(const RunFlags& flags, Extras& extras, ProgressLine* progress) {
-  if (!flags.trace.empty()) {
-    CASEVAC_TRY(extras.trace, ResultFile::open(flags.trace));
+  if (const std::string& trace = flags.hook(Hook::kTrace); !trace.empty()) {
+    CASEVAC_TRY(extras.trace, ResultFile::open(trace));
     extras.hooks.trace = [&extras](std::string line) {
       line += '\n';
       if (!extras.error) extras.keep(extras.trace->write(line));
     };
   }
-  if (!flags.save_model.empty()) {
-    extras.hooks.network = [&extras, path = flags.save_model](std::string network) {
+  if (const std::string& save_model = flags.hook(Hook::kSaveModel); !save_model.empty()) {
+    extras.hooks.network = [&extras, path = save_model](std::string network) {
       extras.keep(write_file_atomically(path, network));
     };
   }
-  if (!flags.dump_lp.empty()) {
+  if (const std::string& dump_lp = flags.hook(Hook::kDumpLp); !dump_lp.empty()) {
     std::error_code ec;
-    std::filesystem::create_directories(flags.dump_lp, ec);
-    if (ec) return invalid_input("--dump-lp " + flags.dump_lp + ": cannot create the directory");
-    extras.hooks.model = [&extras, dir = flags.dump_lp](int t, int model, const MipModel& mip) {
+    std::filesystem::create_directories(dump_lp, ec);
+    if (ec) return invalid_input("--dump-lp " + dump_lp + ": cannot create the directory");
+    extras.hooks.model = [&extras, dir = dump_lp](int t, int model, const MipModel& mip) {
       char name[64];
       std::snprintf(name, sizeof name, "step-%03d-model-%d.lp", t, model);
       extras.keep(write_cplex_lp(mip, (std::filesystem::path(dir) / name).string()));
@@ -191,31 +157,41 @@ void print(const json& summary, bool as_json) {
   }
 }
 
+// An error of the run request as the command line names it: a field's error names its flag.
+Error as_flag_error(Error error, const RunFlags& flags) {
+  for (const auto& [name, value] : flags.fields) {
+    if (error.message.rfind(name + ": ", 0) == 0) {
+      error.message = "--" + error.message;
+      break;
+    }
+  }
+  return error;
+}
+
+// The run request of the flags, prepared: its method on the scenario file's game.
+Result<PreparedRun> prepare(const RunFlags& flags) {
+  auto spec = parse_run_fields(flags.given());
+  if (!spec) return as_flag_error(spec.error(), flags);
+  CASEVAC_TRY(const MethodEntry* entry, find_method(spec->method));
+  if (!entry->has_cli) {
+    return invalid_input("--method: " + std::string(entry->name) + " is played on the page only");
+  }
+  CASEVAC_CHECK_OK(check_hooks(flags, *entry));
+  CASEVAC_CHECK_OK(check_distinct_paths({{"--scenario", spec->scenario}}, outputs(flags)));
+  CASEVAC_TRY(const Scenario base, load_scenario_file(spec->scenario));
+  auto game = prepare_game(base, spec->adversary, exact_options());
+  if (!game) return invalid_input(spec->scenario + ": " + game.error().message);
+  auto run = prepare_run(*spec, std::move(game).value());
+  if (!run) return as_flag_error(run.error(), flags);
+  return run;
+}
+
 int run_unit(const RunFlags& flags) {
-  auto found = find_method(flags.method);
-  if (!found) return run_failed(invalid_input("--" + found.error().message));
-  const MethodEntry& entry = **found;
-  if (!entry.has_cli) {
-    return run_failed(invalid_input("--method: " + std::string(entry.name) + " is played on the page only"));
-  }
-  if (auto applicable = check_applicable(flags, entry); !applicable) return run_failed(applicable.error());
-  if (auto distinct = check_distinct_paths({{"--scenario", flags.scenario}}, outputs(flags));
-      !distinct) {
-    return run_failed(distinct.error());
-  }
-  auto params = params_of(flags, entry);
-  if (!params) return run_failed(params.error());
-  auto seed = parse_seed(flags.seed, "--seed");
-  if (!seed) return run_failed(seed.error());
-  auto movement = parse_adversary(flags.adversary);
-  if (!movement) return run_failed(invalid_input("--" + movement.error().message));
-  auto base = load_scenario_file(flags.scenario);
-  if (!base) return run_failed(base.error());
-  auto scenario = with_adversary(*base, *movement);
-  if (!scenario) return run_failed(invalid_input(flags.scenario + ": " + scenario.error().message));
-  ExactOptimum optimum(*scenario, default_rules(*scenario), exact_options());
-  auto method = make_method(entry, {*scenario, *params, *seed, optimum});
-  if (!method) return run_failed(method.error());
+  auto prepared = prepare(flags);
+  if (!prepared) return run_failed(prepared.error());
+  const RunSpec spec = parse_run_fields(flags.given()).value();
+  const MethodEntry& entry = *prepared->entry;
+  const Scenario& scenario = prepared->game->scenario();
   const bool terminal = isatty(STDERR_FILENO) != 0;
   exit_on_interrupt(terminal ? "\ncasevac run: interrupted; no result file was written\n"
                              : "casevac run: interrupted; no result file was written\n");
@@ -226,19 +202,20 @@ int run_unit(const RunFlags& flags) {
     return run_failed(installed.error());
   }
   const auto started = std::chrono::steady_clock::now();
-  auto unit = (*method)->run_unit(*seed, extras.hooks);
+  auto unit = prepared->method->run_unit(spec.seed, extras.hooks);
   progress.reset();
   if (!unit) return run_failed(unit.error());
   if (extras.error) return run_failed(*extras.error);
   if (extras.trace) {
     if (auto written = extras.trace->commit(); !written) return run_failed(written.error());
   }
-  json summary = {{"scenario", scenario->name()},
-                  {"scenario_file", flags.scenario},
+  json summary = {{"scenario", scenario.name()},
+                  {"scenario_file", spec.scenario},
                   {"method", entry.name},
-                  {"profile", entry.profiles.empty() ? json(nullptr) : json(profile_name(params->profile))},
-                  {"adversary", movement_label(*scenario)},
-                  {"seed", std::to_string(*seed)}};
+                  {"profile", entry.profiles.empty() ? json(nullptr)
+                                                     : json(profile_name(spec.params.profile))},
+                  {"adversary", movement_label(scenario)},
+                  {"seed", std::to_string(spec.seed)}};
   summary.update(json::parse(unit->report));
   summary["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   print(summary, flags.json);
@@ -269,28 +246,39 @@ void add_run_command(CLI::App& app, std::function<int()>& run) {
       app.add_subcommand("run", "One unit of a method on a scenario: a trial or replication "
                                 "(learners), a game (planners)");
   command->footer(methods_help());
-  command->add_option("--scenario", flags->scenario, "Scenario file (JSON)")->required();
-  command->add_option("--method", flags->method, method_names())->required();
-  command->add_option("--profile", flags->profile,
-                      "reference (the authors' code, the default), paper (as the paper describes "
-                      "it) or improved (as a careful practitioner builds it), where the method has it");
-  command->add_option("--adversary", flags->adversary,
-                      "scenario (its own), clockwise, counterclockwise or random")
-      ->capture_default_str();
-  const auto help = [](Param p) { return std::string(param_info(p).help); };
-  command->add_option("--epochs", flags->epochs, help(Param::kEpochs) + " (default 1000)")
-      ->check(decimal_integer());
-  command->add_option("--observations", flags->observations, help(Param::kObservations))
-      ->check(decimal_integer());
-  command->add_option("--phi", flags->phi, help(Param::kPhi))->check(decimal_number());
-  command->add_option("--estimate-seed", flags->estimate_seed, help(Param::kEstimateSeed));
-  command->add_flag("--all-epochs", flags->all_epochs, help(Param::kAllEpochs));
-  const auto hook = [](Hook h) { return std::string(hook_info(h).help); };
-  command->add_option("--dump-lp", flags->dump_lp, hook(Hook::kDumpLp))->check(non_empty_path());
-  command->add_option("--save-model", flags->save_model, hook(Hook::kSaveModel))
-      ->check(non_empty_path());
-  command->add_option("--trace", flags->trace, hook(Hook::kTrace))->check(non_empty_path());
-  command->add_option("--seed", flags->seed, "The unit's seed (0 .. 2^64-1)")->capture_default_str();
+  // The request's fields, then one flag per row of the registry's parameter and hook tables.
+  const std::pair<const char*, std::string> request[] = {
+      {"scenario", "Scenario file (JSON)"},
+      {"method", method_names()},
+      {"profile", "reference (the authors' code, the default), paper (as the paper describes it) "
+                  "or improved (as a careful practitioner builds it), where the method has it"},
+      {"adversary", "scenario (its own, the default), clockwise, counterclockwise or random"}};
+  std::size_t count = std::size(request) + param_table().size() + 1;
+  flags->fields.reserve(count);  // the options keep pointers into it
+  for (const auto& [name, help] : request) {
+    auto& [field, value] = flags->fields.emplace_back(name, std::nullopt);
+    CLI::Option* option = command->add_option("--" + field, value, help);
+    if (field == "scenario" || field == "method") option->required();
+  }
+  for (const ParamSpec& param : param_table()) {
+    auto& [field, value] = flags->fields.emplace_back(std::string(param.name), std::nullopt);
+    if (param.kind == ParamKind::kSwitch) {
+      command->add_flag_callback("--" + field, [&value = value] { value = "true"; },
+                                 std::string(param.help));
+      continue;
+    }
+    CLI::Option* option = command->add_option("--" + field, value, std::string(param.help));
+    if (param.kind == ParamKind::kCount) option->check(decimal_integer());
+    if (param.kind == ParamKind::kNumber) option->check(decimal_number());
+  }
+  auto& [seed_field, seed] = flags->fields.emplace_back("seed", std::nullopt);
+  command->add_option("--" + seed_field, seed, "The unit's seed (0 .. 2^64-1, default 1)");
+  flags->hooks.reserve(hook_table().size());
+  for (const HookSpec& hook : hook_table()) {
+    auto& [which, path] = flags->hooks.emplace_back(hook.hook, std::string());
+    command->add_option("--" + std::string(hook.name), path, std::string(hook.help))
+        ->check(non_empty_path());
+  }
   command->add_flag("--json", flags->json, "Print one JSON object");
   command->callback([flags, &run] { run = [flags] { return run_unit(*flags); }; });
 }

@@ -64,7 +64,7 @@ expect 0 '"outcome":"success".*"total_reward":294' -- run --scenario "$assets/sc
 "$casevac" run --scenario "$assets/scenarios/paper-5x5.json" --method online --dump-lp "$work/lp" --trace "$work/online.jsonl" >/dev/null
 [ "$(ls "$work/lp" | wc -l)" -ge 8 ] && grep -q "^Minimize" "$work/lp/step-000-model-1.lp" || fail "--dump-lp should write CPLEX LP models"
 [ "$(wc -l <"$work/online.jsonl")" -eq 8 ] && grep -q '"status":"optimal"' "$work/online.jsonl" || fail "online trace: one line per step"
-expect 2 "^casevac run: --phi: applies to --method online only, not to --method tabular$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --phi 3
+expect 2 "^casevac run: --phi: applies to method online only, not to method tabular$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --phi 3
 # Deep Q-learning: one replication, its per-epoch trace and its network, which loads back.
 "$casevac" run --scenario "$assets/scenarios/paper-5x5.json" --method dqn --seed 3 --json \
   --trace "$work/dqn.jsonl" --save-model "$work/net.json" >"$work/dqn.json" || fail "dqn run"
@@ -113,12 +113,12 @@ curve = [e for e in epochs if "greedy" in e]
 assert [e["epoch"] + 1 for e in curve] == list(range(3, 301, 3)), [e["epoch"] for e in curve]
 assert curve[-1]["greedy"] == summary["trial"]["greedy"]["evaluation"], (curve[-1], summary["trial"])
 PY
-expect 2 "^casevac run: --save-model: applies to --method dqn only, not to --method tabular$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --save-model "$work/x.json"
-expect 2 "^casevac run: --all-epochs: applies to --method dqn only, not to --method online$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method online --all-epochs
+expect 2 "^casevac run: --save-model: applies to method dqn only, not to method tabular$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --save-model "$work/x.json"
+expect 2 "^casevac run: --all-epochs: applies to method dqn only, not to method online$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method online --all-epochs
 expect 2 "^casevac run: --epochs: must be 1..10000000 \(got 0\)$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method dqn --epochs 0
 # The registry says which flags apply; a method without profiles refuses --profile.
-expect 2 "^casevac run: --profile: --method optimum has no profiles$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method optimum --profile paper
-expect 2 "^casevac run: --dump-lp: applies to --method online only, not to --method dqn$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method dqn --dump-lp "$work/lp2"
+expect 2 "^casevac run: --profile: method optimum has no profiles$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method optimum --profile paper
+expect 2 "^casevac run: --dump-lp: applies to method online only, not to method dqn$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method dqn --dump-lp "$work/lp2"
 expect 2 "^casevac run: --method: manual is played on the page only$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method manual
 expect 0 '"profile":null' -- run --scenario "$assets/scenarios/paper-5x5.json" --method optimum --json
 # Seeds are decimal integers in 0..2^64-1, nothing else.
@@ -128,7 +128,7 @@ done
 expect 0 '"seed":"18446744073709551615"' -- run --scenario "$assets/scenarios/paper-5x5.json" --method optimum --seed 18446744073709551615 --json
 [ ! -e "$work/x.json" ] || fail "a refused run must not write its model"
 expect 2 "--method: unknown method 'magic'" -- run --scenario "$assets/scenarios/paper-5x5.json" --method magic
-expect 2 "^casevac run: --epochs: applies to --method tabular or dqn only, not to --method optimum$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method optimum --epochs 5
+expect 2 "^casevac run: --epochs: applies to method tabular or dqn only, not to method optimum$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method optimum --epochs 5
 expect 2 "^casevac run: --profile: unknown profile 'best' \(expected one of reference, paper, improved\)$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --profile best
 expect 2 "ace.json: adversaries\[0\].movement: clockwise needs" -- run --scenario "$assets/scenarios/ace.json" --method tabular --adversary clockwise
 

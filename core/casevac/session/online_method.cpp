@@ -220,6 +220,10 @@ class OnlineSessionMethod final : public SessionMethod {
 
 }  // namespace
 
+double online_default_phi(Profile profile, const Scenario& scenario) {
+  return online_config(profile, scenario).phi;
+}
+
 Result<std::unique_ptr<SessionMethod>> make_online_method(const MethodContext& c) {
   OnlineConfig config = online_config(c.params.profile, c.scenario);
   if (c.params.observations) config.observations = *c.params.observations;

@@ -1,13 +1,18 @@
 #include "casevac/session/registry.h"
 
 #include <array>
+#include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <system_error>
+#include <vector>
 
-#include "casevac/plan/online.h"
+#include "casevac/game/rng.h"
 
 namespace casevac {
 
-// The factories, one per adaptor file.
+// The factories and profile defaults, one set per adaptor file.
 Result<std::unique_ptr<SessionMethod>> make_tabular_method(const MethodContext& context);
 Result<std::unique_ptr<SessionMethod>> make_dqn_method(const MethodContext& context);
 Result<std::unique_ptr<SessionMethod>> make_online_method(const MethodContext& context);
@@ -15,14 +20,175 @@ Result<std::unique_ptr<SessionMethod>> make_optimum_method(const MethodContext& 
 Result<std::unique_ptr<SessionMethod>> make_manual_method(const MethodContext& context);
 int tabular_default_epochs(Profile profile, const Scenario& scenario);
 int dqn_default_epochs(Profile profile, const Scenario& scenario);
+double online_default_phi(Profile profile, const Scenario& scenario);
 
 namespace {
 
+// ---- the parameters ---------------------------------------------------------------------------
+
+// A count: decimal digits (a leading minus for a negative), nothing else.
+Result<int> read_count(std::string_view text, std::string_view name) {
+  int value = 0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (text.empty() || error != std::errc() || end != text.data() + text.size() ||
+      text.front() == '+') {
+    return invalid_input(std::string(name) + ": must be an integer (got " + in_quotes(text) + ")");
+  }
+  return value;
+}
+
+// A finite decimal number ("0.5", "1e5"): no spaces, hexadecimal, "inf" or "nan".
+Result<double> read_number(std::string_view text, std::string_view name) {
+  const std::string copy(text);
+  char* end = nullptr;
+  const double value = std::strtod(copy.c_str(), &end);
+  const bool decimal = !copy.empty() && copy.find_first_not_of("0123456789.eE+-") == std::string::npos;
+  if (!decimal || end != copy.c_str() + copy.size() || !std::isfinite(value)) {
+    return invalid_input(std::string(name) + ": must be a number (got " + in_quotes(text) + ")");
+  }
+  return value;
+}
+
+std::string number_text(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.17g", value);
+  return buffer;
+}
+
+constexpr std::array<ParamSpec, 5> kParams{{
+    {Param::kEpochs, "epochs", "epochs", "Epochs",
+     "learners: training epochs (games) of a unit; default: the profile's own budget",
+     ParamKind::kCount, 1, kMaxEpochs,
+     [](std::string_view text, MethodParams& p) -> Result<Ok> {
+       CASEVAC_TRY(p.epochs, read_count(text, "epochs"));
+       return Ok{};
+     },
+     [](const MethodParams& p) -> std::optional<std::string> {
+       return p.epochs ? std::optional(std::to_string(*p.epochs)) : std::nullopt;
+     }},
+    {Param::kObservations, "observations", "k", "Observations k",
+     "online: steps the adversaries are watched before the game (k); default 8",
+     ParamKind::kCount, 0, kMaxObservations,
+     [](std::string_view text, MethodParams& p) -> Result<Ok> {
+       CASEVAC_TRY(p.observations, read_count(text, "observations"));
+       return Ok{};
+     },
+     [](const MethodParams& p) -> std::optional<std::string> {
+       return p.observations ? std::optional(std::to_string(*p.observations)) : std::nullopt;
+     }},
+    {Param::kPhi, "phi", "phi", "phi",
+     "online: importance of avoiding adversaries; default: the profile's own (100000, or for "
+     "the improved profile step - capture)",
+     ParamKind::kNumber, 0, 0,
+     [](std::string_view text, MethodParams& p) -> Result<Ok> {
+       CASEVAC_TRY(p.phi, read_number(text, "phi"));
+       return Ok{};
+     },
+     [](const MethodParams& p) -> std::optional<std::string> {
+       return p.phi ? std::optional(number_text(*p.phi)) : std::nullopt;
+     }},
+    {Param::kEstimateSeed, "estimate-seed", "estimate-seed", "Estimate seed",
+     "online: estimate from this seed's observations (a per-run column's estimate); default: "
+     "from the game's seed",
+     ParamKind::kSeed, 0, 0,
+     [](std::string_view text, MethodParams& p) -> Result<Ok> {
+       CASEVAC_TRY(p.estimate_seed, parse_seed(text, "estimate-seed"));
+       return Ok{};
+     },
+     [](const MethodParams& p) -> std::optional<std::string> {
+       return p.estimate_seed ? std::optional(std::to_string(*p.estimate_seed)) : std::nullopt;
+     }},
+    {Param::kAllEpochs, "all-epochs", "all-epochs", "All epochs",
+     "dqn: play every epoch, a win or a capture ending only its game (a learning curve; a "
+     "replication stops at its first win, and in the paper profile fails at its first capture)",
+     ParamKind::kSwitch, 0, 0,
+     [](std::string_view text, MethodParams& p) -> Result<Ok> {
+       if (text != "true" && text != "false") {
+         return invalid_input("all-epochs: must be true or false (got " + in_quotes(text) + ")");
+       }
+       p.all_epochs = text == "true";
+       return Ok{};
+     },
+     [](const MethodParams& p) -> std::optional<std::string> {
+       return p.all_epochs ? std::optional<std::string>("true") : std::nullopt;
+     }},
+}};
+
+constexpr std::array<HookSpec, 3> kHooks{{
+    {Hook::kTrace, "trace",
+     "Write the log as JSON lines (learners: one per epoch; planners: one per step)"},
+    {Hook::kSaveModel, "save-model",
+     "dqn: write the trained network to this file (JSON, see core/casevac/learn/mlp.h)"},
+    {Hook::kDumpLp, "dump-lp", "online: write every step's model as CPLEX LP into this directory"},
+}};
+
+// In menu order: the profile that answers the paper's question first.
+constexpr std::array<ProfileSpec, 3> kProfileSpecs{{
+    {Profile::kImproved, "improved (as built today)",
+     "the method as a careful practitioner builds it today, to answer the paper's question "
+     "honestly"},
+    {Profile::kReference, "reference (the authors' code)",
+     "the authors' code, bugs included: it reproduces the published tables"},
+    {Profile::kPaper, "paper (as described)",
+     "the method as the paper describes it, without the code's bugs"},
+}};
+
+// ---- the methods ------------------------------------------------------------------------------
 
 // Each method's profiles, the default first.
 constexpr std::array kTabularProfiles{Profile::kReference, Profile::kPaper, Profile::kImproved};
 constexpr std::array kDqnProfiles{Profile::kReference, Profile::kPaper, Profile::kImproved};
 constexpr std::array kOnlineProfiles{Profile::kReference, Profile::kPaper, Profile::kImproved};
+
+constexpr std::array kTabularHelp{
+    ProfileHelp{Profile::kImproved,
+                "The improved profile is the method as a practitioner builds it today: its "
+                "table has a row for every game state (the UAV cell, each adversary's cell, the "
+                "casualties picked up), so it can learn to dodge; it bootstraps from the best "
+                "legal move, not after a win or capture, explores with epsilon falling from 1 to "
+                "0 over the first 80% of the epochs, and averages noisy targets against a random "
+                "adversary. It needs more epochs than the paper's: leave Epochs empty for its "
+                "own budget (the field's placeholder), with which its greedy policy, scored "
+                "exactly, came within 0.5% of the optimum on every seed we measured."},
+    ProfileHelp{Profile::kReference,
+                "The reference profile is the authors' code, bugs included: its table never "
+                "sees the adversaries, so against a random adversary a learned route cannot "
+                "dodge, and its bootstrap reads a whole row of the table (T9), so most trials "
+                "fail."},
+    ProfileHelp{Profile::kPaper,
+                "The paper profile is the method as the paper describes it: the table never "
+                "sees the adversaries, and the bootstrap reads the next cell's legal moves."},
+};
+constexpr std::array kDqnHelp{
+    ProfileHelp{Profile::kImproved,
+                "The improved profile is the method as a practitioner builds it today: it sees "
+                "the whole state (the UAV, each adversary, the casualties left), masks illegal "
+                "moves, learns from a replay memory of up to 100,000 moves with a target "
+                "network, the Double-DQN target and the Huber loss, explores less and less, and "
+                "plays every game; its greedy policy is then scored exactly."},
+    ProfileHelp{Profile::kReference,
+                "The reference profile is the authors' code: the network sees the UAV and the "
+                "casualties, never the adversaries, can only ever choose right or down, and "
+                "training stops at the first win. The published results come from that bug, "
+                "since a right/down walk soon wins the 5x5 game by chance."},
+    ProfileHelp{Profile::kPaper,
+                "The paper profile chooses among the true moves and explores 20% of the time; "
+                "the network still never sees the adversaries."},
+};
+constexpr std::array kOnlineHelp{
+    ProfileHelp{Profile::kImproved,
+                "The improved profile plans the whole route to an exit with every casualty, "
+                "updates each adversary's estimate from every move it sees (a Laplace prior), "
+                "forecasts from where the adversaries are now, weighs risk by the capture's cost "
+                "so the plan maximises its expected return, and may wait or double back to let "
+                "a patrol pass; a dynamic program hands GLPK its first plan."},
+    ProfileHelp{Profile::kReference,
+                "The reference profile is the authors' code: one estimate from adversary 0, "
+                "never updated, and the route planned leg by leg."},
+    ProfileHelp{Profile::kPaper,
+                "The paper profile is the method as the paper describes it, without the code's "
+                "shortcuts."},
+};
 
 constexpr uint8_t bits(Param a) { return static_cast<uint8_t>(a); }
 constexpr uint8_t bits(Hook a) { return static_cast<uint8_t>(a); }
@@ -31,39 +197,69 @@ constexpr uint8_t bits(Param a, Rest... rest) { return bits(a) | bits(rest...); 
 template <class... Rest>
 constexpr uint8_t bits(Hook a, Rest... rest) { return bits(a) | bits(rest...); }
 
-const std::array<MethodEntry, 5> kRegistry{{
-    {"tabular", "Tabular Q-learning",
-     "Epsilon-greedy tabular Q-learning (spec 3): a unit is a trial, a whole training run, after "
-     "which the greedy policy is scored exactly on the game. Profile improved learns over the "
-     "whole game state (adversaries included); its default budget is 5,000 epochs on 5x5 and "
-     "20,000 on larger grids.",
-     kTabularProfiles, bits(Param::kEpochs), bits(Hook::kTrace), true, true, &make_tabular_method,
-     &tabular_default_epochs},
-    {"dqn", "Deep Q-learning (DQN)",
-     "Deep Q-learning (spec 4): a unit is a replication, a new network trained for up to "
-     "--epochs games (stopping at the first win in the reference profile), then played greedily "
-     "once.",
-     kDqnProfiles, bits(Param::kEpochs, Param::kAllEpochs), bits(Hook::kTrace, Hook::kSaveModel),
-     true, true, &make_dqn_method, &dqn_default_epochs},
-    {"online", "Online optimization",
-     "The online-optimization planner (spec 5): the adversaries watched for k steps, then a MIP "
-     "solved with GLPK at every step; a unit is one game.",
-     kOnlineProfiles, bits(Param::kObservations, Param::kPhi, Param::kEstimateSeed),
-     bits(Hook::kTrace, Hook::kDumpLp), false, true, &make_online_method},
-    {"optimum", "Exact optimum",
-     "The exact optimum (value iteration over the whole game), played against the seed's "
-     "adversary moves; a unit is one game.",
-     {}, 0, bits(Hook::kTrace), false, true, &make_optimum_method},
-    {"manual", "Manual (you fly)", "You choose every move (the page only).", {}, 0, 0, false, false,
-     &make_manual_method},
-}};
+std::vector<MethodEntry> make_registry() {
+  std::vector<MethodEntry> entries{
+      {"tabular", "Tabular Q-learning",
+       "Epsilon-greedy tabular Q-learning (spec 3): a unit is a trial, a whole training run, "
+       "after which the greedy policy is scored exactly on the game. Profile improved learns "
+       "over the whole game state (adversaries included); its default budget is 5,000 epochs "
+       "on 5x5 and 20,000 on larger grids.",
+       kTabularProfiles, bits(Param::kEpochs), bits(Hook::kTrace), true, true,
+       &make_tabular_method, &tabular_default_epochs, nullptr, kTabularHelp,
+       "Tabular Q-learning keeps one value Q(s, a) per situation and move, and learns it by "
+       "playing the game over and over: after each move, Q moves toward the reward it got plus "
+       "the best value of where the UAV landed. Early epochs explore at random (epsilon near "
+       "1); epsilon decays until the UAV just follows its best values. Train, then Play the "
+       "learned (greedy) policy."},
+      {"dqn", "Deep Q-learning (DQN)",
+       "Deep Q-learning (spec 4): a unit is a replication, a new network trained for up to "
+       "--epochs games (stopping at the first win in the reference profile), then played "
+       "greedily once.",
+       kDqnProfiles, bits(Param::kEpochs, Param::kAllEpochs), bits(Hook::kTrace, Hook::kSaveModel),
+       true, true, &make_dqn_method, &dqn_default_epochs, nullptr, kDqnHelp,
+       "Deep Q-learning replaces the table by a small neural network that maps the game to the "
+       "four moves' values, trained with Adam from a replay memory (the paper's Keras model, "
+       "rewritten in C++). Train, then Play the trained network's greedy policy."},
+      {"online", "Online optimization",
+       "The online-optimization planner (spec 5): the adversaries watched for k steps, then a "
+       "MIP solved with GLPK at every step; a unit is one game.",
+       kOnlineProfiles, bits(Param::kObservations, Param::kPhi, Param::kEstimateSeed),
+       bits(Hook::kTrace, Hook::kDumpLp), false, true, &make_online_method, nullptr,
+       &online_default_phi, kOnlineHelp,
+       "Online optimization needs no training: before the game the UAV watches the adversaries "
+       "for k moves and counts their transitions. At every step it forecasts where the "
+       "adversaries may be (the cloud p_i^t), solves a small integer program for the best route "
+       "(each step costs, casualties pay, risk costs phi times p_i^t), flies the first move of "
+       "the plan and plans again (GLPK, in this page's WebAssembly)."},
+      {"optimum", "Exact optimum",
+       "The exact optimum (value iteration over the whole game), played against the seed's "
+       "adversary moves; a unit is one game.",
+       {}, 0, bits(Hook::kTrace), false, true, &make_optimum_method, nullptr, nullptr, {},
+       "The exact optimum: value iteration over every state of the game (UAV cell, adversary "
+       "cells, casualties picked up) gives the best possible expected return and the moves that "
+       "reach it. It sees where the adversaries are and knows how they move, so it detours only "
+       "when a capture is possible. It is the yardstick for the other methods.",
+       /*is_default=*/true},
+      {"manual", "Manual (you fly)", "You choose every move (the page only).", {}, 0, 0, false,
+       false, &make_manual_method, nullptr, nullptr, {},
+       "You fly: the arrow keys or the buttons move the UAV one cell; the adversaries move after "
+       "each of your moves. The cloud shows where they may be next."},
+  };
+  entries.reserve(kMaxMethods);  // register_test_method never moves the entries
+  return entries;
+}
+
+std::vector<MethodEntry>& registry() {
+  static std::vector<MethodEntry> entries = make_registry();
+  return entries;
+}
 
 std::string names_of(bool (*keep)(const MethodEntry&, uint8_t), uint8_t bit) {
   std::string names;
   int count = 0;
-  for (const MethodEntry& entry : kRegistry) count += keep(entry, bit);
+  for (const MethodEntry& entry : registry()) count += keep(entry, bit);
   int seen = 0;
-  for (const MethodEntry& entry : kRegistry) {
+  for (const MethodEntry& entry : registry()) {
     if (!keep(entry, bit)) continue;
     ++seen;
     names += (seen == 1 ? "" : seen == count ? " or " : ", ") + std::string(entry.name);
@@ -73,35 +269,48 @@ std::string names_of(bool (*keep)(const MethodEntry&, uint8_t), uint8_t bit) {
 
 }  // namespace
 
-OptionInfo param_info(Param param) {
-  switch (param) {
-    case Param::kEpochs: return {"epochs", "learners: training epochs (games) of a unit"};
-    case Param::kObservations:
-      return {"observations", "online: steps the adversaries are watched before the game (k)"};
-    case Param::kPhi: return {"phi", "online: importance of avoiding adversaries"};
-    case Param::kEstimateSeed:
-      return {"estimate-seed",
-              "online: estimate from this seed's observations (a per-run column's estimate); "
-              "default: from the game's seed"};
-    case Param::kAllEpochs:
-      return {"all-epochs",
-              "dqn: play every epoch, a win or a capture ending only its game (a learning curve; a "
-              "replication stops at its first win, and in the paper profile fails at its first "
-              "capture)"};
+std::span<const ParamSpec> param_table() { return kParams; }
+
+const ParamSpec& param_spec(Param param) {
+  for (const ParamSpec& spec : kParams) {
+    if (spec.param == param) return spec;
   }
-  return {"", ""};
+  CASEVAC_ASSERT(false);
+  return kParams[0];
 }
 
-OptionInfo hook_info(Hook hook) {
-  switch (hook) {
-    case Hook::kTrace:
-      return {"trace", "Write the log as JSON lines (learners: one per epoch; planners: one per step)"};
-    case Hook::kSaveModel:
-      return {"save-model", "dqn: write the trained network to this file (JSON, see core/casevac/learn/mlp.h)"};
-    case Hook::kDumpLp:
-      return {"dump-lp", "online: write every step's model as CPLEX LP into this directory"};
+const ParamSpec* find_param(std::string_view name) {
+  for (const ParamSpec& spec : kParams) {
+    if (spec.name == name) return &spec;
   }
-  return {"", ""};
+  return nullptr;
+}
+
+std::span<const HookSpec> hook_table() { return kHooks; }
+
+const HookSpec& hook_spec(Hook hook) {
+  for (const HookSpec& spec : kHooks) {
+    if (spec.hook == hook) return spec;
+  }
+  CASEVAC_ASSERT(false);
+  return kHooks[0];
+}
+
+std::span<const ProfileSpec> profile_table() { return kProfileSpecs; }
+
+const ProfileSpec& profile_spec(Profile profile) {
+  for (const ProfileSpec& spec : kProfileSpecs) {
+    if (spec.profile == profile) return spec;
+  }
+  CASEVAC_ASSERT(false);
+  return kProfileSpecs[0];
+}
+
+std::string_view MethodEntry::help_for(Profile profile) const {
+  for (const ProfileHelp& h : profile_help) {
+    if (h.profile == profile) return h.text;
+  }
+  return {};
 }
 
 bool MethodEntry::has_profile(Profile profile) const {
@@ -111,14 +320,19 @@ bool MethodEntry::has_profile(Profile profile) const {
   return false;
 }
 
-std::span<const MethodEntry> method_registry() { return kRegistry; }
+std::span<const MethodEntry> method_registry() { return registry(); }
+
+void register_test_method(const MethodEntry& entry) {
+  CASEVAC_ASSERT(registry().size() < kMaxMethods);
+  registry().push_back(entry);
+}
 
 Result<const MethodEntry*> find_method(std::string_view name) {
-  for (const MethodEntry& entry : kRegistry) {
+  for (const MethodEntry& entry : registry()) {
     if (entry.name == name) return &entry;
   }
   std::string names;
-  for (const MethodEntry& entry : kRegistry) names += (names.empty() ? "" : ", ") + std::string(entry.name);
+  for (const MethodEntry& entry : registry()) names += (names.empty() ? "" : ", ") + std::string(entry.name);
   return invalid_input("method: unknown method " + in_quotes(name) + " (available: " + names + ")");
 }
 
@@ -165,8 +379,8 @@ std::optional<int> default_epochs(const MethodEntry& entry, Profile profile, con
 }
 
 std::optional<double> default_phi(const MethodEntry& entry, Profile profile, const Scenario& scenario) {
-  if (!entry.uses(Param::kPhi)) return std::nullopt;
-  return online_config(profile, scenario).phi;
+  if (entry.default_phi == nullptr) return std::nullopt;
+  return entry.default_phi(profile, scenario);
 }
 
 std::string compare_column_key(std::string_view scenario, std::string_view adversary,

@@ -20,6 +20,9 @@
 
 namespace casevac {
 
+/// The most methods the registry holds (the table's and those tests register).
+inline constexpr std::size_t kMaxMethods = 32;
+
 /// The largest --epochs and --observations (k) a method accepts.
 inline constexpr int kMaxEpochs = 10'000'000;
 inline constexpr int kMaxObservations = 1'000'000;
@@ -40,19 +43,65 @@ enum class Hook : uint8_t {
   kDumpLp = 4,
 };
 
-/// A parameter's or hook's name (the CLI flag without "--") and help.
-struct OptionInfo {
+/// How a parameter's value is written: a count (decimal digits), a number (decimal, finite),
+/// a seed (decimal digits, 0 .. 2^64-1) or a switch (given or not).
+enum class ParamKind : uint8_t { kCount, kNumber, kSeed, kSwitch };
+
+/// A parameter of the methods: one row of the table from which `casevac run`'s flags, the page's
+/// fields, the share link's fields and both command lines are generated. Reading a value checks
+/// its spelling; its range is checked once, by check_params, when the run is prepared.
+struct ParamSpec {
+  Param param;
+  std::string_view name;      ///< `casevac run --<name>`, and the run request's field
+  std::string_view link_key;  ///< the share link's field ("k" for observations)
+  std::string_view label;     ///< the page's field
+  std::string_view help;
+  ParamKind kind;
+  double min = 0;             ///< counts and numbers: the smallest value check_params accepts
+  double max = 0;             ///< counts: the largest
+  /// Sets the parameter in `params` from `text` as written (a switch: "true" or "false"); an
+  /// error says what the spelling must be.
+  Result<Ok> (*read)(std::string_view text, MethodParams& params);
+  /// The parameter's value in `params` as text, nullopt when unset (the profile's own value).
+  std::optional<std::string> (*write)(const MethodParams& params);
+};
+
+/// Every parameter, in the order front ends show them.
+std::span<const ParamSpec> param_table();
+const ParamSpec& param_spec(Param param);
+/// The row named `name` (the flag without "--"), if any.
+const ParamSpec* find_param(std::string_view name);
+
+/// An extra a method's units offer on the command line: `casevac run --<name> PATH`.
+struct HookSpec {
+  Hook hook;
   std::string_view name;
   std::string_view help;
 };
+std::span<const HookSpec> hook_table();
+const HookSpec& hook_spec(Hook hook);
 
-/// "epochs", "observations", "phi", "estimate-seed" or "all-epochs", with its help.
-OptionInfo param_info(Param param);
-/// "trace", "save-model" or "dump-lp", with its help.
-OptionInfo hook_info(Hook hook);
+/// A profile as front ends present it: its name, a caption for menus and one sentence.
+struct ProfileSpec {
+  Profile profile;
+  std::string_view caption;  ///< "improved (as built today)"
+  std::string_view help;
+};
+/// Every profile, in menu order.
+std::span<const ProfileSpec> profile_table();
+const ProfileSpec& profile_spec(Profile profile);
 
 /// A learner's training epochs of a unit under `profile` on `scenario` when none are given.
 using DefaultEpochs = int (*)(Profile profile, const Scenario& scenario);
+
+/// A planner's risk weight phi under `profile` on `scenario` when none is given.
+using DefaultPhi = double (*)(Profile profile, const Scenario& scenario);
+
+/// A profile's own paragraph about a method: what that profile of it does.
+struct ProfileHelp {
+  Profile profile;
+  std::string_view text;
+};
 
 struct MethodEntry {
   std::string_view name;   ///< as `casevac run --method` takes it
@@ -65,16 +114,29 @@ struct MethodEntry {
   bool has_cli = true;                ///< `casevac run --method NAME` plays it
   MethodFactory create = nullptr;
   DefaultEpochs default_epochs = nullptr;  ///< learners only
+  DefaultPhi default_phi = nullptr;        ///< methods that read phi only
+  /// For the page: a paragraph per profile (the selected one's is shown first), and `guide`, how
+  /// to use the method there.
+  std::span<const ProfileHelp> profile_help;
+  std::string_view guide;
+  bool is_default = false;  ///< the method a new Session shows
 
   bool uses(Param param) const { return (params & static_cast<uint8_t>(param)) != 0; }
   bool offers(Hook hook) const { return (hooks & static_cast<uint8_t>(hook)) != 0; }
   bool has_profile(Profile profile) const;
   /// The profile a front end uses when none is chosen (the first listed).
   Profile default_profile() const { return profiles.empty() ? Profile::kReference : profiles[0]; }
+  /// The paragraph of `profile` (empty when the entry has none).
+  std::string_view help_for(Profile profile) const;
 };
 
 /// Every method, in menu order.
 std::span<const MethodEntry> method_registry();
+
+/// Adds `entry` to the registry, for tests that register a method of their own (the recipe for
+/// adding a method, proven): every front end's lists come from method_registry(). Not for
+/// production methods, which are rows of the table in registry.cpp. Not thread-safe.
+void register_test_method(const MethodEntry& entry);
 
 /// The entry named `name`; the error lists the names there are.
 Result<const MethodEntry*> find_method(std::string_view name);

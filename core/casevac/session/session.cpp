@@ -2,7 +2,12 @@
 
 namespace casevac {
 
-const MethodEntry& Session::initial_entry() { return *find_method("optimum").value(); }
+const MethodEntry& Session::initial_entry() {
+  for (const MethodEntry& entry : method_registry()) {
+    if (entry.is_default) return entry;
+  }
+  return method_registry().front();
+}
 
 Result<Ok> Session::load(std::string_view scenario_json) {
   CASEVAC_TRY(Scenario parsed, parse_scenario(scenario_json));

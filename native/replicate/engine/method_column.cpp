@@ -13,35 +13,25 @@ Result<std::shared_ptr<const ColumnMethod>> ColumnMethod::make(const std::string
                                                                const std::string& method,
                                                                const MethodParams& params) {
   CASEVAC_TRY(const Scenario base, load_scenario_file(assets_dir() + "/scenarios/" + scenario + ".json"));
-  CASEVAC_TRY(Scenario played, with_adversary(base, movement));
-  return make(std::move(played), method, params);
+  CASEVAC_TRY(auto game, prepare_game(base, movement, exact_options()));
+  return make(std::move(game), method, params);
 }
 
-ColumnGame::ColumnGame(Scenario played)
-    : scenario(std::move(played)), optimum(scenario, default_rules(scenario), exact_options()) {}
-
-Result<std::shared_ptr<const ColumnMethod>> ColumnMethod::make(Scenario played,
+Result<std::shared_ptr<const ColumnMethod>> ColumnMethod::make(std::shared_ptr<PreparedGame> game,
                                                                const std::string& method,
                                                                const MethodParams& params) {
-  return make(std::make_shared<ColumnGame>(std::move(played)), method, params);
-}
-
-Result<std::shared_ptr<const ColumnMethod>> ColumnMethod::make(std::shared_ptr<ColumnGame> game,
-                                                               const std::string& method,
-                                                               const MethodParams& params) {
-  CASEVAC_TRY(const MethodEntry* entry, find_method(method));
   std::shared_ptr<ColumnMethod> column(new ColumnMethod());
-  column->game_ = std::move(game);
-  CASEVAC_TRY(column->method_, make_method(*entry, {column->game_->scenario, params, /*seed=*/0,
-                                                    column->game_->optimum}));
-  CASEVAC_TRY(column->unit_optimum_, column->method_->unit_optimum());
+  const RunSpec spec{.scenario = game->scenario().name(), .adversary = "scenario",
+                     .method = method, .params = params, .seed = 0};
+  CASEVAC_TRY(column->run_, prepare_run(spec, std::move(game)));
+  CASEVAC_TRY(column->unit_optimum_, column->run_.method->unit_optimum());
   return std::shared_ptr<const ColumnMethod>(std::move(column));
 }
 
 json ColumnMethod::inputs() const {
   return {{"scenario", scenario().name()},
           {"adversary", movement_label(scenario())},
-          {"config", json::parse(method_->config_json())},
+          {"config", json::parse(run_.method->config_json())},
           {"exact_optimum", optional_json(unit_optimum_)}};
 }
 

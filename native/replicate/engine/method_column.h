@@ -1,6 +1,7 @@
-// A table column's method, built through the registry like every other front end's: the shipped
-// scenario with the column's movement, the method with the column's parameters, and the exact
-// optimum its units are scored against. Units run on any thread (run_unit is const).
+// A table column's method, a run request prepared like every other front end's
+// (session/run_spec.h): the shipped scenario with the column's movement, the method with the
+// column's parameters, and the exact optimum its units are scored against (shared by the columns
+// of one game). Units run on any thread (run_unit is const).
 #pragma once
 
 #include <memory>
@@ -8,18 +9,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "casevac/session/registry.h"
+#include "casevac/session/run_spec.h"
 #include "replicate/engine/table.h"
 
 namespace casevac::cli {
-
-/// A game as a table's columns play it: the scenario with its movements and its exact optimum,
-/// shared by the columns of one block, so the game's model is built and held once.
-struct ColumnGame {
-  explicit ColumnGame(Scenario played);
-  const Scenario scenario;
-  ExactOptimum optimum;
-};
 
 class ColumnMethod {
  public:
@@ -29,26 +22,21 @@ class ColumnMethod {
                                                           const std::string& movement,
                                                           const std::string& method,
                                                           const MethodParams& params);
-  /// `method` on `played` (a scenario with its adversaries' movements as they are to be played).
-  static Result<std::shared_ptr<const ColumnMethod>> make(Scenario played,
-                                                          const std::string& method,
-                                                          const MethodParams& params);
   /// `method` on `game`, sharing its exact model with the game's other columns.
-  static Result<std::shared_ptr<const ColumnMethod>> make(std::shared_ptr<ColumnGame> game,
+  static Result<std::shared_ptr<const ColumnMethod>> make(std::shared_ptr<PreparedGame> game,
                                                           const std::string& method,
                                                           const MethodParams& params);
-  const Scenario& scenario() const { return game_->scenario; }
+  const Scenario& scenario() const { return run_.game->scenario(); }
   /// The column's inputs: scenario, adversary, config and exact_optimum.
   nlohmann::json inputs() const;
   /// Unit `seed`'s record (the method's JSON of it).
   Result<nlohmann::json> run(uint64_t seed) const;
   /// Unit `seed` as every method reports it.
-  Result<UnitOutcome> run_unit(uint64_t seed) const { return method_->run_unit(seed, {}); }
+  Result<UnitOutcome> run_unit(uint64_t seed) const { return run_.method->run_unit(seed, {}); }
 
  private:
   ColumnMethod() = default;
-  std::shared_ptr<ColumnGame> game_;
-  std::unique_ptr<SessionMethod> method_;
+  PreparedRun run_;
   std::optional<double> unit_optimum_;
 };
 

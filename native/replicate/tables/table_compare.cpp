@@ -8,6 +8,7 @@
 
 #include "casevac/session/json_forms.h"
 #include "casevac/session/registry.h"
+#include "io/machine.h"
 #include "io/scenario_files.h"
 #include "replicate/engine/method_column.h"
 #include "replicate/tables/summary.h"
@@ -109,7 +110,7 @@ Result<std::vector<Column>> compare_columns(const ReplicateSettings& settings) {
     for (auto& [adversary, played] : movements.played) {
       const std::string block = base.name() + ", adversaries " + movement_label(played);
       if (!blocks.insert(block).second) continue;  // "scenario" and the movement its file gives
-      const auto game = std::make_shared<ColumnGame>(std::move(played));
+      const auto game = std::make_shared<PreparedGame>(std::move(played), exact_options());
       for (const std::string& name : request.methods) {
         CASEVAC_TRY(const MethodEntry* entry, find_method(name));
         for (Profile profile : profiles_for(*entry, settings.profiles)) {
