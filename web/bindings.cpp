@@ -162,6 +162,29 @@ Result<std::string> compare_unit_seed(const std::string& root, const std::string
   return std::to_string(derive_seed(root_seed, name));
 }
 
+// The run request (run_spec_json's JSON) on the scenario `json`: the page's whole setting.
+Result<Ok> configure(Session& s, const std::string& spec, const std::string& json) {
+  CASEVAC_TRY(const RunSpec run, parse_run_spec_json(spec));
+  return s.configure(run, json);
+}
+
+// A share link's run as shared_run_json's JSON (null for a hash without one).
+Result<std::optional<std::string>> shared_run_text(const Result<std::optional<SharedRun>>& run) {
+  if (!run) return run.error();
+  if (!*run) return std::optional<std::string>();
+  return std::optional<std::string>(shared_run_json(**run));
+}
+
+Result<std::string> share_hash_of(const std::string& shared) {
+  CASEVAC_TRY(const SharedRun run, parse_shared_run_json(shared));
+  return share_hash(run);
+}
+
+Result<std::string> command_line_of(const std::string& spec, const std::string& scenario_file) {
+  CASEVAC_TRY(const RunSpec run, parse_run_spec_json(spec));
+  return command_line(run, scenario_file);
+}
+
 Result<Ok> validate(const std::string& json) {
   CASEVAC_TRY(const Scenario scenario, parse_scenario(json));
   return Ok{};
@@ -261,13 +284,6 @@ EMSCRIPTEN_BINDINGS(casevac) {
              &read_only<UnitOutcome, double>)
       .field("decision_seconds_max", &number_or_nan<UnitOutcome, &UnitOutcome::decision_seconds_max>,
              &read_only<UnitOutcome, double>);
-  value_object<SharedRun>("SharedRun")
-      .field("scenario", &SharedRun::scenario).field("customJson", &SharedRun::custom_json)
-      .field("method", &SharedRun::method).field("profile", &SharedRun::profile)
-      .field("adversary", &SharedRun::adversary).field("epochs", &number_or_null<SharedRun, int, &SharedRun::epochs>, &read_only<SharedRun, val>)
-      .field("observations", &SharedRun::observations).field("phi", &number_or_null<SharedRun, double, &SharedRun::phi>, &read_only<SharedRun, val>)
-      .field("seed", &SharedRun::seed).field("trained", &SharedRun::trained)
-      .field("t", &SharedRun::t).field("moves", &SharedRun::moves);
   value_object<UnitSummary>("UnitSummary")
       .field("replications", &UnitSummary::units).field("successes", &UnitSummary::successes)
       .field("mean_reward", &number_or_nan<UnitSummary, &UnitSummary::mean_reward>, &read_only<UnitSummary, double>)
@@ -287,8 +303,16 @@ EMSCRIPTEN_BINDINGS(casevac) {
                                              std::string method, std::string profile, int index) {
         return reply(compare_unit_seed(root, scenario, adversary, method, profile, index));
       })
+      .class_function("registryJson", +[] { return reply(Result<std::string>(registry_json())); })
       .class_function("parseShareHash", +[](std::string hash, std::vector<std::string> scenarios) {
-        return reply(parse_share_hash(hash, scenarios));
+        return reply(shared_run_text(parse_share_hash(hash, scenarios)));
+      })
+      .class_function("shareHash", +[](std::string shared) { return reply(share_hash_of(shared)); })
+      .class_function("commandLine", +[](std::string spec, std::string scenario_file) {
+        return reply(command_line_of(spec, scenario_file));
+      })
+      .function("configure", +[](Session& s, std::string spec, std::string json) {
+        return reply(configure(s, spec, json));
       })
       .function("load", +[](Session& s, std::string json) { return reply(s.load(json)); })
       .function("scenarioJson", +[](const Session& s) { return reply(scenario_json(s)); })

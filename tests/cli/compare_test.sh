@@ -7,8 +7,11 @@ source "$(dirname "$0")/lib.sh"
 five="$assets/scenarios/paper-5x5.json"
 compare() { "$casevac" compare --scenario "$five" --methods tabular,online,optimum --games 2 --quiet "$@"; }
 
-# Bad input: exit 2, one line naming the flag.
-expect 2 "^casevac compare: --methods: unknown method 'best' \(expected a comma list of tabular, dqn, online, optimum, or all\)$" -- compare --scenario "$five" --methods best
+# Bad input: exit 2, one line naming the flag. The methods are the registry's that `casevac run`
+# plays, as its help lists them.
+methods=$("$casevac" run --help | sed -n 's/^ *--method TEXT REQUIRED *//p')
+[ -n "$methods" ] || fail "casevac run --help lists no methods"
+expect 2 "^casevac compare: --methods: unknown method 'best' \(expected a comma list of $methods, or all\)$" -- compare --scenario "$five" --methods best
 expect 2 "^casevac compare: --methods: unknown method 'manual'" -- compare --scenario "$five" --methods manual
 expect 2 "^casevac compare: --adversary: " -- compare --scenario "$five" --adversary sideways
 expect 2 "^casevac compare: --profiles: unknown profile 'best'" -- compare --scenario "$five" --profiles best

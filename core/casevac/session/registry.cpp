@@ -8,6 +8,8 @@
 #include <system_error>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "casevac/game/rng.h"
 
 namespace casevac {
@@ -245,7 +247,7 @@ std::vector<MethodEntry> make_registry() {
        "You fly: the arrow keys or the buttons move the UAV one cell; the adversaries move after "
        "each of your moves. The cloud shows where they may be next."},
   };
-  entries.reserve(kMaxMethods);  // register_test_method never moves the entries
+  entries.reserve(kMaxMethods);  // a test method's registration never moves the entries
   return entries;
 }
 
@@ -322,10 +324,47 @@ bool MethodEntry::has_profile(Profile profile) const {
 
 std::span<const MethodEntry> method_registry() { return registry(); }
 
-void register_test_method(const MethodEntry& entry) {
-  CASEVAC_ASSERT(registry().size() < kMaxMethods);
+std::string registry_json() {
+  using nlohmann::json;
+  static constexpr const char* kKinds[] = {"count", "number", "seed", "switch"};
+  json methods = json::array();
+  for (const MethodEntry& e : registry()) {
+    json profiles = json::array();
+    json profile_help = json::object();
+    for (Profile p : e.profiles) {
+      profiles.push_back(profile_name(p));
+      profile_help[std::string(profile_name(p))] = e.help_for(p);
+    }
+    json params = json::array();
+    for (const ParamSpec& p : kParams) {
+      if (e.uses(p.param)) params.push_back(p.name);
+    }
+    json hooks = json::array();
+    for (const HookSpec& h : kHooks) {
+      if (e.offers(h.hook)) hooks.push_back(h.name);
+    }
+    methods.push_back({{"name", e.name}, {"label", e.label}, {"help", e.help}, {"guide", e.guide},
+                       {"learns", e.learns}, {"has_cli", e.has_cli}, {"profiles", profiles},
+                       {"profile_help", profile_help}, {"params", params}, {"hooks", hooks}});
+  }
+  json params = json::array();
+  for (const ParamSpec& p : kParams) {
+    params.push_back({{"name", p.name}, {"label", p.label}, {"help", p.help},
+                      {"kind", kKinds[static_cast<int>(p.kind)]}, {"min", p.min}, {"max", p.max}});
+  }
+  json profiles = json::array();
+  for (const ProfileSpec& p : kProfileSpecs) {
+    profiles.push_back({{"name", profile_name(p.profile)}, {"caption", p.caption}, {"help", p.help}});
+  }
+  return json{{"methods", methods}, {"params", params}, {"profiles", profiles}}.dump();
+}
+
+TestMethodRegistration::TestMethodRegistration(const MethodEntry& entry) {
+  CASEVAC_ASSERT(registry().size() < kMaxMethods && !find_method(entry.name).ok());
   registry().push_back(entry);
 }
+
+TestMethodRegistration::~TestMethodRegistration() { registry().pop_back(); }
 
 Result<const MethodEntry*> find_method(std::string_view name) {
   for (const MethodEntry& entry : registry()) {

@@ -133,10 +133,23 @@ struct MethodEntry {
 /// Every method, in menu order.
 std::span<const MethodEntry> method_registry();
 
-/// Adds `entry` to the registry, for tests that register a method of their own (the recipe for
-/// adding a method, proven): every front end's lists come from method_registry(). Not for
-/// production methods, which are rows of the table in registry.cpp. Not thread-safe.
-void register_test_method(const MethodEntry& entry);
+/// The registry as the page builds its menus and fields from it, a JSON object:
+///   methods   [{name, label, help, guide, learns, has_cli, profiles: [names, default first],
+///               profile_help: {profile: text}, params: [names], hooks: [names]}]
+///   params    [{name, label, help, kind ("count", "number", "seed", "switch"), min, max}]
+///   profiles  [{name, caption, help}], in menu order
+std::string registry_json();
+
+/// A method of a test's own in the registry while this lives (the recipe for adding a method,
+/// proven: every front end's lists come from method_registry()). Not for production methods,
+/// which are rows of the table in registry.cpp. Not thread-safe; one at a time.
+class TestMethodRegistration {
+ public:
+  explicit TestMethodRegistration(const MethodEntry& entry);
+  TestMethodRegistration(const TestMethodRegistration&) = delete;
+  TestMethodRegistration& operator=(const TestMethodRegistration&) = delete;
+  ~TestMethodRegistration();
+};
 
 /// The entry named `name`; the error lists the names there are.
 Result<const MethodEntry*> find_method(std::string_view name);

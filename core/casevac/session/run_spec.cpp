@@ -29,7 +29,7 @@ Result<Ok> check_field_names(const RunFields& fields) {
     const bool request = std::find(std::begin(kRequestFields), std::end(kRequestFields), name) !=
                          std::end(kRequestFields);
     if (!request && find_param(name) == nullptr) {
-      return invalid_input(in_quotes(name) + ": unknown field (the fields: " + field_names() +
+      return invalid_input("unknown field " + in_quotes(name) + " (the fields: " + field_names() +
                            ")");
     }
   }

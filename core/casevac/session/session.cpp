@@ -9,9 +9,35 @@ const MethodEntry& Session::initial_entry() {
   return method_registry().front();
 }
 
+Result<Ok> Session::configure(const RunSpec& spec, std::string_view scenario_json) {
+  CASEVAC_TRY(const std::optional<Movement> movement, parse_adversary(spec.adversary));
+  std::unique_ptr<const Scenario> loaded;
+  if (!loaded_ || scenario_json != loaded_json_) {
+    CASEVAC_TRY(Scenario parsed, parse_scenario(scenario_json));
+    loaded = std::make_unique<const Scenario>(std::move(parsed));
+  }
+  std::shared_ptr<PreparedGame> game = game_;
+  if (loaded || movement != movement_) {
+    CASEVAC_TRY(game, game_of(loaded ? *loaded : *loaded_, movement));
+  }
+  CASEVAC_TRY(PreparedRun run, prepare_run(spec, game));
+  method_.reset();  // it may refer to the old game
+  if (loaded) {
+    loaded_ = std::move(loaded);
+    loaded_json_ = std::string(scenario_json);
+  }
+  movement_ = movement;
+  game_ = std::move(game);
+  seed_ = spec.seed;
+  install(*run.entry, spec.params, std::move(run.method));
+  return Ok{};
+}
+
 Result<Ok> Session::load(std::string_view scenario_json) {
   CASEVAC_TRY(Scenario parsed, parse_scenario(scenario_json));
-  return use_scenario(std::make_unique<const Scenario>(std::move(parsed)), movement_);
+  CASEVAC_CHECK_OK(use_scenario(std::make_unique<const Scenario>(std::move(parsed)), movement_));
+  loaded_json_ = std::string(scenario_json);
+  return Ok{};
 }
 
 Result<Ok> Session::set_adversary(std::optional<Movement> movement) {
@@ -19,19 +45,23 @@ Result<Ok> Session::set_adversary(std::optional<Movement> movement) {
     movement_ = movement;
     return Ok{};
   }
-  return use_scenario(std::make_unique<const Scenario>(*loaded_), movement);
+  CASEVAC_CHECK_OK(use_scenario(std::make_unique<const Scenario>(*loaded_), movement));
+  return Ok{};
+}
+
+Result<std::shared_ptr<PreparedGame>> Session::game_of(const Scenario& loaded,
+                                                       std::optional<Movement> movement) const {
+  CASEVAC_TRY(Scenario moved, with_adversary(loaded, movement));
+  return std::make_shared<PreparedGame>(std::move(moved), ExactOptions{});
 }
 
 Result<Ok> Session::use_scenario(std::unique_ptr<const Scenario> loaded,
                                  std::optional<Movement> movement) {
-  CASEVAC_TRY(Scenario moved, with_adversary(*loaded, movement));
-  auto played = std::make_unique<const Scenario>(std::move(moved));
-  auto optimum = std::make_unique<ExactOptimum>(*played, default_rules(*played));
-  CASEVAC_TRY(auto method, make_method(*entry_, {*played, params_, seed_, *optimum}));
-  method_.reset();  // it refers to the old scenario and optimum
+  CASEVAC_TRY(auto game, game_of(*loaded, movement));
+  CASEVAC_TRY(auto method, make_method(*entry_, {game->scenario(), params_, seed_, game->optimum()}));
+  method_.reset();  // it refers to the old game
   loaded_ = std::move(loaded);
-  scenario_ = std::move(played);
-  optimum_ = std::move(optimum);
+  game_ = std::move(game);
   movement_ = movement;
   install(*entry_, params_, std::move(method));
   return Ok{};
@@ -39,9 +69,11 @@ Result<Ok> Session::use_scenario(std::unique_ptr<const Scenario> loaded,
 
 Result<std::unique_ptr<SessionMethod>> Session::make_current(const MethodEntry& entry,
                                                              const MethodParams& params) const {
-  CASEVAC_CHECK_OK(check_params(entry, params));
-  if (!scenario_) return std::unique_ptr<SessionMethod>();
-  return make_method(entry, {*scenario_, params, seed_, *optimum_});
+  if (!game_) {  // no scenario yet: the parameters are checked all the same
+    CASEVAC_CHECK_OK(check_params(entry, params));
+    return std::unique_ptr<SessionMethod>();
+  }
+  return make_method(entry, {game_->scenario(), params, seed_, game_->optimum()});
 }
 
 Result<Ok> Session::set_method(std::string_view name, const MethodParams& params) {
@@ -69,15 +101,15 @@ void Session::install(const MethodEntry& entry, const MethodParams& params,
   params_ = params;
   method_ = std::move(method);
   replications_.clear();
-  if (!scenario_) return;
-  shown_rules_ = shown_game_rules(*scenario_, method_->rules());
-  visits_.assign(scenario_->grid().cell_count(), 0);
+  if (!game_) return;
+  shown_rules_ = shown_game_rules(game_->scenario(), method_->rules());
+  visits_.assign(game_->scenario().grid().cell_count(), 0);
   new_game();
 }
 
 void Session::new_game() {
-  if (!scenario_) return;
-  state_ = initial_state(*scenario_);
+  if (!game_) return;
+  state_ = initial_state(game_->scenario());
   halted_outcome_.clear();
   halted_message_.clear();
   adversary_rng_ = Rng::stream(seed_, "adversary");
@@ -87,18 +119,18 @@ void Session::new_game() {
 
 Snapshot Session::snapshot() const {
   Snapshot out;
-  if (!scenario_) return out;
-  const Grid& grid = scenario_->grid();
-  out.size = scenario_->size();
+  if (!game_) return out;
+  const Grid& grid = game_->scenario().grid();
+  out.size = game_->scenario().size();
   out.t = state_.t;
   out.score = state_.score;
   out.status = halted_outcome_.empty() ? std::string(status_name(state_.status)) : halted_outcome_;
   out.message = halted_message_;
   out.agent = grid.cell(state_.agent);
-  for (int k = 0; k < scenario_->adversary_count(); ++k) {
+  for (int k = 0; k < game_->scenario().adversary_count(); ++k) {
     out.adversaries.push_back(grid.cell(state_.adversaries[k]));
   }
-  for (int r = 0; r < scenario_->reward_count(); ++r) {
+  for (int r = 0; r < game_->scenario().reward_count(); ++r) {
     out.collected.push_back(((state_.collected >> r) & 1) != 0);
   }
   out.seed = seed_;
@@ -109,7 +141,7 @@ Snapshot Session::snapshot() const {
 }
 
 Result<Ok> Session::ready() const {
-  if (!scenario_) return invalid_input("no scenario loaded");
+  if (!game_) return invalid_input("no scenario loaded");
   return Ok{};
 }
 
@@ -151,12 +183,12 @@ Result<Ok> Session::step(std::optional<Action> action) {
       return Ok{};
     }
     action = move.action;
-  } else if (!has_action(legal_action_mask(*scenario_, state_), *action)) {
+  } else if (!has_action(legal_action_mask(game_->scenario(), state_), *action)) {
     return invalid_input("action '" + std::string(action_name(*action)) + "' leaves the grid at " +
-                         to_string(scenario_->grid().cell(state_.agent)));
+                         to_string(game_->scenario().grid().cell(state_.agent)));
   }
   Method* player = method_->player();
-  const StepResult result = casevac::step(*scenario_, shown_rules_, state_, *action, adversary_rng_);
+  const StepResult result = casevac::step(game_->scenario(), shown_rules_, state_, *action, adversary_rng_);
   if (player) player->observe(state_, *action, result);
   count_visit(state_, result.next);
   state_ = result.next;
@@ -166,9 +198,9 @@ Result<Ok> Session::step(std::optional<Action> action) {
 
 Result<OptimumSummary> Session::optimum() {
   CASEVAC_CHECK_OK(ready());
-  CASEVAC_CHECK_OK(optimum_->ensure());
-  return OptimumSummary{optimum_->solution().expected_return,
-                        optimum_->solution().success_probability, optimum_->model().state_count()};
+  CASEVAC_CHECK_OK(game_->optimum().ensure());
+  return OptimumSummary{game_->optimum().solution().expected_return,
+                        game_->optimum().solution().success_probability, game_->optimum().model().state_count()};
 }
 
 Result<std::optional<ActionValues>> Session::action_values() {
@@ -178,9 +210,9 @@ Result<std::optional<ActionValues>> Session::action_values() {
 
 std::vector<std::vector<double>> Session::forecast(int steps) const {
   std::vector<std::vector<double>> rows;
-  if (!scenario_) return rows;
+  if (!game_) return rows;
   const std::vector<double> flat = method_->forecast(state_, steps);
-  const std::size_t cells = static_cast<std::size_t>(scenario_->grid().cell_count());
+  const std::size_t cells = static_cast<std::size_t>(game_->scenario().grid().cell_count());
   for (std::size_t s = 0; s * cells < flat.size(); ++s) {
     rows.emplace_back(flat.begin() + static_cast<std::ptrdiff_t>(s * cells),
                       flat.begin() + static_cast<std::ptrdiff_t>((s + 1) * cells));
@@ -189,11 +221,11 @@ std::vector<std::vector<double>> Session::forecast(int steps) const {
 }
 
 std::vector<PlannedStep> Session::planned_path() const {
-  return scenario_ ? method_->planned_path() : std::vector<PlannedStep>{};
+  return game_ ? method_->planned_path() : std::vector<PlannedStep>{};
 }
 
 std::vector<TransitionView> Session::transitions() const {
-  return scenario_ ? method_->transitions() : std::vector<TransitionView>{};
+  return game_ ? method_->transitions() : std::vector<TransitionView>{};
 }
 
 Result<std::optional<PolicyEvaluation>> Session::evaluation() {

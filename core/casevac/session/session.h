@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "casevac/session/registry.h"
+#include "casevac/session/run_spec.h"
 
 namespace casevac {
 
@@ -65,13 +66,19 @@ class Session {
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
 
+  /// The whole setting at once, as the page gives it: the run request `spec` (its scenario field
+  /// only names the scenario) on the scenario `scenario_json`, and a new trial with its seed.
+  /// The game, and with it the exact optimum solved so far, is kept when the scenario and the
+  /// adversary movement are the same as before. On error nothing changes.
+  Result<Ok> configure(const RunSpec& spec, std::string_view scenario_json);
+
   /// Replaces the scenario (validated by the same code as the CLI), keeping the method, its
   /// parameters, the adversary override and the seed, and starts a new trial. On error nothing
   /// changes.
   Result<Ok> load(std::string_view scenario_json);
-  bool loaded() const { return scenario_ != nullptr; }
+  bool loaded() const { return game_ != nullptr; }
   /// The scenario played: the loaded one with the adversary override applied.
-  const Scenario& scenario() const { return *scenario_; }
+  const Scenario& scenario() const { return game_->scenario(); }
   /// The loaded scenario as given.
   const Scenario& loaded_scenario() const { return *loaded_; }
 
@@ -145,6 +152,9 @@ class Session {
 
  private:
   Result<Ok> use_scenario(std::unique_ptr<const Scenario> loaded, std::optional<Movement> movement);
+  /// The game of `loaded` under `movement` (the current one where both are unchanged).
+  Result<std::shared_ptr<PreparedGame>> game_of(const Scenario& loaded,
+                                                std::optional<Movement> movement) const;
   Result<std::unique_ptr<SessionMethod>> make_current(const MethodEntry& entry,
                                                       const MethodParams& params) const;
   void install(const MethodEntry& entry, const MethodParams& params,
@@ -155,9 +165,9 @@ class Session {
   static const MethodEntry& initial_entry();
 
   std::unique_ptr<const Scenario> loaded_;
-  std::unique_ptr<const Scenario> scenario_;
+  std::string loaded_json_;  ///< the text loaded_ was read from
   std::optional<Movement> movement_;
-  std::unique_ptr<ExactOptimum> optimum_;
+  std::shared_ptr<PreparedGame> game_;  ///< loaded_ under movement_, with its exact optimum
   const MethodEntry* entry_ = &initial_entry();
   MethodParams params_;
   std::unique_ptr<SessionMethod> method_;

@@ -7,10 +7,11 @@
 #include <cstdlib>
 #include <map>
 
+#include <nlohmann/json.hpp>
+
 #include "casevac/game/input_limits.h"
-#include "casevac/game/rng.h"
 #include "casevac/game/scenario.h"
-#include "casevac/session/registry.h"
+#include "casevac/game/strict_json.h"
 
 namespace casevac {
 namespace {
@@ -96,31 +97,6 @@ Result<int> integer_field(const std::string& text, const char* field, int min, i
   return value;
 }
 
-// A finite number, the whole text (strtod's syntax without leading space).
-Result<double> number_field(const std::string& text, const char* field) {
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || std::isspace(static_cast<unsigned char>(text.front())) ||
-      end != text.c_str() + text.size() || !std::isfinite(value)) {
-    return invalid_input(std::string(field) + ": must be a number (got " + in_quotes(text) + ")");
-  }
-  return value;
-}
-
-// epochs: a count, or "default" for the profile's own budget.
-Result<std::optional<int>> epochs_field(const std::string& text) {
-  if (text == "default") return std::optional<int>();
-  CASEVAC_TRY(const int epochs, integer_field(text, "epochs", 1, kMaxEpochs));
-  return std::optional<int>(epochs);
-}
-
-// phi: a number, or "default" for the profile's own.
-Result<std::optional<double>> phi_field(const std::string& text) {
-  if (text == "default") return std::optional<double>();
-  CASEVAC_TRY(const double phi, number_field(text, "phi"));
-  return std::optional<double>(phi);
-}
-
 Result<std::vector<int>> moves_field(const std::string& text) {
   constexpr std::string_view kLetters = "URDL";
   if (text.size() > static_cast<std::size_t>(kMaxSharedSteps)) {
@@ -137,45 +113,72 @@ Result<std::vector<int>> moves_field(const std::string& text) {
   return moves;
 }
 
-Result<Ok> check_scenario(SharedRun& run, const std::map<std::string, std::string>& fields,
+Result<Ok> check_scenario(SharedRun& shared, const std::map<std::string, std::string>& fields,
                           std::span<const std::string> scenarios) {
-  const bool custom = run.scenario == "custom";
+  const std::string& scenario = shared.run.scenario;
+  if (scenario.empty()) return invalid_input("scenario: missing from the link");
+  const bool custom = scenario == "custom";
   if (custom != (fields.count("custom") != 0)) {
     return invalid_input(custom ? "custom: missing (the link's scenario is custom)"
                                 : "custom: given, but the link's scenario is not custom");
   }
   if (custom) {
-    CASEVAC_TRY(run.custom_json, base64url_decoded(fields.at("custom")));
-    auto scenario = parse_scenario(run.custom_json);
-    if (!scenario) return invalid_input("custom scenario: " + scenario.error().message);
+    CASEVAC_TRY(shared.custom_json, base64url_decoded(fields.at("custom")));
+    auto parsed = parse_scenario(shared.custom_json);
+    if (!parsed) return invalid_input("custom scenario: " + parsed.error().message);
     return Ok{};
   }
   std::string names;
   for (const std::string& name : scenarios) {
-    if (name == run.scenario) return Ok{};
+    if (name == scenario) return Ok{};
     names += name + ", ";
   }
-  return invalid_input("scenario: unknown scenario " + in_quotes(run.scenario) + " (available: " +
+  return invalid_input("scenario: unknown scenario " + in_quotes(scenario) + " (available: " +
                        names + "custom)");
 }
 
-Result<Ok> check_method(SharedRun& run, const std::map<std::string, std::string>& fields) {
-  CASEVAC_TRY(const MethodEntry* entry, find_method(run.method));
-  MethodParams params;
-  params.profile = entry->default_profile();
-  if (const auto it = fields.find("profile"); it != fields.end()) {
-    const auto profile = parse_profile(it->second);
-    if (!profile) {
-      return invalid_input("profile: unknown profile " + in_quotes(it->second) + " (expected one of " +
-                           profile_names() + ")");
+// The fields that are the page's own, not the run request's.
+constexpr std::string_view kPageFields[] = {"custom", "trained", "t", "moves"};
+
+bool is_page_field(const std::string& key) {
+  return std::find(std::begin(kPageFields), std::end(kPageFields), key) != std::end(kPageFields);
+}
+
+// application/x-www-form-urlencoded, as URLSearchParams writes it.
+std::string form_encoded(std::string_view text) {
+  static constexpr char kHex[] = "0123456789ABCDEF";
+  std::string out;
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (std::isalnum(u) || c == '*' || c == '-' || c == '.' || c == '_') {
+      out += c;
+    } else if (c == ' ') {
+      out += '+';
+    } else {
+      out += '%';
+      out += kHex[u >> 4];
+      out += kHex[u & 15];
     }
-    params.profile = *profile;
   }
-  run.profile = std::string(profile_name(params.profile));
-  params.epochs = run.epochs;
-  params.observations = run.observations;
-  params.phi = run.phi;
-  return check_params(*entry, params);
+  return out;
+}
+
+std::string base64url_encoded(std::string_view bytes) {
+  static constexpr char kAlphabet[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_";
+  std::string out;
+  uint32_t bits = 0;
+  int held = 0;
+  for (const char c : bytes) {
+    bits = (bits << 8) | static_cast<unsigned char>(c);
+    held += 8;
+    while (held >= 6) {
+      held -= 6;
+      out += kAlphabet[(bits >> held) & 63];
+    }
+  }
+  if (held > 0) out += kAlphabet[(bits << (6 - held)) & 63];
+  return out;
 }
 
 }  // namespace
@@ -189,43 +192,91 @@ Result<std::optional<SharedRun>> parse_share_hash(std::string_view hash,
   }
   CASEVAC_TRY(const auto fields, fields_of(hash));
   if (fields.count("scenario") == 0 && fields.count("method") == 0) return std::optional<SharedRun>();
+  RunFields request;
   for (const auto& [key, value] : fields) {
-    static constexpr std::string_view kKnown[] = {"scenario", "custom", "method", "profile",
-                                                  "adversary", "epochs", "k", "phi", "seed",
-                                                  "trained", "t", "moves"};
-    if (std::find(std::begin(kKnown), std::end(kKnown), key) == std::end(kKnown)) {
-      return invalid_input("link: unknown field " + in_quotes(key));
-    }
+    if (!is_page_field(key)) request.emplace_back(key, value);
   }
+  SharedRun shared;
+  auto run = parse_run_fields(request);
+  if (!run) {
+    const std::string& message = run.error().message;
+    return invalid_input(message.rfind("unknown field", 0) == 0 ? "link: " + message : message);
+  }
+  shared.run = std::move(run).value();
+  CASEVAC_CHECK_OK(check_scenario(shared, fields, scenarios));
+  CASEVAC_CHECK_OK(check_params(*find_method(shared.run.method).value(), shared.run.params));
   const auto text = [&](const char* key, const char* fallback) {
     const auto it = fields.find(key);
     return it == fields.end() ? std::string(fallback) : it->second;
   };
-  SharedRun run;
-  run.scenario = text("scenario", "");
-  run.method = text("method", "");
-  if (run.scenario.empty()) return invalid_input("scenario: missing from the link");
-  if (run.method.empty()) return invalid_input("method: missing from the link");
-  CASEVAC_CHECK_OK(check_scenario(run, fields, scenarios));
-  run.adversary = text("adversary", "scenario");
-  CASEVAC_CHECK_OK(parse_adversary(run.adversary));
-  CASEVAC_TRY(run.epochs, epochs_field(text("epochs", "1000")));
-  CASEVAC_TRY(run.observations, integer_field(text("k", "8"), "k", 0, kMaxObservations));
-  CASEVAC_TRY(run.phi, phi_field(text("phi", "100000")));
-  CASEVAC_CHECK_OK(check_method(run, fields));
-  run.seed = text("seed", "1");
-  CASEVAC_CHECK_OK(parse_seed(run.seed));
   const std::string trained = text("trained", "0");
   if (trained != "0" && trained != "1") {
     return invalid_input("trained: must be 0 or 1 (got " + in_quotes(trained) + ")");
   }
-  run.trained = trained == "1";
+  shared.trained = trained == "1";
   if (fields.count("t") != 0 && fields.count("moves") != 0) {
     return invalid_input("t: a link holds the game's length or its moves, not both");
   }
-  CASEVAC_TRY(run.t, integer_field(text("t", "0"), "t", 0, kMaxSharedSteps));
-  CASEVAC_TRY(run.moves, moves_field(text("moves", "")));
-  return std::optional<SharedRun>(std::move(run));
+  CASEVAC_TRY(shared.t, integer_field(text("t", "0"), "t", 0, kMaxSharedSteps));
+  CASEVAC_TRY(shared.moves, moves_field(text("moves", "")));
+  return std::optional<SharedRun>(std::move(shared));
+}
+
+std::string shared_run_json(const SharedRun& shared) {
+  nlohmann::json run = nlohmann::json::object();
+  for (const auto& [key, value] : run_fields(shared.run)) run[key] = value;
+  return nlohmann::json{{"run", run}, {"custom_json", shared.custom_json},
+                        {"trained", shared.trained}, {"t", shared.t}, {"moves", shared.moves}}
+      .dump();
+}
+
+Result<SharedRun> parse_shared_run_json(std::string_view json) {
+  CASEVAC_TRY(const StrictJson parsed, parse_strict_json(json));
+  const nlohmann::json& j = parsed.value;
+  if (!j.is_object() || !j.contains("run") || !j["run"].is_object()) {
+    return invalid_input("shared run: must be an object with a run object");
+  }
+  SharedRun shared;
+  CASEVAC_TRY(shared.run, parse_run_spec_json(j["run"].dump()));
+  const auto string_of = [&](const char* key) {
+    return j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : std::string();
+  };
+  shared.custom_json = string_of("custom_json");
+  shared.trained = j.contains("trained") && j["trained"].is_boolean() && j["trained"].get<bool>();
+  if (j.contains("t") && j["t"].is_number_integer()) {
+    shared.t = std::clamp(j["t"].get<int>(), 0, kMaxSharedSteps);
+  }
+  if (j.contains("moves") && j["moves"].is_array()) {
+    for (const auto& move : j["moves"]) {
+      if (!move.is_number_integer() || move.get<int>() < 0 || move.get<int>() >= kActionCount) {
+        return invalid_input("shared run: moves must be actions 0-3");
+      }
+      shared.moves.push_back(move.get<int>());
+    }
+  }
+  return shared;
+}
+
+std::string share_hash(const SharedRun& shared) {
+  std::string hash;
+  const auto add = [&hash](std::string_view key, std::string_view value) {
+    hash += (hash.empty() ? "#" : "&") + std::string(key) + "=" + form_encoded(value);
+  };
+  for (const auto& [key, value] : run_fields(shared.run)) add(key, value);
+  if (shared.run.scenario == "custom") {
+    const auto compact = nlohmann::json::parse(shared.custom_json, nullptr, false);
+    add("custom", base64url_encoded(compact.is_discarded() ? shared.custom_json : compact.dump()));
+  }
+  if (shared.trained) add("trained", "1");
+  constexpr std::string_view kLetters = "URDL";
+  if (!shared.moves.empty()) {
+    std::string letters;
+    for (int action : shared.moves) letters += kLetters[static_cast<std::size_t>(action) & 3];
+    add("moves", letters);
+  } else if (shared.t > 0) {
+    add("t", std::to_string(shared.t));
+  }
+  return hash;
 }
 
 }  // namespace casevac
