@@ -15,6 +15,7 @@ const cli = process.env.CASEVAC_NATIVE_CLI;
 const casevac = await loadCasevac();
 const { unwrap } = await moduleHelpers();
 const { comparisonUnits } = await import(pathToFileURL(path.join(webDir, 'comparison.mjs')));
+const { runRequest } = await import(pathToFileURL(path.join(webDir, 'request.mjs')));
 
 // A unit as units.jsonl records it ("outcome"), its times left out.
 function record(u) {
@@ -40,12 +41,15 @@ function nativeUnits({ seed, adversary, methods, profiles, units }) {
   }
 }
 
-// The columns `casevac compare --methods --profiles` makes: one per profile, one for a method
-// without profiles (the registry's entries say which).
-const entries = unwrap(casevac.Session.methods());
-const columnsOf = (methods, profiles) => methods.flatMap((method) => (entries.find((e) => e.name === method).usesProfile
-  ? profiles.map((profile) => ({ method, profile, name: `${method}/${profile}` }))
-  : [{ method, profile: 'reference', name: method }]));
+// The columns `casevac compare --methods --profiles` makes, as the Compare panel does: one per
+// profile, one for a method without profiles (the registry's entries say which), each a run
+// request (request.mjs) with the profile alone.
+const { methods: entries } = JSON.parse(unwrap(casevac.Session.registryJson()));
+const columnsOf = ({ adversary, seed, methods, profiles }) => methods.flatMap((method) => {
+  const entry = entries.find((e) => e.name === method);
+  const column = (profile, name) => ({ name, request: runRequest(entry, { scenario: 'paper-5x5', adversary, profile, seed }) });
+  return entry.profiles.length ? profiles.map((profile) => column(profile, `${method}/${profile}`)) : [column(undefined, method)];
+});
 
 const requests = [
   { seed: '5', adversary: 'scenario', methods: ['tabular', 'online', 'optimum'], profiles: ['improved'], units: 2 },
@@ -58,9 +62,11 @@ for (const request of requests) {
   const { adversary, methods, profiles, units } = request;
   test(`the Compare panel's units are \`casevac compare\`'s: ${methods.join(',')} ${profiles.join(',')}, adversary ${adversary}`, async () => {
     const native = nativeUnits(request);
-    const columns = columnsOf(methods, profiles);
+    const columns = columnsOf(request);
     const session = await newSession(casevac);
-    const reports = [...comparisonUnits(casevac, unwrap, session, { ...request, json: scenarioText('paper-5x5'), columns })];
+    const reports = [...comparisonUnits(casevac.Session, unwrap, session, {
+      json: scenarioText('paper-5x5'), columns: columns.map((c) => c.request), units,
+    })];
     session.delete();
     assert.equal(reports.length, columns.length * units);
     assert.equal(native.size, reports.length);

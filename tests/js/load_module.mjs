@@ -31,3 +31,10 @@ export async function moduleHelpers() {
 export function scenarioText(name) {
   return readFileSync(path.join(assetsDir, 'scenarios', `${name}.json`), 'utf8');
 }
+
+/// The methods of `registry` (Session.registryJson's) that read `param`, as the core's errors list
+/// them: "a, b or c".
+export function methodsReading(registry, param) {
+  const names = registry.methods.filter((m) => m.params.includes(param)).map((m) => m.name);
+  return names.length < 2 ? names.join('') : `${names.slice(0, -1).join(', ')} or ${names.at(-1)}`;
+}

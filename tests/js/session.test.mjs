@@ -1,11 +1,19 @@
 // The JavaScript surface of the WebAssembly module: the Session the worker drives, through the
-// one reply convention (every call returns {error, value}; web/static/replies.mjs unwraps it).
+// one reply convention (every call returns {error, value}; web/static/replies.mjs unwraps it),
+// configured as the page configures it, with a run request's JSON; the registry the page builds
+// its menus from; share links and command lines.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { loadCasevac, moduleHelpers, newSession, scenarioText } from './load_module.mjs';
+import { readdirSync } from 'node:fs';
+import path from 'node:path';
+import { assetsDir, loadCasevac, methodsReading, moduleHelpers, newSession, scenarioText } from './load_module.mjs';
 
 const casevac = await loadCasevac();
 const { unwrap } = await moduleHelpers();
+const registry = JSON.parse(unwrap(casevac.Session.registryJson()));
+
+/// Configures `session` as the page does: the run request `request` on the scenario `json`.
+const configure = (session, request, json) => session.configure(JSON.stringify(request), json);
 
 async function withSession(fn) {
   const session = await newSession(casevac);
@@ -19,12 +27,12 @@ async function withSession(fn) {
 test('every call replies {error, value}', () => {
   const raw = new casevac.Session();
   try {
-    assert.deepEqual(raw.load(scenarioText('paper-5x5')), { error: '', value: null });
+    assert.deepEqual(raw.configure('{"method": "optimum"}', scenarioText('paper-5x5')), { error: '', value: null });
     const refused = raw.step(0);
     assert.equal(refused.error, "action 'up' leaves the grid at (0, 0)");
     assert.equal(refused.value, null);
     assert.equal(raw.snapshot().error, '');
-    assert.throws(() => unwrap(raw.reset('x1')), {
+    assert.throws(() => unwrap(raw.configure('{"method": "optimum", "seed": "x1"}', scenarioText('paper-5x5'))), {
       message: "seed: must be an integer 0..18446744073709551615 (got 'x1')",
     });
   } finally {
@@ -33,21 +41,21 @@ test('every call replies {error, value}', () => {
 });
 
 test('the initial snapshot shows the scenario start', () => withSession((session) => {
-  session.load(scenarioText('paper-9x9'));
+  configure(session, { method: 'optimum' }, scenarioText('paper-9x9'));
   const snapshot = session.snapshot();
   assert.deepEqual(snapshot.agent, [0, 0]);
   assert.deepEqual(snapshot.adversaries, [[0, 6], [6, 0]]);
   assert.deepEqual(snapshot.collected, [false, false]);
   assert.equal(snapshot.status, 'ongoing');
   assert.equal(snapshot.t, 0);
-  assert.equal(snapshot.seed, '0');
+  assert.equal(snapshot.seed, '1');  // a request's default seed
   const scenario = JSON.parse(session.scenarioJson());
   assert.equal(scenario.size, 9);
   assert.equal(scenario.adversaries[0].territory.cells.length, 8);
 }));
 
 test('optimal play wins the clockwise 5x5 game with 294 in 8 steps', () => withSession((session) => {
-  session.load(scenarioText('paper-5x5'));
+  configure(session, { method: 'optimum' }, scenarioText('paper-5x5'));
   assert.equal(session.optimum().expected_return, 294);
   while (session.snapshot().status === 'ongoing') session.step(-1);
   const end = session.snapshot();
@@ -57,25 +65,33 @@ test('optimal play wins the clockwise 5x5 game with 294 in 8 steps', () => withS
   assert.throws(() => session.step(1), /the game is over/);
 }));
 
-test('bad scenarios and moves come back as the validator\'s messages', () => withSession((session) => {
-  assert.throws(() => session.load('{"name": '), { message: /^malformed JSON/ });
+test('bad scenarios, requests and moves come back as the core\'s messages', () => withSession((session) => {
+  const optimum = { method: 'optimum' };
+  assert.throws(() => configure(session, optimum, '{"name": '), { message: /^malformed JSON/ });
   const json = JSON.parse(scenarioText('paper-5x5'));
   json.rewards[0].cell = [4, 4];
-  assert.throws(() => session.load(JSON.stringify(json)), { message: 'rewards[0].cell: (4, 4) is an exit' });
-  session.load(scenarioText('paper-5x5'));
+  assert.throws(() => configure(session, optimum, JSON.stringify(json)), { message: 'rewards[0].cell: (4, 4) is an exit' });
+  configure(session, optimum, scenarioText('paper-5x5'));
   assert.throws(() => session.step(0), { message: "action 'up' leaves the grid at (0, 0)" });
   assert.throws(() => session.step(7), { message: 'action: must be -1 (the method\'s move) or 0-3' });
   assert.throws(() => unwrap(casevac.Session.validate('{"name": "x"}')), { message: /size/ });
   assert.equal(unwrap(casevac.Session.validate(scenarioText('ace'))), null);
-  assert.throws(() => session.reset('-1'), { message: /^seed: must be an integer/ });
-  assert.throws(() => session.setAdversary('sideways'), { message: /^adversary: unknown movement 'sideways'/ });
+  const refused = (request) => () => configure(session, request, scenarioText('paper-5x5'));
+  assert.throws(refused({ ...optimum, seed: '-1' }), { message: /^seed: must be an integer/ });
+  assert.throws(refused({ ...optimum, adversary: 'sideways' }), { message: /^adversary: unknown movement 'sideways'/ });
+  assert.throws(refused({ ...optimum, epochs: '5' }), {
+    message: `epochs: applies to method ${methodsReading(registry, 'epochs')} only, not to method optimum`,
+  });
+  assert.throws(refused({ ...optimum, seed: 1 }), { message: 'seed: must be a string (got number)' });
+  // A refused request changes nothing: the game played so far goes on.
+  session.step(-1);
+  assert.throws(refused({ method: 'tabular', epochs: '0' }), { message: /^epochs: / });
+  assert.equal(session.snapshot().t, 1);
 }));
 
 test('the same seed replays the same game', async () => {
   const play = (seed) => withSession((session) => {
-    session.load(scenarioText('ace'));
-    session.setMethod('manual', { profile: 'reference', epochs: 1, observations: 0, phi: 0 });
-    session.reset(String(seed));
+    configure(session, { method: 'manual', seed: String(seed) }, scenarioText('ace'));
     const moves = [2, 1, 2, 1, 2, 1, 2, 1];
     for (const move of moves) {
       if (session.snapshot().status === 'ongoing') session.step(move);
@@ -86,21 +102,31 @@ test('the same seed replays the same game', async () => {
   assert.notEqual(await play(5), await play(6));
 });
 
-test('the registry: every method listed with what it reads', () => {
-  const methods = unwrap(casevac.Session.methods());
-  assert.deepEqual(methods.map((m) => m.name), ['tabular', 'dqn', 'online', 'optimum', 'manual']);
-  const online = methods.find((m) => m.name === 'online');
-  assert.equal(online.usesObservations, true);
-  assert.deepEqual(online.profiles, ['reference', 'paper', 'improved']);
-  assert.deepEqual(methods.find((m) => m.name === 'dqn').profiles, ['reference', 'paper', 'improved']);
-  assert.deepEqual(methods.find((m) => m.name === 'tabular').profiles, ['reference', 'paper', 'improved']);
-  assert.equal(methods.find((m) => m.name === 'optimum').usesProfile, false);
-  assert.equal(methods.find((m) => m.name === 'manual').hasCli, false);
-  assert.ok(methods.every((m) => m.help.length > 0));
+test('the registry as the page builds from it: every method\'s profiles and parameters in the tables', () => {
+  const profiles = registry.profiles.map((p) => p.name);
+  const params = registry.params.map((p) => p.name);
+  assert.equal(new Set(registry.methods.map((m) => m.name)).size, registry.methods.length);
+  for (const m of registry.methods) {
+    assert.ok(m.label && m.help && m.guide, `${m.name}: label, help and guide`);
+    assert.ok(m.profiles.every((p) => profiles.includes(p)), `${m.name}: profiles ${m.profiles}`);
+    assert.deepEqual(Object.keys(m.profile_help).sort(), [...m.profiles].sort(), `${m.name}: a paragraph per profile`);
+    assert.ok(m.params.every((p) => params.includes(p)), `${m.name}: params ${m.params}`);
+  }
+  for (const p of registry.params) {
+    assert.ok(['count', 'number', 'seed', 'switch'].includes(p.kind), `${p.name}: kind ${p.kind}`);
+    assert.ok(p.label && p.help, `${p.name}: label and help`);
+  }
+  assert.ok(registry.profiles.every((p) => p.caption && p.help));
+  assert.ok(registry.methods.some((m) => m.learns) && registry.methods.some((m) => !m.has_cli));
+});
+
+test('the shipped scenarios are the files of assets/scenarios', () => {
+  const files = readdirSync(path.join(assetsDir, 'scenarios')).filter((f) => f.endsWith('.json')).map((f) => f.slice(0, -5));
+  assert.deepEqual(unwrap(casevac.Session.shippedScenarios()), files.sort());
 });
 
 test('overlays: action values, forecast rows, visits; replications with unit seeds', () => withSession((session) => {
-  session.load(scenarioText('paper-5x5'));
+  configure(session, { method: 'optimum' }, scenarioText('paper-5x5'));
   const values = session.actionValues();
   assert.equal(values.values.length, 25);
   assert.equal(values.values[0][0], null);  // up from (0, 0) leaves the grid
@@ -121,8 +147,7 @@ test('overlays: action values, forecast rows, visits; replications with unit see
 }));
 
 test('a summary without successes has no mean (null), as in the CLI', () => withSession((session) => {
-  session.load(scenarioText('paper-5x5'));
-  session.setMethod('tabular', { profile: 'reference', epochs: 1, observations: 8, phi: 1e5 });
+  configure(session, { method: 'tabular', profile: 'reference', epochs: '1' }, scenarioText('paper-5x5'));
   session.replicateNext();
   const summary = session.replicationSummary();
   assert.equal(summary.successes, 0);
@@ -131,11 +156,10 @@ test('a summary without successes has no mean (null), as in the CLI', () => with
 }));
 
 test('the planner without a plan ends the shown game as the CLI does', () => withSession((session) => {
-  session.load(JSON.stringify({
+  configure(session, { method: 'online', profile: 'reference' }, JSON.stringify({
     name: 'short horizon', size: 3, start: [1, 0], exits: [[0, 0]],
     rewards: [{ cell: [2, 2] }, { cell: [2, 0] }, { cell: [0, 2] }], adversaries: [],
   }));
-  session.setMethod('online', { profile: 'reference', epochs: 1, observations: 8, phi: 1e5 });
   while (session.snapshot().status === 'ongoing') session.step(-1);
   const end = session.snapshot();
   assert.equal(end.status, 'infeasible');
@@ -144,8 +168,7 @@ test('the planner without a plan ends the shown game as the CLI does', () => wit
 }));
 
 test('online overlays: the plan and the estimated beside the true matrix', () => withSession((session) => {
-  session.load(scenarioText('paper-5x5'));
-  session.setMethod('online', { profile: 'reference', epochs: 1, observations: 8, phi: 1e5 });
+  configure(session, { method: 'online', profile: 'reference', observations: '8', phi: '1e5' }, scenarioText('paper-5x5'));
   session.step(-1);
   const path = session.plannedPath();
   assert.deepEqual(path[0], { t: 0, cell: [0, 0] });
@@ -156,8 +179,7 @@ test('online overlays: the plan and the estimated beside the true matrix', () =>
 }));
 
 test('DQN in WebAssembly: the reference network trains, stops at its first win, chooses right or down', () => withSession((session) => {
-  session.load(scenarioText('paper-5x5'));
-  session.setMethod('dqn', { profile: 'reference', epochs: 1000, observations: 8, phi: 1e5 });
+  configure(session, { method: 'dqn', profile: 'reference', epochs: '1000' }, scenarioText('paper-5x5'));
   let trained = session.train(50);
   while (trained.epochsDone < trained.epochs) trained = session.train(50);
   assert.ok(trained.epochs < 1000, `the replication stops at its first win (${trained.epochs} epochs)`);
@@ -170,32 +192,58 @@ test('DQN in WebAssembly: the reference network trains, stops at its first win, 
   assert.equal(typeof unit.success, 'boolean');
 }));
 
-test('unset epochs (a negative number) train for the profile\'s own budget, which defaultEpochs gives', async () => {
-  await withSession(async (session) => {
-    session.load(scenarioText('paper-5x5'));
-    session.setMethod('tabular', { profile: 'improved', epochs: -1, observations: -1, phi: -1 });
-    session.reset('1');
-    const budget = session.defaultEpochs();
-    assert.ok(Number.isInteger(budget) && budget > 0, `defaultEpochs: ${budget}`);
-    assert.equal(session.snapshot().epochs, budget);
-    assert.equal(session.runUnit('3').training_games, budget);
-    session.setMethod('tabular', { profile: 'improved', epochs: 7, observations: -1, phi: -1 });
-    assert.equal(session.snapshot().epochs, 7);
-    assert.equal(session.defaultEpochs(), budget);  // the profile's, whatever the field says
-    session.setMethod('optimum', { profile: 'improved', epochs: -1, observations: -1, phi: -1 });
-    assert.equal(session.defaultEpochs(), null);
-    assert.equal(session.defaultPhi(), null);
-    session.setMethod('online', { profile: 'improved', epochs: -1, observations: 25, phi: -1 });
-    assert.equal(session.defaultPhi(), 999);  // step - capture: the improved planner's own
+test('unset epochs train for the profile\'s own budget, which defaultEpochs gives', () => withSession((session) => {
+  const paper5 = scenarioText('paper-5x5');
+  configure(session, { method: 'tabular', profile: 'improved', seed: '1' }, paper5);
+  const budget = session.defaultEpochs();
+  assert.ok(Number.isInteger(budget) && budget > 0, `defaultEpochs: ${budget}`);
+  assert.equal(session.snapshot().epochs, budget);
+  assert.equal(session.runUnit('3').training_games, budget);
+  configure(session, { method: 'tabular', profile: 'improved', epochs: '7' }, paper5);
+  assert.equal(session.snapshot().epochs, 7);
+  assert.equal(session.defaultEpochs(), budget);  // the profile's, whatever the request says
+  configure(session, { method: 'optimum' }, paper5);
+  assert.equal(session.defaultEpochs(), null);
+  assert.equal(session.defaultPhi(), null);
+  configure(session, { method: 'online', profile: 'improved', observations: '25' }, paper5);
+  assert.equal(session.defaultPhi(), 999);  // step - capture: the improved planner's own
+}));
+
+// A share link as the page writes and reads it (the worker's shareHash and decodeHash).
+const shareHash = (shared) => unwrap(casevac.Session.shareHash(JSON.stringify(shared)));
+const parseShareHash = (hash) => {
+  const shared = unwrap(casevac.Session.parseShareHash(hash));
+  return shared === null ? null : JSON.parse(shared);
+};
+
+test('share links: the run request\'s fields by their table names, read back by the core', () => {
+  const run = { scenario: 'paper-5x5', adversary: 'random', method: 'online', profile: 'improved', observations: '25', seed: '3' };
+  const hash = shareHash({ run, custom_json: '', trained: false, t: 4, moves: [] });
+  assert.equal(hash, '#scenario=paper-5x5&adversary=random&method=online&profile=improved&observations=25&seed=3&t=4');
+  assert.deepEqual(parseShareHash(hash), { run, custom_json: '', trained: false, t: 4, moves: [] });
+  // An unset parameter is left out, and means the profile's own; a link without a profile means
+  // the method's first (reference).
+  assert.equal(parseShareHash('scenario=paper-5x5&method=tabular').run.epochs, undefined);
+  assert.equal(parseShareHash('scenario=paper-5x5&method=tabular').run.profile, 'reference');
+  assert.equal(parseShareHash(''), null);
+  const refused = (hash) => () => parseShareHash(hash);
+  assert.throws(refused('scenario=paper-5x5&method=tabular&epochs=default'), { message: "epochs: must be an integer (got 'default')" });
+  assert.throws(refused('scenario=paper-5x5&method=online&k=8'), { message: /^link: unknown field 'k'/ });
+  assert.throws(refused('scenario=paper-5x5&method=optimum&phi=5'), {
+    message: `phi: applies to method ${methodsReading(registry, 'phi')} only, not to method optimum`,
   });
-  const names = new casevac.StringVector();
-  names.push_back('paper-5x5');
-  try {
-    const link = (epochs) => unwrap(casevac.Session.parseShareHash(`scenario=paper-5x5&method=tabular${epochs}`, names));
-    assert.equal(link('&epochs=default').epochs, null);
-    assert.equal(link('').epochs, 1000);  // links made before the choice existed
-    assert.equal(link('').profile, 'reference');
-  } finally {
-    names.delete();
-  }
+  // A custom scenario travels inline (compact JSON).
+  const custom = { ...run, scenario: 'custom' };
+  const json = scenarioText('paper-5x5');
+  const back = parseShareHash(shareHash({ run: custom, custom_json: json, trained: true, t: 0, moves: [2, 1] }));
+  assert.deepEqual({ ...back, custom_json: JSON.parse(back.custom_json) },
+    { run: custom, custom_json: JSON.parse(json), trained: true, t: 0, moves: [2, 1] });
+});
+
+test('the `casevac run` line of a request comes from the core', () => {
+  const line = (request) => unwrap(casevac.Session.commandLine(JSON.stringify(request), 'assets/scenarios/paper-5x5.json'));
+  assert.equal(line({ scenario: 'paper-5x5', method: 'optimum', seed: '1' }),
+    'casevac run --scenario assets/scenarios/paper-5x5.json --method optimum --seed 1');
+  assert.equal(line({ scenario: 'paper-5x5', adversary: 'clockwise', method: 'dqn', profile: 'paper', epochs: '30', 'all-epochs': 'true', seed: '2' }),
+    'casevac run --scenario assets/scenarios/paper-5x5.json --adversary clockwise --method dqn --profile paper --epochs 30 --all-epochs --seed 2');
 });

@@ -23,10 +23,8 @@ for (const s of settings) {
       '--seed', s.seed, '--json'], { encoding: 'utf8' }));
     const session = await newSession(casevac);
     try {
-      session.load(scenarioText(s.scenario));
-      session.setAdversary(s.adversary);
-      session.setMethod('tabular', { profile: s.profile, epochs: s.epochs, observations: 8, phi: 1e5 });
-      session.reset(s.seed);
+      const request = { adversary: s.adversary, method: 'tabular', profile: s.profile, epochs: String(s.epochs), seed: s.seed };
+      session.configure(JSON.stringify(request), scenarioText(s.scenario));
       const counts = { wins: 0, captures: 0, truncations: 0, steps: 0 };
       for (;;) {
         const slice = session.train(17);

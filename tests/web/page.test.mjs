@@ -1,15 +1,24 @@
 // The web page in a real browser (headless Debian chromium through playwright-core), served
-// from build/wasm-release/web: no console errors, every available method plays to the end, the
-// canvas shows the known cells, a shared URL restores the same run, an invalid upload shows the
-// validator's message, training leaves the main thread responsive. Screenshots of each method
-// go to CASEVAC_TEST_OUTPUT.
+// from build/wasm-release/web: no console errors, menus and fields that are the module's registry
+// and the shipped scenario files, every available method plays to the end, the canvas shows the
+// known cells, a shared URL and the printed command line restore the same run, an invalid upload
+// shows the validator's message, training leaves the main thread responsive. Screenshots of each
+// method go to CASEVAC_TEST_OUTPUT.
 import { after, before, test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { mkdtempSync, rmSync } from 'node:fs';
+import { mkdtempSync, readdirSync, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
+import { loadCasevac, methodsReading, moduleHelpers } from '../js/load_module.mjs';
 import { idle, launch, openPage, screenshot, serve } from './harness.mjs';
+
+// What the page must be built from: the module's registry and the shipped scenario files.
+const { unwrap } = await moduleHelpers();
+const registry = JSON.parse(unwrap((await loadCasevac()).Session.registryJson()));
+const shippedScenarios = readdirSync(path.join(process.env.CASEVAC_ASSETS_DIR, 'scenarios'))
+  .filter((f) => f.endsWith('.json')).map((f) => f.slice(0, -'.json'.length)).sort();
+const methodNamed = (name) => registry.methods.find((m) => m.name === name);
 
 let server;
 let browser;
@@ -35,8 +44,9 @@ const snapshot = (page) => page.evaluate(() => window.casevacApp.snapshot);
 /// Chooses a setting through the form (each change applies it, as a user's would).
 async function choose(page, fields) {
   for (const [id, value] of Object.entries(fields)) {
-    const tag = await page.$eval(`#${id}`, (e) => e.tagName);
-    if (tag === 'SELECT') await page.selectOption(`#${id}`, String(value));
+    const kind = await page.$eval(`#${id}`, (e) => (e.type === 'checkbox' ? 'checkbox' : e.tagName));
+    if (kind === 'SELECT') await page.selectOption(`#${id}`, String(value));
+    else if (kind === 'checkbox') await page.setChecked(`#${id}`, Boolean(value));
     else await page.fill(`#${id}`, String(value));
     await page.dispatchEvent(`#${id}`, 'change');
     await idle(page);
@@ -80,12 +90,32 @@ function assertColour(actual, expected, what) {
   assert.ok(actual.every((c, i) => Math.abs(c - e[i]) <= 6), `${what}: ${actual} is not ${expected} (${e})`);
 }
 
-test('the page loads with no console error and lists the methods', async () => {
+/// The options of a menu: [{value, text, title, disabled, hidden}].
+const options = (page, id) => page.$$eval(`#${id} option`, (o) => o.map((x) => ({
+  value: x.value, text: x.textContent, title: x.title, disabled: x.disabled, hidden: x.hidden,
+})));
+
+test('the page loads with no console error; its menus and fields are the registry\'s and the shipped files\'', async () => {
   const page = await openPage(browser.context, server.url);
   await idle(page);
-  const options = await page.$$eval('#method option', (o) => o.map((x) => ({ value: x.value, disabled: x.disabled, title: x.title })));
-  assert.deepEqual(options.map((o) => o.value), ['tabular', 'dqn', 'online', 'optimum', 'manual']);
-  assert.deepEqual(options.filter((o) => o.disabled).map((o) => o.value), []);
+  const methods = await options(page, 'method');
+  assert.deepEqual(methods.map((o) => [o.value, o.text]), registry.methods.map((m) => [m.name, m.label]));
+  assert.deepEqual(methods.filter((o) => o.disabled).map((o) => o.value), []);
+  const profiles = (await options(page, 'profile')).filter((o) => o.value !== '');
+  assert.deepEqual(profiles.map((o) => [o.value, o.text, o.title]), registry.profiles.map((p) => [p.name, p.caption, p.help]));
+  // Every shipped scenario, smallest grid first, labelled from its file; then the editor's.
+  const scenarios = await options(page, 'scenario');
+  assert.deepEqual(scenarios.map((o) => o.value).slice(0, -1).sort(), shippedScenarios);
+  assert.deepEqual(scenarios.at(-1), { value: 'custom', text: 'Custom (editor)', title: '', disabled: false, hidden: false });
+  assert.equal(scenarios[0].text, 'paper-5x5 (5x5, 1 casualty, 1 patrol)');
+  assert.equal(scenarios.find((o) => o.value === 'evac-16').text, 'evac-16 (16x16, 3 casualties, 3 patrols)');
+  // A field per parameter, in the table's order, its id the parameter's name.
+  const names = registry.params.map((p) => p.name);
+  const fields = await page.$$eval('#setting input', (inputs) => inputs.map((i) => ({ id: i.id, type: i.type })));
+  assert.deepEqual(fields.map((f) => f.id).filter((id) => names.includes(id)), names);
+  for (const p of registry.params) {
+    assert.equal(fields.find((f) => f.id === p.name).type, p.kind === 'switch' ? 'checkbox' : p.kind === 'seed' ? 'text' : 'number', p.name);
+  }
   const optimum = await page.textContent('#optimum');
   assert.match(optimum, /Exact optimum: expected return 294\.000/);
   assert.match(await page.textContent('#command-line'), /casevac run --scenario assets\/scenarios\/paper-5x5\.json --method optimum --seed 1/);
@@ -93,12 +123,25 @@ test('the page loads with no console error and lists the methods', async () => {
   await page.close();
 });
 
+/// The paragraphs of the method's help.
+const methodHelp = (page) => page.$$eval('#method-help p', (p) => p.map((x) => x.textContent));
+
 test('the page opens on the improved profile; the Compare panel holds every method against the optimum', async () => {
   const page = await openPage(browser.context, server.url);
   await idle(page);
-  assert.equal(await page.inputValue('#profile'), 'improved');
-  assert.notEqual(await page.textContent('#profile-help'), '');
+  // The exact optimum, shown first, has no profiles: the menu shows none.
+  assert.equal(await page.inputValue('#profile'), '');
+  assert.equal(await page.isDisabled('#profile'), true);
+  assert.equal(await page.textContent('#profile-help'), '');
+  assert.deepEqual(await methodHelp(page), [methodNamed('optimum').guide]);
   await choose(page, { method: 'tabular' });
+  assert.equal(await page.inputValue('#profile'), 'improved');
+  assert.equal(await page.textContent('#profile-help'), registry.profiles.find((p) => p.name === 'improved').help);
+  // The selected profile's paragraph first, then how to use the method.
+  assert.deepEqual(await methodHelp(page), [methodNamed('tabular').profile_help.improved, methodNamed('tabular').guide]);
+  await choose(page, { profile: 'reference' });
+  assert.deepEqual(await methodHelp(page), [methodNamed('tabular').profile_help.reference, methodNamed('tabular').guide]);
+  await choose(page, { profile: 'improved' });
   assert.equal(await page.inputValue('#epochs'), '');
   assert.match(await page.getAttribute('#epochs', 'placeholder'), /^\d+ \(default\)$/);
   assert.doesNotMatch(await page.textContent('#command-line'), /--epochs/);
@@ -190,7 +233,7 @@ test('Deep Q-learning trains in the worker, shows its values and the published T
   await page.click('#rep-run');
   await page.waitForFunction(() => !window.casevacApp.busy && document.getElementById('rep-note').textContent.includes('replication 0 is'), null, { timeout: 90000 });
   assert.match(await page.textContent('#rep-paper'), /^Table 2: clockwise, of 50:\n# of Successes: 50\n/);
-  assert.match(await page.textContent('#command-line'), /casevac run .* --method dqn --profile reference --adversary clockwise --epochs 1000 --seed 2/);
+  assert.match(await page.textContent('#command-line'), /casevac run .* --adversary clockwise --method dqn --profile reference --epochs 1000 --seed 2/);
   await screenshot(page, 'dqn-5x5');
   // The network downloads, and a saved one (here the CLI's) loads and plays.
   const [download] = await Promise.all([page.waitForEvent('download'), page.click('#network-save')]);
@@ -238,7 +281,8 @@ test('manual play from the keyboard wins the 5x5 game with 294', async () => {
   const end = await snapshot(page);
   assert.equal(end.status, 'success');
   assert.equal(end.score, 294);
-  assert.match(await page.inputValue('#share-link'), /moves=DDRRRDDR/);
+  // The link follows the move once the core has written it.
+  await page.waitForFunction(() => document.getElementById('share-link').value.endsWith('&moves=DDRRRDDR'));
   await screenshot(page, 'manual-5x5');
   assert.deepEqual(page.errors, []);
   await page.close();
@@ -287,16 +331,67 @@ test('a shared URL restores the same run', async () => {
   }
 });
 
+test('a parameter field is enabled only for a method that reads it', async () => {
+  const page = await openPage(browser.context, server.url);
+  await idle(page);
+  for (const method of registry.methods) {
+    await choose(page, { method: method.name });
+    for (const { name } of registry.params) {
+      assert.equal(await page.isDisabled(`#${name}`), !method.params.includes(name), `#${name} for ${method.name}`);
+    }
+    assert.equal(await page.isDisabled('#profile'), !method.profiles.length, `#profile for ${method.name}`);
+  }
+  // A value typed for one method is not part of another's request.
+  await choose(page, { method: 'online', profile: 'paper', phi: 500 });
+  await choose(page, { method: 'optimum' });
+  assert.doesNotMatch(await page.inputValue('#share-link'), /phi|profile/);
+  assert.doesNotMatch(await page.textContent('#command-line'), /--phi|--profile/);
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
+/// The setting the form shows: every control's value.
+const formValues = (page) => page.$$eval('#setting select, #setting input',
+  (controls) => controls.map((c) => [c.id, c.type === 'checkbox' ? c.checked : c.value]));
+
+test('the share link and the command line round-trip: the same setting in a new page and in `casevac run`', async () => {
+  const page = await openPage(browser.context, server.url);
+  await choose(page, { scenario: 'paper-9x9', method: 'online', profile: 'paper', adversary: 'random', observations: 25, phi: 500, seed: 7 });
+  const setting = await formValues(page);
+  const link = await page.inputValue('#share-link');
+  const line = await page.textContent('#command-line');
+  assert.match(link, /#scenario=paper-9x9&adversary=random&method=online&profile=paper&observations=25&phi=500&seed=7$/);
+  assert.equal(line, 'casevac run --scenario assets/scenarios/paper-9x9.json --adversary random --method online --profile paper --observations 25 --phi 500 --seed 7');
+  // The page's own link opens the same setting, with the same link and command line.
+  const opened = await openPage(browser.context, link);
+  await idle(opened);
+  assert.deepEqual(await formValues(opened), setting);
+  assert.equal(await opened.inputValue('#share-link'), link);
+  assert.equal(await opened.textContent('#command-line'), line);
+  // The command line runs natively, with the page's setting.
+  const [, ...args] = line.split(' ');
+  const run = JSON.parse(execFileSync(process.env.CASEVAC_NATIVE_CLI, [...args, '--json'],
+    { cwd: path.dirname(process.env.CASEVAC_ASSETS_DIR), encoding: 'utf8' }));
+  assert.deepEqual([run.method, run.profile, run.adversary, run.seed], ['online', 'paper', 'random', '7']);
+  assert.deepEqual([run.config.observations, run.config.phi], [25, 500]);
+  assert.deepEqual([...page.errors, ...opened.errors], []);
+  await page.close();
+  await opened.close();
+});
+
 test('a malformed or hostile link shows why inline and opens the default setting', async () => {
   const bad = { name: 'bad', size: 5, start: [0, 0], exits: [[4, 4]], rewards: [{ cell: [4, 4], value: 200 }], adversaries: [] };
   const custom = Buffer.from(JSON.stringify(bad)).toString('base64url');
-  const rest = 'profile=reference&adversary=scenario&k=8&phi=100000';
+  const rest = 'profile=reference&adversary=scenario';
   for (const [hash, message] of [
-    [`scenario=mars&method=tabular&${rest}&seed=1`, "scenario: unknown scenario 'mars' (available: paper-5x5, paper-9x9, ace, evac-16, evac-20, custom)"],
-    [`scenario=paper-5x5&method=sarsa&seed=1`, "method: unknown method 'sarsa' (available: tabular, dqn, online, optimum, manual)"],
+    [`scenario=mars&method=tabular&${rest}&seed=1`, `scenario: unknown scenario 'mars' (available: ${shippedScenarios.join(', ')}, custom)`],
+    [`scenario=paper-5x5&method=sarsa&seed=1`, `method: unknown method 'sarsa' (available: ${registry.methods.map((m) => m.name).join(', ')})`],
+    [`scenario=paper-5x5&method=optimum&epochs=5&seed=1`, `epochs: applies to method ${methodsReading(registry, 'epochs')} only, not to method optimum`],
+    [`scenario=paper-5x5&method=online&${rest}&k=8&seed=1`, "link: unknown field 'k'"],
     [`scenario=paper-5x5&method=tabular&${rest}&seed=abc`, "seed: must be an integer 0..18446744073709551615 (got 'abc')"],
-    [`scenario=paper-5x5&method=tabular&${rest}&epochs=1e300&seed=1`, "epochs: must be an integer 1..10000000 (got '1e300')"],
-    [`scenario=paper-5x5&method=tabular&${rest}&epochs=99999999999&seed=1`, "epochs: must be an integer 1..10000000 (got '99999999999')"],
+    [`scenario=paper-5x5&method=tabular&${rest}&epochs=1e300&seed=1`, "epochs: must be an integer (got '1e300')"],
+    [`scenario=paper-5x5&method=tabular&${rest}&epochs=99999999999&seed=1`, "epochs: must be an integer (got '99999999999')"],
+    [`scenario=paper-5x5&method=tabular&${rest}&epochs=20000000&seed=1`, `epochs: must be 1..${registry.params.find((p) => p.name === 'epochs').max} (got 20000000)`],
     [`scenario=custom&method=optimum&seed=1&custom=${custom}`, 'custom scenario: rewards[0].cell: (4, 4) is an exit'],
     [`scenario=ace&method=optimum&adversary=clockwise&seed=1`, 'clockwise needs a territory that is a simple loop'],
   ]) {
@@ -317,8 +412,8 @@ test('a link to a custom scenario without adversaries plays every method', async
   const noAdversary = { name: 'noadv', size: 4, start: [0, 0], exits: [[3, 3]], rewards: [{ cell: [1, 2], value: 200 }], adversaries: [] };
   const custom = Buffer.from(JSON.stringify(noAdversary)).toString('base64url');
   for (const method of ['tabular', 'dqn', 'online', 'optimum']) {
-    const trained = method === 'tabular' || method === 'dqn' ? '&trained=1' : '';
-    const page = await openPage(browser.context, `${server.url}#scenario=custom&method=${method}&epochs=200&seed=3&custom=${custom}${trained}`);
+    const learner = methodNamed(method).learns ? '&epochs=200&trained=1' : '';
+    const page = await openPage(browser.context, `${server.url}#scenario=custom&method=${method}&seed=3&custom=${custom}${learner}`);
     await idle(page);
     assert.equal(await page.textContent('#error'), '', method);
     assert.equal((await snapshot(page)).method, method);

@@ -4,7 +4,9 @@
 import { call, cancel } from './client.js';
 import { cellAt, drawBoard } from './board.js';
 import { TrainingCharts, drawTransitions } from './charts.js';
-import { commandLine, downloadText, encodeHash, publishedFigure, uploadText } from './share.js';
+import { downloadText, publishedFigure, scenarioFile, uploadText } from './share.js';
+import { runRequest } from './request.mjs';
+import { SettingForm } from './setting-form.js';
 import { Editor } from './editor.js';
 import { Compare } from './compare.js';
 import { Comparison } from './comparison-panel.js';
@@ -13,19 +15,15 @@ const $ = (id) => document.getElementById(id);
 const kForecastSteps = 12;
 const actionNames = ['up', 'right', 'down', 'left'];
 
-const help = {
-  tabular: 'Tabular Q-learning keeps one value Q(s, a) per situation (UAV cell and casualties picked up) and move, and learns it by playing the game over and over: after each move, Q moves toward the reward it got plus the best value of where the UAV landed. Early epochs explore at random (epsilon near 1); epsilon decays until the UAV just follows its best values. The table never sees the adversaries, so against a random adversary a learned route cannot dodge. Train, then Play the learned (greedy) policy. The reference profile is the authors\' code, bugs included; paper is the method as the paper describes it. The improved profile is the method as a practitioner builds it today: its table has a row for every game state (the UAV cell, each adversary\'s cell, the casualties picked up), so it can learn to dodge; it bootstraps from the best legal move, not after a win or capture, explores with epsilon falling from 1 to 0 over the first 80% of the epochs, and averages noisy targets against a random adversary. It needs more epochs than the paper\'s: leave Epochs empty for its own budget (the field\'s placeholder), with which its greedy policy, scored exactly, came within 0.5% of the optimum on every seed we measured.',
-  dqn: 'Deep Q-learning replaces the table by a small neural network (n\u00b2 inputs, two hidden layers of n\u00b2, four outputs) that maps the grid to the four moves\' values, trained with Adam from a replay memory of the last 500 moves (the paper\'s Keras model, rewritten in C++). The network sees the UAV and the casualties, never the adversaries. In the reference profile (the authors\' code) it can only ever choose right or down, and training stops at the first win: the published results come from that bug, since a right/down walk soon wins the 5x5 game by chance. The paper profile chooses among the true moves and explores 20% of the time. The improved profile is the method as a practitioner builds it today: it sees the whole state (the UAV, each adversary, the casualties left), masks illegal moves, learns from a replay memory of up to 100,000 moves with a target network, the Double-DQN target and the Huber loss, explores less and less, and plays every game; its greedy policy is then scored exactly.',
-  online: 'Online optimization needs no training: before the game the UAV watches the adversary for k moves and counts its transitions. At every step it forecasts where the adversaries may be (the cloud p_i^t), solves a small integer program for the cheapest route (each step costs, casualties pay, risk costs phi times p_i^t), flies the first move of the plan and plans again (GLPK, in this page\'s WebAssembly). The reference profile is the authors\' code (one estimate from adversary 0, never updated; the route planned leg by leg); paper is the method as the paper describes it. The improved profile plans the whole route to an exit with every casualty, updates each adversary\'s estimate from every move it sees (a Laplace prior), forecasts from where the adversaries are now, weighs risk by the capture\'s cost so the plan maximises its expected return, and may wait or double back to let a patrol pass; a dynamic program hands GLPK its first plan.',
-  optimum: 'The exact optimum: value iteration over every state of the game (UAV cell, adversary cells, casualties picked up) gives the best possible expected return and the moves that reach it. It sees where the adversaries are and knows how they move, so it detours only when a capture is possible. It is the yardstick for the other methods.',
-  manual: 'You fly: the arrow keys or the buttons move the UAV one cell; the adversaries move after each of your moves. The cloud shows where they may be next.',
-};
-
+// The setting in force is `setting` (the form's, SettingForm.read), played as `request` on the
+// scenario text `json`; `defaults` are the values its unset parameters stand for.
 const app = {
-  methods: [], results: null, texts: new Map(), optimum: null, scenario: null, snapshot: null,
+  registry: null, results: null, texts: new Map(), optimum: null, scenario: null, snapshot: null,
   trail: [], moves: [], trained: false, overlays: {}, busy: false, playing: false,
-  setting: null, customJson: null, lastError: '', applying: 0, defaultEpochs: null,
+  setting: null, request: null, json: null, defaults: {}, customJson: null,
+  lastError: '', applying: 0,
 };
+let form = null;
 let charts = null;
 let editor = null;
 let compare = null;
@@ -36,28 +34,8 @@ const ready = new Promise((resolve) => { readyResolve = resolve; });
 // ---------------------------------------------------------------------------------------------
 // The setting
 
-const entryOf = (name) => app.methods.find((m) => m.name === name);
-
-function readSetting() {
-  return {
-    scenario: $('scenario').value, method: $('method').value, profile: $('profile').value,
-    adversary: $('adversary').value, epochs: $('epochs').value.trim() === '' ? null : Number($('epochs').value),
-    observations: Number($('observations').value), phi: $('phi').value.trim() === '' ? null : Number($('phi').value),
-    seed: $('seed').value.trim(), customJson: app.customJson,
-  };
-}
-
-function writeSetting(s) {
-  $('scenario').value = s.scenario;
-  $('method').value = s.method;
-  $('profile').value = s.profile;
-  $('adversary').value = s.adversary;
-  $('epochs').value = s.epochs ?? '';
-  $('observations').value = s.observations;
-  $('phi').value = s.phi ?? '';
-  $('seed').value = s.seed;
-  if (s.customJson) app.customJson = s.customJson;
-}
+/// The registry's entry of the method in force.
+const methodInForce = () => app.setting && form.method(app.setting.method);
 
 async function scenarioText(name) {
   if (name === 'custom') return app.customJson;
@@ -71,13 +49,9 @@ function showError(message) {
 }
 
 function updateControls() {
-  const entry = entryOf(app.setting?.method);
+  const entry = methodInForce();
   const busy = app.busy;
-  for (const id of ['scenario', 'method', 'adversary', 'seed']) $(id).disabled = busy;
-  $('profile').disabled = busy || !entry?.usesProfile;
-  $('epochs').disabled = busy || !entry?.learns;
-  $('observations').disabled = busy || !entry?.usesObservations;
-  $('phi').disabled = busy || !entry?.usesObservations;
+  form.update(busy);
   const ongoing = app.snapshot?.status === 'ongoing';
   const trainedOut = app.snapshot && app.snapshot.epochsDone >= app.snapshot.epochs;
   $('train').disabled = busy || !entry?.learns || trainedOut;
@@ -92,9 +66,6 @@ function updateControls() {
   $('network-file').disabled = busy;
   for (const b of $('manual-pad').querySelectorAll('button')) b.disabled = busy || !ongoing;
   $('play').textContent = app.playing ? 'Pause' : 'Play';
-  $('method-help').textContent = help[app.setting?.method] ?? '';
-  const profileHelp = $('profile').selectedOptions[0]?.title ?? '';
-  $('profile-help').textContent = entry?.usesProfile ? profileHelp : `${profileHelp} (this method has no profiles)`;
 }
 
 /// Applies the form's setting in the worker: a new trial (untrained) with the seed.
@@ -110,28 +81,23 @@ async function applySetting() {
 async function configureMain() {
   stop();
   $('network-note').textContent = '';
-  const setting = readSetting();
+  const setting = form.read();
   const json = await scenarioText(setting.scenario);
   if (!json) {
     showError('No custom scenario yet: build one in the scenario editor below.');
     return false;
   }
-  const reply = await call('configure', {
-    view: 'main', json, adversary: setting.adversary, method: setting.method, seed: setting.seed,
-    params: { profile: setting.profile, epochs: setting.epochs ?? -1, observations: setting.observations, phi: setting.phi ?? -1 },
-  });
+  const request = runRequest(form.method(setting.method), setting);
+  const reply = await call('configure', { view: 'main', request, json });
   if (reply.error) {
     showError(reply.error);
-    if (app.setting) writeSetting(app.setting);  // back to the setting in force
+    if (app.setting) form.write(app.setting);  // back to the setting in force
     updateControls();
     return false;
   }
   showError('');
-  app.setting = setting;
-  app.scenario = reply.scenario;
-  app.defaultEpochs = reply.defaultEpochs;
-  $('epochs').placeholder = reply.defaultEpochs === null ? '' : `${reply.defaultEpochs} (default)`;
-  $('phi').placeholder = reply.defaultPhi === null ? '' : `${reply.defaultPhi} (default)`;
+  Object.assign(app, { setting, request, json, scenario: reply.scenario, defaults: reply.defaults });
+  form.setPlaceholders(reply.defaults);
   startGame(reply.snapshot);
   app.trained = false;
   charts.clear();
@@ -145,14 +111,15 @@ async function configureMain() {
       : `Exact optimum: expected return ${optimum.expected_return.toFixed(3)}, success probability ${optimum.success_probability.toFixed(4)} (${optimum.states} states)`;
     $('rep-optimum').textContent = optimum.error ? 'unavailable' : optimum.expected_return.toFixed(3);
   });
+  await showCommandLine();
   await refresh();
   compare.setScenario(json, setting);
   comparison.setScenario(json, setting);
   return true;
 }
 
-/// The epochs the learner was asked for: the field's, or its profile's own budget.
-const plannedEpochs = () => app.setting?.epochs ?? app.defaultEpochs;
+/// The epochs the learner was asked for: the request's, or its profile's own budget.
+const plannedEpochs = () => (app.request?.epochs === undefined ? app.defaults.epochs : Number(app.request.epochs));
 
 function startGame(snapshot) {
   app.snapshot = snapshot;
@@ -166,7 +133,7 @@ function startGame(snapshot) {
 async function refresh() {
   app.overlays = await call('overlays', { view: 'main', steps: kForecastSteps });
   render();
-  updateShare();
+  await updateShare();
   updateControls();
 }
 
@@ -274,7 +241,7 @@ async function train() {
 async function saveNetwork() {
   const reply = await call('networkJson', { view: 'main' });
   if (reply.error) return showError(reply.error);
-  downloadText(`casevac-dqn-${app.setting.scenario}-seed${app.setting.seed}.json`, reply.json);
+  downloadText(`casevac-dqn-${app.request.scenario}-seed${app.request.seed}.json`, reply.json);
   return undefined;
 }
 
@@ -306,9 +273,11 @@ function effectiveMovement() {
 
 function clearReplications() {
   for (const id of ['rep-successes', 'rep-reward', 'rep-regret']) $(id).textContent = '-';
-  const figure = publishedFigure(app.results, { ...app.setting, epochs: plannedEpochs() }, effectiveMovement());
+  const { scenario, method, observations, profile } = app.request;
+  const run = { scenario, method, epochs: plannedEpochs(), observations: observations === undefined ? null : Number(observations) };
+  const figure = publishedFigure(app.results, run, effectiveMovement());
   $('rep-paper').textContent = figure ? `Table ${figure.table}: ${figure.text}` : 'no published figure for this setting';
-  $('rep-note').textContent = figure && app.setting.profile !== 'reference'
+  $('rep-note').textContent = figure && profile !== 'reference'
     ? 'The published figures come from the authors\' code: compare them with the reference profile.' : '';
 }
 
@@ -335,8 +304,8 @@ async function replicate() {
   setBusy(false);
   if (reply.error) return showError(reply.error);
   show(reply.summary);
-  const line = commandLine({ ...app.setting, seed: first.seed }, entryOf(app.setting.method));
-  const unit = entryOf(app.setting.method).learns ? 'trial (its greedy policy scored exactly)' : 'game';
+  const line = await commandLineOf({ ...app.request, seed: first.seed });
+  const unit = methodInForce().learns ? 'trial (its greedy policy scored exactly)' : 'game';
   $('rep-note').textContent = `${$('rep-note').textContent} Each replication is one ${unit} with its own seed; replication 0 is: ${line}`.trim();
   return undefined;
 }
@@ -344,48 +313,63 @@ async function replicate() {
 // ---------------------------------------------------------------------------------------------
 // Sharing
 
-function updateShare() {
-  if (!app.setting) return;
-  const hash = encodeHash(app.setting, { trained: app.trained, t: app.snapshot?.t, moves: app.moves });
-  history.replaceState(null, '', hash);
-  $('share-link').value = location.href;
-  const line = commandLine(app.setting, entryOf(app.setting.method));
-  const trainedNote = !entryOf(app.setting.method)?.learns ? ''
-    : app.setting.method === 'dqn'
+/// The `casevac run` line of a request, from the core (null for a method it does not play).
+async function commandLineOf(request) {
+  if (!form.method(request.method).has_cli) return null;
+  return (await call('commandLine', { request, file: scenarioFile(request) })).line ?? null;
+}
+
+async function showCommandLine() {
+  const line = await commandLineOf(app.request);
+  const entry = methodInForce();
+  const trainedNote = !entry.learns ? ''
+    : entry.name === 'dqn'
       ? '\n# trains as the page does (the same games until float rounding, which differs between builds, changes a choice), then plays the network once greedily'
       : '\n# trains as the page does (same wins and steps per epoch), then scores the learned policy exactly';
   $('command-line').textContent = line ? line + trainedNote : 'Manual play has no command line.';
 }
 
-const defaultSetting = {
-  scenario: 'paper-5x5', method: 'optimum', profile: 'improved', adversary: 'scenario',
-  epochs: null, observations: 8, phi: null, seed: '1',
-};
+/// The link to the shown run, from the core: the request, the custom scenario, whether the
+/// learner was trained, and the shown game (its length, or a manual game's moves).
+async function updateShare() {
+  if (!app.request) return;
+  const shared = {
+    run: app.request, custom_json: app.request.scenario === 'custom' ? app.json : '',
+    trained: app.trained, t: app.snapshot?.t ?? 0, moves: app.moves,
+  };
+  const { hash } = await call('shareHash', { shared });
+  if (hash) history.replaceState(null, '', hash);
+  $('share-link').value = location.href;
+}
+
+/// The setting the page opens on, and a link it cannot open falls back to.
+const defaultSetting = () => ({
+  scenario: 'paper-5x5', method: 'optimum', profile: app.registry.profiles[0].name, adversary: 'scenario', seed: '1',
+});
 
 /// Opens the run of a share link (checked by the core): the setting, the training, then the shown
 /// game's moves. A link the core refuses, or whose setting does not apply, opens the default
 /// setting with the reason shown; returns that reason ('' when the link opened).
 async function openLink(hash) {
-  const scenarios = [...$('scenario').options].map((o) => o.value).filter((v) => v !== 'custom');
-  const decoded = await call('decodeHash', { hash, scenarios });
-  if (!decoded.error && decoded.run) {
-    const run = decoded.run;
-    writeSetting({ ...run, customJson: run.scenario === 'custom' ? run.customJson : null });
+  const { shared, error } = await call('decodeHash', { hash });
+  if (!error && shared) {
+    form.write(shared.run);
+    if (shared.run.scenario === 'custom') app.customJson = shared.custom_json;
     if (await applySetting()) {
-      if (run.trained && entryOf(app.setting.method)?.learns) await train();
+      if (shared.trained && methodInForce().learns) await train();
       // The game up to the link's step, drawn once at the end (a move and its redraw took 16 ms:
       // 4.1 s for a link of 250 moves).
-      if (run.moves.length) {
-        for (const action of run.moves) await stepOnce(action, { shown: false });
+      if (shared.moves.length) {
+        for (const action of shared.moves) await stepOnce(action, { shown: false });
       } else {
-        for (let i = 0; i < run.t && app.snapshot.status === 'ongoing'; ++i) await stepOnce(-1, { shown: false });
+        for (let i = 0; i < shared.t && app.snapshot.status === 'ongoing'; ++i) await stepOnce(-1, { shown: false });
       }
       await refresh();
       return '';
     }
   }
-  const reason = decoded.error ?? (decoded.run ? app.lastError : '');
-  writeSetting(defaultSetting);
+  const reason = error ?? (shared ? app.lastError : '');
+  form.write(defaultSetting());
   await applySetting();
   if (reason) showError(`This link cannot be opened (${reason}); the default setting is shown instead.`);
   return reason;
@@ -411,9 +395,7 @@ function hoverText(cell) {
 }
 
 function wire() {
-  for (const id of ['scenario', 'method', 'profile', 'adversary', 'epochs', 'observations', 'phi', 'seed']) {
-    $(id).addEventListener('change', () => applySetting());
-  }
+  for (const id of form.ids) $(id).addEventListener('change', () => applySetting());
   for (const id of ['show-forecast', 'show-plan', 'show-values', 'show-visits', 'show-trail']) {
     $(id).addEventListener('change', render);
   }
@@ -453,20 +435,21 @@ function wire() {
   });
 }
 
-function fillMethods() {
-  const select = $('method');
-  for (const m of app.methods) select.add(new Option(m.label, m.name));
+/// The shipped scenarios in menu order, smallest grid first: [{name, scenario}] (their texts kept).
+async function shippedScenarios(names) {
+  const scenarios = await Promise.all(names.map(async (name) => ({ name, scenario: JSON.parse(await scenarioText(name)) })));
+  return scenarios.sort((a, b) => a.scenario.size - b.scenario.size || a.name.localeCompare(b.name));
 }
 
 async function main() {
   charts = new TrainingCharts($('chart-returns'), $('chart-success'));
   const hello = await call('hello');
-  app.methods = hello.methods;
+  app.registry = hello.registry;
   app.limits = hello.limits;
-  fillMethods();
+  form = new SettingForm(hello.registry, await shippedScenarios(hello.scenarios));
   app.results = await (await fetch('assets/paper-results.json')).json();
-  compare = new Compare(app.methods, { call, cancel, drawBoard });
-  comparison = new Comparison(app.methods, {
+  compare = new Compare(app.registry.methods, { call, cancel, drawBoard });
+  comparison = new Comparison(app.registry, {
     call, cancel,
     setBusy: (busy) => { app.busy = busy; updateControls(); },
   });

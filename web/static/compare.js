@@ -1,9 +1,12 @@
 // Side-by-side mode: two to four methods on the same scenario and seed, each in its own worker
 // Session, stepping in lockstep (one worker command steps them all) against the same adversary
 // draws. Learners train first.
+import { runRequest } from './request.mjs';
+
 const $ = (id) => document.getElementById(id);
 
 export class Compare {
+  /// `methods`: the registry's (Session.registryJson).
   constructor(methods, { call, drawBoard }) {
     Object.assign(this, { call, drawBoard });
     this.methods = methods.filter((m) => m.name !== 'manual');
@@ -56,19 +59,16 @@ export class Compare {
       const caption = document.createElement('figcaption');
       figure.append(canvas, caption);
       $('compare-boards').append(figure);
-      return { view: `side-${i}`, name: m.name, label: m.label, learns: m.learns, canvas, caption, trail: [] };
+      return { view: `side-${i}`, method: m, label: m.label, canvas, caption, trail: [] };
     });
     $('compare-start').disabled = true;
-    const s = this.setting;
     for (const v of this.views) {
       v.caption.textContent = `${v.label}: preparing...`;
-      const reply = await this.call('configure', {
-        view: v.view, json: this.json, adversary: s.adversary, method: v.name, seed: s.seed,
-        params: { profile: s.profile, epochs: s.epochs ?? -1, observations: s.observations, phi: s.phi ?? -1 },
-      });
+      const request = runRequest(v.method, this.setting);
+      const reply = await this.call('configure', { view: v.view, request, json: this.json });
       if (reply.error) { v.caption.textContent = `${v.label}: ${reply.error}`; continue; }
       v.scenario = reply.scenario;
-      if (v.learns) {
+      if (v.method.learns) {
         await this.call('train', { view: v.view }, ({ slice }) => {
           v.caption.textContent = `${v.label}: training ${slice.epochsDone}/${slice.epochs}`;
         });

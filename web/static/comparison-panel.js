@@ -4,6 +4,7 @@
 // units per row, and the equivalent command line.
 import { barChart } from './charts.js';
 import { comparisonRows } from './comparison.mjs';
+import { runRequest } from './request.mjs';
 import { compareCommandLine } from './share.js';
 
 const $ = (id) => document.getElementById(id);
@@ -25,15 +26,16 @@ function checkboxes(box, items, checked) {
 const ticked = (box) => [...$(box).querySelectorAll('input:checked')].map((i) => i.value);
 
 export class Comparison {
-  /// `methods`: the registry's entries; `setBusy(flag)`: the page's controls (Run among them)
-  /// wait meanwhile.
-  constructor(methods, { call, cancel, setBusy }) {
+  /// `registry`: the module's (Session.registryJson); `setBusy(flag)`: the page's controls (Run
+  /// among them) wait meanwhile.
+  constructor(registry, { call, cancel, setBusy }) {
     Object.assign(this, { call, cancel, setBusy });
-    this.methods = methods.filter((m) => m.hasCli);
+    this.methods = registry.methods.filter((m) => m.has_cli);
     this.charts = {};
     checkboxes($('cmp-methods'), this.methods.map((m) => ({ value: m.name, label: m.label })), () => true);
-    const profiles = [...new Set(this.methods.flatMap((m) => m.profiles))];
-    checkboxes($('cmp-profiles'), profiles.map((p) => ({ value: p, label: p })), (p) => p === 'improved');
+    // The profiles in menu order, the first (improved) ticked.
+    const profiles = registry.profiles.filter((p) => this.methods.some((m) => m.profiles.includes(p.name)));
+    checkboxes($('cmp-profiles'), profiles.map((p) => ({ value: p.name, label: p.name })), (p) => p === profiles[0]?.name);
     $('cmp-run').addEventListener('click', () => this.run());
     $('cmp-cancel').addEventListener('click', () => this.cancel());
   }
@@ -54,12 +56,15 @@ export class Comparison {
   }
 
   /// The columns asked for: each ticked method under each ticked profile it has (one column for a
-  /// method without profiles), as `casevac compare --methods --profiles` makes and labels them.
+  /// method without profiles), as `casevac compare --methods --profiles` makes and labels them,
+  /// each with its run request: the profile alone, the seed the comparison's root seed.
   columns(profiles) {
+    const { scenario, adversary, seed } = this.setting;
+    const column = (m, profile, label) => ({ method: m.name, label, request: runRequest(m, { scenario, adversary, profile, seed }) });
     const chosen = this.methods.filter((m) => ticked('cmp-methods').includes(m.name));
-    return chosen.flatMap((m) => (m.usesProfile
-      ? profiles.filter((p) => m.profiles.includes(p)).map((profile) => ({ method: m.name, profile, label: `${m.name} ${profile}` }))
-      : [{ method: m.name, profile: 'reference', label: m.name }]));
+    return chosen.flatMap((m) => (m.profiles.length
+      ? profiles.filter((p) => m.profiles.includes(p)).map((profile) => column(m, profile, `${m.name} ${profile}`))
+      : [column(m, undefined, m.name)]));
   }
 
   async run() {
@@ -77,8 +82,7 @@ export class Comparison {
     const total = columns.length * units;
     let done = 0;
     const reply = await this.call('compare', {
-      json: this.json, adversary: setting.adversary, seed: setting.seed,
-      columns: columns.map(({ method, profile }) => ({ method, profile })), units,
+      json: this.json, columns: columns.map((c) => c.request), units,
     }, (report) => {
       const column = columns[report.column];
       if (report.refused) {

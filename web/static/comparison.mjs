@@ -5,28 +5,26 @@
 // reward; regret is against the exact optimum, or the best row's mean return where the game has
 // none). No DOM here.
 
-// The parameters of a comparison's column: the profile alone (every other one unset, the
-// profile's own), as `casevac compare` builds its methods.
-const profileOnly = (profile) => ({ profile, epochs: -1, observations: -1, phi: -1 });
-
-/// Yields, column by column ({method, profile}), each unit of `session` (a sessionApi Session)
-/// as it ends, {column, unit, seconds}, unit i seeded as `casevac compare --seed seed` seeds it;
-/// a column whose method refuses the scenario (as the CLI's: when it is built or asked for the
-/// optimum its units are scored against) yields {column, refused: the core's message}.
-export function* comparisonUnits(Module, unwrap, session, { json, adversary, seed, columns, units }) {
-  session.load(json);
-  session.setAdversary(adversary);
-  const { name } = JSON.parse(session.scenarioJson());
-  for (const [column, { method, profile }] of columns.entries()) {
+/// Yields, column by column, each unit of `session` (a sessionApi Session) as it ends, {column,
+/// unit, seconds}. A column is a run request (request.mjs) of a method under a profile alone, as
+/// `casevac compare` builds its methods, its seed the comparison's root seed: unit i is seeded as
+/// `casevac compare --seed` seeds it (`Session` is the module's class). A column whose method
+/// refuses the scenario (as the CLI's: when it is built or asked for the optimum its units are
+/// scored against) yields {column, refused: the core's message}.
+export function* comparisonUnits(Session, unwrap, session, { json, columns, units }) {
+  for (const [column, request] of columns.entries()) {
     try {
-      session.setMethod(method, profileOnly(profile));
+      session.configure(JSON.stringify(request), json);
       session.unitOptimum();
     } catch (error) {
       yield { column, refused: error.message };
       continue;
     }
+    // `casevac compare` keys a column by the scenario's own name.
+    const { name } = JSON.parse(session.scenarioJson());
+    const key = JSON.stringify({ ...request, scenario: name });
     for (let i = 0; i < units; ++i) {
-      const unitSeed = unwrap(Module.Session.compareUnitSeed(String(seed), name, adversary, method, profile, i));
+      const unitSeed = unwrap(Session.compareUnitSeed(key, i));
       const started = performance.now();
       const unit = session.runUnit(unitSeed);
       yield { column, unit, seconds: (performance.now() - started) / 1000 };

@@ -1,27 +1,7 @@
-// The shareable URL hash, the equivalent `casevac run` command line, and the paper's published
-// figure for a setting (assets/paper-results.json).
-
-const base64url = (text) => btoa(String.fromCharCode(...new TextEncoder().encode(text)))
-  .replace(/\+/g, '-').replace(/\//g, '_').replace(/=+$/, '');
-
-const moveLetters = 'URDL';
-
-/// The hash of a run: the setting, whether the learner was trained, and the shown game (its
-/// length, or the moves of a manual game). The core reads it back (core/casevac/session/share.h,
-/// the worker's 'decodeHash'), checking every field; epochs=default and phi=default are empty
-/// Epochs and phi fields (the profile's own).
-export function encodeHash(setting, run) {
-  const fields = {
-    scenario: setting.scenario, method: setting.method, profile: setting.profile,
-    adversary: setting.adversary, epochs: setting.epochs ?? 'default', k: setting.observations, phi: setting.phi ?? 'default',
-    seed: setting.seed,
-  };
-  if (setting.scenario === 'custom') fields.custom = base64url(setting.customJson);
-  if (run.trained) fields.trained = 1;
-  if (run.moves?.length) fields.moves = run.moves.map((a) => moveLetters[a]).join('');
-  else if (run.t) fields.t = run.t;
-  return '#' + new URLSearchParams(fields).toString();
-}
+// Files in and out (downloads, uploads), the scenario file the command lines name, the
+// `casevac compare` line of the Compare panel, and the paper's published figure for a setting
+// (assets/paper-results.json). The share link and the `casevac run` line come from the core
+// (the worker's shareHash and commandLine).
 
 /// Offers `text` as a file download named `name`.
 export function downloadText(name, text) {
@@ -41,21 +21,6 @@ export async function uploadText(file, limit) {
   return { text: await file.text() };
 }
 
-/// `casevac run ...` for the setting (null for a method without a command line); without epochs
-/// (an empty field) both train for the profile's own budget.
-export function commandLine(setting, entry) {
-  if (!entry?.hasCli) return null;
-  const file = scenarioFile(setting);
-  const parts = ['casevac run', `--scenario ${file}`, `--method ${setting.method}`];
-  if (entry.usesProfile) parts.push(`--profile ${setting.profile}`);
-  if (setting.adversary !== 'scenario') parts.push(`--adversary ${setting.adversary}`);
-  if (entry.learns && setting.epochs !== null) parts.push(`--epochs ${setting.epochs}`);
-  if (entry.usesObservations) parts.push(`--observations ${setting.observations}`);
-  if (entry.usesObservations && setting.phi !== null) parts.push(`--phi ${setting.phi}`);
-  parts.push(`--seed ${setting.seed}`);
-  return parts.join(' ');
-}
-
 /// The scenario file of a setting as the command lines name it.
 export const scenarioFile = (setting) =>
   (setting.scenario === 'custom' ? 'custom.json' : `assets/scenarios/${setting.scenario}.json`);
@@ -69,28 +34,29 @@ export function compareCommandLine(setting, methods, profiles, units) {
   return parts.join(' ');
 }
 
-/// The published figure matching a setting: {table, title, text} or null. `movement` is the
-/// adversaries' effective movement in the played scenario.
-export function publishedFigure(results, setting, movement) {
+/// The published figure matching a run: {table, title, text} or null. `run` holds its scenario,
+/// method, epochs and observations (numbers; null: not known); `movement` is the adversaries'
+/// effective movement in the played scenario.
+export function publishedFigure(results, run, movement) {
   if (!results) return null;
   const tables = Object.entries(results.tables).filter(([, t]) =>
-    t.method === setting.method && t.scenario === setting.scenario);
+    t.method === run.method && t.scenario === run.scenario);
   for (const [number, t] of tables) {
     if (t.column_kind === 'observations') {
       if (movement !== 'random') continue;
-      const column = t.columns.indexOf(setting.observations);
+      const column = t.columns.indexOf(run.observations);
       if (column < 0) continue;
       return figure(number, t, column, `${t.columns[column]} observations`);
     }
     const column = t.columns.indexOf(movement);
     if (column < 0) continue;
     if (t.blocks) {
-      const block = t.blocks[String(setting.epochs)];
+      const block = t.blocks[String(run.epochs)];
       if (!block) continue;
       const rows = Object.entries(block).map(([key, values]) => `${t.row_labels[key]}: ${format(values[column])}`);
-      return { table: number, title: t.title, text: `${setting.epochs} epochs, ${movement}, of ${t.trials} trials:\n${rows.join('\n')}` };
+      return { table: number, title: t.title, text: `${run.epochs} epochs, ${movement}, of ${t.trials} trials:\n${rows.join('\n')}` };
     }
-    if (t.observations !== undefined && t.observations !== setting.observations) continue;
+    if (t.observations !== undefined && t.observations !== run.observations) continue;
     return figure(number, t, column, movement);
   }
   return null;

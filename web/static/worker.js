@@ -44,16 +44,13 @@ function overlays(s, steps) {
   };
 }
 
-// The setting of a view: scenario JSON, adversary override, method and parameters (a negative
-// number: the profile's own), seed; with the epochs a learner trains for when none are given.
-function configure(s, { json, adversary, method, params, seed }) {
-  if (json !== undefined) s.load(json);
-  s.setAdversary(adversary);
-  s.setMethod(method, params);
-  s.reset(String(seed));
+// The setting of a view: the run request (request.mjs) on the scenario JSON, a new trial with its
+// seed; with the values a field left empty stands for (the profile's own), by parameter name.
+function configure(s, { request, json }) {
+  s.configure(JSON.stringify(request), json);
   return {
     scenario: JSON.parse(s.scenarioJson()), snapshot: s.snapshot(),
-    defaultEpochs: s.defaultEpochs(), defaultPhi: s.defaultPhi(),
+    defaults: { epochs: s.defaultEpochs(), phi: s.defaultPhi() },
   };
 }
 
@@ -62,20 +59,24 @@ function dispose(view) {
   sessions.delete(view);
 }
 
-
 const commands = {
-  hello: () => ({ methods: unwrap(Module.Session.methods()), limits: Module.Session.inputLimits() }),
+  // What the page is built from: the registry (menus, fields, help), the shipped scenarios' names
+  // and the upload limits.
+  hello: () => ({
+    registry: JSON.parse(unwrap(Module.Session.registryJson())),
+    scenarios: unwrap(Module.Session.shippedScenarios()),
+    limits: Module.Session.inputLimits(),
+  }),
   validate: ({ json }) => attempt(() => (unwrap(Module.Session.validate(json)), {})),
-  // The run of a share link, checked by the core ({run: null} for a hash without one).
-  decodeHash: ({ hash, scenarios }) => {
-    const names = new Module.StringVector();
-    for (const name of scenarios) names.push_back(name);
-    try {
-      return { run: unwrap(Module.Session.parseShareHash(hash, names)) };
-    } finally {
-      names.delete();
-    }
+  // The run of a share link, checked by the core: {run: {fields}, custom_json, trained, t, moves},
+  // or null for a hash without one.
+  decodeHash: ({ hash }) => {
+    const shared = unwrap(Module.Session.parseShareHash(hash));
+    return { shared: shared === null ? null : JSON.parse(shared) };
   },
+  // The link's hash of a shared run (decodeHash's form), and a request's `casevac run` line.
+  shareHash: ({ shared }) => ({ hash: unwrap(Module.Session.shareHash(JSON.stringify(shared))) }),
+  commandLine: ({ request, file }) => ({ line: unwrap(Module.Session.commandLine(JSON.stringify(request), file)) }),
   // A scenario file as the editor needs it (territories as explicit cells), or the error.
   normalize: ({ json }) => {
     const s = session('editor');
@@ -140,7 +141,7 @@ const commands = {
   // each refusal reported as it comes.
   async compare(args, progress) {
     try {
-      for (const report of comparisonUnits(Module, unwrap, session('compare'), args)) {
+      for (const report of comparisonUnits(Module.Session, unwrap, session('compare'), args)) {
         progress(report);
         await nextTurn();
         if (cancelled) return { cancelled: true };
