@@ -272,7 +272,9 @@ EMSCRIPTEN_BINDINGS(casevac) {
       .field("states", &OptimumSummary::states);
   value_object<UnitOutcome>("UnitOutcome")
       .field("seed", &seed_text<UnitOutcome, &UnitOutcome::seed>, &read_only<UnitOutcome, std::string>)
-      .field("success", &UnitOutcome::success).field("outcome", &UnitOutcome::outcome)
+      .field("success", &UnitOutcome::success)
+      .field("outcome", +[](const UnitOutcome& u) { return std::string(outcome_name(u)); },
+             &read_only<UnitOutcome, std::string>)
       .field("reward", &number_or_nan<UnitOutcome, &UnitOutcome::reward>, &read_only<UnitOutcome, double>)
       .field("optimum", &number_or_nan<UnitOutcome, &UnitOutcome::optimum>, &read_only<UnitOutcome, double>)
       .field("steps", +[](const UnitOutcome& u) { return static_cast<double>(u.steps); },

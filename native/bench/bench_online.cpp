@@ -71,7 +71,7 @@ double seconds_per_game(const Scenario& s, const OnlineConfig& config, int games
         for (int g = 0; g < games; ++g) {
           auto game = run_online_replication(s, config, *estimate, kSeed + g);
           CASEVAC_ASSERT(game.ok());
-          if (game->outcome != ReplicationOutcome::kSuccess) continue;
+          if (game->outcome != Ending::kSuccess) continue;
           ++successes;
           total += game->total_reward;
         }

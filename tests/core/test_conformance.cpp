@@ -309,8 +309,7 @@ TEST_CASE("battery: every method runs a unit on every valid scenario, or refuses
         ++units;
         CHECK(unit->seed == 7u);
         CHECK(unit->steps >= 0);
-        CHECK(!unit->outcome.empty());
-        CHECK(unit->success == (unit->outcome == "success"));
+        CHECK(unit->success == (outcome_name(*unit) == "success"));
         CHECK(json::parse(unit->record).is_object());
         CHECK(json::parse(unit->report).is_object());
         // Same seed, same unit (checked in the release and WebAssembly builds; the sanitizer

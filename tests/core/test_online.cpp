@@ -486,7 +486,7 @@ TEST_CASE("the improved profile plays any layout; the reference's shared estimat
   for (uint64_t seed = 1; seed <= 5; ++seed) {
     auto game = run_online_replication(odd, improved_online_config(odd), std::nullopt, seed);
     REQUIRE(game.ok());
-    CHECK(game->outcome == ReplicationOutcome::kSuccess);
+    CHECK(game->outcome == Ending::kSuccess);
     CHECK(game->final_state.collected == odd.all_rewards());
   }
   // Too many (time, cell, rewards) states: refused, naming the field.
@@ -720,7 +720,7 @@ TEST_CASE("8 observations win the clockwise games: 294 (5x5) and 475 (9x9) every
       auto game = run_online_replication(five, config,
                                          seed % 2 ? std::optional(*shared) : std::nullopt, seed);
       REQUIRE(game.ok());
-      CHECK(game->outcome == ReplicationOutcome::kSuccess);
+      CHECK(game->outcome == Ending::kSuccess);
       CHECK(game->total_reward == 294);
       CHECK(game->steps == 8);
       CHECK(game->moves.size() == 8);
@@ -730,7 +730,7 @@ TEST_CASE("8 observations win the clockwise games: 294 (5x5) and 475 (9x9) every
     for (uint64_t seed = 1; seed <= 1; ++seed) {
       auto game = run_online_replication(nine, reference_online_config(nine), std::nullopt, seed);
       REQUIRE(game.ok());
-      CHECK(game->outcome == ReplicationOutcome::kSuccess);
+      CHECK(game->outcome == Ending::kSuccess);
       CHECK(game->total_reward == 475);
       CHECK(game->steps == 28);
     }
@@ -773,7 +773,7 @@ TEST_CASE("a reference horizon too short to finish: the replication ends as infe
   config.horizon = 6;  // the reward at t = 4 leaves 2 steps for an exit 4 steps away
   auto game = run_online_replication(s, config, std::nullopt, 1);
   REQUIRE(game.ok());
-  CHECK(game->outcome == ReplicationOutcome::kInfeasible);
+  CHECK(game->outcome == Ending::kInfeasible);
   CHECK(game->steps == 4);
   CHECK(game->total_reward == 197);
   CHECK(game->solves.back().status == SolveStatus::kInfeasible);
@@ -788,7 +788,7 @@ TEST_CASE("without observations the planner ignores the adversary and gets captu
   for (uint64_t seed = 1; seed <= 20; ++seed) {
     auto game = run_online_replication(s, config, std::nullopt, seed);
     REQUIRE(game.ok());
-    if (game->outcome != ReplicationOutcome::kCaptured) continue;
+    if (game->outcome != Ending::kCaptured) continue;
     ++captured;
     CHECK(game->total_reward <= -1000 + 200);
     CHECK(game->final_state.status == Status::kCaptured);

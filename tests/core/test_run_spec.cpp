@@ -137,11 +137,9 @@ class RandomWalkAdaptor final : public SessionMethod {
     const State end = play_episode(scenario(), rules_, walker, adversary, own).final_state;
     UnitOutcome unit;
     unit.seed = seed;
-    unit.success = end.status == Status::kSuccess;
-    unit.outcome = std::string(status_name(end.status));
-    unit.reward = end.score;
+    score_by_game(end, unit);
     unit.steps = end.t;
-    unit.record = nlohmann::json({{"outcome", unit.outcome}}).dump();
+    unit.record = nlohmann::json({{"outcome", outcome_name(unit)}}).dump();
     unit.report = unit.record;
     return unit;
   }
@@ -183,7 +181,7 @@ TEST_CASE("a method registered by a test alone plays through every path a front 
   CHECK(run.entry == &entry);
   const UnitOutcome unit = run.method->run_unit(4, {}).value();
   CHECK(unit.steps > 0);
-  CHECK(unit.outcome != "ongoing");
+  CHECK(unit.ending.has_value());
   // The page's Session plays it, from the same request.
   Session session;
   REQUIRE(session.configure(spec, testing::read_text(testing::assets_dir() + "/scenarios/paper-5x5.json")).ok());

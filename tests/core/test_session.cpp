@@ -392,7 +392,7 @@ TEST_CASE("a planner without a plan ends the shown game as its unit does") {
         "the game is over (infeasible): reset to play again");
   const auto unit = session.replicate_next();
   REQUIRE(unit.ok());
-  CHECK(unit->outcome == "infeasible");
+  CHECK(unit->ending == Ending::kInfeasible);
   CHECK(unit->steps == end.t);
   session.new_game();
   CHECK(session.snapshot().status == "ongoing");
@@ -413,7 +413,7 @@ TEST_CASE("an online replication in a session is the CLI's game of its unit seed
   REQUIRE(game.ok());
   CHECK(unit->reward == game->total_reward);
   CHECK(unit->steps == game->steps);
-  CHECK(unit->outcome == replication_outcome_name(game->outcome));
+  CHECK(unit->ending == game->outcome);
 }
 
 TEST_CASE("DQN training in a session is the CLI's replication, game for game") {
@@ -508,7 +508,7 @@ TEST_CASE("an improved DQN unit is scored by its greedy network's exact value on
   CHECK(unit->success == (e.success_probability >= 0.99));
   CHECK(unit->reward == (std::isfinite(e.expected_return) ? std::optional(e.expected_return)
                                                           : std::nullopt));
-  CHECK(unit->outcome == (unit->success ? "success" : "failure"));
+  CHECK_FALSE(unit->ending.has_value());  // scored by its policy
   CHECK(unit->optimum == 294);
   CHECK(unit->record.find("\"greedy_policy\":{\"evaluation\":") != std::string::npos);
   CHECK(unit->report.find("\"exact_optimum\":294.0") != std::string::npos);
@@ -537,7 +537,7 @@ TEST_CASE("beyond the exact limit an improved DQN unit is scored by its greedy g
   const auto cli = run_dqn_replication(scenario, config, 5);
   REQUIRE(cli.ok());
   const State greedy = play_dqn_greedy(scenario, config, cli->network, 5);
-  CHECK(unit->outcome == status_name(greedy.status));
+  CHECK(unit->ending == ending_of(greedy.status));
   CHECK(unit->success == (greedy.status == Status::kSuccess));
   CHECK(unit->reward == greedy.score);
   CHECK(!unit->optimum);
@@ -558,7 +558,7 @@ TEST_CASE("beyond the exact limit a tabular unit is scored by its greedy game") 
   REQUIRE(method.ok());
   const auto unit = (*method)->run_unit(3, {});
   REQUIRE(unit.ok());
-  CHECK(unit->outcome == "success");
+  CHECK(unit->ending == Ending::kSuccess);
   CHECK(unit->success);
   CHECK(unit->reward == 294);  // the optimum's route, played once
   CHECK(!unit->optimum);

@@ -144,6 +144,10 @@ struct ExactSolution {
 /// The optimal expected return, its policy and that policy's success probability.
 Result<ExactSolution> solve_optimum(const ExactModel& model, const ExactOptions& options = {});
 
+/// A stationary policy is successful when it wins with probability at least this: Tables 1 and
+/// 5's criterion (spec 3.4), and every scored unit's.
+inline constexpr double kSuccessfulPolicy = 0.99;
+
 struct PolicyEvaluation {
   /// Expected total reward from the start; -infinity when the game can go on forever.
   double expected_return = 0;

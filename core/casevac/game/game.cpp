@@ -12,6 +12,22 @@ constexpr std::array<std::string_view, 5> kStatusNames{"ongoing", "success", "ca
 
 std::string_view status_name(Status status) { return kStatusNames[static_cast<int>(status)]; }
 
+std::string_view ending_name(Ending ending) {
+  static constexpr std::array<std::string_view, 6> kNames{
+      "success", "captured", "failed", "truncated", "infeasible", "solver_error"};
+  return kNames[static_cast<int>(ending)];
+}
+
+Ending ending_of(Status status) {
+  CASEVAC_ASSERT(status != Status::kOngoing);
+  switch (status) {
+    case Status::kSuccess: return Ending::kSuccess;
+    case Status::kCaptured: return Ending::kCaptured;
+    case Status::kFailed: return Ending::kFailed;
+    default: return Ending::kTruncated;
+  }
+}
+
 Rules default_rules(const Scenario& scenario) {
   Rules rules;
   rules.step_cap = scenario.step_cap();

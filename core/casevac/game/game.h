@@ -40,6 +40,24 @@ enum class Status : uint8_t {
 /// "ongoing", "success", "captured", "failed" or "truncated".
 std::string_view status_name(Status status);
 
+/// How a game a unit played ended: the game's ends (its terminal statuses), and the planner's
+/// two ways out of a game it cannot go on with. One spelling for every method and front end.
+enum class Ending : uint8_t {
+  kSuccess,      ///< exited with every reward (or early where a rule counts that a success)
+  kCaptured,
+  kFailed,       ///< lost without a capture (an early exit as a loss, a score cutoff)
+  kTruncated,    ///< cut off by a step cap
+  kInfeasible,   ///< the planner's model of a step had no solution (O4)
+  kSolverError,  ///< the solver failed, or stopped without a plan
+};
+
+/// "success", "captured", "failed", "truncated", "infeasible" or "solver_error" (a terminal
+/// status's name is its ending's).
+std::string_view ending_name(Ending ending);
+
+/// The ending of a game that reached terminal (or truncated) status `status`.
+Ending ending_of(Status status);
+
 /// What entering an exit before every reward is collected does.
 enum class EarlyExit : uint8_t {
   kContinue,      ///< an ordinary step; the game goes on (the paper's rule)

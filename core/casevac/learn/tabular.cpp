@@ -6,7 +6,6 @@
 namespace casevac {
 namespace {
 
-constexpr double kSuccessThreshold = 0.99;
 constexpr double kOptimalTolerance = 1e-6;
 
 bool all_patrols_are_loops(const Scenario& scenario) {
@@ -243,9 +242,9 @@ struct Verdict {
 };
 
 Verdict verdict_of(const PolicyEvaluation& e, double optimum) {
-  return {e.success_probability >= kSuccessThreshold,
+  return {e.success_probability >= kSuccessfulPolicy,
           e.always_terminates && std::abs(e.expected_return - optimum) <= kOptimalTolerance,
-          e.reward_probability >= kSuccessThreshold};
+          e.reward_probability >= kSuccessfulPolicy};
 }
 
 // The (flag level, cell) states the policy visits from the start, each as the list of model

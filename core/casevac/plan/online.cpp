@@ -250,15 +250,8 @@ void OnlinePlanner::observe(const State& before, Action /*action*/, const StepRe
   }
 }
 
-std::string_view replication_outcome_name(ReplicationOutcome outcome) {
-  static constexpr std::array<std::string_view, 6> kNames{
-      "success", "captured", "failed", "truncated", "infeasible", "solver_error"};
-  return kNames[static_cast<int>(outcome)];
-}
-
-ReplicationOutcome no_plan_outcome(const Plan& plan) {
-  return plan.stats.status == SolveStatus::kInfeasible ? ReplicationOutcome::kInfeasible
-                                                       : ReplicationOutcome::kSolverError;
+Ending no_plan_outcome(const Plan& plan) {
+  return plan.stats.status == SolveStatus::kInfeasible ? Ending::kInfeasible : Ending::kSolverError;
 }
 
 namespace {
@@ -279,19 +272,6 @@ Result<Ok> check_estimate(const Scenario& scenario, const TransitionEstimate& es
     }
   }
   return Ok{};
-}
-
-ReplicationOutcome outcome_of(Status status) {
-  switch (status) {
-    case Status::kSuccess:
-      return ReplicationOutcome::kSuccess;
-    case Status::kCaptured:
-      return ReplicationOutcome::kCaptured;
-    case Status::kFailed:
-      return ReplicationOutcome::kFailed;
-    default:
-      return ReplicationOutcome::kTruncated;
-  }
 }
 
 }  // namespace
@@ -329,7 +309,7 @@ Result<Replication> run_online_replication(const Scenario& scenario, const Onlin
     state = result.next;
   }
   planner.end_episode(state);
-  if (state.status != Status::kOngoing) replication.outcome = outcome_of(state.status);
+  if (state.status != Status::kOngoing) replication.outcome = ending_of(state.status);
   replication.final_state = state;
   replication.steps = state.t;
   replication.total_reward = state.score;

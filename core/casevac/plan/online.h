@@ -382,24 +382,12 @@ class OnlinePlanner final : public Method {
   bool model_observer_names_ = false;
 };
 
-enum class ReplicationOutcome : uint8_t {
-  kSuccess,  ///< exited (with every reward, or early under O10)
-  kCaptured,
-  kFailed,       ///< exited early under a rule that makes that a loss
-  kTruncated,    ///< the step cap cut the game off
-  kInfeasible,   ///< a step's model had no solution (the authors' code would crash, O4)
-  kSolverError,  ///< GLPK failed, or stopped without a plan
-};
-
-/// "success", "captured", "failed", "truncated", "infeasible" or "solver_error".
-std::string_view replication_outcome_name(ReplicationOutcome outcome);
-
 /// How a game ends when the planner has no move (`plan.action` is empty): kInfeasible when the
 /// step's model has no solution, else kSolverError.
-ReplicationOutcome no_plan_outcome(const Plan& plan);
+Ending no_plan_outcome(const Plan& plan);
 
 struct Replication {
-  ReplicationOutcome outcome = ReplicationOutcome::kSolverError;
+  Ending outcome = Ending::kSolverError;
   int total_reward = 0;  ///< the game's score: the bookkeeping of 5.3 under online_rules
   int steps = 0;
   std::vector<Action> moves;

@@ -13,7 +13,6 @@ namespace {
 
 using nlohmann::json;
 
-constexpr double kSuccessful = 0.99;  // a greedy policy's success probability, as the tabular trials'
 
 std::string_view exploration_name(Exploration e) {
   switch (e) {
@@ -128,10 +127,9 @@ class DqnSessionMethod final : public SessionMethod {
     unit.training_games = r.epochs;
     json record = to_json(r);
     json report = {{"config", to_json(config_)}};
-    unit.outcome = unit.success ? "success" : "failure";
     if (config_.unit_score == UnitScore::kGreedyPolicy) {
       CASEVAC_TRY(record["greedy_policy"], score_unit(r.network, greedy, unit));
-      record["outcome"] = unit.outcome;
+      record["outcome"] = outcome_name(unit);
       report["exact_optimum"] = optional_json(optimum);
     }
     report["replication"] = record;
@@ -205,9 +203,7 @@ class DqnSessionMethod final : public SessionMethod {
   Result<json> score_unit(const Mlp& network, const State& greedy, UnitOutcome& unit) const {
     const auto exact = exact_->ensure();
     if (!exact && exact.error().code == ErrorCode::kLimitExceeded) {
-      unit.success = greedy.status == Status::kSuccess;
-      unit.reward = greedy.score;
-      unit.outcome = std::string(status_name(greedy.status));
+      score_by_game(greedy, unit);
       return json{{"evaluation", nullptr}, {"scored_by", "greedy_game"},
                   {"message", exact.error().message}};
     }
@@ -217,18 +213,13 @@ class DqnSessionMethod final : public SessionMethod {
     if (!e && e.error().code == ErrorCode::kNotConverged) {
       unit.success = false;
       unit.reward.reset();
-      unit.outcome = "failure";
+      unit.ending.reset();
       return json{{"evaluation", nullptr}, {"successful", false}, {"message", e.error().message}};
     }
     CASEVAC_CHECK_OK(e);
     CASEVAC_ASSERT(e->has_value());
     const PolicyEvaluation& evaluation = **e;
-    unit.success = evaluation.success_probability >= kSuccessful;
-    unit.reward = std::isfinite(evaluation.expected_return)
-                      ? std::optional<double>(evaluation.expected_return)
-                      : std::nullopt;
-    unit.policy = {evaluation.success_probability, unit.reward};
-    unit.outcome = unit.success ? "success" : "failure";
+    score_by_policy(evaluation, unit);
     return json{{"evaluation", casevac::to_json(evaluation)}, {"successful", unit.success}};
   }
 

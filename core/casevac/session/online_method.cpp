@@ -77,11 +77,11 @@ json to_json(const Replication& r, const Scenario& scenario) {
     nodes += s.nodes;
     max_columns = std::max(max_columns, s.columns);
   }
-  return {{"outcome", replication_outcome_name(r.outcome)},
+  return {{"outcome", ending_name(r.outcome)},
           {"total_reward", r.total_reward},
           {"steps", r.steps},
           {"collected", std::popcount(r.final_state.collected)},
-          {"early_exit", r.outcome == ReplicationOutcome::kSuccess &&
+          {"early_exit", r.outcome == Ending::kSuccess &&
                              r.final_state.collected != scenario.all_rewards()},
           {"moves", moves},
           {"solve_statuses", statuses},
@@ -139,11 +139,11 @@ class OnlineSessionMethod final : public SessionMethod {
     CASEVAC_TRY(const std::optional<double> optimum, exact_->expected_return());
     UnitOutcome unit;
     unit.seed = seed;
-    unit.success = game.outcome == ReplicationOutcome::kSuccess;
+    unit.success = game.outcome == Ending::kSuccess;
     unit.reward = game.total_reward;
     unit.optimum = optimum;
     unit.steps = game.steps;
-    unit.outcome = std::string(replication_outcome_name(game.outcome));
+    unit.ending = game.outcome;
     const json record = to_json(game, scenario());
     if (!game.solves.empty()) {
       unit.decision_seconds_mean =
@@ -164,7 +164,7 @@ class OnlineSessionMethod final : public SessionMethod {
   MethodMove next_move(const State& state, Rng& /*method_rng*/) override {
     const Plan plan = planner_->plan(state);
     if (plan.action) return {plan.action, "", ""};
-    return {std::nullopt, std::string(replication_outcome_name(no_plan_outcome(plan))), plan.message};
+    return {std::nullopt, std::string(ending_name(no_plan_outcome(plan))), plan.message};
   }
 
   std::vector<double> forecast(const State& state, int steps) const override {

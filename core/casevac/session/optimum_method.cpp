@@ -41,16 +41,14 @@ class OptimumSessionMethod final : public SessionMethod {
     const State end = play_episode(scenario(), rules_, optimal, adversary, own, on_step).final_state;
     UnitOutcome unit;
     unit.seed = seed;
-    unit.success = end.status == Status::kSuccess;
-    unit.reward = end.score;
+    score_by_game(end, unit);
     unit.optimum = solution.expected_return;
     unit.steps = end.t;
     unit.policy = {solution.success_probability, solution.expected_return};
-    unit.outcome = std::string(status_name(end.status));
-    unit.record = dump({{"outcome", unit.outcome}, {"reward", end.score}, {"steps", end.t}});
+    unit.record = dump({{"outcome", outcome_name(unit)}, {"reward", end.score}, {"steps", end.t}});
     unit.report = dump({{"exact_optimum", solution.expected_return},
                         {"success_probability", solution.success_probability},
-                        {"outcome", unit.outcome},
+                        {"outcome", outcome_name(unit)},
                         {"reward", end.score},
                         {"steps", end.t}});
     return unit;

@@ -137,23 +137,16 @@ class TabularSessionMethod final : public SessionMethod {
     unit.record = dump(record);
     json report = {{"config", to_json(config_)}, {"exact_optimum", nullptr}, {"trial", record}};
     if (!trial.greedy) {  // scored by its greedy game: success = won, reward = its score
-      unit.success = greedy_game->status == Status::kSuccess;
-      unit.reward = greedy_game->score;
-      unit.outcome = std::string(status_name(greedy_game->status));
+      score_by_game(*greedy_game, unit);
       report["unscored"] = exact.error().message;
-      report["greedy_game"] = {{"outcome", unit.outcome},
+      report["greedy_game"] = {{"outcome", outcome_name(unit)},
                                {"reward", greedy_game->score},
                                {"steps", greedy_game->t}};
       unit.report = dump(report);
       return unit;
     }
-    const double expected = trial.greedy->evaluation.expected_return;
-    unit.success = trial.greedy->successful;
-    unit.policy = {trial.greedy->evaluation.success_probability,
-                   std::isfinite(expected) ? std::optional<double>(expected) : std::nullopt};
-    if (std::isfinite(expected)) unit.reward = expected;
+    score_by_policy(trial.greedy->evaluation, unit);
     unit.optimum = exact_->solution().expected_return;
-    unit.outcome = unit.success ? "success" : "failure";
     report["exact_optimum"] = *unit.optimum;
     unit.report = dump(report);
     return unit;

@@ -1,6 +1,28 @@
 #include "casevac/session/unit.h"
 
+#include <cmath>
+
 namespace casevac {
+
+std::string_view outcome_name(const UnitOutcome& unit) {
+  if (unit.ending) return ending_name(*unit.ending);
+  return unit.success ? "success" : "failure";
+}
+
+void score_by_policy(const PolicyEvaluation& evaluation, UnitOutcome& unit) {
+  unit.success = evaluation.success_probability >= kSuccessfulPolicy;
+  unit.reward = std::isfinite(evaluation.expected_return)
+                    ? std::optional<double>(evaluation.expected_return)
+                    : std::nullopt;
+  unit.policy = {evaluation.success_probability, unit.reward};
+  unit.ending.reset();
+}
+
+void score_by_game(const State& end, UnitOutcome& unit) {
+  unit.success = end.status == Status::kSuccess;
+  unit.reward = end.score;
+  unit.ending = ending_of(end.status);
+}
 
 UnitSummary summarize_units(std::span<const UnitOutcome> units) {
   UnitSummary summary;

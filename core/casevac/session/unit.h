@@ -14,15 +14,20 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
+
+#include "casevac/game/exact.h"
+#include "casevac/game/game.h"
 
 namespace casevac {
 
 struct UnitOutcome {
   uint64_t seed = 0;  ///< `casevac run --seed` of this unit
   bool success = false;
-  /// How it ended: "success" or "failure" (a trial, a replication), or the game's end
-  /// ("captured", "truncated", "infeasible", "solver_error", ...).
-  std::string outcome;
+  /// How the unit's game ended: a planner's or an optimal game, or the one greedy game that
+  /// scores a learner's unit beyond the exact model's limit; none for a unit scored by its
+  /// policy (a tabular trial, a DQN replication), which succeeds or fails.
+  std::optional<Ending> ending;
   /// The game's score (planners), the greedy policy's expected return (tabular and improved DQN;
   /// none when the policy may run forever; a tabular trial without an exact model has none, an
   /// improved DQN unit then has its greedy game's score) or the best game's return (reference and
@@ -47,6 +52,19 @@ struct UnitOutcome {
   std::string record;  ///< the method's record of the unit, a JSON object (units.jsonl "outcome")
   std::string report;  ///< the fields `casevac run --json` prints for it, a JSON object
 };
+
+/// How the unit ended as one word: its ending's name, else "success" or "failure".
+std::string_view outcome_name(const UnitOutcome& unit);
+
+/// Scores a learner's unit by its final greedy policy, evaluated exactly: success = success
+/// probability >= kSuccessfulPolicy, reward = the expected return (none when the policy may
+/// run forever), and that score as the unit's policy.
+void score_by_policy(const PolicyEvaluation& evaluation, UnitOutcome& unit);
+
+/// Scores a unit by the game it played to its end `end` (a planner's or an optimal game, or a
+/// learner's greedy game beyond the exact model's limit): success = the game was won, reward =
+/// its score, ending = how it ended.
+void score_by_game(const State& end, UnitOutcome& unit);
 
 struct UnitSummary {
   int units = 0;

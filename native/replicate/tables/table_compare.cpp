@@ -28,7 +28,7 @@ json compare_record(const UnitOutcome& u) {
     policy = {{"success_probability", u.policy->success_probability},
               {"expected_return", optional_json(u.policy->expected_return)}};
   }
-  return {{"outcome", u.outcome},
+  return {{"outcome", outcome_name(u)},
           {"success", u.success},
           {"reward", optional_json(u.reward)},
           {"optimum", optional_json(u.optimum)},
