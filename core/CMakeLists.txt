@@ -38,6 +38,7 @@ add_library(casevac_plan STATIC
   casevac/plan/optimal_method.cpp
 )
 add_library(casevac_session STATIC
+  casevac/session/comparison.cpp
   casevac/session/dqn_method.cpp
   casevac/session/json_forms.cpp
   casevac/session/manual_method.cpp

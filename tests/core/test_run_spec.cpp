@@ -190,7 +190,8 @@ TEST_CASE("a method registered by a test alone plays through every path a front 
   CHECK(session.snapshot().t == 1);
   CHECK(session.run_unit(4).value().steps == unit.steps);
   // The share link names it and reads it back.
-  SharedRun shared{.run = spec};
+  SharedRun shared;
+  shared.run = spec;
   const auto back = parse_share_hash(share_hash(shared), std::vector<std::string>{"paper-5x5"});
   REQUIRE((back.ok() && back->has_value()));
   CHECK((*back)->run.method == "random-walk");
@@ -235,9 +236,10 @@ TEST_CASE("the registry as JSON lists what the tables hold, for the page's menus
   CHECK(registry["params"][0]["kind"] == "count");
   CHECK(registry["profiles"][0]["name"] == "improved");  // the menu's first
   // A shared run as JSON reads back as the same run and link.
-  SharedRun shared{.run = parse_run_fields({{"scenario", "ace"}, {"method", "tabular"},
-                                            {"epochs", "5"}}).value(),
-                   .trained = true, .moves = {1, 2}};
+  SharedRun shared;
+  shared.run = parse_run_fields({{"scenario", "ace"}, {"method", "tabular"}, {"epochs", "5"}}).value();
+  shared.trained = true;
+  shared.moves = {1, 2};
   const SharedRun back = parse_shared_run_json(shared_run_json(shared)).value();
   CHECK(share_hash(back) == share_hash(shared));
   CHECK(share_hash(shared) == "#scenario=ace&adversary=scenario&method=tabular&profile=reference"

@@ -700,7 +700,7 @@ TEST_CASE("share links: the core writes the hash it reads back, the custom scena
   shared.run.scenario = "custom";
   shared.custom_json = "{\n  \"name\": \"a b&c\",\n  \"size\": 2, \"start\": [0, 0],\n"
                        "  \"exits\": [[1, 1]], \"rewards\": [], \"adversaries\": []\n}";
-  shared.run.params = MethodParams{.profile = Profile::kReference};
+  shared.run.params = MethodParams();
   shared.moves = {0, 1, 2, 3};
   const auto custom = parse_share_hash(share_hash(shared), names);
   REQUIRE((custom.ok() && custom->has_value()));

@@ -1,7 +1,8 @@
 // The page's Compare panel plays `casevac compare`'s units: for the same root seed, the units the
 // page's generator (web/static/comparison.mjs) runs in WebAssembly equal, field by field, the
 // native CLI's units.jsonl records (decision seconds aside, as they are times; whether a unit has
-// them is compared).
+// them is compared), and the rows the core computes from them for the page are the CLI's (times
+// aside).
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
@@ -14,7 +15,7 @@ import { assetsDir, loadCasevac, moduleHelpers, newSession, scenarioText, webDir
 const cli = process.env.CASEVAC_NATIVE_CLI;
 const casevac = await loadCasevac();
 const { unwrap } = await moduleHelpers();
-const { comparisonUnits } = await import(pathToFileURL(path.join(webDir, 'comparison.mjs')));
+const { comparisonColumns, comparisonUnits } = await import(pathToFileURL(path.join(webDir, 'comparison.mjs')));
 const { runRequest } = await import(pathToFileURL(path.join(webDir, 'request.mjs')));
 
 // A unit as units.jsonl records it ("outcome"), its times left out.
@@ -26,16 +27,18 @@ function record(u) {
   };
 }
 
-// The units.jsonl records of `casevac compare` on paper-5x5, by unit name.
+// The units.jsonl records of `casevac compare` on paper-5x5, by unit name, and its table's rows
+// (--json: the one block's lines).
 function nativeUnits({ seed, adversary, methods, profiles, units }) {
   const work = mkdtempSync(path.join(tmpdir(), 'casevac-compare-'));
   try {
-    execFileSync(cli, ['compare', '--scenario', path.join(assetsDir, 'scenarios', 'paper-5x5.json'),
+    const table = execFileSync(cli, ['compare', '--scenario', path.join(assetsDir, 'scenarios', 'paper-5x5.json'),
       '--adversary', adversary, '--methods', methods.join(','), '--profiles', profiles.join(','),
       '--games', String(units), '--seed', seed, '--quiet', '--json', '--out', work],
-    { stdio: ['ignore', 'ignore', 'inherit'] });
+    { stdio: ['ignore', 'pipe', 'inherit'], encoding: 'utf8' });
     const lines = readFileSync(path.join(work, 'units.jsonl'), 'utf8').trim().split('\n');
-    return new Map(lines.map((l) => JSON.parse(l)).map((u) => [u.unit, u]));
+    const byName = new Map(lines.map((l) => JSON.parse(l)).map((u) => [u.unit, u]));
+    return Object.assign(byName, { rows: JSON.parse(table).blocks[0].lines });
   } finally {
     rmSync(work, { recursive: true, force: true });
   }
@@ -78,6 +81,20 @@ for (const request of requests) {
       assert.ok(theirs, `the CLI has no unit ${name} (it has ${[...native.keys()].join(', ')})`);
       assert.equal(unit.seed, theirs.seed, name);
       assert.deepEqual(record(unit), record(theirs.outcome), name);
+    }
+    // The rows the page shows: the core's, from these units, as the CLI printed them.
+    const byColumn = columns.map(() => ({ units: [] }));
+    for (const { column, unit } of reports) byColumn[column].units.push({ unit, seconds: 0 });
+    const rows = JSON.parse(unwrap(casevac.Session.comparisonRows(comparisonColumns(byColumn))));
+    const timed = /[Ss]econds|milliseconds/;
+    const shown = rows.filter((r) => !timed.test(r.label));
+    assert.deepEqual(shown.map((r) => r.label), native.rows.map((l) => l.label).filter((l) => !timed.test(l)));
+    for (const row of shown) {
+      const theirs = native.rows.find((l) => l.label === row.label).ours;
+      row.values.forEach((v, c) => {
+        if (v === null || theirs[c] === null) assert.equal(v, theirs[c], `${row.label}, column ${c}`);
+        else assert.ok(Math.abs(v - theirs[c]) <= 1e-9 * Math.max(1, Math.abs(v)), `${row.label}, column ${c}: ${v} vs ${theirs[c]}`);
+      });
     }
   });
 }

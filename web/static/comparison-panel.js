@@ -3,7 +3,6 @@
 // method and profile, the exact optimum's among them) and bar charts of regret and of successful
 // units per row, and the equivalent command line.
 import { barChart } from './charts.js';
-import { comparisonRows } from './comparison.mjs';
 import { runRequest } from './request.mjs';
 import { compareCommandLine } from './share.js';
 
@@ -93,52 +92,53 @@ export class Comparison {
         done += 1;
       }
       $('cmp-progress').textContent = `unit ${done} of ${total}: ${column.label}`;
-      this.show(columns);
+      this.show(columns, report.rows);
     });
     this.setBusy(false);
     $('cmp-cancel').hidden = true;
     $('cmp-progress').textContent = reply.error ? `The comparison stopped: ${reply.error}`
       : reply.cancelled ? `Cancelled after ${done} of ${total} units.`
         : `Done: ${columns.reduce((n, c) => n + c.units.length, 0)} units run.`;
-    this.show(columns);
+    if (reply.rows) this.show(columns, reply.rows);
     const methods = [...new Set(columns.map((c) => c.method))];
     $('cmp-command').textContent = `${compareCommandLine(setting, methods, profiles, units)}\n# the same units (seconds aside)`;
   }
 
-  show(columns) {
-    const { rows, exact } = comparisonRows(columns);
-    const head = ['Method', 'Units', 'Successful units', 'Success probability (exact)', 'Return',
-      exact ? 'Regret vs the exact optimum' : 'Regret vs the best method here (no exact optimum)',
-      'Training games', 'Environment steps', 'Seconds per unit', 'Decision ms (mean)', 'Decision ms (worst)', 'Outcomes'];
+  /// The table, a row per column (method and profile) and a cell per row of `rows`, the core's
+  /// (the rows `casevac compare` prints, computed by the same code, in the worker), and the
+  /// charts.
+  show(columns, rows) {
+    const regret = rows.find((r) => r.label.startsWith('Regret'));
     const table = $('cmp-table');
     table.replaceChildren();
     const tr = table.createTHead().insertRow();
-    for (const h of head) tr.append(Object.assign(document.createElement('th'), { scope: 'col', textContent: h }));
+    for (const h of ['Method', ...rows.map((r) => r.label)]) {
+      tr.append(Object.assign(document.createElement('th'), { scope: 'col', textContent: h }));
+    }
     const body = table.createTBody();
-    for (const r of rows) {
+    for (const [c, column] of columns.entries()) {
       const row = body.insertRow();
-      row.dataset.method = r.method;
-      row.append(Object.assign(document.createElement('th'), { scope: 'row', textContent: r.label }));
-      if (r.refused) {
-        Object.assign(row.insertCell(), { colSpan: head.length - 1, className: 'refused', textContent: `not run: ${r.refused}` });
+      row.dataset.method = column.method;
+      row.append(Object.assign(document.createElement('th'), { scope: 'row', textContent: column.label }));
+      if (column.refused) {
+        Object.assign(row.insertCell(), { colSpan: rows.length, className: 'refused', textContent: `not run: ${column.refused}` });
         continue;
       }
-      const outcomes = Object.entries(r.outcomes).map(([o, n]) => `${o} ${n}`).join(', ');
-      for (const text of [String(r.units), String(r.successes), fixed(r.successProbability, 4), fixed(r.meanReturn, 2),
-        fixed(r.regret, 2), fixed(r.trainingGames, 0), fixed(r.steps, 0), fixed(r.seconds, 3),
-        fixed(r.decisionMs, 3), fixed(r.worstDecisionMs, 3), outcomes]) {
-        row.insertCell().textContent = text;
+      for (const r of rows) {
+        const cell = row.insertCell();
+        cell.textContent = fixed(r.values[c], r.decimals);
+        if (r === regret) cell.classList.add('regret');
       }
-      row.cells[5].classList.add('regret');
     }
-    const ran = rows.filter((r) => !r.refused);
-    const labels = ran.map((r) => r.label);
+    const ran = [...columns.keys()].filter((c) => !columns[c].refused);
+    const labels = ran.map((c) => columns[c].label);
+    const units = rows[0].values;
+    const successes = rows.find((r) => r.label.startsWith('Successful units')).values;
     this.charts.regret = barChart($('cmp-chart-regret'), this.charts.regret, {
-      title: exact ? 'Regret vs the exact optimum' : 'Regret vs the best method here', labels,
-      values: ran.map((r) => r.regret), yLabel: 'regret',
+      title: regret.label, labels, values: ran.map((c) => regret.values[c]), yLabel: 'regret',
     });
     this.charts.success = barChart($('cmp-chart-success'), this.charts.success, {
-      title: 'Successful units', labels, values: ran.map((r) => (r.units ? r.successes / r.units : null)),
+      title: 'Successful units', labels, values: ran.map((c) => (units[c] ? successes[c] / units[c] : null)),
       yLabel: 'share of units', range: [0, 1],
     });
   }

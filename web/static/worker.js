@@ -5,7 +5,7 @@
 // run one at a time in arrival order. One Session per view ('main', 'side-0', 'compare'...).
 import createCasevac from './casevac.mjs';
 import { sessionApi, unwrap } from './replies.mjs';
-import { comparisonUnits } from './comparison.mjs';
+import { comparisonColumns, comparisonUnits } from './comparison.mjs';
 
 const ready = createCasevac();
 let Module = null;
@@ -138,15 +138,19 @@ const commands = {
   },
 
   // `casevac compare` for one scenario and adversary keyword (comparison.mjs): each unit and
-  // each refusal reported as it comes.
+  // each refusal reported as it comes, with the comparison's rows so far (the core's, as the
+  // CLI prints them).
   async compare(args, progress) {
+    const columns = args.columns.map(() => ({ units: [] }));
+    const rows = () => JSON.parse(unwrap(Module.Session.comparisonRows(comparisonColumns(columns))));
     try {
       for (const report of comparisonUnits(Module.Session, unwrap, session('compare'), args)) {
-        progress(report);
+        if (report.unit) columns[report.column].units.push({ unit: report.unit, seconds: report.seconds });
+        progress({ ...report, rows: rows() });
         await nextTurn();
-        if (cancelled) return { cancelled: true };
+        if (cancelled) return { cancelled: true, rows: rows() };
       }
-      return {};
+      return { rows: rows() };
     } finally {
       dispose('compare');
     }

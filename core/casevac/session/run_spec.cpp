@@ -136,8 +136,8 @@ std::string run_spec_json(const RunSpec& spec) {
   return object.dump();
 }
 
-Result<RunSpec> parse_run_spec_json(std::string_view json) {
-  CASEVAC_TRY(const StrictJson parsed, parse_strict_json(json));
+Result<RunSpec> parse_run_spec_json(std::string_view text) {
+  CASEVAC_TRY(const StrictJson parsed, parse_strict_json(text));
   if (!parsed.duplicates.empty()) return invalid_input("run: " + parsed.duplicates.front());
   if (!parsed.value.is_object()) return invalid_input("run: must be a JSON object");
   RunFields fields;

@@ -260,7 +260,7 @@ Result<SharedRun> parse_shared_run_json(std::string_view json) {
 std::string share_hash(const SharedRun& shared) {
   std::string hash;
   const auto add = [&hash](std::string_view key, std::string_view value) {
-    hash += (hash.empty() ? "#" : "&") + std::string(key) + "=" + form_encoded(value);
+    hash.append(hash.empty() ? "#" : "&").append(key).append("=").append(form_encoded(value));
   };
   for (const auto& [key, value] : run_fields(shared.run)) add(key, value);
   if (shared.run.scenario == "custom") {

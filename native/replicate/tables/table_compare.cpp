@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <set>
 
+#include "casevac/game/rng.h"
+#include "casevac/session/comparison.h"
 #include "casevac/session/json_forms.h"
 #include "casevac/session/registry.h"
 #include "io/machine.h"
@@ -21,23 +23,6 @@ using nlohmann::json;
 // Units per column unless --games says otherwise.
 constexpr int kGames = 10;
 constexpr int kQuickGames = 3;
-
-json compare_record(const UnitOutcome& u) {
-  json policy = nullptr;
-  if (u.policy) {
-    policy = {{"success_probability", u.policy->success_probability},
-              {"expected_return", optional_json(u.policy->expected_return)}};
-  }
-  return {{"outcome", outcome_name(u)},
-          {"success", u.success},
-          {"reward", optional_json(u.reward)},
-          {"optimum", optional_json(u.optimum)},
-          {"steps", u.steps},
-          {"training_games", u.training_games},
-          {"policy", policy},
-          {"decision_seconds_mean", optional_json(u.decision_seconds_mean)},
-          {"decision_seconds_max", optional_json(u.decision_seconds_max)}};
-}
 
 // The profiles of the request that `entry` has (one column for a method without profiles).
 std::vector<Profile> profiles_for(const MethodEntry& entry, const std::vector<Profile>& requested) {
@@ -129,7 +114,7 @@ Result<std::vector<Column>> compare_columns(const ReplicateSettings& settings) {
           Column column = method_column(*method, key, label, block, units);
           column.run = [method = *method](int /*index*/, uint64_t seed) -> Result<json> {
             CASEVAC_TRY(const UnitOutcome unit, method->run_unit(seed));
-            return compare_record(unit);
+            return json::parse(comparison_record_json(unit));
           };
           columns.push_back(std::move(column));
         }
@@ -142,71 +127,57 @@ Result<std::vector<Column>> compare_columns(const ReplicateSettings& settings) {
   return columns;
 }
 
-// A unit's return: its final policy's exact expected return where it was scored, else its own
-// (a planner's game score; a reference or paper DQN replication's best training game).
-double unit_return(const UnitRecord& u) {
-  return u.outcome.at("policy").is_null() ? number_at(u, "/reward")
-                                          : number_at(u, "/policy/expected_return");
-}
-
-UnitFilter ended(std::initializer_list<const char*> outcomes) {
-  std::vector<std::string> names(outcomes.begin(), outcomes.end());
-  return [names](const UnitRecord& u) {
-    const std::string outcome = u.outcome.at("outcome").get<std::string>();
-    return std::find(names.begin(), names.end(), outcome) != names.end();
-  };
-}
-
-// Where no column has the game's exact optimum (its model is too large), the regret against the
-// best method here: the largest mean return of a column minus each column's.
-Line regret_against_best(const SummaryBuilder& b) {
-  Line line = b.mean("Regret vs the best method here (no exact optimum)", "", every_unit,
-                     unit_return, 2);
-  std::optional<double> best;  // the largest mean return
-  for (const auto& mean : line.ours) {
-    if (mean && (!best || *mean > *best)) best = mean;
+// The comparison's columns of `block` as the core summarises them: each unit's record read
+// back, and the exact optimum of the column's game.
+std::vector<ComparisonColumn> block_columns(const std::string& block, const std::vector<Column>& columns,
+                                            const std::vector<std::vector<UnitRecord>>& units) {
+  std::vector<ComparisonColumn> out;
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    if (columns[c].block != block) continue;
+    ComparisonColumn& column = out.emplace_back();
+    const json& optimum = columns[c].inputs["exact_optimum"];
+    if (optimum.is_number()) column.optimum = optimum.get<double>();
+    for (const UnitRecord& u : units[c]) {
+      // The reader checked every field the record holds (compare_tables' outcome fields).
+      column.units.push_back({parse_comparison_record(u.outcome.dump()).value(), u.seconds});
+    }
   }
-  for (auto& mean : line.ours) {
-    if (mean) mean = *best - *mean;
+  return out;
+}
+
+// A row of the core's as a printed line, with a count's Wilson or a mean's bootstrap 95%
+// interval where the row has one.
+Line line_of(const ComparisonRow& row, const std::vector<ComparisonColumn>& columns) {
+  Line line{row.label, row.values, {}, row.decimals, {}, ""};
+  if (!row.interval) return line;
+  const bool count = row.kind == ComparisonRow::Kind::kCount;
+  line.interval_kind = count ? "wilson" : "bootstrap";
+  for (std::size_t c = 0; c < row.values.size(); ++c) {
+    const std::vector<double>& sample = row.samples[c];
+    if (!row.values[c] || sample.empty()) {
+      line.intervals.push_back(std::nullopt);
+    } else if (count) {
+      line.intervals.push_back(wilson_interval(static_cast<int>(*row.values[c]),
+                                               static_cast<int>(columns[c].units.size())));
+    } else {
+      line.intervals.push_back(bootstrap_interval(sample, derive_seed(c, row.label)));
+    }
   }
   return line;
 }
 
-Block compare_block(const SummaryBuilder& b, const std::string& heading) {
-  Block block = b.block(heading);
-  const Line optimum = b.input("Exact optimum of the game", "exact_optimum", 2);
-  const bool exact = std::any_of(optimum.ours.begin(), optimum.ours.end(),
-                                 [](const std::optional<double>& v) { return v.has_value(); });
-  Line units = b.count("Units", "", every_unit);
-  units.intervals.clear();  // a column's own size: no interval
-  units.interval_kind.clear();
-  block.lines = {
-      units,
-      b.count("Successful units (the method's own test)", "",
-              [](const UnitRecord& u) { return u.outcome.at("success").get<bool>(); }),
-      b.mean("Success probability of the final policy (exact)", "", every_unit,
-             [](const UnitRecord& u) { return number_at(u, "/policy/success_probability"); }, 4,
-             true),
-      b.mean("Return (exact expected return of the policy, or the game's score)", "", every_unit,
-             unit_return, 2, true),
-      exact ? b.mean("Regret vs the exact optimum", "", every_unit,
-                     [](const UnitRecord& u) { return number_at(u, "/optimum") - unit_return(u); }, 2)
-            : regret_against_best(b),
-      optimum,
-      b.mean("Training games per unit", "", every_unit,
-             [](const UnitRecord& u) { return number_at(u, "/training_games"); }, 0),
-      b.mean("Environment steps per unit", "", every_unit,
-             [](const UnitRecord& u) { return number_at(u, "/steps"); }, 0),
-      b.mean("Seconds per unit", "", every_unit, [](const UnitRecord& u) { return u.seconds; }, 3),
-      b.mean("Decision milliseconds per step (mean)", "", every_unit,
-             [](const UnitRecord& u) { return 1000 * number_at(u, "/decision_seconds_mean"); }, 3),
-      b.max("Decision milliseconds, worst step",
-            [](const UnitRecord& u) { return 1000 * number_at(u, "/decision_seconds_max"); }, 3),
-      b.count("Ended captured", "", ended({"captured"})),
-      b.count("Ended truncated", "", ended({"truncated"})),
-      b.count("Ended infeasible or with a solver error", "", ended({"infeasible", "solver_error"})),
-  };
-  return block;
+Block compare_block(const std::string& block, const std::vector<Column>& columns,
+                    const std::vector<std::vector<UnitRecord>>& units) {
+  Block out;
+  out.heading = block;
+  for (const Column& column : columns) {
+    if (column.block == block) out.columns.push_back(column.label);
+  }
+  const std::vector<ComparisonColumn> summarised = block_columns(block, columns, units);
+  for (const ComparisonRow& row : comparison_rows(summarised)) {
+    out.lines.push_back(line_of(row, summarised));
+  }
+  return out;
 }
 
 // A bar chart of one row: a group per block (game), a bar per method and profile.
@@ -237,7 +208,7 @@ Chart row_chart(const std::vector<Block>& blocks, const std::string& row, std::s
 
 TableSummary compare_summary(const ReplicateSettings& settings, const std::vector<Column>& columns,
                              const std::vector<std::vector<UnitRecord>>& units,
-                             const Published& published) {
+                             const Published& /*published*/) {
   TableSummary summary = begin_summary(kCompareTable, "Every method against the exact optimum",
                                        settings, columns, "units");
   std::string profiles;
@@ -272,10 +243,7 @@ TableSummary compare_summary(const ReplicateSettings& settings, const std::vecto
                               c.inputs["refused"].get<std::string>());
     }
   }
-  for (const std::string& block : blocks) {
-    summary.blocks.push_back(
-        compare_block(SummaryBuilder(kCompareTable, block, columns, units, published), block));
-  }
+  for (const std::string& block : blocks) summary.blocks.push_back(compare_block(block, columns, units));
   // Per unit shares: a successful-units count over the units of its column.
   std::vector<Block> shares = summary.blocks;
   for (Block& block : shares) {
