@@ -45,5 +45,15 @@ else()
   set_tests_properties(core_tests.dqn PROPERTIES COST 20)
   set_tests_properties(core_tests.exact PROPERTIES COST 5)
   add_subdirectory(cli)
+  # The robustness probe's quick mode (tests/robustness/README.md): hostile scenarios, flags,
+  # output paths, kills and corrupt run directories, each category's counts asserted zero. The
+  # release build only (the sanitizer build runs the fuzz targets and the CLI suites instead).
+  if(NOT CASEVAC_SANITIZE)
+    find_package(Python3 COMPONENTS Interpreter REQUIRED)
+    add_test(NAME robustness_tests
+      COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/robustness/robustness.py"
+              --casevac "$<TARGET_FILE:casevac>" --assets "${CMAKE_SOURCE_DIR}/assets" --jobs 2)
+    set_tests_properties(robustness_tests PROPERTIES COST 60 TIMEOUT 900)
+  endif()
   add_test(NAME layering_tests COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh" "${CMAKE_SOURCE_DIR}")
 endif()

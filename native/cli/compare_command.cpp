@@ -88,6 +88,7 @@ void add_compare_command(CLI::App& app, std::function<int()>& run) {
       "compare", "Every method against the exact optimum on any scenario: success, return, "
                  "regret and cost per method and profile");
   command->add_option("--scenario", options->scenarios, "Scenario files (one block each)")
+      ->check(non_empty_path())
       ->required()
       ->expected(1, -1);
   command->add_option("--adversary", options->adversaries,

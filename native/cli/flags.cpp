@@ -34,4 +34,10 @@ CLI::Validator non_empty_path() {
       "", "NON_EMPTY");
 }
 
+CLI::Validator non_empty_value() {
+  return CLI::Validator(
+      [](const std::string& text) { return text.empty() ? "must not be empty" : std::string(); },
+      "", "NON_EMPTY_VALUE");
+}
+
 }  // namespace casevac::cli

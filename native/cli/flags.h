@@ -17,4 +17,7 @@ CLI::Validator decimal_number();
 /// A path that is not empty (an empty path would silently mean "no file").
 CLI::Validator non_empty_path();
 
+/// A value that is not empty (an empty list would silently mean the default).
+CLI::Validator non_empty_value();
+
 }  // namespace casevac::cli

@@ -13,6 +13,7 @@
 #include "io/scenario_files.h"
 #include "io/text.h"
 #include "cli/commands.h"
+#include "cli/flags.h"
 
 namespace casevac::cli {
 namespace {
@@ -150,6 +151,7 @@ void add_optimum_command(CLI::App& app, std::function<int()>& run) {
   CLI::App* command = app.add_subcommand(
       "optimum", "Exact optimum of scenarios: optimal expected return and success probability");
   command->add_option("--scenario", options->scenarios, "Scenario file(s) (JSON)")
+      ->check(non_empty_path())
       ->required()
       ->check(CLI::ExistingFile);
   command->add_option("--adversary", options->adversary,

@@ -159,7 +159,8 @@ void add_replicate_command(CLI::App& app, std::function<int()>& run) {
   command->add_option("--shard", options->shard, "Run only the units whose index is K mod N")
       ->capture_default_str();
   command->add_option("--observations", options->observations,
-                      "Observation counts for Tables 4 and 8 (comma list)");
+                      "Observation counts for Tables 4 and 8 (comma list)")
+      ->check(non_empty_value());
   command->add_option("--estimate", options->estimate,
                       "Online planner estimate: per-run (the authors') or per-replication")
       ->capture_default_str();

@@ -259,6 +259,7 @@ void add_run_command(CLI::App& app, std::function<int()>& run) {
     auto& [field, value] = flags->fields.emplace_back(name, std::nullopt);
     CLI::Option* option = command->add_option("--" + field, value, help);
     if (field == "scenario" || field == "method") option->required();
+    if (field == "scenario") option->check(non_empty_path());
   }
   for (const ParamSpec& param : param_table()) {
     auto& [field, value] = flags->fields.emplace_back(std::string(param.name), std::nullopt);

@@ -154,14 +154,19 @@ void remove_stale_temporaries(const fs::path& target) {
   }
 }
 
-// A new temporary file beside `target`.
+// A new temporary file beside `target`, remembered for the interrupt handler before it is made
+// (a signal between the two would leave it behind).
 Result<int> open_temporary(const fs::path& target, const fs::path& shown, fs::path& temporary) {
   static std::atomic<unsigned> counter{0};
   for (int attempt = 0; attempt < 100; ++attempt) {
     temporary = target.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+    remember_temporary(temporary);
     const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd >= 0) return fd;
-    if (errno != EEXIST) break;
+    const int error = errno;
+    forget_temporary(temporary);
+    errno = error;
+    if (error != EEXIST) break;
   }
   temporary.clear();
   return system_error(shown, "cannot write file");
@@ -180,7 +185,6 @@ Result<ResultFile> ResultFile::open(const fs::path& path) {
     case fs::file_type::regular: {
       remove_stale_temporaries(file.target_);
       CASEVAC_TRY(file.fd_, open_temporary(file.target_, path, file.temporary_));
-      remember_temporary(file.temporary_);
       return file;
     }
     case fs::file_type::character:

@@ -245,6 +245,14 @@ fi
 "$casevac" run --scenario mine.json --method tabular --epochs 3 --trace closed.jsonl >&- 2>/dev/null
 [ "$(wc -l <closed.jsonl)" -eq 3 ] && ! grep -q "exact_optimum" closed.jsonl || fail "with stdout closed the trace held other output"
 
+# Empty values of lists and paths are refused, never read as the default.
+one_line 2 "^casevac replicate: --observations: must not be empty" -- replicate --tables 4 --observations ""
+one_line 2 "^casevac run: --scenario: the path is empty" -- run --scenario "" --method optimum
+one_line 2 "^casevac optimum: --scenario: the path is empty" -- optimum --scenario ""
+# An exit below a step (wandering would beat leaving; value iteration would crawl): refused.
+cp "$five" low-exit.json && edit low-exit.json 's["scheme"]["exit"] = -1000000'
+one_line 2 "scheme.exit: must be at least scheme.step \(-1\)" -- optimum --scenario low-exit.json
+
 # ---- User text in tables: control characters escaped --------------------------------------------
 cp "$five" esc.json && edit esc.json 's["name"] = "evil\u001b[31m\nname"'
 "$casevac" optimum --scenario esc.json >table.txt 2>&1

@@ -237,6 +237,21 @@ TEST_CASE("bad input: beyond the documented limits") {
         }) == "adversaries: at most 4 adversaries are supported (got 5)");
 }
 
+TEST_CASE("bad input: an exit that pays less than a step") {
+  // Wandering would then beat leaving, and the exact model's value iteration would take as many
+  // sweeps as the difference (an exit of -1,000,000: a million).
+  CHECK(error_with([](Json& j) { j["scheme"] = {{"step", -1}, {"exit", -2}}; }) ==
+        "scheme.exit: must be at least scheme.step (-1) (got -2): otherwise wandering beats leaving");
+  CHECK(parse_scenario([] {
+          Json j = paper_5x5();
+          j["scheme"] = {{"step", -5}, {"exit", -5}};
+          return j.dump();
+        }())
+            .ok());
+  // A byte-order mark before the text is ignored, as JSON allows.
+  CHECK(parse_scenario("\xEF\xBB\xBF" + paper_5x5().dump()).ok());
+}
+
 TEST_CASE("bad input: a non-negative step reward") {
   CHECK(error_with([](Json& j) { j["scheme"] = {{"step", 0}}; }) ==
         "scheme.step: must be negative (got 0): otherwise endless wandering pays");

@@ -160,6 +160,14 @@ class ScenarioBuilder {
                                             std::to_string(spec().scheme.step) +
                                             "): otherwise endless wandering pays");
     }
+    // An exit that pays less than a step makes a game worth wandering through for as many steps
+    // as the difference: the exact model's value iteration would take that many sweeps.
+    if (scheme.exit < scheme.step) {
+      return field_error("scheme.exit", "must be at least scheme.step (" +
+                                            std::to_string(scheme.step) + ") (got " +
+                                            std::to_string(scheme.exit) +
+                                            "): otherwise wandering beats leaving");
+    }
     return Ok{};
   }
 
