@@ -281,7 +281,7 @@ function clearReplications() {
     ? 'The published figures come from the authors\' code: compare them with the reference profile.' : '';
 }
 
-const fixed = (x, d = 2) => (x === null || x === undefined ? 'N/A' : x.toFixed(d));
+const fixed = (x, d = 2) => (x === null || x === undefined ? '-' : x.toFixed(d));
 
 async function replicate() {
   stop();

@@ -69,4 +69,4 @@ function figure(number, t, column, label) {
   return { table: number, title: t.title, text: `${label}, of ${count}:\n${rows.join('\n')}` };
 }
 
-const format = (x) => (x === null || x === undefined ? 'N/A' : String(x));
+const format = (x) => (x === null || x === undefined ? '-' : String(x));  // the CLI's mark for no value
