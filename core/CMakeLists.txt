@@ -4,7 +4,9 @@
 #   game     the rules, scenarios, the exact model, the Method interface and episode loop
 #   learn    tabular Q-learning and the DQN (on game)
 #   plan     the online MIP planner with GLPK, and the exact optimum as a player (on game)
-#   session  the method registry and the interactive Session (on learn and plan)
+#   methods  the method registry, the run request, one adaptor per method, the units' vocabulary
+#            and the comparison's rows (on learn and plan)
+#   session  the page's interactive Session and its share links (on methods)
 # learn and plan never include each other (tests/layering_test.sh checks the includes).
 add_library(casevac_game STATIC
   casevac/game/check.cpp
@@ -37,31 +39,34 @@ add_library(casevac_plan STATIC
   casevac/plan/online_walks.cpp
   casevac/plan/optimal_method.cpp
 )
-add_library(casevac_session STATIC
-  casevac/session/comparison.cpp
-  casevac/session/dqn_method.cpp
-  casevac/session/json_forms.cpp
-  casevac/session/manual_method.cpp
-  casevac/session/online_method.cpp
-  casevac/session/optimum_method.cpp
-  casevac/session/registry.cpp
-  casevac/session/run_spec.cpp
-  casevac/session/session.cpp
-  casevac/session/session_method.cpp
-  casevac/session/share.cpp
-  casevac/session/tabular_method.cpp
-  casevac/session/unit.cpp
+add_library(casevac_methods STATIC
+  casevac/methods/comparison.cpp
+  casevac/methods/dqn_method.cpp
+  casevac/methods/json_forms.cpp
+  casevac/methods/manual_method.cpp
+  casevac/methods/method_adaptor.cpp
+  casevac/methods/online_method.cpp
+  casevac/methods/optimum_method.cpp
+  casevac/methods/registry.cpp
+  casevac/methods/run_spec.cpp
+  casevac/methods/tabular_method.cpp
+  casevac/methods/unit.cpp
 )
-foreach(_room game learn plan session)
+add_library(casevac_session STATIC
+  casevac/session/session.cpp
+  casevac/session/share.cpp
+)
+foreach(_room game learn plan methods session)
   target_include_directories(casevac_${_room} PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
   target_compile_definitions(casevac_${_room} PRIVATE JSON_NOEXCEPTION)
   target_link_libraries(casevac_${_room} PUBLIC casevac_flags casevac_eigen PRIVATE casevac_headers)
 endforeach()
 target_link_libraries(casevac_learn PUBLIC casevac_game)
 target_link_libraries(casevac_plan PUBLIC casevac_game PRIVATE GLPK::glpk)
-target_link_libraries(casevac_session PUBLIC casevac_learn casevac_plan)
-target_precompile_headers(casevac_session PRIVATE <nlohmann/json.hpp>
-                          <casevac/session/session_method.h>)
+target_link_libraries(casevac_methods PUBLIC casevac_learn casevac_plan)
+target_link_libraries(casevac_session PUBLIC casevac_methods)
+target_precompile_headers(casevac_methods PRIVATE <nlohmann/json.hpp>
+                          <casevac/methods/method_adaptor.h>)
 # What the front ends link: the whole core.
 add_library(casevac_core INTERFACE)
 target_link_libraries(casevac_core INTERFACE casevac_session)

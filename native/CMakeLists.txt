@@ -66,7 +66,7 @@ target_link_libraries(casevac_cli PUBLIC casevac_core casevac_headers CLI11::CLI
 # CLI11 (header-only, about 7 s of parsing in each translation unit), json and the registry,
 # precompiled once for the command line's unity batches.
 target_precompile_headers(casevac_cli PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp>
-                          <casevac/session/registry.h>)
+                          <casevac/methods/registry.h>)
 
 add_executable(casevac cli/main.cpp)
 target_link_libraries(casevac PRIVATE casevac_cli)

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Usage: layering_test.sh SOURCE_DIR. The core's rooms depend one way (core/CMakeLists.txt):
-# game on nothing, learn and plan on game only (never on each other), session on all three;
+# game on nothing, learn and plan on game only (never on each other), methods on those three,
+# session on all four;
 # core/ includes nothing of native/ or web/, GLPK only in plan/glpk_solver.cpp, and no
 # <emscripten/...>, <iostream>, <fstream> or <chrono> (no printing, no I/O by path, no clock).
 # The front ends reach the methods through the registry: native/ and web/ include the core's
-# game/ and session/ rooms only (native/bench/, which times the hot paths below the adaptors,
-# may include every room), and neither includes the other.
+# game/, methods/ and session/ rooms only (native/bench/, which times the hot paths below the
+# adaptors, may include every room), and neither includes the other.
 set -uo pipefail
 source_dir=$1
 cd "$source_dir/core/casevac" || exit 1
@@ -15,10 +16,11 @@ allowed() {
     game) echo "game" ;;
     learn) echo "game learn" ;;
     plan) echo "game plan" ;;
-    session) echo "game learn plan session" ;;
+    methods) echo "game learn plan methods" ;;
+    session) echo "game learn plan methods session" ;;
   esac
 }
-for room in game learn plan session; do
+for room in game learn plan methods session; do
   while IFS=: read -r file _ include; do
     target=$(sed -E 's|.*"casevac/([a-z_]+)/.*|\1|' <<<"$include")
     if ! grep -qw "$target" <<<"$(allowed "$room")"; then
@@ -34,7 +36,7 @@ done < <(grep -rn -E '#include <(emscripten/|iostream|fstream|chrono)|#include "
          grep -rln '#include <glpk.h>' . | grep -v '^./plan/glpk_solver.cpp$' | sed 's/$/: includes <glpk.h>/')
 cd "$source_dir" || exit 1
 while read -r line; do
-  echo "FAIL: $line (front ends include casevac/game/ and casevac/session/ only)"
+  echo "FAIL: $line (front ends include casevac/game/, casevac/methods/ and casevac/session/ only)"
   failures=$((failures + 1))
 done < <(grep -rn -E '#include "casevac/(learn|plan)/' native web --include='*.h' --include='*.cpp' |
          grep -v '^native/bench/')

@@ -5,7 +5,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "casevac/session/registry.h"
+#include "casevac/methods/registry.h"
 #include "cli/commands.h"
 #include "cli/flags.h"
 #include "cli/table_run.h"

@@ -8,7 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "casevac/game/strict_json.h"
-#include "casevac/session/json_forms.h"
+#include "casevac/methods/json_forms.h"
 #include "cli/commands.h"
 #include "cli/flags.h"
 #include "cli/table_run.h"

@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "casevac/game/exact.h"
-#include "casevac/session/json_forms.h"
+#include "casevac/methods/json_forms.h"
 #include "io/errors.h"
 #include "io/machine.h"
 #include "io/scenario_files.h"

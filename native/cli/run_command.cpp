@@ -1,5 +1,5 @@
 // `casevac run`: one unit (a trial, replication or game) of one method on one scenario, with its
-// summary and optional trace. The flags are the run request's fields (session/run_spec.h), one
+// summary and optional trace. The flags are the run request's fields (methods/run_spec.h), one
 // per row of the registry's parameter and hook tables, read and prepared by the core. `--seed`
 // is the unit's own seed: the seed a units.jsonl record lists reproduces it.
 #include <unistd.h>
@@ -12,9 +12,9 @@
 
 #include <CLI/CLI.hpp>
 
-#include "casevac/session/json_forms.h"
-#include "casevac/session/registry.h"
-#include "casevac/session/run_spec.h"
+#include "casevac/methods/json_forms.h"
+#include "casevac/methods/registry.h"
+#include "casevac/methods/run_spec.h"
 #include "cli/commands.h"
 #include "cli/flags.h"
 #include "io/errors.h"

@@ -6,7 +6,7 @@
 #include <csignal>
 #include <iostream>
 
-#include "casevac/session/registry.h"
+#include "casevac/methods/registry.h"
 #include "io/errors.h"
 #include "io/text.h"
 #include "replicate/engine/executor.h"

@@ -1,7 +1,7 @@
 // The comparison's rows, computed once for the CLI and the page: every unit counts, a unit's
 // return is its policy's where it was scored, regret is against the exact optimum or, without
 // one, against the best column; a unit's record reads back as the same unit.
-#include "casevac/session/comparison.h"
+#include "casevac/methods/comparison.h"
 #include "support.h"
 
 using namespace casevac;

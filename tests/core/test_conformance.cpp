@@ -8,7 +8,7 @@
 
 #include "casevac/game/exact.h"
 #include "casevac/game/method.h"
-#include "casevac/session/registry.h"
+#include "casevac/methods/registry.h"
 #include "casevac/session/session.h"
 #include "support.h"
 

@@ -4,7 +4,7 @@
 // path a front end takes.
 #include <nlohmann/json.hpp>
 
-#include "casevac/session/run_spec.h"
+#include "casevac/methods/run_spec.h"
 #include "casevac/session/session.h"
 #include "casevac/session/share.h"
 #include "support.h"
@@ -124,10 +124,10 @@ TEST_CASE("every parameter row reads back what it writes, and every method reads
 // the run request, the Session and the share link pick it up from the registry.
 namespace {
 
-class RandomWalkAdaptor final : public SessionMethod {
+class RandomWalkAdaptor final : public MethodAdaptor {
  public:
   explicit RandomWalkAdaptor(const Scenario& scenario)
-      : SessionMethod(scenario), rules_(default_rules(scenario)), player_(scenario) {}
+      : MethodAdaptor(scenario), rules_(default_rules(scenario)), player_(scenario) {}
   const Rules& rules() const override { return rules_; }
   Result<std::optional<double>> unit_optimum() const override { return std::optional<double>(); }
   Result<UnitOutcome> run_unit(uint64_t seed, const UnitHooks& /*hooks*/) const override {
@@ -150,8 +150,8 @@ class RandomWalkAdaptor final : public SessionMethod {
   RandomMethod player_;
 };
 
-Result<std::unique_ptr<SessionMethod>> make_random_walk(const MethodContext& context) {
-  return std::unique_ptr<SessionMethod>(std::make_unique<RandomWalkAdaptor>(context.scenario));
+Result<std::unique_ptr<MethodAdaptor>> make_random_walk(const MethodContext& context) {
+  return std::unique_ptr<MethodAdaptor>(std::make_unique<RandomWalkAdaptor>(context.scenario));
 }
 
 constexpr std::array kRandomWalkProfiles{Profile::kReference};

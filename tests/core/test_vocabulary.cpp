@@ -4,7 +4,7 @@
 
 #include "casevac/game/rng.h"
 #include "casevac/game/scenario.h"
-#include "casevac/session/unit.h"
+#include "casevac/methods/unit.h"
 #include "support.h"
 
 using namespace casevac;

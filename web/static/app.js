@@ -8,8 +8,8 @@ import { downloadText, publishedFigure, scenarioFile, uploadText } from './share
 import { runRequest } from './request.mjs';
 import { SettingForm } from './setting-form.js';
 import { Editor } from './editor.js';
-import { Compare } from './compare.js';
-import { Comparison } from './comparison-panel.js';
+import { SideBySide } from './side-by-side.js';
+import { ComparePanel } from './compare-panel.js';
 
 const $ = (id) => document.getElementById(id);
 const kForecastSteps = 12;
@@ -26,8 +26,8 @@ const app = {
 let form = null;
 let charts = null;
 let editor = null;
-let compare = null;
-let comparison = null;
+let sideBySide = null;
+let comparePanel = null;
 let readyResolve;
 const ready = new Promise((resolve) => { readyResolve = resolve; });
 
@@ -113,8 +113,8 @@ async function configureMain() {
   });
   await showCommandLine();
   await refresh();
-  compare.setScenario(json, setting);
-  comparison.setScenario(json, setting);
+  sideBySide.setScenario(json, setting);
+  comparePanel.setScenario(json, setting);
   return true;
 }
 
@@ -448,8 +448,8 @@ async function main() {
   app.limits = hello.limits;
   form = new SettingForm(hello.registry, await shippedScenarios(hello.scenarios));
   app.results = await (await fetch('assets/paper-results.json')).json();
-  compare = new Compare(app.registry.methods, { call, cancel, drawBoard });
-  comparison = new Comparison(app.registry, {
+  sideBySide = new SideBySide(app.registry.methods, { call, cancel, drawBoard });
+  comparePanel = new ComparePanel(app.registry, {
     call, cancel,
     setBusy: (busy) => { app.busy = busy; updateControls(); },
   });

@@ -1,7 +1,7 @@
 // The comparison `casevac compare` makes, for one scenario and adversary keyword, as the page's
 // Compare panel runs it: its units (run in the worker; the node tests run the same generator
 // against the native CLI's units), and its columns as the core reads them to compute the rows
-// (core/casevac/session/comparison.h: the CLI's rows, computed by the same code). No DOM here.
+// (core/casevac/methods/comparison.h: the CLI's rows, computed by the same code). No DOM here.
 
 /// Yields, column by column, each unit of `session` (a sessionApi Session) as it ends, {column,
 /// unit, seconds}. A column is a run request (request.mjs) of a method under a profile alone, as

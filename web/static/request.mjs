@@ -1,4 +1,4 @@
-// The run request the page hands the core for a view (core/casevac/session/run_spec.h): text
+// The run request the page hands the core for a view (core/casevac/methods/run_spec.h): text
 // fields scenario, adversary, method, profile (for a method that has profiles), the parameters by
 // their table names and seed. The main view, the side-by-side boards and the Compare panel's
 // columns all build theirs here. No DOM here: the worker and the node tests import it too.

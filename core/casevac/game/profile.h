@@ -3,7 +3,7 @@
 // method as the paper describes it; `improved` is the method as a careful practitioner builds it
 // today, to answer the paper's question honestly. A profile is data: a method's config aggregate whose switches
 // are named for what differs and commented with the spec id they come from (T2, D1, O4 ...).
-// Which profiles a method has is its registry entry's business (session/registry.h).
+// Which profiles a method has is its registry entry's business (methods/registry.h).
 #pragma once
 
 #include <array>

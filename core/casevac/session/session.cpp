@@ -67,11 +67,11 @@ Result<Ok> Session::use_scenario(std::unique_ptr<const Scenario> loaded,
   return Ok{};
 }
 
-Result<std::unique_ptr<SessionMethod>> Session::make_current(const MethodEntry& entry,
+Result<std::unique_ptr<MethodAdaptor>> Session::make_current(const MethodEntry& entry,
                                                              const MethodParams& params) const {
   if (!game_) {  // no scenario yet: the parameters are checked all the same
     CASEVAC_CHECK_OK(check_params(entry, params));
-    return std::unique_ptr<SessionMethod>();
+    return std::unique_ptr<MethodAdaptor>();
   }
   return make_method(entry, {game_->scenario(), params, seed_, game_->optimum()});
 }
@@ -96,7 +96,7 @@ Result<Ok> Session::reset(uint64_t seed) {
 }
 
 void Session::install(const MethodEntry& entry, const MethodParams& params,
-                      std::unique_ptr<SessionMethod> method) {
+                      std::unique_ptr<MethodAdaptor> method) {
   entry_ = &entry;
   params_ = params;
   method_ = std::move(method);

@@ -2,7 +2,7 @@
 // The page drives one Session per view through mechanical embind bindings of the plain value
 // structs below; the tests drive it natively.
 //
-// Methods come from the registry (session/registry.h) by name. Randomness follows `casevac run`
+// Methods come from the registry (methods/registry.h) by name. Randomness follows `casevac run`
 // for the same method and seed, so the command line the page shows reproduces the page's run:
 //   training (learners)  the method's own streams of the seed (tabular: "adversary" and
 //                        "exploration", as run_tabular_trial; DQN: as run_dqn_replication);
@@ -26,8 +26,8 @@
 #include <string_view>
 #include <vector>
 
-#include "casevac/session/registry.h"
-#include "casevac/session/run_spec.h"
+#include "casevac/methods/registry.h"
+#include "casevac/methods/run_spec.h"
 
 namespace casevac {
 
@@ -155,10 +155,10 @@ class Session {
   /// The game of `loaded` under `movement` (the current one where both are unchanged).
   Result<std::shared_ptr<PreparedGame>> game_of(const Scenario& loaded,
                                                 std::optional<Movement> movement) const;
-  Result<std::unique_ptr<SessionMethod>> make_current(const MethodEntry& entry,
+  Result<std::unique_ptr<MethodAdaptor>> make_current(const MethodEntry& entry,
                                                       const MethodParams& params) const;
   void install(const MethodEntry& entry, const MethodParams& params,
-               std::unique_ptr<SessionMethod> method);
+               std::unique_ptr<MethodAdaptor> method);
   Result<Ok> ready() const;
   void count_visit(const State& before, const State& after);
   /// The method of a new Session: the exact optimum.
@@ -170,7 +170,7 @@ class Session {
   std::shared_ptr<PreparedGame> game_;  ///< loaded_ under movement_, with its exact optimum
   const MethodEntry* entry_ = &initial_entry();
   MethodParams params_;
-  std::unique_ptr<SessionMethod> method_;
+  std::unique_ptr<MethodAdaptor> method_;
   uint64_t seed_ = 0;
   Rules shown_rules_;
   State state_;

@@ -20,7 +20,7 @@
 #include <string_view>
 #include <vector>
 
-#include "casevac/session/run_spec.h"
+#include "casevac/methods/run_spec.h"
 
 namespace casevac {
 

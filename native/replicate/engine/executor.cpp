@@ -14,7 +14,7 @@
 #include <system_error>
 #include <thread>
 
-#include "casevac/session/json_forms.h"
+#include "casevac/methods/json_forms.h"
 #include "io/files.h"
 #include "replicate/engine/manifest.h"
 #include "replicate/engine/run_directory.h"

@@ -1,6 +1,6 @@
 #include "replicate/engine/method_column.h"
 
-#include "casevac/session/json_forms.h"
+#include "casevac/methods/json_forms.h"
 #include "io/machine.h"
 #include "io/scenario_files.h"
 

@@ -1,5 +1,5 @@
 // A table column's method, a run request prepared like every other front end's
-// (session/run_spec.h): the shipped scenario with the column's movement, the method with the
+// (methods/run_spec.h): the shipped scenario with the column's movement, the method with the
 // column's parameters, and the exact optimum its units are scored against (shared by the columns
 // of one game). Units run on any thread (run_unit is const).
 #pragma once
@@ -9,7 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "casevac/session/run_spec.h"
+#include "casevac/methods/run_spec.h"
 #include "replicate/engine/table.h"
 
 namespace casevac::cli {

@@ -5,7 +5,7 @@
 #include <system_error>
 
 #include "casevac/game/rng.h"
-#include "casevac/session/registry.h"
+#include "casevac/methods/registry.h"
 
 namespace casevac::cli {
 

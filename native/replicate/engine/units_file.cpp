@@ -11,7 +11,7 @@
 
 #include "casevac/game/rng.h"
 #include "casevac/game/strict_json.h"
-#include "casevac/session/json_forms.h"
+#include "casevac/methods/json_forms.h"
 #include "io/files.h"
 #include "replicate/engine/run_directory.h"
 

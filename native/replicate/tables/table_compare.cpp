@@ -7,9 +7,9 @@
 #include <set>
 
 #include "casevac/game/rng.h"
-#include "casevac/session/comparison.h"
-#include "casevac/session/json_forms.h"
-#include "casevac/session/registry.h"
+#include "casevac/methods/comparison.h"
+#include "casevac/methods/json_forms.h"
+#include "casevac/methods/registry.h"
 #include "io/machine.h"
 #include "io/scenario_files.h"
 #include "replicate/engine/method_column.h"

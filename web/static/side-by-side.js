@@ -5,7 +5,7 @@ import { runRequest } from './request.mjs';
 
 const $ = (id) => document.getElementById(id);
 
-export class Compare {
+export class SideBySide {
   /// `methods`: the registry's (Session.registryJson).
   constructor(methods, { call, drawBoard }) {
     Object.assign(this, { call, drawBoard });

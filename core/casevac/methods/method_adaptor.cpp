@@ -1,4 +1,4 @@
-#include "casevac/session/session_method.h"
+#include "casevac/methods/method_adaptor.h"
 
 #include "casevac/plan/online.h"
 
@@ -49,30 +49,30 @@ Result<std::optional<double>> ExactOptimum::expected_return() {
   return std::optional<double>(solved_->solution->expected_return);
 }
 
-TrainingEpisode SessionMethod::train_epoch(const StepObserver& /*on_step*/) {
+TrainingEpisode MethodAdaptor::train_epoch(const StepObserver& /*on_step*/) {
   CASEVAC_ASSERT(false && "train_epoch on a method without training");
   return {};
 }
 
-MethodMove SessionMethod::next_move(const State& state, Rng& method_rng) {
+MethodMove MethodAdaptor::next_move(const State& state, Rng& method_rng) {
   Method* method = player();
   CASEVAC_ASSERT(method != nullptr);
   return {method->act(state, method_rng), "", ""};
 }
 
-Result<std::optional<ActionValues>> SessionMethod::action_values(const State& /*state*/) {
+Result<std::optional<ActionValues>> MethodAdaptor::action_values(const State& /*state*/) {
   return std::optional<ActionValues>();
 }
 
-std::vector<double> SessionMethod::forecast(const State& state, int steps) const {
+std::vector<double> MethodAdaptor::forecast(const State& state, int steps) const {
   return forecast_risk(scenario(), exact_estimate(scenario()), state.adversaries, steps);
 }
 
-Result<std::string> SessionMethod::network_json() const {
+Result<std::string> MethodAdaptor::network_json() const {
   return invalid_input("network: only the DQN has a network");
 }
 
-Result<Ok> SessionMethod::load_network(std::string_view /*json*/) {
+Result<Ok> MethodAdaptor::load_network(std::string_view /*json*/) {
   return invalid_input("network: only the DQN has a network");
 }
 

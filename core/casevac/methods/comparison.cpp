@@ -1,4 +1,4 @@
-#include "casevac/session/comparison.h"
+#include "casevac/methods/comparison.h"
 
 #include <algorithm>
 #include <functional>
@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "casevac/game/strict_json.h"
-#include "casevac/session/json_forms.h"
+#include "casevac/methods/json_forms.h"
 
 namespace casevac {
 namespace {

@@ -1,13 +1,13 @@
 // Manual play (the page only): the user chooses every move; there are no units.
-#include "casevac/session/session_method.h"
+#include "casevac/methods/method_adaptor.h"
 
 namespace casevac {
 namespace {
 
-class ManualSessionMethod final : public SessionMethod {
+class ManualSessionMethod final : public MethodAdaptor {
  public:
   explicit ManualSessionMethod(const Scenario& scenario, ExactOptimum& optimum)
-      : SessionMethod(scenario), rules_(default_rules(scenario)), optimum_(&optimum) {}
+      : MethodAdaptor(scenario), rules_(default_rules(scenario)), optimum_(&optimum) {}
   const Rules& rules() const override { return rules_; }
   Method* player() override { return nullptr; }
   Result<std::optional<double>> unit_optimum() const override { return optimum_->expected_return(); }
@@ -22,8 +22,8 @@ class ManualSessionMethod final : public SessionMethod {
 
 }  // namespace
 
-Result<std::unique_ptr<SessionMethod>> make_manual_method(const MethodContext& c) {
-  return std::unique_ptr<SessionMethod>(std::make_unique<ManualSessionMethod>(c.scenario, c.optimum));
+Result<std::unique_ptr<MethodAdaptor>> make_manual_method(const MethodContext& c) {
+  return std::unique_ptr<MethodAdaptor>(std::make_unique<ManualSessionMethod>(c.scenario, c.optimum));
 }
 
 }  // namespace casevac

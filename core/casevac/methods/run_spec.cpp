@@ -1,4 +1,4 @@
-#include "casevac/session/run_spec.h"
+#include "casevac/methods/run_spec.h"
 
 #include <algorithm>
 #include <set>
@@ -124,8 +124,8 @@ std::string command_line(const RunSpec& spec, std::string_view scenario_file) {
     if (name == "adversary" && value == "scenario") continue;  // the default
     const ParamSpec* param = find_param(name);
     const bool is_switch = param != nullptr && param->kind == ParamKind::kSwitch;
-    line += " --" + name;
-    if (!is_switch) line += " " + shell_word(name == "scenario" ? scenario_file : value);
+    line.append(" --").append(name);
+    if (!is_switch) line.append(" ").append(shell_word(name == "scenario" ? scenario_file : value));
   }
   return line;
 }

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "casevac/session/unit.h"
+#include "casevac/methods/unit.h"
 
 namespace casevac {
 

@@ -1,6 +1,6 @@
 // A method as every front end drives it: the adaptor interface behind the registry.
 //
-// Each method has one adaptor (session/<name>_method.cpp), a `SessionMethod` that gives
+// Each method has one adaptor (session/<name>_method.cpp), a `MethodAdaptor` that gives
 //   the interactive Session  its training (learners, epoch by epoch), the player of the shown
 //                            game and its overlays (action values, adversary forecast, planned
 //                            path, estimated transitions, the exact value of its policy);
@@ -24,7 +24,7 @@
 #include "casevac/game/method.h"
 #include "casevac/game/profile.h"
 #include "casevac/plan/mip.h"
-#include "casevac/session/unit.h"
+#include "casevac/methods/unit.h"
 
 namespace casevac {
 
@@ -130,9 +130,9 @@ Rules uncapped(Rules rules);
 /// so a policy that cycles still ends.
 Rules shown_game_rules(const Scenario& scenario, Rules rules);
 
-class SessionMethod {
+class MethodAdaptor {
  public:
-  virtual ~SessionMethod() = default;
+  virtual ~MethodAdaptor() = default;
   /// The rules of the method's games (training, shown games and units).
   virtual const Rules& rules() const = 0;
   /// Every setting of the method, as a JSON object (echoed into outputs so a run can be repeated).
@@ -177,7 +177,7 @@ class SessionMethod {
   virtual Result<Ok> load_network(std::string_view json);
 
  protected:
-  explicit SessionMethod(const Scenario& scenario) : scenario_(&scenario) {}
+  explicit MethodAdaptor(const Scenario& scenario) : scenario_(&scenario) {}
   const Scenario& scenario() const { return *scenario_; }
 
  private:
@@ -193,7 +193,7 @@ struct MethodContext {
   ExactOptimum& optimum;
 };
 
-using MethodFactory = Result<std::unique_ptr<SessionMethod>> (*)(const MethodContext& context);
+using MethodFactory = Result<std::unique_ptr<MethodAdaptor>> (*)(const MethodContext& context);
 
 /// The UAV of `state` moved to every cell in turn: values[a] from `value_of(placed, a)` for
 /// legal moves, NaN otherwise; greedy from `choose(placed)`.

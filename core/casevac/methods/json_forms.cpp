@@ -1,4 +1,4 @@
-#include "casevac/session/json_forms.h"
+#include "casevac/methods/json_forms.h"
 
 #include <cmath>
 #include <cstdio>

@@ -8,8 +8,8 @@
 #include <map>
 
 #include "casevac/plan/online.h"
-#include "casevac/session/json_forms.h"
-#include "casevac/session/session_method.h"
+#include "casevac/methods/json_forms.h"
+#include "casevac/methods/method_adaptor.h"
 
 namespace casevac {
 namespace {
@@ -101,12 +101,12 @@ std::vector<std::vector<double>> rows(const TransitionMatrix& matrix) {
   return out;
 }
 
-class OnlineSessionMethod final : public SessionMethod {
+class OnlineSessionMethod final : public MethodAdaptor {
  public:
   OnlineSessionMethod(const Scenario& scenario, const OnlineConfig& config,
                       std::optional<TransitionEstimate> shared, std::optional<uint64_t> shared_seed,
                       TransitionEstimate shown, const ExactOptimum& optimum)
-      : SessionMethod(scenario),
+      : MethodAdaptor(scenario),
         config_(config),
         rules_(online_rules(scenario, config)),
         shared_(std::move(shared)),
@@ -224,7 +224,7 @@ double online_default_phi(Profile profile, const Scenario& scenario) {
   return online_config(profile, scenario).phi;
 }
 
-Result<std::unique_ptr<SessionMethod>> make_online_method(const MethodContext& c) {
+Result<std::unique_ptr<MethodAdaptor>> make_online_method(const MethodContext& c) {
   OnlineConfig config = online_config(c.params.profile, c.scenario);
   if (c.params.observations) config.observations = *c.params.observations;
   if (c.params.phi) config.phi = *c.params.phi;
@@ -240,7 +240,7 @@ Result<std::unique_ptr<SessionMethod>> make_online_method(const MethodContext& c
   } else {
     CASEVAC_TRY(shown, observe_adversaries(c.scenario, config, c.seed));
   }
-  return std::unique_ptr<SessionMethod>(std::make_unique<OnlineSessionMethod>(
+  return std::unique_ptr<MethodAdaptor>(std::make_unique<OnlineSessionMethod>(
       c.scenario, config, std::move(shared), c.params.estimate_seed, std::move(shown),
       c.optimum));
 }

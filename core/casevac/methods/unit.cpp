@@ -1,4 +1,4 @@
-#include "casevac/session/unit.h"
+#include "casevac/methods/unit.h"
 
 #include <cmath>
 

@@ -1,18 +1,18 @@
 // The exact optimum as the front ends use it: the optimal policy of the scenario's game (default
 // rules), played against the seed's adversary moves.
 #include "casevac/plan/optimal_method.h"
-#include "casevac/session/json_forms.h"
-#include "casevac/session/session_method.h"
+#include "casevac/methods/json_forms.h"
+#include "casevac/methods/method_adaptor.h"
 
 namespace casevac {
 namespace {
 
 using nlohmann::json;
 
-class OptimumSessionMethod final : public SessionMethod {
+class OptimumSessionMethod final : public MethodAdaptor {
  public:
   OptimumSessionMethod(const Scenario& scenario, ExactOptimum& optimum)
-      : SessionMethod(scenario), rules_(default_rules(scenario)), optimum_(&optimum) {}
+      : MethodAdaptor(scenario), rules_(default_rules(scenario)), optimum_(&optimum) {}
 
   const Rules& rules() const override { return rules_; }
   // Without its exact model this method has no games: the model's limit is its error.
@@ -94,8 +94,8 @@ class OptimumSessionMethod final : public SessionMethod {
 
 }  // namespace
 
-Result<std::unique_ptr<SessionMethod>> make_optimum_method(const MethodContext& c) {
-  return std::unique_ptr<SessionMethod>(std::make_unique<OptimumSessionMethod>(c.scenario, c.optimum));
+Result<std::unique_ptr<MethodAdaptor>> make_optimum_method(const MethodContext& c) {
+  return std::unique_ptr<MethodAdaptor>(std::make_unique<OptimumSessionMethod>(c.scenario, c.optimum));
 }
 
 }  // namespace casevac

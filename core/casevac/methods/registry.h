@@ -3,7 +3,7 @@
 // `casevac replicate`, the web page and the tests all construct methods here, so no front end
 // names a concrete method type (OpenSpiel's registry, as one table).
 //
-// Adding a method: write its adaptor, a SessionMethod in session/<name>_method.cpp with a
+// Adding a method: write its adaptor, a MethodAdaptor in session/<name>_method.cpp with a
 // factory, and add its entry to the table in registry.cpp. Adding a profile to a method: add the
 // name to `Profile` (game/profile.h) once, give the method's config function its case, and list
 // it in the method's entry. No front end changes: their flags, menus and checks come from here.
@@ -16,7 +16,7 @@
 #include <string_view>
 
 #include "casevac/game/profile.h"
-#include "casevac/session/session_method.h"
+#include "casevac/methods/method_adaptor.h"
 
 namespace casevac {
 
@@ -162,7 +162,7 @@ std::string methods_offering(Hook hook);
 Result<Ok> check_params(const MethodEntry& entry, const MethodParams& params);
 
 /// The method of `entry` for the context (check_params, then the factory).
-Result<std::unique_ptr<SessionMethod>> make_method(const MethodEntry& entry,
+Result<std::unique_ptr<MethodAdaptor>> make_method(const MethodEntry& entry,
                                                    const MethodContext& context);
 
 /// The epochs a unit of `entry` trains for when MethodParams.epochs is unset: the profile's own

@@ -1,4 +1,4 @@
-#include "casevac/session/registry.h"
+#include "casevac/methods/registry.h"
 
 #include <array>
 #include <charconv>
@@ -15,11 +15,11 @@
 namespace casevac {
 
 // The factories and profile defaults, one set per adaptor file.
-Result<std::unique_ptr<SessionMethod>> make_tabular_method(const MethodContext& context);
-Result<std::unique_ptr<SessionMethod>> make_dqn_method(const MethodContext& context);
-Result<std::unique_ptr<SessionMethod>> make_online_method(const MethodContext& context);
-Result<std::unique_ptr<SessionMethod>> make_optimum_method(const MethodContext& context);
-Result<std::unique_ptr<SessionMethod>> make_manual_method(const MethodContext& context);
+Result<std::unique_ptr<MethodAdaptor>> make_tabular_method(const MethodContext& context);
+Result<std::unique_ptr<MethodAdaptor>> make_dqn_method(const MethodContext& context);
+Result<std::unique_ptr<MethodAdaptor>> make_online_method(const MethodContext& context);
+Result<std::unique_ptr<MethodAdaptor>> make_optimum_method(const MethodContext& context);
+Result<std::unique_ptr<MethodAdaptor>> make_manual_method(const MethodContext& context);
 int tabular_default_epochs(Profile profile, const Scenario& scenario);
 int dqn_default_epochs(Profile profile, const Scenario& scenario);
 double online_default_phi(Profile profile, const Scenario& scenario);
@@ -406,7 +406,7 @@ Result<Ok> check_params(const MethodEntry& entry, const MethodParams& params) {
   return Ok{};
 }
 
-Result<std::unique_ptr<SessionMethod>> make_method(const MethodEntry& entry,
+Result<std::unique_ptr<MethodAdaptor>> make_method(const MethodEntry& entry,
                                                    const MethodContext& context) {
   CASEVAC_CHECK_OK(check_params(entry, context.params));
   return entry.create(context);

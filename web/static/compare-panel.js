@@ -24,7 +24,7 @@ function checkboxes(box, items, checked) {
 
 const ticked = (box) => [...$(box).querySelectorAll('input:checked')].map((i) => i.value);
 
-export class Comparison {
+export class ComparePanel {
   /// `registry`: the module's (Session.registryJson); `setBusy(flag)`: the page's controls (Run
   /// among them) wait meanwhile.
   constructor(registry, { call, cancel, setBusy }) {

@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "casevac/learn/dqn.h"
-#include "casevac/session/json_forms.h"
-#include "casevac/session/session_method.h"
+#include "casevac/methods/json_forms.h"
+#include "casevac/methods/method_adaptor.h"
 
 namespace casevac {
 namespace {
@@ -84,11 +84,11 @@ json to_json(const DqnReplication& r) {
           {"training_steps", r.training_steps}};
 }
 
-class DqnSessionMethod final : public SessionMethod {
+class DqnSessionMethod final : public MethodAdaptor {
  public:
   DqnSessionMethod(const Scenario& scenario, const DqnConfig& config, uint64_t seed,
                    const ExactOptimum& optimum)
-      : SessionMethod(scenario),
+      : MethodAdaptor(scenario),
         config_(config),
         training_(scenario, config, seed),
         exact_(optimum.for_rules(exact_rules(config))) {}
@@ -243,7 +243,7 @@ int dqn_default_epochs(Profile profile, const Scenario& scenario) {
   return dqn_config(profile, scenario).epochs;
 }
 
-Result<std::unique_ptr<SessionMethod>> make_dqn_method(const MethodContext& c) {
+Result<std::unique_ptr<MethodAdaptor>> make_dqn_method(const MethodContext& c) {
   DqnConfig config = dqn_config(c.params.profile, c.scenario);
   if (c.params.epochs) config.epochs = *c.params.epochs;
   if (c.params.all_epochs) {
@@ -251,7 +251,7 @@ Result<std::unique_ptr<SessionMethod>> make_dqn_method(const MethodContext& c) {
     config.capture_fails_replication = false;
   }
   CASEVAC_CHECK_OK(check_dqn_config(c.scenario, config));
-  return std::unique_ptr<SessionMethod>(std::make_unique<DqnSessionMethod>(c.scenario, config, c.seed, c.optimum));
+  return std::unique_ptr<MethodAdaptor>(std::make_unique<DqnSessionMethod>(c.scenario, config, c.seed, c.optimum));
 }
 
 }  // namespace casevac

@@ -3,8 +3,8 @@
 #include <cmath>
 
 #include "casevac/learn/tabular.h"
-#include "casevac/session/json_forms.h"
-#include "casevac/session/session_method.h"
+#include "casevac/methods/json_forms.h"
+#include "casevac/methods/method_adaptor.h"
 
 namespace casevac {
 namespace {
@@ -79,11 +79,11 @@ class TabularGreedyPlayer final : public Method {
   const TabularLearner* learner_;
 };
 
-class TabularSessionMethod final : public SessionMethod {
+class TabularSessionMethod final : public MethodAdaptor {
  public:
   TabularSessionMethod(const Scenario& scenario, const TabularConfig& config, uint64_t seed,
                        const ExactOptimum& optimum)
-      : SessionMethod(scenario),
+      : MethodAdaptor(scenario),
         config_(config),
         seed_(seed),
         rules_(tabular_rules(scenario, config)),
@@ -215,7 +215,7 @@ int tabular_default_epochs(Profile profile, const Scenario& scenario) {
   return profile == Profile::kImproved ? improved_tabular_epochs(scenario) : 1000;
 }
 
-Result<std::unique_ptr<SessionMethod>> make_tabular_method(const MethodContext& c) {
+Result<std::unique_ptr<MethodAdaptor>> make_tabular_method(const MethodContext& c) {
   const int epochs = c.params.epochs.value_or(tabular_default_epochs(c.params.profile, c.scenario));
   const TabularConfig config = tabular_config(c.params.profile, c.scenario, epochs);
   CASEVAC_CHECK_OK(check_rules(c.scenario, tabular_rules(c.scenario, config)));
@@ -231,7 +231,7 @@ Result<std::unique_ptr<SessionMethod>> make_tabular_method(const MethodContext& 
                      " bytes, and two (the shown trial's and a unit's) exceed the limit of " +
                      memory_text(limit) + ": use fewer rewards or adversaries, or a smaller grid"};
   }
-  return std::unique_ptr<SessionMethod>(
+  return std::unique_ptr<MethodAdaptor>(
       std::make_unique<TabularSessionMethod>(c.scenario, config, c.seed, c.optimum));
 }
 

@@ -18,7 +18,7 @@
 #include <utility>
 #include <vector>
 
-#include "casevac/session/registry.h"
+#include "casevac/methods/registry.h"
 
 namespace casevac {
 
@@ -78,7 +78,7 @@ Result<std::shared_ptr<PreparedGame>> prepare_game(const Scenario& base,
 struct PreparedRun {
   std::shared_ptr<PreparedGame> game;
   const MethodEntry* entry = nullptr;
-  std::unique_ptr<SessionMethod> method;
+  std::unique_ptr<MethodAdaptor> method;
 };
 
 /// The method of `spec` on `game` (`spec.scenario` and `spec.adversary` are the game's): the
