@@ -200,6 +200,12 @@ corrupt resume-flipped 'm["settings"]["quick"] = True'
 replicate --out conflicting-unit >/dev/null 2>&1 || fail "resume of conflicting-unit"
 [ "$(units_without_time conflicting-unit/units.jsonl)" = "$(units_without_time base/units.jsonl)" ] ||
   fail "conflicting-unit: after the resume the units differ"
+# An improved Table 1 run reads back clean: its records' criteria of the other profiles are null,
+# as its adaptor declares them (the reader took every line for corrupt).
+"$casevac" replicate --tables 1 --profile improved --trials 1 --quick --quiet --out improved-t1 >/dev/null 2>&1 ||
+  fail "replicate --tables 1 --profile improved"
+"$casevac" report improved-t1 >/dev/null 2>stderr.txt && ! grep -q "warning" stderr.txt ||
+  fail "report of an improved Table 1 run: $(head -c 300 stderr.txt)"
 # report reads under a shared lock: a directory a run is writing is refused.
 rm -rf busy && cp -r base busy
 flock -o busy sh -c 'while [ ! -e release ]; do sleep 0.1; done' >/dev/null 2>&1 &

@@ -160,7 +160,7 @@ constexpr std::array kRandomWalkHelp{ProfileHelp{Profile::kReference, "Every mov
 const MethodEntry kRandomWalk{
     "random-walk", "Random walk (test)", "Uniformly random legal moves.", kRandomWalkProfiles, 0, 0,
     false, true, &make_random_walk, nullptr, nullptr, kRandomWalkHelp,
-    "A test's method: every move at random."};
+    "A test's method: every move at random.", false, {}};
 
 }  // namespace
 
@@ -244,4 +244,44 @@ TEST_CASE("the registry as JSON lists what the tables hold, for the page's menus
   CHECK(share_hash(back) == share_hash(shared));
   CHECK(share_hash(shared) == "#scenario=ace&adversary=scenario&method=tabular&profile=reference"
                               "&epochs=5&seed=1&trained=1&moves=RD");
+}
+
+TEST_CASE("every method's records hold the fields its adaptor declares, of the declared kinds") {
+  const Scenario five = load_scenario("paper-5x5");
+  for (const MethodEntry& entry : method_registry()) {
+    if (!entry.has_cli) continue;
+    for (Profile profile : entry.profiles.empty() ? std::vector<Profile>{entry.default_profile()}
+                                                  : std::vector<Profile>(entry.profiles.begin(),
+                                                                         entry.profiles.end())) {
+      CAPTURE(entry.name);
+      CAPTURE(profile_name(profile));
+      RunSpec spec{.scenario = "paper-5x5", .adversary = "scenario", .method = std::string(entry.name),
+                   .params = {}, .seed = 3};
+      spec.params.profile = profile;
+      if (entry.learns) spec.params.epochs = 5;
+      const PreparedRun run = prepare_run(spec, prepare_game(five, "scenario", {}).value()).value();
+      const auto record = nlohmann::json::parse(run.method->run_unit(3, {}).value().record);
+      CHECK_FALSE(entry.record_fields.empty());
+      for (const RecordField& field : entry.record_fields) {
+        CAPTURE(field.pointer);
+        const nlohmann::json::json_pointer pointer(field.pointer);
+        if (!record.contains(pointer)) {
+          const bool parent_absent = !record.contains(pointer.parent_pointer()) ||
+                                     record.at(pointer.parent_pointer()).is_null();
+          CHECK((field.presence == RecordField::kOptional ||
+                 (field.presence == RecordField::kWithParent && parent_absent)));
+          continue;
+        }
+        const auto& value = record.at(pointer);
+        if (value.is_null()) {
+          CHECK(field.nullable);
+          continue;
+        }
+        CHECK(value.is_boolean() == (field.kind == RecordField::kBoolean));
+        CHECK(value.is_number() == (field.kind == RecordField::kNumber));
+        CHECK(value.is_string() == (field.kind == RecordField::kString));
+        CHECK(value.is_object() == (field.kind == RecordField::kObject));
+      }
+    }
+  }
 }

@@ -153,6 +153,23 @@ std::string comparison_record_json(const UnitOutcome& u) {
                {"decision_seconds_max", optional_json(u.decision_seconds_max)}});
 }
 
+std::span<const RecordField> comparison_record_fields() {
+  using F = RecordField;
+  static constexpr RecordField kFields[] = {
+      {"/outcome", F::kString},
+      {"/success", F::kBoolean},
+      {"/reward", F::kNumber, F::kRequired, true},
+      {"/optimum", F::kNumber, F::kRequired, true},
+      {"/steps", F::kNumber},
+      {"/training_games", F::kNumber},
+      {"/policy", F::kObject, F::kRequired, true},
+      {"/policy/success_probability", F::kNumber, F::kWithParent},
+      {"/policy/expected_return", F::kNumber, F::kWithParent, true},
+      {"/decision_seconds_mean", F::kNumber, F::kRequired, true},
+      {"/decision_seconds_max", F::kNumber, F::kRequired, true}};
+  return kFields;
+}
+
 Result<UnitOutcome> parse_comparison_record(std::string_view text) {
   CASEVAC_TRY(const StrictJson parsed, parse_strict_json(text));
   const json& j = parsed.value;

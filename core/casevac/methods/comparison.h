@@ -57,6 +57,8 @@ std::vector<ComparisonRow> comparison_rows(std::span<const ComparisonColumn> col
 /// page's unit): outcome, success, reward, optimum, steps, training_games, policy
 /// {success_probability, expected_return} or null, decision_seconds_mean and _max; and back.
 std::string comparison_record_json(const UnitOutcome& unit);
+/// The fields of that record, as RecordField (a reader refuses a record that lacks one).
+std::span<const RecordField> comparison_record_fields();
 Result<UnitOutcome> parse_comparison_record(std::string_view json);
 
 /// The rows as JSON for the page: [{label, kind, decimals, values: [number or null]}].

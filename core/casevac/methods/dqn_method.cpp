@@ -239,6 +239,24 @@ class DqnSessionMethod final : public MethodAdaptor {
 
 }  // namespace
 
+std::span<const RecordField> dqn_record_fields() {
+  using F = RecordField;
+  static constexpr RecordField kFields[] = {
+      {"/outcome", F::kString},
+      {"/greedy_game/outcome", F::kString},
+      {"/best_total_reward", F::kNumber},
+      {"/epochs", F::kNumber},
+      {"/captures", F::kNumber},
+      {"/training_steps", F::kNumber},
+      // The improved profile's exact score of the greedy policy.
+      {"/greedy_policy", F::kObject, F::kOptional},
+      {"/greedy_policy/successful", F::kBoolean, F::kWithParent},
+      {"/greedy_policy/evaluation", F::kObject, F::kWithParent, true},
+      {"/greedy_policy/evaluation/success_probability", F::kNumber, F::kWithParent},
+      {"/greedy_policy/evaluation/expected_return", F::kNumber, F::kWithParent, true}};
+  return kFields;
+}
+
 int dqn_default_epochs(Profile profile, const Scenario& scenario) {
   return dqn_config(profile, scenario).epochs;
 }

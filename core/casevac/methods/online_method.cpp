@@ -220,6 +220,16 @@ class OnlineSessionMethod final : public MethodAdaptor {
 
 }  // namespace
 
+std::span<const RecordField> online_record_fields() {
+  using F = RecordField;
+  static constexpr RecordField kFields[] = {
+      {"/outcome", F::kString},       {"/total_reward", F::kNumber},
+      {"/early_exit", F::kBoolean},   {"/steps", F::kNumber},
+      {"/solve_seconds", F::kNumber}, {"/max_solve_seconds", F::kNumber},
+      {"/capped_steps", F::kNumber}};
+  return kFields;
+}
+
 double online_default_phi(Profile profile, const Scenario& scenario) {
   return online_config(profile, scenario).phi;
 }

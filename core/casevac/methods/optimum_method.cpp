@@ -94,6 +94,13 @@ class OptimumSessionMethod final : public MethodAdaptor {
 
 }  // namespace
 
+std::span<const RecordField> optimum_record_fields() {
+  using F = RecordField;
+  static constexpr RecordField kFields[] = {
+      {"/outcome", F::kString}, {"/reward", F::kNumber}, {"/steps", F::kNumber}};
+  return kFields;
+}
+
 Result<std::unique_ptr<MethodAdaptor>> make_optimum_method(const MethodContext& c) {
   return std::unique_ptr<MethodAdaptor>(std::make_unique<OptimumSessionMethod>(c.scenario, c.optimum));
 }

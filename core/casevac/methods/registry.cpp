@@ -23,6 +23,10 @@ Result<std::unique_ptr<MethodAdaptor>> make_manual_method(const MethodContext& c
 int tabular_default_epochs(Profile profile, const Scenario& scenario);
 int dqn_default_epochs(Profile profile, const Scenario& scenario);
 double online_default_phi(Profile profile, const Scenario& scenario);
+std::span<const RecordField> tabular_record_fields();
+std::span<const RecordField> dqn_record_fields();
+std::span<const RecordField> online_record_fields();
+std::span<const RecordField> optimum_record_fields();
 
 namespace {
 
@@ -212,7 +216,8 @@ std::vector<MethodEntry> make_registry() {
        "playing the game over and over: after each move, Q moves toward the reward it got plus "
        "the best value of where the UAV landed. Early epochs explore at random (epsilon near "
        "1); epsilon decays until the UAV just follows its best values. Train, then Play the "
-       "learned (greedy) policy."},
+       "learned (greedy) policy.",
+       false, tabular_record_fields()},
       {"dqn", "Deep Q-learning (DQN)",
        "Deep Q-learning (spec 4): a unit is a replication, a new network trained for up to "
        "--epochs games (stopping at the first win in the reference profile), then played "
@@ -221,7 +226,8 @@ std::vector<MethodEntry> make_registry() {
        true, true, &make_dqn_method, &dqn_default_epochs, nullptr, kDqnHelp,
        "Deep Q-learning replaces the table by a small neural network that maps the game to the "
        "four moves' values, trained with Adam from a replay memory (the paper's Keras model, "
-       "rewritten in C++). Train, then Play the trained network's greedy policy."},
+       "rewritten in C++). Train, then Play the trained network's greedy policy.",
+       false, dqn_record_fields()},
       {"online", "Online optimization",
        "The online-optimization planner (spec 5): the adversaries watched for k steps, then a "
        "MIP solved with GLPK at every step; a unit is one game.",
@@ -232,7 +238,8 @@ std::vector<MethodEntry> make_registry() {
        "for k moves and counts their transitions. At every step it forecasts where the "
        "adversaries may be (the cloud p_i^t), solves a small integer program for the best route "
        "(each step costs, casualties pay, risk costs phi times p_i^t), flies the first move of "
-       "the plan and plans again (GLPK, in this page's WebAssembly)."},
+       "the plan and plans again (GLPK, in this page's WebAssembly).",
+       false, online_record_fields()},
       {"optimum", "Exact optimum",
        "The exact optimum (value iteration over the whole game), played against the seed's "
        "adversary moves; a unit is one game.",
@@ -241,7 +248,7 @@ std::vector<MethodEntry> make_registry() {
        "cells, casualties picked up) gives the best possible expected return and the moves that "
        "reach it. It sees where the adversaries are and knows how they move, so it detours only "
        "when a capture is possible. It is the yardstick for the other methods.",
-       /*is_default=*/true},
+       /*is_default=*/true, optimum_record_fields()},
       {"manual", "Manual (you fly)", "You choose every move (the page only).", {}, 0, 0, false,
        false, &make_manual_method, nullptr, nullptr, {},
        "You fly: the arrow keys or the buttons move the UAV one cell; the adversaries move after "

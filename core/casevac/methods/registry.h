@@ -120,6 +120,9 @@ struct MethodEntry {
   std::span<const ProfileHelp> profile_help;
   std::string_view guide;
   bool is_default = false;  ///< the method a new Session shows
+  /// The fields of its units' records that front ends read (the paper's tables), declared
+  /// beside the code that writes them.
+  std::span<const RecordField> record_fields;
 
   bool uses(Param param) const { return (params & static_cast<uint8_t>(param)) != 0; }
   bool offers(Hook hook) const { return (hooks & static_cast<uint8_t>(hook)) != 0; }

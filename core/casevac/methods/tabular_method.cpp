@@ -211,6 +211,28 @@ class TabularSessionMethod final : public MethodAdaptor {
 
 }  // namespace
 
+std::span<const RecordField> tabular_record_fields() {
+  using F = RecordField;
+  static constexpr RecordField kFields[] = {
+      {"/wins", F::kNumber},
+      {"/optimal_wins", F::kNumber},
+      {"/steps", F::kNumber},
+      {"/greedy/evaluation/success_probability", F::kNumber},
+      {"/greedy/evaluation/reward_probability", F::kNumber},
+      {"/greedy/evaluation/expected_return", F::kNumber, F::kRequired, true},
+      {"/greedy/successful", F::kBoolean},
+      {"/greedy/optimal", F::kBoolean},
+      {"/greedy/single_award", F::kBoolean},
+      // The table's criteria of the reference and paper profiles: null in the improved profile,
+      // whose table is over whole game states (README, Tables 1 and 5).
+      {"/greedy/one_away_from_successful", F::kBoolean, F::kRequired, true},
+      {"/greedy/one_away_from_optimal", F::kBoolean, F::kRequired, true},
+      {"/greedy/one_away_from_single_award", F::kBoolean, F::kRequired, true},
+      {"/greedy/printed_successful", F::kBoolean, F::kRequired, true},
+      {"/greedy/printed_single_award", F::kBoolean, F::kRequired, true}};
+  return kFields;
+}
+
 int tabular_default_epochs(Profile profile, const Scenario& scenario) {
   return profile == Profile::kImproved ? improved_tabular_epochs(scenario) : 1000;
 }

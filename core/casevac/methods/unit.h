@@ -53,6 +53,22 @@ struct UnitOutcome {
   std::string report;  ///< the fields `casevac run --json` prints for it, a JSON object
 };
 
+/// A field of a unit's record (UnitOutcome::record, the JSON units.jsonl keeps as "outcome")
+/// that front ends read, as the method's adaptor declares it (MethodEntry::record_fields): a
+/// reader refuses a record that lacks one, and the unit reruns.
+struct RecordField {
+  enum Kind : uint8_t { kBoolean, kNumber, kString, kObject };
+  enum Presence : uint8_t {
+    kRequired,    ///< in every record
+    kOptional,    ///< a part of some profiles' records only
+    kWithParent,  ///< required where its parent is there and not null
+  };
+  const char* pointer;  ///< a JSON pointer into the record, e.g. "/greedy/successful"
+  Kind kind;
+  Presence presence = kRequired;
+  bool nullable = false;  ///< null is a valid value
+};
+
 /// How the unit ended as one word: its ending's name, else "success" or "failure".
 std::string_view outcome_name(const UnitOutcome& unit);
 

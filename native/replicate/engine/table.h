@@ -11,6 +11,7 @@
 #include <initializer_list>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,7 @@
 
 #include "casevac/game/profile.h"
 #include "casevac/game/result.h"
+#include "casevac/methods/unit.h"
 
 namespace casevac::cli {
 
@@ -139,25 +141,12 @@ class Published {
   nlohmann::json root_;
 };
 
-/// A field a table's summary reads from every unit's outcome: a reader refuses a unit record
-/// whose outcome lacks it (the unit is corrupt and reruns).
-struct OutcomeField {
-  enum Kind : uint8_t { kBoolean, kNumber, kString, kObject };
-  enum Presence : uint8_t {
-    kRequired,    ///< in every outcome
-    kOptional,    ///< a part of some profiles' outcomes only
-    kWithParent,  ///< required where its parent is there and not null
-  };
-  const char* pointer;  ///< a JSON pointer into the outcome, e.g. "/greedy/successful"
-  Kind kind;
-  Presence presence = kRequired;
-  bool nullable = false;  ///< null is a valid value
-};
-
 struct TableDefinition {
   int number = 0;
   std::string method;  ///< "tabular", "dqn", "online"
-  std::vector<OutcomeField> outcome_fields;  ///< what the summary reads from each outcome
+  /// What the summary reads from each unit's outcome: the fields its method's adaptor declares
+  /// (MethodEntry::record_fields), or the comparison's record.
+  std::span<const RecordField> outcome_fields;
   std::function<Result<std::vector<Column>>(const ReplicateSettings&)> columns;
   std::function<TableSummary(const ReplicateSettings&, const std::vector<Column>&,
                              const std::vector<std::vector<UnitRecord>>&, const Published&)>
@@ -174,11 +163,11 @@ using NumberedSummary = TableSummary (*)(int number, const ReplicateSettings&,
                                          const std::vector<std::vector<UnitRecord>>&,
                                          const Published&);
 
-/// One definition per number in `numbers`, each calling `columns` and `summarize` with it.
+/// One definition per number in `numbers`, each calling `columns` and `summarize` with it; the
+/// outcome fields are the registry method's record fields.
 std::vector<TableDefinition> numbered_tables(std::initializer_list<int> numbers,
-                                             const std::string& method,
-                                             const std::vector<OutcomeField>& outcome_fields,
-                                             NumberedColumns columns, NumberedSummary summarize);
+                                             const std::string& method, NumberedColumns columns,
+                                             NumberedSummary summarize);
 
 /// Every table casevac can replicate, in table order.
 const std::vector<TableDefinition>& table_definitions();

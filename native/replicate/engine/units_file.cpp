@@ -57,28 +57,28 @@ Result<UnitRecord> record_from_json(const json& j) {
   return r;
 }
 
-Result<Ok> check_outcome(const json& outcome, const std::vector<OutcomeField>& fields) {
-  for (const OutcomeField& field : fields) {
+Result<Ok> check_outcome(const json& outcome, std::span<const RecordField> fields) {
+  for (const RecordField& field : fields) {
     const json::json_pointer pointer(field.pointer);
     const json* value = outcome.contains(pointer) ? &outcome.at(pointer) : nullptr;
     if (value == nullptr) {
       const json::json_pointer parent = pointer.parent_pointer();
       const bool parent_there =
           parent.empty() || (outcome.contains(parent) && !outcome.at(parent).is_null());
-      if (field.presence == OutcomeField::kOptional ||
-          (field.presence == OutcomeField::kWithParent && !parent_there)) {
+      if (field.presence == RecordField::kOptional ||
+          (field.presence == RecordField::kWithParent && !parent_there)) {
         continue;
       }
     }
     const bool fits = value != nullptr && ((field.nullable && value->is_null()) ||
-                                           (field.kind == OutcomeField::kBoolean  ? value->is_boolean()
-                                            : field.kind == OutcomeField::kNumber ? value->is_number()
-                                            : field.kind == OutcomeField::kString ? value->is_string()
+                                           (field.kind == RecordField::kBoolean  ? value->is_boolean()
+                                            : field.kind == RecordField::kNumber ? value->is_number()
+                                            : field.kind == RecordField::kString ? value->is_string()
                                                                                   : value->is_object()));
     if (!fits) {
-      const char* kind = field.kind == OutcomeField::kBoolean  ? "a boolean"
-                         : field.kind == OutcomeField::kNumber ? "a number"
-                         : field.kind == OutcomeField::kString ? "a string"
+      const char* kind = field.kind == RecordField::kBoolean  ? "a boolean"
+                         : field.kind == RecordField::kNumber ? "a number"
+                         : field.kind == RecordField::kString ? "a string"
                                                                : "an object";
       return invalid_input("outcome" + std::string(field.pointer) + ": must be " + kind +
                            (field.nullable ? " or null" : ""));

@@ -263,19 +263,8 @@ TableSummary compare_summary(const ReplicateSettings& settings, const std::vecto
 }  // namespace
 
 std::vector<TableDefinition> compare_tables() {
-  const std::vector<OutcomeField> fields{
-      {"/outcome", OutcomeField::kString},
-      {"/success", OutcomeField::kBoolean},
-      {"/reward", OutcomeField::kNumber, OutcomeField::kRequired, true},
-      {"/optimum", OutcomeField::kNumber, OutcomeField::kRequired, true},
-      {"/steps", OutcomeField::kNumber},
-      {"/training_games", OutcomeField::kNumber},
-      {"/policy", OutcomeField::kObject, OutcomeField::kRequired, true},
-      {"/policy/success_probability", OutcomeField::kNumber, OutcomeField::kWithParent},
-      {"/policy/expected_return", OutcomeField::kNumber, OutcomeField::kWithParent, true},
-      {"/decision_seconds_mean", OutcomeField::kNumber, OutcomeField::kRequired, true},
-      {"/decision_seconds_max", OutcomeField::kNumber, OutcomeField::kRequired, true}};
-  TableDefinition table{kCompareTable, "compare", fields, compare_columns, compare_summary};
+  TableDefinition table{kCompareTable, "compare", comparison_record_fields(), compare_columns,
+                        compare_summary};
   table.profiles_in_columns = true;
   return {table};
 }

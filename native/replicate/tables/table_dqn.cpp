@@ -210,23 +210,7 @@ TableSummary dqn_summary(int number, const ReplicateSettings& settings,
 }  // namespace
 
 std::vector<TableDefinition> dqn_tables() {
-  const std::vector<OutcomeField> fields{{"/outcome", OutcomeField::kString},
-                                         {"/greedy_game/outcome", OutcomeField::kString},
-                                         {"/best_total_reward", OutcomeField::kNumber},
-                                         {"/epochs", OutcomeField::kNumber},
-                                         {"/captures", OutcomeField::kNumber},
-                                         {"/training_steps", OutcomeField::kNumber},
-                                         // The improved profile's exact score of the greedy policy.
-                                         {"/greedy_policy", OutcomeField::kObject, OutcomeField::kOptional},
-                                         {"/greedy_policy/successful", OutcomeField::kBoolean,
-                                          OutcomeField::kWithParent},
-                                         {"/greedy_policy/evaluation", OutcomeField::kObject,
-                                          OutcomeField::kWithParent, true},
-                                         {"/greedy_policy/evaluation/success_probability",
-                                          OutcomeField::kNumber, OutcomeField::kWithParent},
-                                         {"/greedy_policy/evaluation/expected_return",
-                                          OutcomeField::kNumber, OutcomeField::kWithParent, true}};
-  return numbered_tables({2, 6}, "dqn", fields, dqn_columns, dqn_summary);
+  return numbered_tables({2, 6}, "dqn", dqn_columns, dqn_summary);
 }
 
 }  // namespace casevac::cli

@@ -280,14 +280,7 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
 }  // namespace
 
 std::vector<TableDefinition> online_tables() {
-  const std::vector<OutcomeField> fields{{"/outcome", OutcomeField::kString},
-                                         {"/total_reward", OutcomeField::kNumber},
-                                         {"/early_exit", OutcomeField::kBoolean},
-                                         {"/steps", OutcomeField::kNumber},
-                                         {"/solve_seconds", OutcomeField::kNumber},
-                                         {"/max_solve_seconds", OutcomeField::kNumber},
-                                         {"/capped_steps", OutcomeField::kNumber}};
-  return numbered_tables({3, 4, 7, 8}, "online", fields, online_columns, online_summary);
+  return numbered_tables({3, 4, 7, 8}, "online", online_columns, online_summary);
 }
 
 }  // namespace casevac::cli

@@ -419,19 +419,7 @@ TableSummary table5_summary(const ReplicateSettings& settings, const std::vector
 }  // namespace
 
 std::vector<TableDefinition> tabular_tables() {
-  std::vector<OutcomeField> fields{{"/wins", OutcomeField::kNumber},
-                                   {"/optimal_wins", OutcomeField::kNumber},
-                                   {"/steps", OutcomeField::kNumber},
-                                   {"/greedy/evaluation/success_probability", OutcomeField::kNumber},
-                                   {"/greedy/evaluation/reward_probability", OutcomeField::kNumber},
-                                   {"/greedy/evaluation/expected_return", OutcomeField::kNumber,
-                                    OutcomeField::kRequired, true}};
-  for (const char* property : {"/greedy/successful", "/greedy/optimal", "/greedy/single_award",
-                               "/greedy/one_away_from_successful", "/greedy/one_away_from_optimal",
-                               "/greedy/one_away_from_single_award", "/greedy/printed_successful",
-                               "/greedy/printed_single_award"}) {
-    fields.push_back({property, OutcomeField::kBoolean});
-  }
+  const std::span<const RecordField> fields = find_method("tabular").value()->record_fields;
   return {{1, "tabular", fields, table1_columns, table1_summary},
           {5, "tabular", fields, table5_columns, table5_summary}};
 }

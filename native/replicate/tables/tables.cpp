@@ -1,5 +1,6 @@
 #include <algorithm>
 
+#include "casevac/methods/registry.h"
 #include "replicate/engine/table.h"
 
 namespace casevac::cli {
@@ -18,13 +19,13 @@ const std::vector<TableDefinition>& table_definitions() {
 }
 
 std::vector<TableDefinition> numbered_tables(std::initializer_list<int> numbers,
-                                             const std::string& method,
-                                             const std::vector<OutcomeField>& outcome_fields,
-                                             NumberedColumns columns, NumberedSummary summarize) {
+                                             const std::string& method, NumberedColumns columns,
+                                             NumberedSummary summarize) {
+  const std::span<const RecordField> fields = find_method(method).value()->record_fields;
   std::vector<TableDefinition> tables;
   for (const int number : numbers) {
     tables.push_back(
-        {number, method, outcome_fields,
+        {number, method, fields,
          [number, columns](const ReplicateSettings& s) { return columns(number, s); },
          [number, summarize](const ReplicateSettings& s, const std::vector<Column>& c,
                              const std::vector<std::vector<UnitRecord>>& u,
