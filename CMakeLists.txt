@@ -18,11 +18,18 @@ set(CASEVAC_GLPK_SOURCE_DIR "${CMAKE_SOURCE_DIR}/build/_deps/glpk-5.0" CACHE PAT
 include(cmake/dependencies.cmake)
 include(cmake/warnings.cmake)
 
+# The native core also links into the Python module, a shared library.
+if(NOT EMSCRIPTEN AND NOT CASEVAC_SANITIZE)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 add_subdirectory(core)
 if(EMSCRIPTEN)
   add_subdirectory(web web-build)  # the page itself is assembled in build/<preset>/web/
 else()
   add_subdirectory(native)
+  if(NOT CASEVAC_SANITIZE)
+    add_subdirectory(python)
+  endif()
 endif()
 
 enable_testing()

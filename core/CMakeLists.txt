@@ -15,6 +15,7 @@ add_library(casevac_game STATIC
   casevac/game/grid.cpp
   casevac/game/input_limits.cpp
   casevac/game/method.cpp
+  casevac/game/policy_file.cpp
   casevac/game/result.cpp
   casevac/game/rng.cpp
   casevac/game/scenario.cpp
@@ -42,6 +43,7 @@ add_library(casevac_plan STATIC
 add_library(casevac_methods STATIC
   casevac/methods/comparison.cpp
   casevac/methods/dqn_method.cpp
+  casevac/methods/environment.cpp
   casevac/methods/json_forms.cpp
   casevac/methods/manual_method.cpp
   casevac/methods/method_adaptor.cpp

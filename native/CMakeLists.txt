@@ -37,6 +37,7 @@ add_library(casevac_cli STATIC
   cli/replicate_command.cpp
   cli/report_command.cpp
   cli/run_command.cpp
+  cli/score_command.cpp
   cli/table_run.cpp
   io/errors.cpp
   io/files.cpp

@@ -1,7 +1,7 @@
 # Test suites. The doctest sources run natively under ctest and, compiled with emcc, under node;
 # node:test covers the JavaScript surface of the WebAssembly module and, in chromium, the page.
 set(_core_suites comparison conformance dqn exact game golden mip mlp online replay rng run_spec scenario
-    session tabular vocabulary)
+    session tabular vocabulary environment)
 list(TRANSFORM _core_suites PREPEND core/test_ OUTPUT_VARIABLE _core_sources)
 list(TRANSFORM _core_sources APPEND .cpp)
 add_executable(casevac_tests main.cpp ${_core_sources})
@@ -54,6 +54,11 @@ else()
       COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/robustness/robustness.py"
               --casevac "$<TARGET_FILE:casevac>" --assets "${CMAKE_SOURCE_DIR}/assets" --jobs 2)
     set_tests_properties(robustness_tests PROPERTIES COST 60 TIMEOUT 900)
+    # The Python module against the command line (unittest; python/ builds the module).
+    add_test(NAME python_tests
+      COMMAND "${Python3_EXECUTABLE}" -m unittest discover -s "${CMAKE_CURRENT_SOURCE_DIR}/python" -v)
+    set_tests_properties(python_tests PROPERTIES COST 10 ENVIRONMENT
+      "PYTHONPATH=$<TARGET_FILE_DIR:casevac_python>;CASEVAC_CLI=$<TARGET_FILE:casevac>;CASEVAC_ASSETS_DIR=${CMAKE_SOURCE_DIR}/assets")
   endif()
   add_test(NAME layering_tests COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh" "${CMAKE_SOURCE_DIR}")
 endif()

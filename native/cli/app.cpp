@@ -24,6 +24,7 @@ int run_cli(int argc, char** argv) {
   add_compare_command(app, run);
   add_report_command(app, run);
   add_merge_command(app, run);
+  add_score_command(app, run);
   std::string known;
   bool is_known = false;
   for (const CLI::App* command : app.get_subcommands({})) {

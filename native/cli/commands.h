@@ -20,5 +20,6 @@ void add_replicate_command(CLI::App& app, std::function<int()>& run);
 void add_compare_command(CLI::App& app, std::function<int()>& run);
 void add_report_command(CLI::App& app, std::function<int()>& run);
 void add_merge_command(CLI::App& app, std::function<int()>& run);
+void add_score_command(CLI::App& app, std::function<int()>& run);
 
 }  // namespace casevac::cli

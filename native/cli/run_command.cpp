@@ -191,7 +191,6 @@ int run_unit(const RunFlags& flags) {
   if (!prepared) return run_failed(prepared.error());
   const RunSpec spec = parse_run_fields(flags.given()).value();
   const MethodEntry& entry = *prepared->entry;
-  const Scenario& scenario = prepared->game->scenario();
   const bool terminal = isatty(STDERR_FILENO) != 0;
   exit_on_interrupt(terminal ? "\ncasevac run: interrupted; no result file was written\n"
                              : "casevac run: interrupted; no result file was written\n");
@@ -209,14 +208,8 @@ int run_unit(const RunFlags& flags) {
   if (extras.trace) {
     if (auto written = extras.trace->commit(); !written) return run_failed(written.error());
   }
-  json summary = {{"scenario", scenario.name()},
-                  {"scenario_file", spec.scenario},
-                  {"method", entry.name},
-                  {"profile", entry.profiles.empty() ? json(nullptr)
-                                                     : json(profile_name(spec.params.profile))},
-                  {"adversary", movement_label(scenario)},
-                  {"seed", std::to_string(spec.seed)}};
-  summary.update(json::parse(unit->report));
+  json summary = json::parse(run_report_json(spec, *prepared, *unit));
+  summary["scenario_file"] = spec.scenario;
   summary["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   print(summary, flags.json);
   return kExitOk;

@@ -252,7 +252,8 @@ std::vector<MethodEntry> make_registry() {
       {"manual", "Manual (you fly)", "You choose every move (the page only).", {}, 0, 0, false,
        false, &make_manual_method, nullptr, nullptr, {},
        "You fly: the arrow keys or the buttons move the UAV one cell; the adversaries move after "
-       "each of your moves. The cloud shows where they may be next."},
+       "each of your moves. The cloud shows where they may be next.",
+       false, {}},
   };
   entries.reserve(kMaxMethods);  // a test method's registration never moves the entries
   return entries;
@@ -431,8 +432,9 @@ std::optional<double> default_phi(const MethodEntry& entry, Profile profile, con
 
 std::string compare_column_key(std::string_view scenario, std::string_view adversary,
                                const MethodEntry& entry, Profile profile) {
-  std::string key = std::string(scenario) + "/" + std::string(adversary) + "/" + std::string(entry.name);
-  if (!entry.profiles.empty()) key += "/" + std::string(profile_name(profile));
+  std::string key(scenario);
+  key.append("/").append(adversary).append("/").append(entry.name);
+  if (!entry.profiles.empty()) key.append("/").append(profile_name(profile));
   return key;
 }
 

@@ -7,6 +7,7 @@
 
 #include "casevac/game/rng.h"
 #include "casevac/game/strict_json.h"
+#include "casevac/methods/json_forms.h"
 
 namespace casevac {
 namespace {
@@ -160,6 +161,19 @@ Result<std::shared_ptr<PreparedGame>> prepare_game(const Scenario& base,
   CASEVAC_TRY(const std::optional<Movement> movement, parse_adversary(adversary));
   CASEVAC_TRY(Scenario played, with_adversary(base, movement));
   return std::make_shared<PreparedGame>(std::move(played), options);
+}
+
+std::string run_report_json(const RunSpec& spec, const PreparedRun& run, const UnitOutcome& unit) {
+  const MethodEntry& entry = *run.entry;
+  nlohmann::json report = {
+      {"scenario", run.game->scenario().name()},
+      {"method", entry.name},
+      {"profile", entry.profiles.empty() ? nlohmann::json(nullptr)
+                                         : nlohmann::json(profile_name(spec.params.profile))},
+      {"adversary", movement_label(run.game->scenario())},
+      {"seed", std::to_string(spec.seed)}};
+  report.update(nlohmann::json::parse(unit.report));
+  return dump(report);
 }
 
 Result<PreparedRun> prepare_run(const RunSpec& spec, std::shared_ptr<PreparedGame> game) {

@@ -81,6 +81,12 @@ struct PreparedRun {
   std::unique_ptr<MethodAdaptor> method;
 };
 
+/// What `casevac run --json` prints of a unit of `run` (the front end adds where the scenario
+/// came from and the seconds): the scenario's name, method, profile (null for a method without
+/// profiles), the adversaries' movement label, the seed as text, and the unit's report fields.
+std::string run_report_json(const RunSpec& spec, const PreparedRun& run,
+                            const UnitOutcome& unit);
+
 /// The method of `spec` on `game` (`spec.scenario` and `spec.adversary` are the game's): the
 /// parameters checked once (check_params), then the registry's factory, with `spec.seed` as the
 /// trial's seed.
