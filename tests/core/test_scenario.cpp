@@ -1,5 +1,6 @@
 // Scenario files: the shipped layouts, the derived patrol cycles, and one test per class of bad
 // input (each error must name the field and the problem).
+#include <algorithm>
 #include <nlohmann/json.hpp>
 
 #include "casevac/game/input_limits.h"
@@ -95,6 +96,36 @@ TEST_CASE("a spec written back to JSON reads back identically") {
     CHECK(scenario_to_json(again.spec()) == scenario_to_json(original.spec()));
     CHECK(again.patrol(0).territory() == original.patrol(0).territory());
   }
+}
+
+TEST_CASE("the compact form of a scenario reads back as the same game, in a fraction of the text") {
+  for (const std::string& file : casevac::testing::scenario_files()) {
+    CAPTURE(file);
+    const Scenario original = casevac::testing::scenario_from(casevac::testing::read_text(file));
+    const std::string full = scenario_to_json(original.spec());
+    const std::string compact = scenario_to_compact_json(original.spec());
+    const Scenario again = casevac::testing::scenario_from(compact);
+    // The same spec, but for the order in which a ring lists its cells (row by row).
+    ScenarioSpec sorted = again.spec();
+    ScenarioSpec expected = original.spec();
+    for (ScenarioSpec* spec : {&sorted, &expected}) {
+      for (AdversarySpec& a : spec->adversaries) {
+        std::sort(a.territory.begin(), a.territory.end(),
+                  [](Cell x, Cell y) { return std::pair(x.row, x.col) < std::pair(y.row, y.col); });
+      }
+      std::sort(spec->exits.begin(), spec->exits.end(),
+                [](Cell x, Cell y) { return std::pair(x.row, x.col) < std::pair(y.row, y.col); });
+    }
+    CHECK(scenario_to_json(sorted) == scenario_to_json(expected));
+    CHECK(compact.size() * 2 < full.size());
+  }
+  // A territory that only looks like a ring, and a changed scheme, stay as they are.
+  const std::string text = R"({"name":"c","size":5,"start":[0,0],"exits":[[4,4]],"rewards":[],)"
+                           R"("adversaries":[{"start":[1,1],"territory":{"cells":[[1,1],[1,2],[2,2]]},)"
+                           R"("movement":"random"}],"scheme":{"capture":-100}})";
+  CHECK(scenario_to_compact_json(casevac::testing::scenario_from(text).spec()) ==
+        R"({"adversaries":[{"movement":"random","start":[1,1],"territory":{"cells":[[1,1],[1,2],[2,2]]}}],)"
+        R"("exits":[[4,4]],"name":"c","rewards":[],"scheme":{"capture":-100},"size":5,"start":[0,0]})");
 }
 
 TEST_CASE("bad input: malformed JSON reports where") {

@@ -609,7 +609,7 @@ TEST_CASE("share links: the core reads the page's hash and checks every field") 
   const std::vector<std::string> names{"paper-5x5", "paper-9x9", "ace"};
   const auto run = parse_share_hash(
       "#scenario=paper-5x5&method=tabular&profile=paper&adversary=random&epochs=300"
-      "&seed=18446744073709551615&trained=1&t=12",
+      "&seed=18446744073709551615&trained=250&t=12",
       names);
   REQUIRE(run.ok());
   REQUIRE(run->has_value());
@@ -620,7 +620,7 @@ TEST_CASE("share links: the core reads the page's hash and checks every field") 
   CHECK(r.run.adversary == "random");
   CHECK(r.run.params.epochs == 300);
   CHECK(r.run.seed == 18446744073709551615ULL);
-  CHECK(r.trained);
+  CHECK(r.trained == 250);
   CHECK(r.t == 12);
   CHECK(parse_share_hash("", names).ok());
   CHECK_FALSE(parse_share_hash("#", names)->has_value());
@@ -663,7 +663,10 @@ TEST_CASE("share links: the core reads the page's hash and checks every field") 
       {"scenario=paper-5x5&method=tabular&colour=red", "link: unknown field 'colour'"},
       {"scenario=paper-5x5&method=manual&moves=UXD", "moves: letters U, R, D and L only (got 'X')"},
       {"scenario=paper-5x5&method=manual&moves=UD&t=3", "t: a link holds the game's length or its moves, not both"},
-      {"scenario=paper-5x5&method=tabular&trained=yes", "trained: must be 0 or 1 (got 'yes')"},
+      {"scenario=paper-5x5&method=tabular&trained=yes", "trained: must be an integer 0..10000000 (got 'yes')"},
+      {"scenario=paper-5x5&method=tabular&trained=-1", "trained: must be an integer 0..10000000 (got '-1')"},
+      {"garbage", "link: unknown field 'garbage'"},
+      {"=", "link: unknown field ''"},
       {"scenario=paper-5x5&method=tabular&seed=%zz", "link: a '%' that is not followed by two hex digits"},
       {"scenario=custom&method=optimum", "custom: missing (the link's scenario is custom)"},
       {"scenario=custom&method=optimum&custom=e30", "custom scenario: name: missing field"},
@@ -707,4 +710,27 @@ TEST_CASE("share links: the core writes the hash it reads back, the custom scena
   CHECK((*custom)->custom_json ==
         R"({"adversaries":[],"exits":[[1,1]],"name":"a b&c","rewards":[],"size":2,"start":[0,0]})");
   CHECK((*custom)->moves == shared.moves);
+  // The epochs trained (a training cancelled part way) go into the link and come back.
+  shared.moves.clear();
+  shared.trained = 1234;
+  const std::string trained = share_hash(shared);
+  CHECK(trained.find("&trained=1234") != std::string::npos);
+  CHECK((*parse_share_hash(trained, names))->trained == 1234);
+  // A shipped scenario edited into a custom one (the editor lists every cell of a territory)
+  // keeps its rings as rings: evac-16 without its description in 550 characters, where the same
+  // JSON with every cell listed (and without spaces) takes 953 in base64.
+  const Scenario evac16 = parse_scenario(scenario_text("evac-16")).value();
+  ScenarioSpec edited = evac16.spec();
+  edited.description.clear();
+  shared.custom_json = scenario_to_json(edited);
+  const std::string evac = share_hash(shared);
+  CAPTURE(evac);
+  const std::size_t listed = nlohmann::json::parse(shared.custom_json).dump().size() * 4 / 3;
+  const std::size_t from = evac.find("custom=") + 7;
+  const std::size_t field = evac.find('&', from) - from;
+  CHECK(field < 600);
+  CHECK(field * 5 < listed * 3);
+  const auto evac_back = parse_share_hash(evac, names);
+  REQUIRE((evac_back.ok() && evac_back->has_value()));
+  CHECK(game_state_count(parse_scenario((*evac_back)->custom_json).value()) == 1'572'864);
 }

@@ -212,11 +212,12 @@ function setBusy(busy, text = '') {
   updateControls();
 }
 
-async function train() {
+/// Trains the shown trial to its budget, or to `until` epochs (a link's).
+async function train(until = undefined) {
   stop();
   setBusy(true, 'training...');
   let pendingFrame = false;
-  const reply = await call('train', { view: 'main' }, ({ slice }) => {
+  const reply = await call('train', { view: 'main', until }, ({ slice }) => {
     charts.append(slice);
     $('progress').value = slice.epochsDone / slice.epochs;
     $('progress-text').textContent = `epoch ${slice.epochsDone} of ${slice.epochs}`;
@@ -329,13 +330,13 @@ async function showCommandLine() {
   $('command-line').textContent = line ? line + trainedNote : 'Manual play has no command line.';
 }
 
-/// The link to the shown run, from the core: the request, the custom scenario, whether the
-/// learner was trained, and the shown game (its length, or a manual game's moves).
+/// The link to the shown run, from the core: the request, the custom scenario, the epochs the
+/// learner trained, and the shown game (its length, or a manual game's moves).
 async function updateShare() {
   if (!app.request) return;
   const shared = {
     run: app.request, custom_json: app.request.scenario === 'custom' ? app.json : '',
-    trained: app.trained, t: app.snapshot?.t ?? 0, moves: app.moves,
+    trained: app.trained ? app.snapshot?.epochsDone ?? 0 : 0, t: app.snapshot?.t ?? 0, moves: app.moves,
   };
   const { hash } = await call('shareHash', { shared });
   if (hash) history.replaceState(null, '', hash);
@@ -356,7 +357,7 @@ async function openLink(hash) {
     form.write(shared.run);
     if (shared.run.scenario === 'custom') app.customJson = shared.custom_json;
     if (await applySetting()) {
-      if (shared.trained && methodInForce().learns) await train();
+      if (shared.trained && methodInForce().learns) await train(shared.trained);
       // The game up to the link's step, drawn once at the end (a move and its redraw took 16 ms:
       // 4.1 s for a link of 250 moves).
       if (shared.moves.length) {

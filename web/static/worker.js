@@ -68,8 +68,8 @@ const commands = {
     limits: Module.Session.inputLimits(),
   }),
   validate: ({ json }) => attempt(() => (unwrap(Module.Session.validate(json)), {})),
-  // The run of a share link, checked by the core: {run: {fields}, custom_json, trained, t, moves},
-  // or null for a hash without one.
+  // The run of a share link, checked by the core: {run: {fields}, custom_json, trained (epochs),
+  // t, moves}, or null for an empty hash.
   decodeHash: ({ hash }) => {
     const shared = unwrap(Module.Session.parseShareHash(hash));
     return { shared: shared === null ? null : JSON.parse(shared) };
@@ -109,15 +109,17 @@ const commands = {
   loadNetwork: ({ view, json }) => (session(view).loadNetwork(json), {}),
   dispose: ({ view }) => (dispose(view), {}),
 
-  // Trains in slices of about 30 ms, reporting each slice ({episodes, epochs, epochsDone}).
-  async train({ view }, progress) {
+  // Trains in slices of about 30 ms, reporting each slice ({episodes, epochs, epochsDone}), to
+  // the trial's budget or to `until` epochs.
+  async train({ view, until }, progress) {
     const s = session(view);
     let size = 1;
     for (;;) {
       const started = performance.now();
-      const slice = s.train(size);
+      const { epochs, epochsDone } = s.snapshot();
+      const slice = s.train(Math.min(size, (until ?? epochs) - epochsDone));
       progress({ slice });
-      if (slice.epochsDone >= slice.epochs) return { epochsDone: slice.epochsDone };
+      if (slice.epochsDone >= Math.min(slice.epochs, until ?? slice.epochs)) return { epochsDone: slice.epochsDone };
       const elapsed = performance.now() - started;
       size = elapsed < 15 ? Math.min(size * 2, 4096) : elapsed > 60 ? Math.max(1, size >> 1) : size;
       await nextTurn();

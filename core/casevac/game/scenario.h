@@ -175,6 +175,10 @@ Result<Scenario> parse_scenario(std::string_view json);
 
 /// The spec as scenario-file JSON (territories as explicit cells), which parse_scenario reads back.
 std::string scenario_to_json(const ScenarioSpec& spec);
+/// The same scenario as the shortest JSON parse_scenario reads back as the same spec but for the
+/// order of a ring's cells (defaults left out, a territory that is a ring as a ring, exits that
+/// are the periphery as "periphery", no spaces): a share link's custom scenario.
+std::string scenario_to_compact_json(const ScenarioSpec& spec);
 
 /// Fewest moves that collect every reward (in any order) and then enter an exit, ignoring the
 /// adversaries: the length of an optimal game when they never get in the way.

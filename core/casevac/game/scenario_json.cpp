@@ -6,6 +6,7 @@
 #include <initializer_list>
 #include <limits>
 #include <set>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -97,6 +98,19 @@ Result<std::vector<Cell>> read_exits(const Json& value, const std::string& path,
   return read_cells(value, path);
 }
 
+// The cells whose Chebyshev distance from `center` is radius .. radius + width - 1, row-major.
+std::vector<Cell> ring_cells(Cell center, int radius, int width) {
+  std::vector<Cell> cells;
+  const int outer = radius + width - 1;
+  for (int row = center.row - outer; row <= center.row + outer; ++row) {
+    for (int col = center.col - outer; col <= center.col + outer; ++col) {
+      const int distance = std::max(std::abs(row - center.row), std::abs(col - center.col));
+      if (distance >= radius) cells.push_back({row, col});
+    }
+  }
+  return cells;
+}
+
 // {"ring": {"center": [r, c], "radius": R, "width": W}}: the cells whose Chebyshev distance
 // from the center is R .. R + W - 1 (R and W default to 1: the 8 cells around the center). A
 // ring centred off the grid reaches further off it, so its center must be on the grid.
@@ -122,15 +136,7 @@ Result<std::vector<Cell>> read_ring(const Json& value, const std::string& path, 
       return read_error(json_member(path, "width"), "must be between 1 and 32");
     }
   }
-  std::vector<Cell> cells;
-  const int outer = radius + width - 1;
-  for (int row = center.row - outer; row <= center.row + outer; ++row) {
-    for (int col = center.col - outer; col <= center.col + outer; ++col) {
-      const int distance = std::max(std::abs(row - center.row), std::abs(col - center.col));
-      if (distance >= radius) cells.push_back({row, col});
-    }
-  }
-  return cells;
+  return ring_cells(center, radius, width);
 }
 
 Result<std::vector<Cell>> read_territory(const Json& value, const std::string& path, int size) {
@@ -199,6 +205,76 @@ Json cells_json(const std::vector<Cell>& cells) {
   return array;
 }
 
+std::set<std::pair<int, int>> cell_set(const std::vector<Cell>& cells) {
+  std::set<std::pair<int, int>> set;
+  for (Cell cell : cells) set.emplace(cell.row, cell.col);
+  return set;
+}
+
+// A territory as the compact form writes it: {"ring": ...} when its cells are exactly a ring's,
+// each once (radius and width left out where they are 1), else {"cells": ...}.
+Json compact_territory(const std::vector<Cell>& cells) {
+  const Json listed = {{"cells", cells_json(cells)}};
+  const auto set = cell_set(cells);
+  if (cells.empty() || set.size() != cells.size()) return listed;
+  const int top = set.begin()->first, bottom = set.rbegin()->first;
+  int left = cells[0].col, right = left;
+  for (Cell c : cells) left = std::min(left, c.col), right = std::max(right, c.col);
+  const int outer = (bottom - top) / 2;
+  if (bottom - top != right - left || (bottom - top) % 2 != 0) return listed;
+  const Cell center{top + outer, left + outer};
+  int radius = outer;
+  for (Cell c : cells) radius = std::min(radius, std::max(std::abs(c.row - center.row), std::abs(c.col - center.col)));
+  const int width = outer - radius + 1;
+  if (radius < 1 || cell_set(ring_cells(center, radius, width)) != set) return listed;
+  Json ring = {{"center", cell_json(center)}};
+  if (radius != 1) ring["radius"] = radius;
+  if (width != 1) ring["width"] = width;
+  return {{"ring", ring}};
+}
+
+bool is_periphery(const std::vector<Cell>& exits, int size) {
+  const std::vector<Cell> border = periphery(size);
+  return exits.size() == border.size() && cell_set(exits) == cell_set(border);
+}
+
+// The spec as scenario-file JSON: every field, territories as explicit cells; or `compact`, the
+// shortest form parse_scenario_spec reads back the same (defaults left out, rings and the
+// periphery by name), for share links.
+Json spec_json(const ScenarioSpec& spec, bool compact) {
+  Json root;
+  root["name"] = spec.name;
+  if (!spec.description.empty()) root["description"] = spec.description;
+  root["size"] = spec.size;
+  root["start"] = cell_json(spec.start);
+  root["exits"] = compact && is_periphery(spec.exits, spec.size) ? Json("periphery") : cells_json(spec.exits);
+  root["rewards"] = Json::array();
+  for (const RewardSpec& reward : spec.rewards) {
+    Json item = {{"cell", cell_json(reward.cell)}};
+    if (!compact || reward.value != spec.scheme.reward) item["value"] = reward.value;
+    root["rewards"].push_back(item);
+  }
+  root["adversaries"] = Json::array();
+  for (const AdversarySpec& adversary : spec.adversaries) {
+    root["adversaries"].push_back(
+        {{"start", cell_json(adversary.start)},
+         {"territory", compact ? compact_territory(adversary.territory)
+                               : Json{{"cells", cells_json(adversary.territory)}}},
+         {"movement", std::string(movement_name(adversary.movement))}});
+  }
+  const RewardScheme defaults;
+  const std::tuple<const char*, int, int> scheme[] = {
+      {"step", spec.scheme.step, defaults.step}, {"reward", spec.scheme.reward, defaults.reward},
+      {"capture", spec.scheme.capture, defaults.capture}, {"exit", spec.scheme.exit, defaults.exit}};
+  root["scheme"] = Json::object();
+  for (const auto& [key, value, fallback] : scheme) {
+    if (!compact || value != fallback) root["scheme"][key] = value;
+  }
+  if (compact && root["scheme"].empty()) root.erase("scheme");
+  if (!compact || spec.step_cap) root["step_cap"] = spec.step_cap ? Json(*spec.step_cap) : Json(nullptr);
+  return root;
+}
+
 }  // namespace
 
 Result<ScenarioSpec> parse_scenario_spec(std::string_view text) {
@@ -238,29 +314,8 @@ Result<ScenarioSpec> parse_scenario_spec(std::string_view text) {
   return spec;
 }
 
-std::string scenario_to_json(const ScenarioSpec& spec) {
-  Json root;
-  root["name"] = spec.name;
-  if (!spec.description.empty()) root["description"] = spec.description;
-  root["size"] = spec.size;
-  root["start"] = cell_json(spec.start);
-  root["exits"] = cells_json(spec.exits);
-  root["rewards"] = Json::array();
-  for (const RewardSpec& reward : spec.rewards) {
-    root["rewards"].push_back({{"cell", cell_json(reward.cell)}, {"value", reward.value}});
-  }
-  root["adversaries"] = Json::array();
-  for (const AdversarySpec& adversary : spec.adversaries) {
-    root["adversaries"].push_back({{"start", cell_json(adversary.start)},
-                                   {"territory", {{"cells", cells_json(adversary.territory)}}},
-                                   {"movement", std::string(movement_name(adversary.movement))}});
-  }
-  root["scheme"] = {{"step", spec.scheme.step},
-                    {"reward", spec.scheme.reward},
-                    {"capture", spec.scheme.capture},
-                    {"exit", spec.scheme.exit}};
-  root["step_cap"] = spec.step_cap ? Json(*spec.step_cap) : Json(nullptr);
-  return root.dump(2) + "\n";
-}
+std::string scenario_to_json(const ScenarioSpec& spec) { return spec_json(spec, false).dump(2) + "\n"; }
+
+std::string scenario_to_compact_json(const ScenarioSpec& spec) { return spec_json(spec, true).dump(); }
 
 }  // namespace casevac

@@ -191,7 +191,7 @@ Result<std::optional<SharedRun>> parse_share_hash(std::string_view hash,
                                                 std::to_string(kMaxInputBytes >> 20) + " MiB"};
   }
   CASEVAC_TRY(const auto fields, fields_of(hash));
-  if (fields.count("scenario") == 0 && fields.count("method") == 0) return std::optional<SharedRun>();
+  if (fields.empty()) return std::optional<SharedRun>();
   RunFields request;
   for (const auto& [key, value] : fields) {
     if (!is_page_field(key)) request.emplace_back(key, value);
@@ -209,11 +209,7 @@ Result<std::optional<SharedRun>> parse_share_hash(std::string_view hash,
     const auto it = fields.find(key);
     return it == fields.end() ? std::string(fallback) : it->second;
   };
-  const std::string trained = text("trained", "0");
-  if (trained != "0" && trained != "1") {
-    return invalid_input("trained: must be 0 or 1 (got " + in_quotes(trained) + ")");
-  }
-  shared.trained = trained == "1";
+  CASEVAC_TRY(shared.trained, integer_field(text("trained", "0"), "trained", 0, kMaxEpochs));
   if (fields.count("t") != 0 && fields.count("moves") != 0) {
     return invalid_input("t: a link holds the game's length or its moves, not both");
   }
@@ -242,7 +238,9 @@ Result<SharedRun> parse_shared_run_json(std::string_view json) {
     return j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : std::string();
   };
   shared.custom_json = string_of("custom_json");
-  shared.trained = j.contains("trained") && j["trained"].is_boolean() && j["trained"].get<bool>();
+  if (j.contains("trained") && j["trained"].is_number_integer()) {
+    shared.trained = std::clamp(j["trained"].get<int>(), 0, kMaxEpochs);
+  }
   if (j.contains("t") && j["t"].is_number_integer()) {
     shared.t = std::clamp(j["t"].get<int>(), 0, kMaxSharedSteps);
   }
@@ -264,10 +262,10 @@ std::string share_hash(const SharedRun& shared) {
   };
   for (const auto& [key, value] : run_fields(shared.run)) add(key, value);
   if (shared.run.scenario == "custom") {
-    const auto compact = nlohmann::json::parse(shared.custom_json, nullptr, false);
-    add("custom", base64url_encoded(compact.is_discarded() ? shared.custom_json : compact.dump()));
+    const auto spec = parse_scenario_spec(shared.custom_json);
+    add("custom", base64url_encoded(spec ? scenario_to_compact_json(*spec) : shared.custom_json));
   }
-  if (shared.trained) add("trained", "1");
+  if (shared.trained > 0) add("trained", std::to_string(shared.trained));
   constexpr std::string_view kLetters = "URDL";
   if (!shared.moves.empty()) {
     std::string letters;
