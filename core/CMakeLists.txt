@@ -15,6 +15,7 @@ add_library(casevac_game STATIC
   casevac/game/method.cpp
   casevac/game/result.cpp
   casevac/game/rng.cpp
+  casevac/game/route.cpp
   casevac/game/scenario.cpp
   casevac/game/scenario_json.cpp
   casevac/game/strict_json.cpp

@@ -47,7 +47,7 @@ expect 2 'shared_random_coin' -- optimum --scenario "$assets/scenarios/ace.json"
 # Bad scenario files: one line naming the file, the field and the problem; exit 2.
 expect 2 "clockwise needs a territory that is a simple loop" -- optimum --scenario "$assets/scenarios/ace.json" --adversary clockwise
 expect 2 "bad1.json: malformed JSON" -- optimum --scenario "$(bad bad1 '{"name": ')"
-expect 2 "bad2.json: size: must be between 2 and 32 \(got 1\)" -- optimum --scenario "$(bad bad2 '{"name":"x","size":1,"start":[0,0],"exits":[[0,1]],"rewards":[],"adversaries":[]}')"
+expect 2 "bad2.json: size: must be between 2 and 128 \(got 1\)" -- optimum --scenario "$(bad bad2 '{"name":"x","size":1,"start":[0,0],"exits":[[0,1]],"rewards":[],"adversaries":[]}')"
 expect 2 "bad3.json: rewards\[0\]\.cell: \(1, 1\) is an exit" -- optimum --scenario "$(bad bad3 '{"name":"x","size":3,"start":[0,0],"exits":[[1,1]],"rewards":[{"cell":[1,1]}],"adversaries":[]}')"
 expect 2 "directory" -- optimum --scenario "$work"
 lines=$("$casevac" optimum --scenario "$(bad bad4 '{"name":"x"}')" 2>&1 | wc -l)

@@ -35,7 +35,7 @@ PY
 python3 -c 'open("bomb.json", "w").write("{\"name\":\"t\",\"description\":" + "[" * 150000 + "]" * 150000 + "}")'
 one_line 2 "bomb.json: arrays and objects nested deeper than the limit of 64 levels" -- optimum --scenario bomb.json
 cp "$five" periphery.json && edit periphery.json 's["size"] = 2147483647; s["exits"] = "periphery"'
-one_line 2 "size: must be between 2 and 32 \(got 2147483647\)" -- optimum --scenario periphery.json
+one_line 2 "size: must be between 2 and 128 \(got 2147483647\)" -- optimum --scenario periphery.json
 cp "$five" ring.json && edit ring.json 's["adversaries"][0]["territory"] = {"ring": {"center": [2147483646, 2]}}'
 one_line 2 "ring.center: \(2147483646, 2\) is off the 5x5 grid" -- optimum --scenario ring.json
 cp "$five" exit.json && edit exit.json 's["scheme"]["exit"] = 2147483647'

@@ -210,8 +210,8 @@ TEST_CASE("the optimal 8-step path of spec 2.4 scores 294 against the clockwise 
   const Scenario s = load_scenario("paper-5x5");
   const Rules rules = default_rules(s);
   // (2, 1) at t = 3, the centre at t = 4, (2, 3) at t = 5 while the adversary is on (3, 2).
-  const Action path[] = {Action::kDown, Action::kDown, Action::kRight, Action::kRight,
-                         Action::kRight, Action::kDown, Action::kDown, Action::kRight};
+  const Action path[] = {Action::kDown,  Action::kDown, Action::kRight, Action::kRight,
+                         Action::kRight, Action::kDown, Action::kDown,  Action::kRight};
   State state = initial_state(s);
   Rng rng(0);
   for (Action a : path) state = step(s, rules, state, a, rng).next;
@@ -237,12 +237,15 @@ TEST_CASE("action masks: counts and the i-th action of every mask") {
 TEST_CASE("assign_fields copies every field of a state") {
   State from;
   from.agent = 7;
-  from.adversaries = {3, 11, -1, -1};
+  from.adversaries = kNoAdversaries;
+  from.adversaries[0] = 3;
+  from.adversaries[1] = 11;
+  from.adversaries[2] = 5;
   from.collected = 2;
   from.t = 41;
   from.score = -17;
   from.status = Status::kTruncated;
   State to;
-  assign_fields(to, from);
+  assign_fields(to, from, 3);
   CHECK(to == from);
 }

@@ -84,8 +84,10 @@ TEST_CASE("the evacuation scenario has a random band and periphery exits") {
   CHECK(ace.patrol(0).territory().size() == 40);
   CHECK_FALSE(ace.patrol(0).is_loop());
   CHECK(ace.is_stochastic());
-  CHECK(with_movement(ace, Movement::kClockwise).error().message.find(
-            "adversaries[0].movement: clockwise needs a territory that is a simple loop") == 0);
+  CHECK(with_movement(ace, Movement::kClockwise)
+            .error()
+            .message.find(
+                "adversaries[0].movement: clockwise needs a territory that is a simple loop") == 0);
 }
 
 TEST_CASE("a spec written back to JSON reads back identically") {
@@ -103,15 +105,19 @@ TEST_CASE("bad input: malformed JSON reports where") {
 }
 
 TEST_CASE("bad input: integers beyond int, NUL bytes and repeated keys") {
-  CHECK(error_with([](Json& j) { j["scheme"] = {{"step", 18446744073709551614ULL}}; }) ==
-        "scheme.step: is out of range");
+  CHECK(error_with([](Json& j) {
+          j["scheme"] = {{"step", 18446744073709551614ULL}};
+        }) == "scheme.step: is out of range");
   CHECK(error_with([](Json& j) { j["size"] = 4294967301LL; }) == "size: is out of range");
-  const std::string text = casevac::testing::read_text(casevac::testing::assets_dir() +
-                                                       "/scenarios/paper-5x5.json");
-  CHECK(error_of(text + std::string(1, '\0') + "{}").find("scenario: holds a NUL byte (at byte ") == 0);
+  const std::string text =
+      casevac::testing::read_text(casevac::testing::assets_dir() + "/scenarios/paper-5x5.json");
+  CHECK(error_of(text + std::string(1, '\0') + "{}").find("scenario: holds a NUL byte (at byte ") ==
+        0);
   CHECK(error_of(R"({"name":"a","name":"b","size":3})") == "name: appears twice (duplicate key)");
-  CHECK(error_of(R"({"name":"a","size":3,"start":[0,0],"exits":[[2,2]],"rewards":[{"cell":[1,1],"cell":[1,2]}],"adversaries":[]})") ==
-        "rewards[0].cell: appears twice (duplicate key)");
+  CHECK(
+      error_of(
+          R"({"name":"a","size":3,"start":[0,0],"exits":[[2,2]],"rewards":[{"cell":[1,1],"cell":[1,2]}],"adversaries":[]})") ==
+      "rewards[0].cell: appears twice (duplicate key)");
   CHECK(error_of(R"({"adversaries":[{},{"territory":{"ring":{"radius":1,"radius":2}}}]})") ==
         "adversaries[1].territory.ring.radius: appears twice (duplicate key)");
 }
@@ -127,14 +133,14 @@ TEST_CASE("bad input: an unknown field") {
   CHECK(error_with([](Json& j) { j["adversaries"][0]["speed"] = 2; }) ==
         "adversaries[0].speed: unknown field");
   // A key is shown on one line (found by fuzz_scenario: a key holding newlines) and cut.
-  CHECK(error_with([](Json& j) { j["scheme"]["a\r\nb"] = 1; }) == "scheme.a\\x0d\\nb: unknown field");
+  CHECK(error_with([](Json& j) { j["scheme"]["a\r\nb"] = 1; }) ==
+        "scheme.a\\x0d\\nb: unknown field");
   CHECK(error_with([](Json& j) { j[std::string(100, 'k')] = 1; }) ==
         std::string(80, 'k') + "...: unknown field");
 }
 
 TEST_CASE("bad input: wrong types") {
-  CHECK(error_with([](Json& j) { j["size"] = "five"; }) ==
-        "size: must be an integer (got string)");
+  CHECK(error_with([](Json& j) { j["size"] = "five"; }) == "size: must be an integer (got string)");
   CHECK(error_with([](Json& j) { j["size"] = 5.5; }) == "size: must be an integer (got number)");
   CHECK(error_with([](Json& j) { j["start"] = {0}; }) == "start: must be a cell [row, col]");
   CHECK(error_with([](Json& j) { j["rewards"] = 3; }) == "rewards: must be an array (got number)");
@@ -144,18 +150,22 @@ TEST_CASE("bad input: wrong types") {
 }
 
 TEST_CASE("bad input: size out of range") {
-  CHECK(error_with([](Json& j) { j["size"] = 1; }) == "size: must be between 2 and 32 (got 1)");
-  CHECK(error_with([](Json& j) { j["size"] = 33; }) == "size: must be between 2 and 32 (got 33)");
+  CHECK(error_with([](Json& j) { j["size"] = 1; }) == "size: must be between 2 and 128 (got 1)");
+  CHECK(error_with([](Json& j) { j["size"] = 129; }) ==
+        "size: must be between 2 and 128 (got 129)");
 }
 
 TEST_CASE("bad input: cells off the grid") {
-  CHECK(error_with([](Json& j) { j["exits"] = {{5, 4}}; }) ==
-        "exits[0]: (5, 4) is off the 5x5 grid");
+  CHECK(error_with([](Json& j) {
+          j["exits"] = {{5, 4}};
+        }) == "exits[0]: (5, 4) is off the 5x5 grid");
   CHECK(error_with([](Json& j) { j["start"] = {-1, 0}; }) == "start: (-1, 0) is off the 5x5 grid");
-  CHECK(error_with([](Json& j) { j["rewards"][0]["cell"] = {2, 9}; }) ==
-        "rewards[0].cell: (2, 9) is off the 5x5 grid");
-  CHECK(error_with([](Json& j) { j["adversaries"][0]["territory"]["ring"]["center"] = {0, 0}; })
-            .find("adversaries[0].territory: (-1, -1) is off the 5x5 grid") == 0);
+  CHECK(error_with([](Json& j) {
+          j["rewards"][0]["cell"] = {2, 9};
+        }) == "rewards[0].cell: (2, 9) is off the 5x5 grid");
+  CHECK(error_with([](Json& j) {
+          j["adversaries"][0]["territory"]["ring"]["center"] = {0, 0};
+        }).find("adversaries[0].territory: (-1, -1) is off the 5x5 grid") == 0);
 }
 
 TEST_CASE("bad input: the UAV starts on an adversary's cell") {
@@ -167,10 +177,12 @@ TEST_CASE("bad input: the UAV starts on an adversary's cell") {
 }
 
 TEST_CASE("bad input: a reward on an exit or on the start") {
-  CHECK(error_with([](Json& j) { j["rewards"][0]["cell"] = {4, 4}; }) ==
-        "rewards[0].cell: (4, 4) is an exit");
-  CHECK(error_with([](Json& j) { j["rewards"][0]["cell"] = {0, 0}; }) ==
-        "rewards[0].cell: (0, 0) is the UAV's start");
+  CHECK(error_with([](Json& j) {
+          j["rewards"][0]["cell"] = {4, 4};
+        }) == "rewards[0].cell: (4, 4) is an exit");
+  CHECK(error_with([](Json& j) {
+          j["rewards"][0]["cell"] = {0, 0};
+        }) == "rewards[0].cell: (0, 0) is the UAV's start");
   CHECK(error_with([](Json& j) { j["rewards"][0]["value"] = 0; }) ==
         "rewards[0].value: must be positive (got 0)");
 }
@@ -186,7 +198,7 @@ TEST_CASE("bad input: a territory holding a reward or an exit") {
   CHECK(error_with([](Json& j) {
           j["adversaries"][0]["territory"]["ring"]["width"] = 2;
           j["adversaries"][0]["territory"]["ring"]["radius"] = 0;
-        }) == "adversaries[0].territory.ring.radius: must be between 1 and 32");
+        }) == "adversaries[0].territory.ring.radius: must be between 1 and 128");
   CHECK(error_with([](Json& j) {
           j["adversaries"][0]["territory"] = {{"cells", {{1, 1}, {1, 2}, {2, 2}}}};
         }) == "adversaries[0].territory: (2, 2) holds a reward");
@@ -205,10 +217,12 @@ TEST_CASE("bad input: an exit that cannot be reached within the step cap") {
 }
 
 TEST_CASE("bad input: duplicate cells") {
-  CHECK(error_with([](Json& j) { j["exits"] = {{4, 4}, {4, 3}, {4, 4}}; }) ==
-        "exits[2]: (4, 4) is listed twice");
-  CHECK(error_with([](Json& j) { j["rewards"].push_back({{"cell", {2, 2}}}); }) ==
-        "rewards[1].cell: (2, 2) is listed twice");
+  CHECK(error_with([](Json& j) {
+          j["exits"] = {{4, 4}, {4, 3}, {4, 4}};
+        }) == "exits[2]: (4, 4) is listed twice");
+  CHECK(error_with([](Json& j) {
+          j["rewards"].push_back({{"cell", {2, 2}}});
+        }) == "rewards[1].cell: (2, 2) is listed twice");
   CHECK(error_with([](Json& j) {
           j["adversaries"][0]["territory"] = {{"cells", {{1, 1}, {1, 2}, {1, 1}}}};
         }) == "adversaries[0].territory: (1, 1) is listed twice");
@@ -217,36 +231,40 @@ TEST_CASE("bad input: duplicate cells") {
 TEST_CASE("bad input: clockwise on a territory that is not a simple loop") {
   CHECK(error_with([](Json& j) {
           j["adversaries"][0]["territory"] = {{"cells", {{1, 1}, {1, 2}, {1, 3}}}};
-        }) == "adversaries[0].movement: clockwise needs a territory that is a simple loop, but "
-              "(1, 1) touches 1 other territory cells, not 2");
+        }) ==
+        "adversaries[0].movement: clockwise needs a territory that is a simple loop, but "
+        "(1, 1) touches 1 other territory cells, not 2");
 }
 
 TEST_CASE("bad input: an adversary starting outside its territory") {
-  CHECK(error_with([](Json& j) { j["adversaries"][0]["start"] = {0, 4}; }) ==
-        "adversaries[0].start: (0, 4) is not in its territory");
+  CHECK(error_with([](Json& j) {
+          j["adversaries"][0]["start"] = {0, 4};
+        }) == "adversaries[0].start: (0, 4) is not in its territory");
 }
 
 TEST_CASE("bad input: beyond the documented limits") {
   CHECK(error_with([](Json& j) {
-          j["size"] = 32;
+          j["size"] = 40;
           j["rewards"] = Json::array();
-          for (int i = 0; i < 17; ++i) j["rewards"].push_back({{"cell", {10, i}}});
-        }) == "rewards: at most 16 rewards are supported (got 17)");
+          for (int i = 0; i < 33; ++i) j["rewards"].push_back({{"cell", {10, i}}});
+        }) == "rewards: at most 32 rewards are supported (got 33)");
   CHECK(error_with([](Json& j) {
-          for (int i = 0; i < 4; ++i) j["adversaries"].push_back(j["adversaries"][0]);
-        }) == "adversaries: at most 4 adversaries are supported (got 5)");
+          for (int i = 0; i < 16; ++i) j["adversaries"].push_back(j["adversaries"][0]);
+        }) == "adversaries: at most 16 adversaries are supported (got 17)");
 }
 
 TEST_CASE("bad input: a non-negative step reward") {
-  CHECK(error_with([](Json& j) { j["scheme"] = {{"step", 0}}; }) ==
-        "scheme.step: must be negative (got 0): otherwise endless wandering pays");
+  CHECK(error_with([](Json& j) {
+          j["scheme"] = {{"step", 0}};
+        }) == "scheme.step: must be negative (got 0): otherwise endless wandering pays");
 }
 
 TEST_CASE("bad input: nesting and length beyond the input limits, refused before parsing") {
   // A value nested 150,000 deep: refused at the 65th level, in time and memory linear in the text.
   std::string bomb = R"({"name":"t","description":)";
   bomb.append(150'000, '[').append(150'000, ']').append("}");
-  CHECK(error_of(bomb) == "arrays and objects nested deeper than the limit of 64 levels (at byte 89)");
+  CHECK(error_of(bomb) ==
+        "arrays and objects nested deeper than the limit of 64 levels (at byte 89)");
   // Brackets inside strings, escaped quotes among them, do not count.
   Json deep_text = paper_5x5();
   deep_text["description"] = std::string(100, '[') + "\"\\" + std::string(100, '{');
@@ -262,7 +280,7 @@ TEST_CASE("bad input: the size is checked before \"periphery\" and rings use it"
   CHECK(error_with([](Json& j) {
           j["size"] = 2147483647;
           j["exits"] = "periphery";
-        }) == "size: must be between 2 and 32 (got 2147483647)");
+        }) == "size: must be between 2 and 128 (got 2147483647)");
   // A ring centred off the grid reaches further off it (and near INT_MAX would overflow).
   CHECK(error_with([](Json& j) {
           j["adversaries"][0]["territory"] = {{"ring", {{"center", {2147483646, 2}}}}};
@@ -273,16 +291,18 @@ TEST_CASE("bad input: the size is checked before \"periphery\" and rings use it"
 }
 
 TEST_CASE("bad input: scheme and reward values beyond +-1,000,000") {
-  CHECK(error_with([](Json& j) { j["scheme"] = {{"exit", 2147483647}}; }) ==
-        "scheme.exit: must be between -1000000 and 1000000 (got 2147483647)");
-  CHECK(error_with([](Json& j) { j["scheme"] = {{"capture", -1000001}}; }) ==
-        "scheme.capture: must be between -1000000 and 1000000 (got -1000001)");
+  CHECK(error_with([](Json& j) {
+          j["scheme"] = {{"exit", 2147483647}};
+        }) == "scheme.exit: must be between -1000000 and 1000000 (got 2147483647)");
+  CHECK(error_with([](Json& j) {
+          j["scheme"] = {{"capture", -1000001}};
+        }) == "scheme.capture: must be between -1000000 and 1000000 (got -1000001)");
   CHECK(error_with([](Json& j) { j["rewards"][0]["value"] = 1000001; }) ==
         "rewards[0].value: must be between -1000000 and 1000000 (got 1000001)");
   CHECK(parse_scenario([] {
           Json j = paper_5x5();
-          j["scheme"] = {{"step", -1000000}, {"reward", 1000000}, {"capture", -1000000},
-                         {"exit", 1000000}};
+          j["scheme"] = {
+              {"step", -1000000}, {"reward", 1000000}, {"capture", -1000000}, {"exit", 1000000}};
           return j.dump();
         }())
             .ok());

@@ -10,7 +10,9 @@ constexpr std::array<std::string_view, 5> kStatusNames{"ongoing", "success", "ca
 
 }  // namespace
 
-std::string_view status_name(Status status) { return kStatusNames[static_cast<int>(status)]; }
+std::string_view status_name(Status status) {
+  return kStatusNames[static_cast<int>(status)];
+}
 
 Rules default_rules(const Scenario& scenario) {
   Rules rules;
@@ -44,12 +46,20 @@ uint64_t hash_state(const State& state, uint64_t seed) {
     }
   };
   mix(static_cast<uint16_t>(state.agent), 2);
-  for (int16_t cell : state.adversaries) mix(static_cast<uint16_t>(cell), 2);
+  for (int k = 0; k < kMaxAdversaries; ++k) {
+    const int16_t cell = state.adversaries[k];
+    if (k < kHashedAdversarySlots || cell >= 0) mix(static_cast<uint16_t>(cell), 2);
+  }
   mix(state.collected, 4);
   mix(static_cast<uint32_t>(state.t), 4);
   mix(static_cast<uint32_t>(state.score), 4);
   mix(static_cast<uint8_t>(state.status), 1);
   return h;
+}
+
+StepResult detail::many_adversaries_step(const Scenario& scenario, const Rules& rules,
+                                         const State& state, int agent_cell, Rng& adversary_rng) {
+  return sampled_step<kMaxAdversaries>(scenario, rules, state, agent_cell, adversary_rng);
 }
 
 State initial_state(const Scenario& scenario) {
@@ -67,12 +77,10 @@ std::vector<Outcome> next_state_distribution(const Scenario& scenario, const Rul
   const int agent_cell = scenario.move(state.agent, action);
   CASEVAC_ASSERT(agent_cell >= 0);
   std::vector<Outcome> outcomes;
-  for_each_adversary_outcome(scenario, rules, state.adversaries,
-                             [&](const AdversaryCells& next, double probability) {
-                               outcomes.push_back(
-                                   {probability,
-                                    resolve_step(scenario, rules, state, agent_cell, next)});
-                             });
+  for_each_adversary_outcome(
+      scenario, rules, state.adversaries, [&](const AdversaryCells& next, double probability) {
+        outcomes.push_back({probability, resolve_step(scenario, rules, state, agent_cell, next)});
+      });
   return outcomes;
 }
 

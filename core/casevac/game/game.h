@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "casevac/game/check.h"
@@ -71,32 +72,37 @@ Result<Ok> check_rules(const Scenario& scenario, const Rules& rules);
 
 /// Adversary cells; entries past Scenario::adversary_count() are -1.
 using AdversaryCells = std::array<int16_t, kMaxAdversaries>;
+/// Every entry -1: no adversary.
+inline constexpr AdversaryCells kNoAdversaries = [] {
+  AdversaryCells cells{};
+  cells.fill(-1);
+  return cells;
+}();
 
+/// A game's state. The adversary cells come last: a step reads and writes the other fields and
+/// the first few adversaries, 24 bytes together.
 struct State {
   int16_t agent = 0;
-  AdversaryCells adversaries{-1, -1, -1, -1};
+  Status status = Status::kOngoing;
   uint32_t collected = 0;  ///< bit r set when reward r was collected
   int32_t t = 0;           ///< steps taken
   int32_t score = 0;       ///< undiscounted total reward so far
-  Status status = Status::kOngoing;
+  AdversaryCells adversaries = kNoAdversaries;
   friend bool operator==(const State&, const State&) = default;
 };
 
-/// `to = from`, one field at a time. For a state a step has just built: a whole-struct copy is
-/// compiled to 16-byte loads over the step's fresh narrow stores, which the CPU cannot forward,
-/// and that stall cost the episode loop a fifth of a tabular trial's time (measured).
-inline void assign_fields(State& to, const State& from) {
-  static_assert(sizeof(State) == 28, "assign_fields copies every field of State");
-  to.agent = from.agent;
-  to.adversaries = from.adversaries;
-  to.collected = from.collected;
-  to.t = from.t;
-  to.score = from.score;
-  to.status = from.status;
-}
+/// `to = from` for two states of one game (adversaries past `adversary_count` are -1 in both),
+/// one field at a time. For a state a step has just built: a whole-struct copy is compiled to
+/// 16-byte loads over the step's fresh narrow stores, which the CPU cannot forward, and that
+/// stall cost the episode loop a fifth of a tabular trial's time (measured).
+inline void assign_fields(State& to, const State& from, int adversary_count);
 
-/// A hash of every field of a state (FNV-1a; the same natively and in WebAssembly).
+/// A hash of every field of a state (FNV-1a; the same natively and in WebAssembly). The
+/// adversary slots hashed are the first kHashedAdversarySlots, used or not (-1), as when a state
+/// held four, and any later one that holds an adversary: a game's hashes do not depend on
+/// kMaxAdversaries.
 uint64_t hash_state(const State& state, uint64_t seed = 0xcbf29ce484222325ULL);
+inline constexpr int kHashedAdversarySlots = 4;
 
 /// The start of a game: UAV and adversaries on their start cells, nothing collected.
 State initial_state(const Scenario& scenario);
@@ -162,11 +168,30 @@ StepResult resolve_step(const Scenario& scenario, const Rules& rules, const Stat
 
 // ---------------------------------------------------------------------------------------------
 
-inline AdversaryCells shared_coin_outcome(const Scenario& scenario, const AdversaryCells& now,
-                                          int coin) {
-  // min(): a bound the optimiser can see
-  const int count = std::min(scenario.adversary_count(), kMaxAdversaries);
-  AdversaryCells next = now;  // the entries past the count stay -1
+namespace detail {
+
+// The step's hot path is a template over the adversary slots it handles, Slots: the game's
+// adversaries fit in the first Slots entries of AdversaryCells and the others stay -1. A game
+// with up to kFewAdversaries runs with Slots = 4: its cells fit one 8-byte register, the loops
+// over them unroll, and a copy is one 8-byte move, as when a state held four slots; with the
+// 16-slot arrays throughout, a deterministic tabular trial ran at half its steps per second
+// (measured), its adversary arrays written two bytes at a time and copied 16 bytes at a time,
+// which the CPU cannot forward.
+inline constexpr int kFewAdversaries = 4;
+template <int Slots>
+using SlotCells = std::array<int16_t, Slots>;
+
+template <int Slots>
+SlotCells<Slots> first_slots(const AdversaryCells& cells) {
+  SlotCells<Slots> out;
+  std::copy_n(cells.begin(), Slots, out.begin());
+  return out;
+}
+
+template <int Slots>
+SlotCells<Slots> coin_cells(const Scenario& scenario, const SlotCells<Slots>& now, int coin) {
+  const int count = std::min(scenario.adversary_count(), Slots);  // a bound the optimiser can see
+  SlotCells<Slots> next = now;  // the entries past the count stay -1
   for (int k = 0; k < count; ++k) {
     const Patrol& patrol = scenario.patrol(k);
     const int fixed_turn = patrol.movement() == Movement::kClockwise ? 0 : 1;
@@ -176,52 +201,52 @@ inline AdversaryCells shared_coin_outcome(const Scenario& scenario, const Advers
   return next;
 }
 
-template <class Visit>
-void for_each_adversary_outcome(const Scenario& scenario, const Rules& rules,
-                                const AdversaryCells& now, Visit&& visit) {
-  const int count = std::min(scenario.adversary_count(), kMaxAdversaries);  // bound for the optimiser
+template <int Slots, class Visit>
+[[gnu::always_inline]] inline void for_each_outcome(const Scenario& scenario, const Rules& rules,
+                                                    const SlotCells<Slots>& now, Visit&& visit) {
+  const int count = std::min(scenario.adversary_count(), Slots);  // a bound for the optimiser
   if (shares_random_coin(scenario, rules)) {
     for (int coin = 0; coin < 2; ++coin) {
-      visit(static_cast<const AdversaryCells&>(shared_coin_outcome(scenario, now, coin)), 0.5);
+      visit(static_cast<const SlotCells<Slots>&>(coin_cells<Slots>(scenario, now, coin)), 0.5);
     }
     return;
   }
-  AdversaryCells next{-1, -1, -1, -1};
-  std::array<const AdversaryMoves*, kMaxAdversaries> moves{};
+  SlotCells<Slots> next = first_slots<Slots>(kNoAdversaries);
+  std::array<const AdversaryMoves*, Slots> moves{};
   for (int k = 0; k < count; ++k) moves[k] = &adversary_moves(scenario.patrol(k), now[k]);
-  std::array<int, kMaxAdversaries> choice{};  // mixed-radix counter, adversary 0 fastest
+  std::array<int, Slots> choice{};  // mixed-radix counter, adversary 0 fastest
   while (true) {
     double probability = 1.0;
     for (int k = 0; k < count; ++k) {
       next[k] = moves[k]->cells[choice[k]];
       probability *= moves[k]->probabilities[choice[k]];
     }
-    visit(static_cast<const AdversaryCells&>(next), probability);
+    visit(static_cast<const SlotCells<Slots>&>(next), probability);
     int k = 0;
     while (k < count && ++choice[k] == moves[k]->count) choice[k++] = 0;
     if (k == count) return;
   }
 }
 
-/// True when an adversary is on `cell`.
-inline bool on_adversary(const Scenario& scenario, const AdversaryCells& adversaries, int cell) {
-  for (int k = 0; k < scenario.adversary_count(); ++k) {
-    if (adversaries[k] == cell) return true;
-  }
-  return false;
-}
-
-inline StepResult resolve_step(const Scenario& scenario, const Rules& rules, const State& state,
-                               int agent_cell, const AdversaryCells& adversaries) {
+template <int Slots>
+[[gnu::always_inline]] inline StepResult resolve(const Scenario& scenario, const Rules& rules,
+                                                 const State& state, int agent_cell,
+                                                 const SlotCells<Slots>& adversaries) {
   const RewardScheme& scheme = scenario.scheme();
   StepResult result;
-  State& next = result.next;
-  assign_fields(next, state);
+  State& next = result.next;  // its adversaries: every slot -1
   next.agent = static_cast<int16_t>(agent_cell);
-  next.adversaries = adversaries;
+  std::copy(adversaries.begin(), adversaries.end(), next.adversaries.begin());
+  next.collected = state.collected;
   next.t = state.t + 1;
+  next.score = state.score;
+  next.status = state.status;
   const int reward_index = scenario.reward_at(agent_cell);
-  if (on_adversary(scenario, adversaries, agent_cell)) {
+  bool met = false;
+  for (int k = 0; k < std::min(scenario.adversary_count(), Slots); ++k) {
+    met = met || adversaries[k] == agent_cell;
+  }
+  if (met) {
     result.reward = scheme.capture;
     next.status = Status::kCaptured;
     result.events |= kEventCaptured;
@@ -262,29 +287,80 @@ inline StepResult resolve_step(const Scenario& scenario, const Rules& rules, con
   return result;
 }
 
-inline StepResult step(const Scenario& scenario, const Rules& rules, const State& state,
-                       Action action, Rng& adversary_rng) {
-  CASEVAC_ASSERT(state.status == Status::kOngoing);
-  const int agent_cell = scenario.move(state.agent, action);
-  CASEVAC_ASSERT(agent_cell >= 0);
+template <int Slots>
+[[gnu::always_inline]] inline StepResult sampled_step(const Scenario& scenario, const Rules& rules,
+                                                      const State& state, int agent_cell,
+                                                      Rng& adversary_rng) {
+  const SlotCells<Slots> now = first_slots<Slots>(state.adversaries);
   const double u = scenario.is_stochastic() ? adversary_rng.uniform01() : 0.0;
   if (shares_random_coin(scenario, rules)) {
     // The coin's two outcomes have probability 0.5 each, coin 0 first: the sampling below, direct.
     const int coin = u < 0.5 ? 0 : 1;
-    return resolve_step(scenario, rules, state, agent_cell,
-                        shared_coin_outcome(scenario, state.adversaries, coin));
+    return resolve<Slots>(scenario, rules, state, agent_cell,
+                          coin_cells<Slots>(scenario, now, coin));
   }
   double cumulative = 0.0;
   bool chosen = false;
-  AdversaryCells sampled{};
-  for_each_adversary_outcome(scenario, rules, state.adversaries,
-                             [&](const AdversaryCells& next, double probability) {
-                               if (chosen) return;
-                               sampled = next;  // the last outcome absorbs rounding
-                               cumulative += probability;
-                               chosen = u < cumulative;
-                             });
-  return resolve_step(scenario, rules, state, agent_cell, sampled);
+  SlotCells<Slots> sampled;
+  for_each_outcome<Slots>(scenario, rules, now,
+                          [&](const SlotCells<Slots>& next, double probability) {
+                            if (chosen) return;
+                            sampled = next;  // the last outcome absorbs rounding
+                            cumulative += probability;
+                            chosen = u < cumulative;
+                          });
+  return resolve<Slots>(scenario, rules, state, agent_cell, sampled);
+}
+
+/// sampled_step over every slot, out of line: the few-adversary path stays small where it is
+/// inlined.
+StepResult many_adversaries_step(const Scenario& scenario, const Rules& rules, const State& state,
+                                 int agent_cell, Rng& adversary_rng);
+
+}  // namespace detail
+
+inline void assign_fields(State& to, const State& from, int adversary_count) {
+  static_assert(sizeof(State) == 16 + 2 * kMaxAdversaries,
+                "assign_fields copies every field of State");
+  to.agent = from.agent;
+  if (adversary_count <= detail::kFewAdversaries) {
+    std::copy_n(from.adversaries.begin(), detail::kFewAdversaries, to.adversaries.begin());
+  } else {
+    to.adversaries = from.adversaries;
+  }
+  to.collected = from.collected;
+  to.t = from.t;
+  to.score = from.score;
+  to.status = from.status;
+}
+
+inline AdversaryCells shared_coin_outcome(const Scenario& scenario, const AdversaryCells& now,
+                                          int coin) {
+  return detail::coin_cells<kMaxAdversaries>(scenario, now, coin);
+}
+
+template <class Visit>
+void for_each_adversary_outcome(const Scenario& scenario, const Rules& rules,
+                                const AdversaryCells& now, Visit&& visit) {
+  detail::for_each_outcome<kMaxAdversaries>(scenario, rules, now, std::forward<Visit>(visit));
+}
+
+inline StepResult resolve_step(const Scenario& scenario, const Rules& rules, const State& state,
+                               int agent_cell, const AdversaryCells& adversaries) {
+  return detail::resolve<kMaxAdversaries>(scenario, rules, state, agent_cell, adversaries);
+}
+
+[[gnu::always_inline]] inline StepResult step(const Scenario& scenario, const Rules& rules,
+                                              const State& state, Action action,
+                                              Rng& adversary_rng) {
+  CASEVAC_ASSERT(state.status == Status::kOngoing);
+  const int agent_cell = scenario.move(state.agent, action);
+  CASEVAC_ASSERT(agent_cell >= 0);
+  if (scenario.adversary_count() > detail::kFewAdversaries) {
+    return detail::many_adversaries_step(scenario, rules, state, agent_cell, adversary_rng);
+  }
+  return detail::sampled_step<detail::kFewAdversaries>(scenario, rules, state, agent_cell,
+                                                       adversary_rng);
 }
 
 }  // namespace casevac

@@ -72,7 +72,7 @@ EpisodeSummary play_episode_from(const Scenario& scenario, const Rules& rules, c
   while (state.status == Status::kOngoing) {
     const PlayedStep played = play_step(scenario, rules, state, method, adversary_rng, method_rng);
     if (on_step) on_step(state, played.action, played.result);
-    assign_fields(state, played.result.next);
+    assign_fields(state, played.result.next, scenario.adversary_count());
   }
   method.end_episode(state);
   return EpisodeSummary{state};
@@ -81,8 +81,7 @@ EpisodeSummary play_episode_from(const Scenario& scenario, const Rules& rules, c
 /// Plays one game from the initial state until it terminates or is truncated.
 template <class M>
 EpisodeSummary play_episode(const Scenario& scenario, const Rules& rules, M& method,
-                            Rng& adversary_rng, Rng& method_rng,
-                            const StepObserver& on_step = {}) {
+                            Rng& adversary_rng, Rng& method_rng, const StepObserver& on_step = {}) {
   return play_episode_from(scenario, rules, initial_state(scenario), method, adversary_rng,
                            method_rng, on_step);
 }

@@ -15,7 +15,9 @@ Error field_error(const std::string& path, const std::string& problem) {
   return invalid_input(path + ": " + problem);
 }
 
-std::string grid_name(int size) { return std::to_string(size) + "x" + std::to_string(size); }
+std::string grid_name(int size) {
+  return std::to_string(size) + "x" + std::to_string(size);
+}
 
 // Checks that every cell is on the grid and none is listed twice.
 Result<Ok> check_cells(const std::vector<Cell>& cells, const std::string& path, const Grid& grid,
@@ -24,8 +26,8 @@ Result<Ok> check_cells(const std::vector<Cell>& cells, const std::string& path, 
   for (std::size_t i = 0; i < cells.size(); ++i) {
     const std::string where = indexed_paths ? path + "[" + std::to_string(i) + "]" : path;
     if (!grid.contains(cells[i])) {
-      return field_error(where, to_string(cells[i]) + " is off the " + grid_name(grid.size()) +
-                                    " grid");
+      return field_error(where,
+                         to_string(cells[i]) + " is off the " + grid_name(grid.size()) + " grid");
     }
     if (!seen.insert(cells[i]).second) {
       return field_error(where, to_string(cells[i]) + " is listed twice");
@@ -62,40 +64,11 @@ Result<Ok> check_grid_size(int size) {
                                  std::to_string(kMaxSize) + " (got " + std::to_string(size) + ")");
 }
 
-int shortest_route(const Scenario& scenario) {
-  const Grid& grid = scenario.grid();
-  const int n = scenario.reward_count();
-  auto to_exit = [&](int from) {
-    int best = std::numeric_limits<int>::max();
-    for (int exit : scenario.exits()) {
-      const int d = grid.distance(from, exit);
-      best = std::min(best, d == 0 ? 2 : d);  // standing on an exit: leave and come back
-    }
-    return best;
-  };
-  if (n == 0) return to_exit(scenario.start());
-  const int full = (1 << n) - 1;
-  constexpr int kFar = std::numeric_limits<int>::max() / 4;
-  std::vector<int> best(static_cast<std::size_t>(full + 1) * n, kFar);
-  for (int r = 0; r < n; ++r) {
-    best[(1u << r) * n + r] = grid.distance(scenario.start(), scenario.reward_cell(r));
-  }
-  for (int mask = 1; mask <= full; ++mask) {
-    for (int last = 0; last < n; ++last) {
-      const int here = best[static_cast<std::size_t>(mask) * n + last];
-      if (here >= kFar || !(mask & (1 << last))) continue;
-      for (int next = 0; next < n; ++next) {
-        if (mask & (1 << next)) continue;
-        const int d = grid.distance(scenario.reward_cell(last), scenario.reward_cell(next));
-        int& slot = best[static_cast<std::size_t>(mask | (1 << next)) * n + next];
-        slot = std::min(slot, here + d);
-      }
-    }
-  }
-  int route = kFar;
-  for (int last = 0; last < n; ++last) {
-    route = std::min(route, best[static_cast<std::size_t>(full) * n + last] +
-                                to_exit(scenario.reward_cell(last)));
+Route shortest_route(const Scenario& scenario) {
+  Route route =
+      best_route(scenario.grid(), scenario.start(), scenario.reward_cells(), scenario.exits());
+  if (scenario.reward_count() == 0 && scenario.is_exit(scenario.start())) {
+    route.length = route.lower = 2;  // standing on an exit: leave and come back
   }
   return route;
 }
@@ -127,8 +100,8 @@ class ScenarioBuilder {
                                             std::to_string(adversaries.size()) + ")");
     }
     for (std::size_t k = 0; k < adversaries.size(); ++k) {
-      CASEVAC_TRY(Patrol patrol, build_patrol(adversaries[k],
-                                              "adversaries[" + std::to_string(k) + "]"));
+      CASEVAC_TRY(Patrol patrol,
+                  build_patrol(adversaries[k], "adversaries[" + std::to_string(k) + "]"));
       scenario_.patrols_.push_back(std::move(patrol));
     }
     scenario_.adversary_count_ = static_cast<int>(scenario_.patrols_.size());
@@ -146,13 +119,15 @@ class ScenarioBuilder {
     CASEVAC_CHECK_OK(check_grid_size(spec().size));
     scenario_.grid_ = Grid(spec().size);
     if (!grid().contains(spec().start)) {
-      return field_error("start", to_string(spec().start) + " is off the " +
-                                      grid_name(spec().size) + " grid");
+      return field_error(
+          "start", to_string(spec().start) + " is off the " + grid_name(spec().size) + " grid");
     }
     scenario_.start_ = grid().index(spec().start);
     const RewardScheme& scheme = spec().scheme;
-    for (const auto& [field, value] : {std::pair{"step", scheme.step}, {"reward", scheme.reward},
-                                       {"capture", scheme.capture}, {"exit", scheme.exit}}) {
+    for (const auto& [field, value] : {std::pair{"step", scheme.step},
+                                       {"reward", scheme.reward},
+                                       {"capture", scheme.capture},
+                                       {"exit", scheme.exit}}) {
       CASEVAC_CHECK_OK(check_magnitude(value, std::string("scheme.") + field));
     }
     if (spec().scheme.step >= 0) {
@@ -292,9 +267,9 @@ class ScenarioBuilder {
     }
     for (int cell : patrol.territory_) {
       if (!reached[cell]) {
-        return field_error(path, "cells are not connected: " +
-                                     to_string(grid().cell(patrol.territory_.front())) +
-                                     " cannot reach " + to_string(grid().cell(cell)));
+        return field_error(
+            path, "cells are not connected: " + to_string(grid().cell(patrol.territory_.front())) +
+                      " cannot reach " + to_string(grid().cell(cell)));
       }
     }
     return Ok{};
@@ -302,8 +277,9 @@ class ScenarioBuilder {
 
   // Orders a simple-loop territory clockwise; other territories only allow random movement.
   Result<Ok> fill_loop(Patrol& patrol, const std::string& path) const {
-    const auto offending = std::find_if(patrol.territory_.begin(), patrol.territory_.end(),
-                                        [&](int cell) { return patrol.neighbours_[cell].size() != 2; });
+    const auto offending =
+        std::find_if(patrol.territory_.begin(), patrol.territory_.end(),
+                     [&](int cell) { return patrol.neighbours_[cell].size() != 2; });
     if (offending != patrol.territory_.end()) {
       if (patrol.movement_ == Movement::kRandom) return Ok{};
       return field_error(path, std::string(movement_name(patrol.movement_)) +
@@ -352,13 +328,14 @@ class ScenarioBuilder {
   Result<Ok> check_step_cap() const {
     if (!spec().step_cap) return Ok{};
     const int cap = *spec().step_cap;
-    if (cap < 1) return field_error("step_cap", "must be at least 1 (got " + std::to_string(cap) + ")");
-    const int route = shortest_route(scenario_);
+    if (cap < 1)
+      return field_error("step_cap", "must be at least 1 (got " + std::to_string(cap) + ")");
+    const int route = shortest_route(scenario_).lower;
     if (route > cap) {
-      return field_error("step_cap", "the exit is unreachable: collecting every reward and "
-                                     "exiting takes at least " +
-                                         std::to_string(route) + " steps, the cap is " +
-                                         std::to_string(cap));
+      return field_error("step_cap",
+                         "the exit is unreachable: collecting every reward and "
+                         "exiting takes at least " +
+                             std::to_string(route) + " steps, the cap is " + std::to_string(cap));
     }
     return Ok{};
   }
@@ -366,7 +343,9 @@ class ScenarioBuilder {
   Scenario scenario_;
 };
 
-Result<Scenario> make_scenario(ScenarioSpec spec) { return ScenarioBuilder(std::move(spec)).build(); }
+Result<Scenario> make_scenario(ScenarioSpec spec) {
+  return ScenarioBuilder(std::move(spec)).build();
+}
 
 Result<Scenario> parse_scenario(std::string_view json) {
   CASEVAC_TRY(ScenarioSpec spec, parse_scenario_spec(json));

@@ -22,13 +22,14 @@
 
 #include "casevac/game/grid.h"
 #include "casevac/game/result.h"
+#include "casevac/game/route.h"
 
 namespace casevac {
 
 inline constexpr int kMinSize = 2;
-inline constexpr int kMaxSize = 32;
-inline constexpr int kMaxRewards = 16;
-inline constexpr int kMaxAdversaries = 4;
+inline constexpr int kMaxSize = 128;
+inline constexpr int kMaxRewards = 32;  ///< a collected mask is 32 bits
+inline constexpr int kMaxAdversaries = 16;
 /// The largest magnitude of a scheme value or a reward's value: every sum a game or a method
 /// forms of them (a score, a plan's objective, an expected return) stays far inside 32-bit
 /// integers and is exact in doubles.
@@ -37,7 +38,7 @@ inline constexpr int kMaxRewardMagnitude = 1'000'000;
 enum class Movement : uint8_t { kClockwise, kCounterclockwise, kRandom };
 /// Every movement, in the enum's order.
 inline constexpr std::array<Movement, 3> kMovements{Movement::kClockwise,
-                                                   Movement::kCounterclockwise, Movement::kRandom};
+                                                    Movement::kCounterclockwise, Movement::kRandom};
 
 /// "clockwise", "counterclockwise" or "random".
 std::string_view movement_name(Movement movement);
@@ -127,11 +128,15 @@ class Scenario {
   bool is_exit(int cell) const { return is_exit_[cell] != 0; }
   int reward_count() const { return static_cast<int>(reward_cells_.size()); }
   int reward_cell(int reward) const { return reward_cells_[reward]; }
+  /// Every reward's cell, in the file's order.
+  const std::vector<int>& reward_cells() const { return reward_cells_; }
   int reward_value(int reward) const { return spec_.rewards[reward].value; }
   /// Index of the reward on `cell`, or -1.
   int reward_at(int cell) const { return reward_at_[cell]; }
   /// The collected-mask with every reward's bit set.
-  uint32_t all_rewards() const { return (uint32_t{1} << reward_count()) - 1; }
+  uint32_t all_rewards() const {
+    return static_cast<uint32_t>((uint64_t{1} << reward_count()) - 1);  // 32 rewards: every bit
+  }
   int adversary_count() const { return adversary_count_; }
   const Patrol& patrol(int adversary) const { return patrols_[adversary]; }
   const RewardScheme& scheme() const { return spec_.scheme; }
@@ -176,9 +181,10 @@ Result<Scenario> parse_scenario(std::string_view json);
 /// The spec as scenario-file JSON (territories as explicit cells), which parse_scenario reads back.
 std::string scenario_to_json(const ScenarioSpec& spec);
 
-/// Fewest moves that collect every reward (in any order) and then enter an exit, ignoring the
-/// adversaries: the length of an optimal game when they never get in the way.
-int shortest_route(const Scenario& scenario);
+/// The route that collects every reward (in any order) from the start and then enters an exit,
+/// ignoring the adversaries: its length is that of an optimal game when they never get in the
+/// way (exact up to kExactRouteCells rewards, route.h; beyond, `lower` bounds it).
+Route shortest_route(const Scenario& scenario);
 
 /// The same scenario with every adversary's movement replaced by `movement`.
 Result<Scenario> with_movement(const Scenario& scenario, Movement movement);

@@ -22,8 +22,8 @@ Error read_error(const std::string& path, const std::string& problem) {
 }
 
 Error wrong_type(const std::string& path, std::string_view expected, const Json& value) {
-  return read_error(path, "must be " + std::string(expected) + " (got " +
-                               std::string(value.type_name()) + ")");
+  return read_error(
+      path, "must be " + std::string(expected) + " (got " + std::string(value.type_name()) + ")");
 }
 
 // Checks that `value` is an object holding only `allowed` keys and every `required` one.
@@ -44,7 +44,8 @@ Result<Ok> check_object(const Json& value, const std::string& path,
 
 Result<int> read_int(const Json& value, const std::string& path) {
   if (!value.is_number_integer()) return wrong_type(path, "an integer", value);
-  if (value.is_number_unsigned() && value.get<uint64_t>() > uint64_t{std::numeric_limits<int>::max()}) {
+  if (value.is_number_unsigned() &&
+      value.get<uint64_t>() > uint64_t{std::numeric_limits<int>::max()}) {
     return read_error(path, "is out of range");
   }
   const auto wide = value.get<int64_t>();
@@ -105,21 +106,23 @@ Result<std::vector<Cell>> read_ring(const Json& value, const std::string& path, 
   CASEVAC_TRY(const Cell center, read_cell(value["center"], json_member(path, "center")));
   if (!Grid(size).contains(center)) {
     return read_error(json_member(path, "center"), to_string(center) + " is off the " +
-                                                   std::to_string(size) + "x" +
-                                                   std::to_string(size) + " grid");
+                                                       std::to_string(size) + "x" +
+                                                       std::to_string(size) + " grid");
   }
   int radius = 1;
   int width = 1;
   if (value.contains("radius")) {
     CASEVAC_TRY(radius, read_int(value["radius"], json_member(path, "radius")));
     if (radius < 1 || radius > kMaxSize) {
-      return read_error(json_member(path, "radius"), "must be between 1 and 32");
+      return read_error(json_member(path, "radius"),
+                        "must be between 1 and " + std::to_string(kMaxSize));
     }
   }
   if (value.contains("width")) {
     CASEVAC_TRY(width, read_int(value["width"], json_member(path, "width")));
     if (width < 1 || width > kMaxSize) {
-      return read_error(json_member(path, "width"), "must be between 1 and 32");
+      return read_error(json_member(path, "width"),
+                        "must be between 1 and " + std::to_string(kMaxSize));
     }
   }
   std::vector<Cell> cells;
@@ -147,13 +150,15 @@ Result<AdversarySpec> read_adversary(const Json& value, const std::string& path,
                                 {"start", "territory", "movement"}));
   AdversarySpec adversary;
   CASEVAC_TRY(adversary.start, read_cell(value["start"], json_member(path, "start")));
-  CASEVAC_TRY(adversary.territory, read_territory(value["territory"], json_member(path, "territory"), size));
-  CASEVAC_TRY(const std::string movement, read_string(value["movement"], json_member(path, "movement")));
+  CASEVAC_TRY(adversary.territory,
+              read_territory(value["territory"], json_member(path, "territory"), size));
+  CASEVAC_TRY(const std::string movement,
+              read_string(value["movement"], json_member(path, "movement")));
   const auto parsed = parse_movement(movement);
   if (!parsed) {
-    return read_error(json_member(path, "movement"),
-                       "must be \"clockwise\", \"counterclockwise\" or \"random\" (got \"" +
-                           movement + "\")");
+    return read_error(
+        json_member(path, "movement"),
+        "must be \"clockwise\", \"counterclockwise\" or \"random\" (got \"" + movement + "\")");
   }
   adversary.movement = *parsed;
   return adversary;
@@ -163,9 +168,9 @@ Result<RewardScheme> read_scheme(const Json& value, const std::string& path) {
   CASEVAC_CHECK_OK(check_object(value, path, {"step", "reward", "capture", "exit"}, {}));
   RewardScheme scheme;
   const std::pair<std::string_view, int*> fields[] = {{"step", &scheme.step},
-                                                       {"reward", &scheme.reward},
-                                                       {"capture", &scheme.capture},
-                                                       {"exit", &scheme.exit}};
+                                                      {"reward", &scheme.reward},
+                                                      {"capture", &scheme.capture},
+                                                      {"exit", &scheme.exit}};
   for (const auto& [key, target] : fields) {
     if (value.contains(key)) {
       CASEVAC_TRY(*target, read_int(value[std::string(key)], json_member(path, key)));
@@ -191,7 +196,9 @@ Result<std::vector<RewardSpec>> read_rewards(const Json& value, const std::strin
   return rewards;
 }
 
-Json cell_json(Cell cell) { return Json::array({cell.row, cell.col}); }
+Json cell_json(Cell cell) {
+  return Json::array({cell.row, cell.col});
+}
 
 Json cells_json(const std::vector<Cell>& cells) {
   Json array = Json::array();
@@ -229,7 +236,8 @@ Result<ScenarioSpec> parse_scenario_spec(std::string_view text) {
   const Json& adversaries = root["adversaries"];
   if (!adversaries.is_array()) return wrong_type("adversaries", "an array", adversaries);
   for (std::size_t i = 0; i < adversaries.size(); ++i) {
-    CASEVAC_TRY(AdversarySpec adversary, read_adversary(adversaries[i], json_element("adversaries", i), spec.size));
+    CASEVAC_TRY(AdversarySpec adversary,
+                read_adversary(adversaries[i], json_element("adversaries", i), spec.size));
     spec.adversaries.push_back(std::move(adversary));
   }
   if (root.contains("step_cap") && !root["step_cap"].is_null()) {

@@ -16,7 +16,9 @@ bool all_patrols_are_loops(const Scenario& scenario) {
   return true;
 }
 
-uint32_t level_of(const State& state) { return state.collected; }
+uint32_t level_of(const State& state) {
+  return state.collected;
+}
 
 }  // namespace
 
@@ -28,7 +30,9 @@ double reference_epsilon_beta(int epochs) {
   return 45'000'000.0 * scale * scale * scale;
 }
 
-int paper_tabular_step_cap(const Scenario& scenario) { return 10 * scenario.size() * scenario.size(); }
+int paper_tabular_step_cap(const Scenario& scenario) {
+  return 10 * scenario.size() * scenario.size();
+}
 
 int improved_tabular_epochs(const Scenario& scenario) {
   return scenario.grid().cell_count() <= 25 ? 5000 : 20000;
@@ -88,9 +92,9 @@ Rules tabular_rules(const Scenario& scenario, const TabularConfig& config) {
 }
 
 uint64_t tabular_table_rows(const Scenario& scenario, const TabularConfig& config) {
-  return config.full_game_state
-             ? game_state_count(scenario)
-             : (uint64_t{scenario.all_rewards()} + 1) * static_cast<uint64_t>(scenario.grid().cell_count());
+  return config.full_game_state ? game_state_count(scenario)
+                                : (uint64_t{scenario.all_rewards()} + 1) *
+                                      static_cast<uint64_t>(scenario.grid().cell_count());
 }
 
 uint64_t tabular_bytes_per_row(const TabularConfig& config) {
@@ -314,7 +318,6 @@ struct PrintedPath {
 PrintedPath follow_printed_arrows(const ExactModel& model, const TabularLearner& learner) {
   const Scenario& scenario = model.scenario();
   const int cells = scenario.grid().cell_count();
-  const AdversaryCells nobody{-1, -1, -1, -1};
   std::vector<bool> seen((static_cast<std::size_t>(scenario.all_rewards()) + 1) * cells, false);
   PrintedPath path;
   State state = initial_state(scenario);
@@ -324,7 +327,7 @@ PrintedPath follow_printed_arrows(const ExactModel& model, const TabularLearner&
     seen[key] = true;
     const int next = scenario.move(state.agent, learner.printed_action(state));
     if (next < 0) break;  // an arrow off the grid
-    const StepResult result = resolve_step(scenario, model.rules(), state, next, nobody);
+    const StepResult result = resolve_step(scenario, model.rules(), state, next, kNoAdversaries);
     path.collects |= (result.events & kEventCollected) != 0;
     path.exits = result.next.status == Status::kSuccess;
     state = result.next;
@@ -377,7 +380,7 @@ TabularTraining::TabularTraining(const Scenario& scenario, const TabularConfig& 
       learner_(scenario, config),
       adversary_(Rng::stream(seed, "adversary")),
       exploration_(Rng::stream(seed, "exploration")),
-      shortest_(shortest_route(scenario)) {}
+      shortest_(shortest_route(scenario).lower) {}
 
 const TrainingEpisode& TabularTraining::run_epoch(const StepObserver& on_step) {
   CASEVAC_ASSERT(!finished());
@@ -408,13 +411,16 @@ Result<TabularTraining> train_tabular_trial(const Scenario& scenario, const Tabu
 Result<TabularTrial> run_tabular_trial(const Scenario& scenario, const TabularConfig& config,
                                        uint64_t seed, const ExactModel& model, double optimum,
                                        const TabularEpochObserver& on_epoch) {
-  CASEVAC_TRY(const TabularTraining training, train_tabular_trial(scenario, config, seed, on_epoch));
+  CASEVAC_TRY(const TabularTraining training,
+              train_tabular_trial(scenario, config, seed, on_epoch));
   TabularTrial trial = training.trial();
   CASEVAC_TRY(trial.greedy, assess_greedy_policy(model, optimum, training.learner()));
   return trial;
 }
 
-int curve_interval(int epochs) { return std::max(1, epochs / 100); }
+int curve_interval(int epochs) {
+  return std::max(1, epochs / 100);
+}
 
 bool is_curve_epoch(const TabularTraining& training) {
   const int done = training.learner().epochs_done();

@@ -7,9 +7,9 @@
 //
 //   Q(L,s,a) <- Q(L,s,a) + alpha [ r + gamma max_a' Q(L',s',a') - Q(L,s,a) ]
 //
-// with epsilon decayed after every epoch by the harmonic rule eps_n = eps_{n-1} / (1 + n^2/(beta+n)).
-// What L', the max and terminal steps mean is what the profiles disagree on (T2-T4, T9): the
-// authors' max reads every cell of rows r' and c' of the level, not the next cell (T9).
+// with epsilon decayed after every epoch by the harmonic rule eps_n = eps_{n-1} / (1 +
+// n^2/(beta+n)). What L', the max and terminal steps mean is what the profiles disagree on (T2-T4,
+// T9): the authors' max reads every cell of rows r' and c' of the level, not the next cell (T9).
 #pragma once
 
 #include <functional>
@@ -31,7 +31,8 @@ struct TabularConfig {
   /// T2: the bootstrap reads the flag level before the step (the post-flag value never
   /// propagates back to pre-flag states); false: the level after the step, as the equation says.
   bool bootstrap_with_pre_step_level = true;
-  /// T3: the max runs over all four actions, illegal ones included (they stay 0); false: legal only.
+  /// T3: the max runs over all four actions, illegal ones included (they stay 0); false: legal
+  /// only.
   bool bootstrap_over_illegal_actions = true;
   /// T9 (contains T3, which it makes moot): numpy's `np.max(Q[L, (r', c')])` reads the tuple as two
   /// row indices, so the max runs over every cell of rows r' and c' of the level, all four actions,
@@ -110,11 +111,10 @@ class TabularLearner final : public Method {
  private:
   /// The first slot of `state`'s row of the table, read at flag level `level`.
   std::size_t row(uint32_t level, const State& state) const {
-    const std::size_t index =
-        config_.full_game_state
-            ? static_cast<std::size_t>(
-                  game_state_index(*scenario_, level, state.agent, state.adversaries))
-            : static_cast<std::size_t>(level) * cells_ + state.agent;
+    const std::size_t index = config_.full_game_state
+                                  ? static_cast<std::size_t>(game_state_index(
+                                        *scenario_, level, state.agent, state.adversaries))
+                                  : static_cast<std::size_t>(level) * cells_ + state.agent;
     return index * kActionCount;
   }
   std::size_t slot(const State& state, Action action) const {
@@ -174,10 +174,12 @@ Result<GreedyAssessment> assess_greedy_policy(const ExactModel& model, double op
 /// not kept (a trial of millions of epochs holds no log; an observer sees each epoch).
 struct TabularTrial {
   int wins = 0;
-  int optimal_wins = 0;  ///< wins in the fewest possible steps (shortest_route)
+  /// wins in the fewest possible steps (shortest_route; beyond kExactRouteCells rewards, wins as
+  /// short as its lower bound)
+  int optimal_wins = 0;
   int captures = 0;
   int truncations = 0;
-  long long steps = 0;   ///< environment steps over all epochs
+  long long steps = 0;                     ///< environment steps over all epochs
   std::optional<GreedyAssessment> greedy;  ///< none when the trial was not scored
 };
 
@@ -221,7 +223,8 @@ class TabularTraining {
 /// Trains for config.epochs epochs with seed `seed` (streams "adversary" and "exploration"),
 /// calling `on_epoch` after each: the finished training, its trial not scored.
 Result<TabularTraining> train_tabular_trial(const Scenario& scenario, const TabularConfig& config,
-                                            uint64_t seed, const TabularEpochObserver& on_epoch = {});
+                                            uint64_t seed,
+                                            const TabularEpochObserver& on_epoch = {});
 
 /// train_tabular_trial, then the final greedy policy scored on `model` (built from the same
 /// scenario and rules without a step cap), whose optimum is `optimum`.

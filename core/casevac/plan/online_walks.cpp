@@ -50,47 +50,18 @@ int horizon_end(const Scenario& scenario, const OnlineConfig& config, int t0, in
 }
 
 // Two walk objectives that differ by rounding only count as equal.
-double tolerance(double objective) { return 1e-9 * std::max(1.0, std::abs(objective)); }
+double tolerance(double objective) {
+  return 1e-9 * std::max(1.0, std::abs(objective));
+}
 
 }  // namespace
-
-int route_length(const Grid& grid, int from, const std::vector<int>& cells,
-                 const std::vector<int>& exits) {
-  const int n = static_cast<int>(cells.size());
-  auto to_exit = [&](int cell) {
-    int best = kFar;
-    for (int e : exits) best = std::min(best, grid.distance(cell, e));
-    return best;
-  };
-  if (n == 0) return to_exit(from);
-  // best[mask][last]: shortest walk from `from` visiting `mask`, ending on cells[last].
-  std::vector<int> best((static_cast<std::size_t>(1) << n) * n, kFar);
-  const auto at = [n](uint32_t mask, int last) {
-    return static_cast<std::size_t>(mask) * n + last;
-  };
-  for (int k = 0; k < n; ++k) best[at(1u << k, k)] = grid.distance(from, cells[k]);
-  int shortest = kFar;
-  for (uint32_t mask = 1; mask < (1u << n); ++mask) {
-    for (int last = 0; last < n; ++last) {
-      const int length = best[at(mask, last)];
-      if (length == kFar) continue;
-      if (mask == (1u << n) - 1) shortest = std::min(shortest, length + to_exit(cells[last]));
-      for (int k = 0; k < n; ++k) {
-        if (mask & (1u << k)) continue;
-        int& next = best[at(mask | (1u << k), k)];
-        next = std::min(next, length + grid.distance(cells[last], cells[k]));
-      }
-    }
-  }
-  return shortest;
-}
 
 int full_route_length(const Scenario& scenario, int from, uint32_t collected) {
   std::vector<int> cells;
   for (int r = 0; r < scenario.reward_count(); ++r) {
     if (!(collected & (1u << r))) cells.push_back(scenario.reward_cell(r));
   }
-  return route_length(scenario.grid(), from, cells, scenario.exits());
+  return best_route(scenario.grid(), from, cells, scenario.exits()).length;
 }
 
 int64_t route_states(const Scenario& scenario, const OnlineConfig& config) {
@@ -226,7 +197,7 @@ int Problem::route_to_go(int cell, int mask) const {
   for (int bit = 0; bit < static_cast<int>(bit_cell_.size()); ++bit) {
     if (!(mask & (1 << bit))) left.push_back(bit_cell_[bit]);
   }
-  return route_length(*grid_, cell, left, destinations_);
+  return best_route(*grid_, cell, left, destinations_).length;
 }
 
 bool Problem::terminal(int cell, int mask) const {
@@ -275,8 +246,8 @@ Dp::Dp(const Problem& problem)
   backward_.swap(lent.backward);
   std::vector<uint32_t> from;
   from.swap(lent.from);
-  const std::size_t states = static_cast<std::size_t>(problem.steps() + 1) * cells_ *
-                             came_count_ * problem.masks();
+  const std::size_t states =
+      static_cast<std::size_t>(problem.steps() + 1) * cells_ * came_count_ * problem.masks();
   CASEVAC_ASSERT(states < kNoState);
   forward_.assign(states, kInfinity);
   backward_.assign(states, kInfinity);
@@ -315,7 +286,8 @@ void Dp::run_forward(std::vector<uint32_t>& from) {
         if (!follows(a, came)) continue;
         for (int mask = 0; mask < p.masks(); ++mask) {
           const std::size_t here = state(net.tail[a], t, came, mask);
-          if (forward_[here] == kInfinity || (t > p.t0() && p.terminal(net.tail[a], mask))) continue;
+          if (forward_[here] == kInfinity || (t > p.t0() && p.terminal(net.tail[a], mask)))
+            continue;
           const auto [next_mask, c] = p.enter(net.head[a], t + 1, mask);
           if (!p.may_enter(net.head[a], next_mask)) continue;
           const std::size_t next = state(net.head[a], t + 1, came_by(a), next_mask);
@@ -469,8 +441,12 @@ class Search {
  public:
   Search(const Dp& dp, int64_t budget, const Walk* known, double lower_bound, bool warnsdorff,
          const std::vector<double>* move_values)
-      : dp_(dp), p_(dp.problem()), budget_(budget), warnsdorff_(warnsdorff),
-        move_values_(move_values), visited_(p_.grid().cell_count(), 0) {
+      : dp_(dp),
+        p_(dp.problem()),
+        budget_(budget),
+        warnsdorff_(warnsdorff),
+        move_values_(move_values),
+        visited_(p_.grid().cell_count(), 0) {
     const double least = std::max(dp.bound(), lower_bound);
     target_ = least + tolerance(least);
     credit_left_ = p_.credit_total();

@@ -88,8 +88,9 @@ class Problem {
   int full_mask() const { return masks_ - 1; }
   /// Entering `cell` at time t with rewards `mask`: the new mask and what the DP pays. A reward
   /// pays once; in the simple-walk relaxation the loose rewards never and every entry pays its
-  /// cell's credit (their sum is taken off the bound instead, `credit_total`); kExpectedReturn pays a reward's value on its first entry and
-  /// the exit's on the entry that ends the walk, the step reward otherwise.
+  /// cell's credit (their sum is taken off the bound instead, `credit_total`); kExpectedReturn pays
+  /// a reward's value on its first entry and the exit's on the entry that ends the walk, the step
+  /// reward otherwise.
   std::pair<int, double> enter(int cell, int t, int mask) const;
   /// Whether a walk entering `cell` with `mask` ends there.
   bool terminal(int cell, int mask) const;
@@ -140,8 +141,8 @@ class Problem {
   std::vector<std::vector<int>> walk_arcs_;
   std::vector<double> reward_;
   std::vector<double> risk_;
-  std::vector<int> reward_bit_;      // the mask bit of a reward's cell, or -1
-  std::vector<int> bit_cell_;        // the cell of each mask bit
+  std::vector<int> reward_bit_;  // the mask bit of a reward's cell, or -1
+  std::vector<int> bit_cell_;    // the cell of each mask bit
   std::vector<uint8_t> loose_reward_;
   std::vector<double> credit_;
   double credit_total_ = 0.0;
@@ -186,9 +187,13 @@ class Dp {
   /// The `came` value of a state entered by arc a.
   int came_by(int arc) const { return came_count_ == 1 ? 0 : problem_->network().action[arc]; }
   /// Least cost from (t0, cur) to the state, its own cost included (+infinity: unreachable).
-  double forward(int cell, int t, int came, int mask) const { return forward_[state(cell, t, came, mask)]; }
+  double forward(int cell, int t, int came, int mask) const {
+    return forward_[state(cell, t, came, mask)];
+  }
   /// Least cost from the state to a destination (+infinity: none).
-  double backward(int cell, int t, int came, int mask) const { return backward_[state(cell, t, came, mask)]; }
+  double backward(int cell, int t, int came, int mask) const {
+    return backward_[state(cell, t, came, mask)];
+  }
   /// The least objective of a walk on `cell` at t, or along arc a during step t (from `mask` only,
   /// or from any mask when `mask` is negative).
   double through(int cell, int t) const;
@@ -197,7 +202,8 @@ class Dp {
  private:
   std::size_t state(int cell, int t, int came, int mask) const {
     return ((static_cast<std::size_t>(t - problem_->t0()) * cells_ + cell) * came_count_ + came) *
-               problem_->masks() + mask;
+               problem_->masks() +
+           mask;
   }
   void run_forward(std::vector<uint32_t>& from);
   void run_backward();
@@ -251,12 +257,8 @@ inline constexpr int64_t kFallbackBudget = 200'000;
 /// the start of a game under `config` (for check_online_scenario).
 int64_t route_states(const Scenario& scenario, const OnlineConfig& config);
 
-/// Length of the shortest route from `from` through every reward not in `collected` to an exit.
+/// Length of the shortest route from `from` through every reward not in `collected` to an exit
+/// (best_route: exact up to kExactRouteCells rewards, else the local search's).
 int full_route_length(const Scenario& scenario, int from, uint32_t collected);
-
-/// Length of the shortest route from `from` through every cell of `cells` to one of `exits`
-/// (Manhattan lengths, every order tried).
-int route_length(const Grid& grid, int from, const std::vector<int>& cells,
-                 const std::vector<int>& exits);
 
 }  // namespace casevac::walks
