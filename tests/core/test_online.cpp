@@ -121,11 +121,11 @@ TEST_CASE("estimation counts k observed moves, rows normalised, unseen rows left
   const Scenario cw = load_scenario("paper-5x5", Movement::kClockwise);
   auto full = estimate_transitions(cw, 8, ObservedAdversaries::kFirstForAll, 7);
   REQUIRE(full.ok());
-  CHECK(full->matrix(0).weights == exact_transitions(cw.patrol(0)).weights);  // one lap: exact
+  CHECK(full->matrix(cw, 0).weights == exact_transitions(cw.patrol(0)).weights);  // one lap: exact
   auto half = estimate_transitions(cw, 4, ObservedAdversaries::kFirstForAll, 7);
   REQUIRE(half.ok());
   int zero_rows = 0;
-  const TransitionMatrix m = half->matrix(0);
+  const TransitionMatrix m = half->matrix(cw, 0);
   for (int from = 0; from < 8; ++from) {
     double sum = 0;
     for (int to = 0; to < 8; ++to) sum += m.at(from, to);
@@ -178,7 +178,7 @@ TEST_CASE("a Laplace prior: one pseudo-count on every move a territory allows") 
   const Scenario s = load_scenario("ace");  // a band two cells wide: 2 to 4 moves per cell
   auto none = estimate_transitions(s, 0, ObservedAdversaries::kEach, 3, 1.0);
   REQUIRE(none.ok());
-  const TransitionMatrix uniform = none->matrix(0);
+  const TransitionMatrix uniform = none->matrix(s, 0);
   const Patrol& patrol = s.patrol(0);
   for (int cell : patrol.territory()) {  // nothing seen: uniform over the cell's moves
     const std::span<const int> next = patrol.neighbours(cell);
@@ -199,9 +199,69 @@ TEST_CASE("a Laplace prior: one pseudo-count on every move a territory allows") 
   const int moves = static_cast<int>(patrol.neighbours(patrol.start()).size());
   for (int to : patrol.neighbours(patrol.start())) {
     const int p = patrol.position(to);
-    CHECK(seen->matrix(0).at(from, p) == doctest::Approx((raw->counts[0].at(from, p) + 1) / (row + moves)));
+    CHECK(seen->matrix(s, 0).at(from, p) ==
+          doctest::Approx((raw->counts[0].at(from, p) + 1) / (row + moves)));
   }
   CHECK_FALSE(estimate_transitions(s, 4, ObservedAdversaries::kEach, 3, -1.0).ok());
+}
+
+TEST_CASE(
+    "weighing the movements: Bayes' rule over clockwise, counterclockwise, uniform, counted") {
+  const Scenario cw = load_scenario("paper-5x5", Movement::kClockwise);
+  auto seen = estimate_transitions(cw, 8, ObservedAdversaries::kEach, 7, 1.0, true);
+  REQUIRE(seen.ok());
+  REQUIRE(seen->beliefs.size() == 1);
+  // Eight clockwise moves, one per cell: 1 : 0 : 2^-8 : 2^-8 (Laplace's first move in a row is
+  // 1/2).
+  const double random = 1.0 / 256 / (1 + 2.0 / 256);
+  CHECK(seen->beliefs[0][0] == doctest::Approx(1 - 2 * random));
+  CHECK(seen->beliefs[0][1] == 0.0);
+  CHECK(seen->beliefs[0][2] == doctest::Approx(random));
+  CHECK(seen->beliefs[0][3] == doctest::Approx(random));
+  // The forecast keeps the patrol on its clockwise cell; Laplace's counts alone spread it.
+  const State start = initial_state(cw);
+  const int next = cw.patrol(0).clockwise_next(start.adversaries[0]);
+  const RiskForecast weighed(cw, *seen, start.adversaries, 3);
+  CHECK(weighed.at(next, 1) == doctest::Approx(1 - random / 2 - random / 3));
+  auto counted = estimate_transitions(cw, 8, ObservedAdversaries::kEach, 7, 1.0, false);
+  REQUIRE(counted.ok());
+  CHECK(counted->beliefs.empty());
+  CHECK(RiskForecast(cw, *counted, start.adversaries, 3).at(next, 1) == doctest::Approx(2.0 / 3));
+  // A random patrol: one move against each direction rules both out; the uniform choice then
+  // explains the moves better than the counts.
+  const Scenario rnd = load_scenario("paper-9x9", Movement::kRandom);
+  auto mixed = estimate_transitions(rnd, 25, ObservedAdversaries::kEach, 7, 1.0, true);
+  REQUIRE(mixed.ok());
+  for (const Beliefs& b : mixed->beliefs) {
+    CHECK(b[0] == 0.0);
+    CHECK(b[1] == 0.0);
+    CHECK(b[2] > b[3]);
+    CHECK(b[2] + b[3] == doctest::Approx(1.0));
+  }
+  // A territory that is no loop: uniform and counted only, from even odds.
+  const Scenario ace = load_scenario("ace");
+  auto band = estimate_transitions(ace, 0, ObservedAdversaries::kEach, 7, 1.0, true);
+  REQUIRE(band.ok());
+  CHECK(band->beliefs[0] == Beliefs{0.0, 0.0, 0.5, 0.5});
+  const TransitionMatrix m = band->matrix(ace, 0);  // both predict uniformly before any move
+  CHECK(m.weights ==
+        hypothesis_matrix(ace.patrol(0), band->counts[0], Hypothesis::kUniform).weights);
+  CHECK(online_config(Profile::kImproved, ace).weigh_movements);
+  CHECK_FALSE(online_config(Profile::kPaper, ace).weigh_movements);
+  CHECK_FALSE(online_config(Profile::kReference, ace).weigh_movements);
+}
+
+TEST_CASE("the improved planner takes the shortest route past deterministic patrols: 294 and 475") {
+  for (Movement m : {Movement::kClockwise, Movement::kCounterclockwise}) {
+    for (const char* name : {"paper-5x5", "paper-9x9"}) {
+      const Scenario s = load_scenario(name, m);
+      for (uint64_t seed = 1; seed <= 3; ++seed) {
+        auto game = run_online_replication(s, improved_online_config(s), std::nullopt, seed);
+        REQUIRE(game.ok());
+        CHECK(game->total_reward == (s.size() == 5 ? 294 : 475));
+      }
+    }
+  }
 }
 
 TEST_CASE("profiles: the reference horizon is n^2 (91 for 9x9 random), the paper's is relative") {
@@ -245,7 +305,7 @@ TEST_CASE("the improved profile, switch by switch") {
   CHECK(improved.refresh_estimate);
   CHECK(improved.early_exit == EarlyExit::kContinue);
   CHECK(improved.step_cap == 324);
-  CHECK(improved.risk_steps == 2);  // the forecast of the next two steps in full
+  CHECK(improved.risk_steps == 2);           // the forecast of the next two steps in full
   CHECK(improved.later_risk_weight == 0.1);  // later ones at a tenth
   CHECK_FALSE(reference_online_config(s).risk_steps.has_value());
   OnlineConfig bad = improved;
@@ -390,8 +450,9 @@ void check_simple_walk(const walks::Problem& problem, const State& state, const 
 
 TEST_CASE("out of budget before any walk, the search still returns a simple walk, unproven") {
   const SearchBed bed;
-  const int searched = bed.for_each_searched_step([](const State& state, const walks::Problem& problem,
-                                                    const walks::Dp& dp) {
+  const int searched = bed.for_each_searched_step([](const State& state,
+                                                     const walks::Problem& problem,
+                                                     const walks::Dp& dp) {
     const walks::SimpleWalkSearch full = walks::best_simple_walk(dp, kSearchBudget);
     REQUIRE(full.exhaustive);
     REQUIRE(full.walk.has_value());
@@ -409,67 +470,69 @@ TEST_CASE("out of budget before any walk, the search still returns a simple walk
   CHECK(searched > 0);
 }
 
-TEST_CASE("visit penalties keep the DP's bound below every simple walk; a second search keeps or beats its walk") {
+TEST_CASE(
+    "visit penalties keep the DP's bound below every simple walk; a second search keeps or beats "
+    "its walk") {
   const SearchBed bed;
-  const int searched = bed.for_each_searched_step([&bed](const State& state,
-                                                        const walks::Problem& problem,
-                                                        const walks::Dp& dp) {
-    const walks::SimpleWalkSearch full = walks::best_simple_walk(dp, kSearchBudget);
-    REQUIRE(full.exhaustive);
-    const double optimum = full.walk->objective;
-    const double tolerance = 1e-9 * std::abs(optimum);
-    walks::Problem penalized = problem;
-    const int cells = bed.s.grid().cell_count();
-    std::vector<double> penalties(cells);
-    for (int i = 0; i < cells; ++i) penalties[i] = 20.0 * ((i * 37) % 11);
-    penalized.set_visit_penalties(penalties);
-    const walks::Dp penalized_dp(penalized);
-    CHECK(penalized_dp.bound() <= optimum + tolerance);
-    const walks::SimpleWalkSearch capped = walks::best_simple_walk(dp, 1);  // the fallback walk
-    REQUIRE(capped.walk.has_value());
-    for (const walks::Dp* under : {&dp, &penalized_dp}) {
-      const walks::SimpleWalkSearch again =
-          walks::better_simple_walk(*under, 20'000, *capped.walk);
-      REQUIRE(again.walk.has_value());
-      check_simple_walk(problem, state, *again.walk);
-      CHECK(again.walk->objective <= capped.walk->objective);
-      CHECK(again.walk->objective >= optimum - tolerance);
-      if (again.exhaustive) CHECK(again.walk->objective == doctest::Approx(optimum).epsilon(1e-9));
-    }
-    // A known walk that meets the lower bound given ends the search at once.
-    const walks::SimpleWalkSearch known =
-        walks::better_simple_walk(dp, 20'000, *full.walk, optimum);
-    CHECK(known.exhaustive);
-    CHECK(known.nodes == 0);
-    return true;
-  });
+  const int searched = bed.for_each_searched_step(
+      [&bed](const State& state, const walks::Problem& problem, const walks::Dp& dp) {
+        const walks::SimpleWalkSearch full = walks::best_simple_walk(dp, kSearchBudget);
+        REQUIRE(full.exhaustive);
+        const double optimum = full.walk->objective;
+        const double tolerance = 1e-9 * std::abs(optimum);
+        walks::Problem penalized = problem;
+        const int cells = bed.s.grid().cell_count();
+        std::vector<double> penalties(cells);
+        for (int i = 0; i < cells; ++i) penalties[i] = 20.0 * ((i * 37) % 11);
+        penalized.set_visit_penalties(penalties);
+        const walks::Dp penalized_dp(penalized);
+        CHECK(penalized_dp.bound() <= optimum + tolerance);
+        const walks::SimpleWalkSearch capped = walks::best_simple_walk(dp, 1);  // the fallback walk
+        REQUIRE(capped.walk.has_value());
+        for (const walks::Dp* under : {&dp, &penalized_dp}) {
+          const walks::SimpleWalkSearch again =
+              walks::better_simple_walk(*under, 20'000, *capped.walk);
+          REQUIRE(again.walk.has_value());
+          check_simple_walk(problem, state, *again.walk);
+          CHECK(again.walk->objective <= capped.walk->objective);
+          CHECK(again.walk->objective >= optimum - tolerance);
+          if (again.exhaustive)
+            CHECK(again.walk->objective == doctest::Approx(optimum).epsilon(1e-9));
+        }
+        // A known walk that meets the lower bound given ends the search at once.
+        const walks::SimpleWalkSearch known =
+            walks::better_simple_walk(dp, 20'000, *full.walk, optimum);
+        CHECK(known.exhaustive);
+        CHECK(known.nodes == 0);
+        return true;
+      });
   CHECK(searched > 0);
 }
 
-TEST_CASE("steps the first search leaves unproven are proven under the LP's penalties; GLPK agrees") {
+TEST_CASE(
+    "steps the first search leaves unproven are proven under the LP's penalties; GLPK agrees") {
   const SearchBed bed;
   OnlineConfig starved = bed.config;
   starved.search.first = 1;  // the first search proves nothing: every step goes to the second
   starved.search.second = 20'000;
   int proven = 0;
   int checked = 0;
-  const int searched = bed.for_each_searched_step([&](const State& state,
-                                                     const walks::Problem& /*problem*/,
-                                                     const walks::Dp& dp) {
-    const double optimum = walks::best_simple_walk(dp, kSearchBudget).walk->objective;
-    const OnlineModel model = build_online_model(bed.s, starved, bed.estimate, state);
-    REQUIRE_FALSE(model.incumbent.empty());
-    CHECK(model.relaxation_bound <= optimum + 1e-7 * std::abs(optimum));
-    CHECK(model.incumbent_objective >= optimum - 1e-9 * std::abs(optimum));
-    if (model.incumbent_optimal) {
-      CHECK(model.incumbent_objective == doctest::Approx(optimum).epsilon(1e-9));
-      ++proven;
-    }
-    const SolveResult solved = solve_mip(model.mip, {}, model.incumbent);
-    REQUIRE(solved.status == SolveStatus::kOptimal);
-    CHECK(solved.objective == doctest::Approx(optimum).epsilon(1e-9));
-    return ++checked < 3;  // each LP takes a while on the models a fallback walk prunes
-  });
+  const int searched = bed.for_each_searched_step(
+      [&](const State& state, const walks::Problem& /*problem*/, const walks::Dp& dp) {
+        const double optimum = walks::best_simple_walk(dp, kSearchBudget).walk->objective;
+        const OnlineModel model = build_online_model(bed.s, starved, bed.estimate, state);
+        REQUIRE_FALSE(model.incumbent.empty());
+        CHECK(model.relaxation_bound <= optimum + 1e-7 * std::abs(optimum));
+        CHECK(model.incumbent_objective >= optimum - 1e-9 * std::abs(optimum));
+        if (model.incumbent_optimal) {
+          CHECK(model.incumbent_objective == doctest::Approx(optimum).epsilon(1e-9));
+          ++proven;
+        }
+        const SolveResult solved = solve_mip(model.mip, {}, model.incumbent);
+        REQUIRE(solved.status == SolveStatus::kOptimal);
+        CHECK(solved.objective == doctest::Approx(optimum).epsilon(1e-9));
+        return ++checked < 3;  // each LP takes a while on the models a fallback walk prunes
+      });
   CHECK(searched == 3);
   CHECK(proven > 0);
 }
@@ -825,22 +888,20 @@ TEST_CASE("a model can be written as CPLEX LP with named variables and constrain
   CHECK(lp.find("x_0_0_0_1_t0") != std::string::npos);
 }
 
-TEST_CASE("golden hash of the moves played (the same natively and in WebAssembly)") {
+namespace {
+
+struct GoldenCase {
+  const char* name;
+  Movement movement;
+  Profile profile;
+  int observations;
+  int games;
+};
+
+// A hash of the moves, outcomes and returns of the cases' games (seeds 100 on).
+uint64_t hash_games(std::initializer_list<GoldenCase> cases) {
   uint64_t hash = 0xcbf29ce484222325ULL;
-  struct Case {
-    const char* name;
-    Movement movement;
-    Profile profile;
-    int observations;
-    int games;
-  };
-  for (const Case& c :
-       {Case{"paper-5x5", Movement::kRandom, Profile::kReference, 25, 6},
-        Case{"paper-5x5", Movement::kRandom, Profile::kPaper, 10, 4},
-        Case{"paper-9x9", Movement::kRandom, Profile::kPaper, 50, 2},
-        Case{"paper-9x9", Movement::kCounterclockwise, Profile::kReference, 8, 1},
-        Case{"paper-9x9", Movement::kRandom, Profile::kImproved, 25, 2},
-        Case{"ace", Movement::kRandom, Profile::kImproved, 25, 1}}) {
+  for (const GoldenCase& c : cases) {
     const Scenario s = load_scenario(c.name, c.movement);
     OnlineConfig config = online_config(c.profile, s);
     config.observations = c.observations;
@@ -852,7 +913,22 @@ TEST_CASE("golden hash of the moves played (the same natively and in WebAssembly
       hash = mix(hash, static_cast<uint64_t>(game->total_reward));
     }
   }
-  CHECK(hash == 0x36049b79a1d23b32ULL);
+  return hash;
+}
+
+}  // namespace
+
+// The reference and paper profiles' games as they have been played since the DP (the improved
+// profile's hash changes with its planner; it is pinned apart).
+TEST_CASE("golden hash of the moves played (the same natively and in WebAssembly)") {
+  CHECK(hash_games({{"paper-5x5", Movement::kRandom, Profile::kReference, 25, 6},
+                    {"paper-5x5", Movement::kRandom, Profile::kPaper, 10, 4},
+                    {"paper-9x9", Movement::kRandom, Profile::kPaper, 50, 2},
+                    {"paper-9x9", Movement::kCounterclockwise, Profile::kReference, 8, 1}}) ==
+        0x3ee90f7b4642a323ULL);
+  CHECK(hash_games({{"paper-9x9", Movement::kRandom, Profile::kImproved, 25, 2},
+                    {"ace", Movement::kRandom, Profile::kImproved, 25, 1}}) ==
+        0x3be2b29292790f9cULL);
 }
 
 TEST_CASE("the true-model forecast is each adversary's exact marginal, shared coin or not") {
@@ -860,7 +936,8 @@ TEST_CASE("the true-model forecast is each adversary's exact marginal, shared co
   const int cells = s.grid().cell_count();
   const State start = initial_state(s);
   const int steps = 3;
-  const std::vector<double> forecast = forecast_risk(s, exact_estimate(s), start.adversaries, steps);
+  const std::vector<double> forecast =
+      forecast_risk(s, exact_estimate(s), start.adversaries, steps);
   REQUIRE(forecast.size() == static_cast<std::size_t>(steps * cells));
   // The same marginals by enumerating the joint distribution, with and without the shared coin.
   for (const bool shared : {false, true}) {
@@ -871,9 +948,8 @@ TEST_CASE("the true-model forecast is each adversary's exact marginal, shared co
       std::map<AdversaryCells, double> next;
       for (const auto& [cells_now, p] : joint) {
         const double weight = p;  // clang 14 cannot capture structured bindings
-        for_each_adversary_outcome(s, rules, cells_now, [&](const AdversaryCells& c, double q) {
-          next[c] += weight * q;
-        });
+        for_each_adversary_outcome(
+            s, rules, cells_now, [&](const AdversaryCells& c, double q) { next[c] += weight * q; });
       }
       joint = std::move(next);
       std::vector<double> marginal(cells, 0.0);
@@ -894,7 +970,8 @@ TEST_CASE("the true-model forecast is each adversary's exact marginal, shared co
 
 TEST_CASE("a clockwise adversary's true-model forecast is certain") {
   const Scenario s = load_scenario("paper-5x5");  // clockwise from (1, 1): (1, 2), (1, 3), (2, 3)
-  const std::vector<double> forecast = forecast_risk(s, exact_estimate(s), initial_state(s).adversaries, 3);
+  const std::vector<double> forecast =
+      forecast_risk(s, exact_estimate(s), initial_state(s).adversaries, 3);
   const int cells = s.grid().cell_count();
   CHECK(forecast[0 * cells + s.grid().index({1, 2})] == 1.0);
   CHECK(forecast[1 * cells + s.grid().index({1, 3})] == 1.0);

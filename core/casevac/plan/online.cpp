@@ -50,10 +50,16 @@ OnlineConfig improved_online_config(const Scenario& scenario) {
   config.horizon = 2 * n;                        // room to wait for a patrol to pass
   config.observed = ObservedAdversaries::kEach;  // against O5: every adversary watched, any layout
   config.prior = 1;                              // against O5's raw counts: Laplace's rule
-  config.refresh_estimate = true;                // against O6: every move seen during play counts
-  config.early_exit = EarlyExit::kContinue;      // against O10: the game's own rule
-  config.step_cap = 4 * n * n;                   // a safety net; the forecast is from the current
-                                                 // cells, as in every profile (5.3.5)
+  // Each adversary's movement weighed by Bayes' rule (against O5's counts alone): the game's
+  // patrols move clockwise, counterclockwise or at random, and eight moves of a deterministic
+  // patrol leave 0.4% on the random ones, where Laplace's counts give its other direction 1/3 in
+  // every cell. With those counts the plan waited for patrols that never come: 463 of 475 on
+  // paper-9x9 clockwise (50 games, k = 8), 292 of 294 on paper-5x5 clockwise.
+  config.weigh_movements = true;
+  config.refresh_estimate = true;            // against O6: every move seen during play counts
+  config.early_exit = EarlyExit::kContinue;  // against O10: the game's own rule
+  config.step_cap = 4 * n * n;               // a safety net; the forecast is from the current
+                                             // cells, as in every profile (5.3.5)
   // The risk of the next two steps in full, of later ones at a tenth (against every step alike):
   // the planner replans every step, so a patrol met later is mostly avoided then, while the
   // open-loop forecast of far meetings spreads over the territory and makes the plan take a near
@@ -123,7 +129,8 @@ Result<Ok> check_online_scenario(const Scenario& scenario, const OnlineConfig& c
   if (states <= kMaxRouteStates) return Ok{};
   return invalid_input(
       "rewards: the improved planner tracks which rewards a route has collected, and this "
-      "scenario's " + std::to_string(scenario.reward_count()) + " rewards on " +
+      "scenario's " +
+      std::to_string(scenario.reward_count()) + " rewards on " +
       std::to_string(scenario.grid().cell_count()) + " cells make " + std::to_string(states) +
       " (time, cell, rewards) states, more than the " + std::to_string(kMaxRouteStates) +
       " it plans over (fewer rewards or a smaller grid; the reference and paper profiles plan "
@@ -132,7 +139,8 @@ Result<Ok> check_online_scenario(const Scenario& scenario, const OnlineConfig& c
 
 Result<TransitionEstimate> observe_adversaries(const Scenario& scenario, const OnlineConfig& config,
                                                uint64_t seed) {
-  return estimate_transitions(scenario, config.observations, config.observed, seed, config.prior);
+  return estimate_transitions(scenario, config.observations, config.observed, seed, config.prior,
+                              config.weigh_movements);
 }
 
 Rules online_rules(const Scenario& scenario, const OnlineConfig& config) {
@@ -194,8 +202,8 @@ Plan OnlinePlanner::plan(const State& state) {
   // The simple-walk formulations' LP relaxation is fractional: GLPK would branch to prove what
   // the DP's search has proven already, so it stops at the DP's plan. kExpectedReturn's is
   // integral, and GLPK's root LP proves the plan itself.
-  const bool stop_at_plan =
-      seeded && model.incumbent_optimal && config_.formulation != OnlineFormulation::kExpectedReturn;
+  const bool stop_at_plan = seeded && model.incumbent_optimal &&
+                            config_.formulation != OnlineFormulation::kExpectedReturn;
   if (stop_at_plan) {
     solve.objective_target =
         model.incumbent_objective + 1e-7 * std::max(1.0, std::abs(model.incumbent_objective));
@@ -204,9 +212,9 @@ Plan OnlinePlanner::plan(const State& state) {
   plan.stats.fallback_walk = seeded && model.fallback_walk;
   plan.stats.second_search = model.second_search;
   plan.stats.dp_optimal = seeded && model.incumbent_optimal;
-  const SolveResult solved =
-      solve_model(state, model, solve, seeded ? std::span<const double>(model.incumbent)
-                                              : std::span<const double>(), plan.stats);
+  const SolveResult solved = solve_model(
+      state, model, solve,
+      seeded ? std::span<const double>(model.incumbent) : std::span<const double>(), plan.stats);
   if (stop_at_plan && solved.status == SolveStatus::kFeasible) {
     plan.stats.status = SolveStatus::kOptimal;  // the DP proved that no plan costs less
   }

@@ -63,8 +63,8 @@
 
 #include "casevac/game/game.h"
 #include "casevac/game/method.h"
-#include "casevac/plan/mip.h"
 #include "casevac/game/profile.h"
+#include "casevac/plan/mip.h"
 
 namespace casevac {
 
@@ -101,18 +101,43 @@ enum class ObservedAdversaries : uint8_t {
   kEach,         ///< every adversary, k steps each
 };
 
+/// The movements the improved estimate weighs for an adversary: the game's three and, for a
+/// patrol that follows none of them, the counts' own matrix.
+enum class Hypothesis : uint8_t {
+  kClockwise,         ///< the loop's next cell, always (loop territories only)
+  kCounterclockwise,  ///< the loop's previous cell, always (loop territories only)
+  kUniform,           ///< a uniform choice among the territory neighbours: the game's random
+  kCounted,           ///< the counts' matrix, the Dirichlet prior's posterior mean
+};
+inline constexpr int kHypothesisCount = 4;
+/// One adversary's posterior probability of each Hypothesis.
+using Beliefs = std::array<double, kHypothesisCount>;
+
+/// Adversary's matrix under hypothesis h (its counts for kCounted).
+TransitionMatrix hypothesis_matrix(const Patrol& patrol, const TransitionMatrix& counts,
+                                   Hypothesis h);
+
 /// What the UAV knows of the adversaries' movement: per adversary, counts of observed moves
-/// between its territory positions, plus a Dirichlet prior's pseudo-counts when it has one.
+/// between its territory positions, plus a Dirichlet prior's pseudo-counts when it has one; and,
+/// when it weighs the movements (the improved profile), its belief in each Hypothesis: Bayes'
+/// rule over the moves seen, from equal odds among those its territory allows, each move's
+/// probability under kCounted being the counts' prediction before it. Eight clockwise moves on
+/// an 8-cell ring leave 2^-8 / (1 + 2^-8 + 2^-8) = 0.4% on each random hypothesis, where
+/// Laplace's counts alone give the counterclockwise move 1/3 in every cell.
 struct TransitionEstimate {
   std::vector<TransitionMatrix> counts;  ///< one per adversary, pseudo-counts included
   int observations = 0;                  ///< steps watched per observed adversary
   /// The pseudo-count the counts started with on every move a territory allows (0: none, 5.2).
   double prior = 0;
+  /// Per adversary, when the movements are weighed; empty: the counts alone (5.2).
+  std::vector<Beliefs> beliefs;
 
-  /// Adversary k's estimated matrix: normalised counts, i.e. the posterior mean under the
-  /// Dirichlet prior (the raw frequencies without one).
-  TransitionMatrix matrix(int adversary) const { return normalised(counts[adversary]); }
-  /// Counts one observed move of adversary k between two cells of its territory.
+  /// Adversary k's estimated one-step matrix: normalised counts, i.e. the posterior mean under
+  /// the Dirichlet prior (the raw frequencies without one); with beliefs, their mixture of the
+  /// hypotheses' matrices.
+  TransitionMatrix matrix(const Scenario& scenario, int adversary) const;
+  /// Counts one observed move of adversary k between two cells of its territory (and weighs it
+  /// against each hypothesis first).
   void observe(const Scenario& scenario, int adversary, int from_cell, int to_cell);
   /// The moves of adversary k counted so far (its counts without the prior's pseudo-counts).
   int observed_moves(const Scenario& scenario, int adversary) const;
@@ -121,19 +146,50 @@ struct TransitionEstimate {
 /// Watches the adversaries for `observations` steps each from their start cells, moving by their
 /// true movement (one uniform01 per step from stream "observation" of `seed`), and counts, on
 /// top of `prior` pseudo-counts on every move each territory allows (a symmetric Dirichlet prior
-/// per territory cell: 1 is Laplace's rule of succession). kFirstForAll maps adversary 0's counts
-/// onto adversary k by offset from the start cells; it fails when a territory is not a translate
-/// of adversary 0's.
+/// per territory cell: 1 is Laplace's rule of succession), weighing the movements when
+/// `weigh_movements`. kFirstForAll maps adversary 0's counts onto adversary k by offset from the
+/// start cells; it fails when a territory is not a translate of adversary 0's.
 Result<TransitionEstimate> estimate_transitions(const Scenario& scenario, int observations,
                                                 ObservedAdversaries observed, uint64_t seed,
-                                                double prior = 0);
+                                                double prior = 0, bool weigh_movements = false);
 
 /// The true model as an estimate: each adversary's exact matrix (the "true matrix" runs, 5.6).
 TransitionEstimate exact_estimate(const Scenario& scenario);
 
-/// Risk on the grid for the `steps` times after now: entry [(s - 1) * cells + cell] is the
-/// expected number of adversaries on `cell` after s moves from `now` under the estimate (the
-/// probability when territories are disjoint, as in the paper's games).
+/// The risk forecast of one planning step: the expected number of adversaries on each cell
+/// after 1..steps moves from `now` under the estimate (the probability when territories are
+/// disjoint, as in the paper's games), kept per territory: a 64x64 grid's 300-step forecast
+/// would otherwise be 1.2 million numbers, nearly all of them 0.
+class RiskForecast {
+ public:
+  RiskForecast(const Scenario& scenario, const TransitionEstimate& estimate,
+               const AdversaryCells& now, int steps);
+  int steps() const { return steps_; }
+  /// Expected adversaries on `cell` after s moves, 1 <= s <= steps().
+  double at(int cell, int s) const {
+    double risk = 0.0;
+    for (int i = first_[cell]; i < first_[cell + 1]; ++i) {
+      const Cover& c = covers_[i];
+      risk +=
+          where_[c.adversary][static_cast<std::size_t>(s - 1) * sizes_[c.adversary] + c.position];
+    }
+    return risk;
+  }
+
+ private:
+  struct Cover {  // a territory holding a cell
+    int adversary;
+    int position;
+  };
+  int steps_ = 0;
+  std::vector<std::vector<double>> where_;  // per adversary: [(s - 1) * size + position]
+  std::vector<int> sizes_;                  // per adversary: its territory's size
+  std::vector<int> first_;  // per cell: its covers, first_[cell] .. first_[cell + 1]
+  std::vector<Cover> covers_;
+};
+
+/// Risk on the grid for the `steps` times after now, every cell: entry [(s - 1) * cells + cell]
+/// is RiskForecast::at(cell, s).
 std::vector<double> forecast_risk(const Scenario& scenario, const TransitionEstimate& estimate,
                                   const AdversaryCells& now, int steps);
 
@@ -192,6 +248,9 @@ struct OnlineConfig {
   /// Dirichlet pseudo-count on every move a territory allows before anything is watched (O5: 0,
   /// no smoothing; 1: Laplace's rule).
   double prior = 0;
+  /// Weigh each adversary's movement hypotheses by the moves seen (TransitionEstimate::beliefs;
+  /// O5: the counts alone).
+  bool weigh_movements = false;
   bool refresh_estimate = false;  ///< O6: count every adversary move seen during play
   EarlyExit early_exit = EarlyExit::kEndAsSuccess;  ///< O10: entering the exit ends the game
   std::optional<int> step_cap;                      ///< games are truncated after this many steps
@@ -300,7 +359,8 @@ struct OnlineModel {
 struct ModelOptions {
   bool with_names = false;  ///< name columns and rows (for write_cplex_lp)
   /// With pruning: leave out every x and y through which even the DP costs more than this
-  /// objective, a known plan's (the optimal plans survive), when it is lower than the DP's own plan.
+  /// objective, a known plan's (the optimal plans survive), when it is lower than the DP's own
+  /// plan.
   std::optional<double> bound;
 };
 
@@ -318,7 +378,7 @@ struct PlanStats {
   int rows = 0;  ///< after pruning
   int columns = 0;
   int64_t nonzeros = 0;
-  int64_t nodes = 0;   ///< branch-and-bound nodes
+  int64_t nodes = 0;  ///< branch-and-bound nodes
   /// GLPK's clock: the MIP solve, and the LP relaxation the model's second search solved
   /// (OnlineModel::lp_seconds)
   double seconds = 0;
@@ -331,7 +391,7 @@ struct PlanStats {
   /// The first search proved no plan and a second one ran, under the LP relaxation's penalties
   /// (OnlineModel::second_search).
   bool second_search = false;
-  bool dp_optimal = false;   ///< the DP had proven its plan (GLPK's first incumbent) optimal
+  bool dp_optimal = false;  ///< the DP had proven its plan (GLPK's first incumbent) optimal
 };
 
 struct Plan {

@@ -1,6 +1,7 @@
 // Transition matrices, their estimation from observed moves (5.2) and the risk forecast (5.3.5).
 #include "casevac/plan/online.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace casevac {
@@ -32,15 +33,36 @@ TransitionMatrix prior_counts(const Patrol& patrol, double prior) {
   return counts;
 }
 
-TransitionMatrix observe_patrol(const Patrol& patrol, int observations, double prior, Rng& rng) {
-  TransitionMatrix counts = prior_counts(patrol, prior);
+// Equal odds among the hypotheses the territory allows (clockwise and counterclockwise on loops
+// only).
+Beliefs initial_beliefs(const Patrol& patrol) {
+  const double share = patrol.is_loop() ? 0.25 : 0.5;
+  return {patrol.is_loop() ? share : 0.0, patrol.is_loop() ? share : 0.0, share, share};
+}
+
+// The probability of the move from -> to under each hypothesis, kCounted's from the counts
+// before it (a row without counts and without a prior predicts as kUniform).
+Beliefs move_likelihoods(const Patrol& patrol, const TransitionMatrix& counts, int from, int to) {
+  const int row = patrol.position(from);
+  double total = 0.0;
+  for (int next : patrol.neighbours(from)) total += counts.at(row, patrol.position(next));
+  const double uniform = 1.0 / static_cast<double>(patrol.neighbours(from).size());
+  const double counted = total > 0.0 ? counts.at(row, patrol.position(to)) / total : uniform;
+  return {patrol.is_loop() && patrol.clockwise_next(from) == to ? 1.0 : 0.0,
+          patrol.is_loop() && patrol.counterclockwise_next(from) == to ? 1.0 : 0.0, uniform,
+          counted};
+}
+
+// Watches one patrol for `observations` moves into adversary k's counts (and beliefs).
+void observe_patrol(const Scenario& scenario, int k, int observations, Rng& rng,
+                    TransitionEstimate& estimate) {
+  const Patrol& patrol = scenario.patrol(k);
   int cell = patrol.start();
   for (int s = 0; s < observations; ++s) {
     const int next = sample_move(adversary_moves(patrol, cell), rng.uniform01());
-    counts.at(patrol.position(cell), patrol.position(next)) += 1.0;
+    estimate.observe(scenario, k, cell, next);
     cell = next;
   }
-  return counts;
 }
 
 // Adversary 0's counts carried to `target` by the offset between the start cells.
@@ -120,9 +142,49 @@ std::vector<double> propagate(const TransitionMatrix& matrix, int position, int 
   return out;
 }
 
+TransitionMatrix hypothesis_matrix(const Patrol& patrol, const TransitionMatrix& counts,
+                                   Hypothesis h) {
+  if (h == Hypothesis::kCounted) return normalised(counts);
+  TransitionMatrix matrix = zero_transitions(territory_size(patrol));
+  for (int cell : patrol.territory()) {
+    const int from = patrol.position(cell);
+    if (h == Hypothesis::kUniform) {
+      for (int next : patrol.neighbours(cell)) {
+        matrix.at(from, patrol.position(next)) =
+            1.0 / static_cast<double>(patrol.neighbours(cell).size());
+      }
+    } else {
+      matrix.at(from,
+                patrol.position(patrol.loop_next(h == Hypothesis::kClockwise ? 0 : 1, cell))) = 1.0;
+    }
+  }
+  return matrix;
+}
+
+TransitionMatrix TransitionEstimate::matrix(const Scenario& scenario, int adversary) const {
+  if (beliefs.empty()) return normalised(counts[adversary]);
+  const Patrol& patrol = scenario.patrol(adversary);
+  TransitionMatrix mixture = zero_transitions(territory_size(patrol));
+  for (int h = 0; h < kHypothesisCount; ++h) {
+    const double weight = beliefs[adversary][h];
+    if (weight == 0.0) continue;
+    const TransitionMatrix m =
+        hypothesis_matrix(patrol, counts[adversary], static_cast<Hypothesis>(h));
+    for (std::size_t i = 0; i < m.weights.size(); ++i) mixture.weights[i] += weight * m.weights[i];
+  }
+  return mixture;
+}
+
 void TransitionEstimate::observe(const Scenario& scenario, int adversary, int from_cell,
                                  int to_cell) {
   const Patrol& patrol = scenario.patrol(adversary);
+  if (!beliefs.empty()) {  // Bayes' rule: the weights times the move's likelihoods, renormalised
+    Beliefs& b = beliefs[adversary];
+    const Beliefs likelihood = move_likelihoods(patrol, counts[adversary], from_cell, to_cell);
+    double total = 0.0;
+    for (int h = 0; h < kHypothesisCount; ++h) total += b[h] *= likelihood[h];
+    for (double& weight : b) weight /= total;  // > 0: kUniform's likelihood never is 0
+  }
   counts[adversary].at(patrol.position(from_cell), patrol.position(to_cell)) += 1.0;
 }
 
@@ -135,19 +197,22 @@ int TransitionEstimate::observed_moves(const Scenario& scenario, int adversary) 
 
 Result<TransitionEstimate> estimate_transitions(const Scenario& scenario, int observations,
                                                 ObservedAdversaries observed, uint64_t seed,
-                                                double prior) {
+                                                double prior, bool weigh_movements) {
   if (observations < 0) return invalid_input("observations: must be >= 0");
-  if (!std::isfinite(prior) || prior < 0) return invalid_input("prior: must be a finite number >= 0");
+  if (!std::isfinite(prior) || prior < 0)
+    return invalid_input("prior: must be a finite number >= 0");
   Rng rng = Rng::stream(seed, "observation");
   TransitionEstimate estimate;
   estimate.observations = observations;
   estimate.prior = prior;
   for (int k = 0; k < scenario.adversary_count(); ++k) {
+    estimate.counts.push_back(prior_counts(scenario.patrol(k), prior));
+    if (weigh_movements) estimate.beliefs.push_back(initial_beliefs(scenario.patrol(k)));
     if (observed == ObservedAdversaries::kEach || k == 0) {
-      estimate.counts.push_back(observe_patrol(scenario.patrol(k), observations, prior, rng));
+      observe_patrol(scenario, k, observations, rng, estimate);
     } else {
-      CASEVAC_TRY(TransitionMatrix mapped, translated(scenario, estimate.counts[0], k));
-      estimate.counts.push_back(std::move(mapped));
+      CASEVAC_TRY(estimate.counts[k], translated(scenario, estimate.counts[0], k));
+      if (weigh_movements) estimate.beliefs[k] = estimate.beliefs[0];  // it moves as adversary 0
     }
   }
   return estimate;
@@ -161,19 +226,58 @@ TransitionEstimate exact_estimate(const Scenario& scenario) {
   return estimate;
 }
 
-std::vector<double> forecast_risk(const Scenario& scenario, const TransitionEstimate& estimate,
-                                  const AdversaryCells& now, int steps) {
+namespace {
+
+// Where adversary k is after 1..steps moves from `position`: under its estimated matrix, or with
+// beliefs the mixture of the hypotheses' forecasts (a deterministic patrol's stays one cell per
+// step where the mixed matrix's would spread).
+std::vector<double> forecast_adversary(const Scenario& scenario, const TransitionEstimate& estimate,
+                                       int k, int position, int steps) {
+  if (estimate.beliefs.empty()) return propagate(estimate.matrix(scenario, k), position, steps);
+  const Patrol& patrol = scenario.patrol(k);
+  std::vector<double> where(static_cast<std::size_t>(std::max(steps, 0)) * territory_size(patrol),
+                            0.0);
+  for (int h = 0; h < kHypothesisCount; ++h) {
+    const double weight = estimate.beliefs[k][h];
+    if (weight == 0.0) continue;
+    const std::vector<double> part = propagate(
+        hypothesis_matrix(patrol, estimate.counts[k], static_cast<Hypothesis>(h)), position, steps);
+    for (std::size_t i = 0; i < where.size(); ++i) where[i] += weight * part[i];
+  }
+  return where;
+}
+
+}  // namespace
+
+RiskForecast::RiskForecast(const Scenario& scenario, const TransitionEstimate& estimate,
+                           const AdversaryCells& now, int steps)
+    : steps_(std::max(steps, 0)) {
   const int cells = scenario.grid().cell_count();
-  std::vector<double> risk(static_cast<std::size_t>(std::max(steps, 0)) * cells, 0.0);
+  std::vector<int> covering(cells, 0);
   for (int k = 0; k < scenario.adversary_count(); ++k) {
     const Patrol& patrol = scenario.patrol(k);
-    const int n = territory_size(patrol);
-    const std::vector<double> where = propagate(estimate.matrix(k), patrol.position(now[k]), steps);
-    for (int s = 0; s < steps; ++s) {
-      for (int p = 0; p < n; ++p) {
-        risk[static_cast<std::size_t>(s) * cells + patrol.territory()[p]] +=
-            where[static_cast<std::size_t>(s) * n + p];
-      }
+    where_.push_back(forecast_adversary(scenario, estimate, k, patrol.position(now[k]), steps_));
+    sizes_.push_back(territory_size(patrol));
+    for (int cell : patrol.territory()) ++covering[cell];
+  }
+  first_.assign(cells + 1, 0);
+  for (int cell = 0; cell < cells; ++cell) first_[cell + 1] = first_[cell] + covering[cell];
+  covers_.resize(first_[cells]);
+  std::vector<int> next(first_.begin(), first_.end() - 1);
+  for (int k = 0; k < scenario.adversary_count(); ++k) {  // ascending k: the sum's order
+    const Patrol& patrol = scenario.patrol(k);
+    for (int cell : patrol.territory()) covers_[next[cell]++] = {k, patrol.position(cell)};
+  }
+}
+
+std::vector<double> forecast_risk(const Scenario& scenario, const TransitionEstimate& estimate,
+                                  const AdversaryCells& now, int steps) {
+  const RiskForecast forecast(scenario, estimate, now, steps);
+  const int cells = scenario.grid().cell_count();
+  std::vector<double> risk(static_cast<std::size_t>(forecast.steps()) * cells, 0.0);
+  for (int s = 1; s <= forecast.steps(); ++s) {
+    for (int cell = 0; cell < cells; ++cell) {
+      risk[static_cast<std::size_t>(s - 1) * cells + cell] = forecast.at(cell, s);
     }
   }
   return risk;

@@ -82,11 +82,14 @@ Problem::Problem(const Scenario& scenario, const OnlineConfig& config,
       phi_(config.phi),
       time_offset_(config.time_offset),
       cur_(state.agent),
-      t0_(state.t) {
+      t0_(state.t),
+      end_(horizon_end(scenario, config, t0_, cur_, state.collected)),
+      steps_(std::max(end_ - t0_, 0)),
+      risk_(scenario, estimate, state.adversaries, steps_),
+      risk_steps_(config.risk_steps.value_or(steps_)),
+      later_risk_weight_(config.later_risk_weight) {
   const int cells = grid_->cell_count();
   destinations_ = destinations_of(scenario, config, state);
-  end_ = horizon_end(scenario, config, t0_, cur_, state.collected);
-  steps_ = std::max(end_ - t0_, 0);
   step_reward_ = scenario.scheme().step;
   exit_reward_ = scenario.scheme().exit;
   exit_blocks_ = config.early_exit != EarlyExit::kContinue;
@@ -106,13 +109,6 @@ Problem::Problem(const Scenario& scenario, const OnlineConfig& config,
                    : config.planning_reward.value_or(scenario.reward_value(r));
   }
   assign_masks(scenario, state);
-  risk_ = forecast_risk(scenario, estimate, state.adversaries, steps_);
-  if (config.risk_steps && *config.risk_steps < steps_) {  // later steps' risk, discounted
-    for (auto p = risk_.begin() + static_cast<std::ptrdiff_t>(*config.risk_steps) * cells;
-         p != risk_.end(); ++p) {
-      *p *= config.later_risk_weight;
-    }
-  }
   walkable_.assign(static_cast<std::size_t>(steps_ + 1) * cells, 0);
   for (int t = t0_; t <= end_; ++t) {
     for (int i = 0; i < cells; ++i) walkable_[slot(i, t)] = reachable(i, t);
@@ -179,7 +175,8 @@ bool Problem::may_leave(int cell, int t) const {
 
 double Problem::cost(int cell, int t) const {
   if (t == t0_) return 0.0;
-  const double p = risk_[static_cast<std::size_t>(t - t0_ - 1) * grid_->cell_count() + cell];
+  const int s = t - t0_;
+  const double p = s > risk_steps_ ? risk_.at(cell, s) * later_risk_weight_ : risk_.at(cell, s);
   if (revisits()) return -step_reward_ + phi_ * p;
   return (t - time_offset_) - reward_[cell] + phi_ * p;
 }

@@ -129,8 +129,11 @@ class Problem {
   int time_offset_;
   int cur_;
   int t0_;
-  int end_ = 0;
-  int steps_ = 0;
+  int end_;
+  int steps_;
+  RiskForecast risk_;
+  int risk_steps_;  // the later steps' risk counts at later_risk_weight_
+  double later_risk_weight_;
   double step_reward_ = -1;  // kExpectedReturn: the scheme's step and exit rewards
   double exit_reward_ = 0;
   bool exit_blocks_ = false;  // kExpectedReturn: an early exit ends the game
@@ -140,7 +143,6 @@ class Problem {
   std::vector<uint8_t> walkable_;    // on_walk, by slot
   std::vector<std::vector<int>> walk_arcs_;
   std::vector<double> reward_;
-  std::vector<double> risk_;
   std::vector<int> reward_bit_;  // the mask bit of a reward's cell, or -1
   std::vector<int> bit_cell_;    // the cell of each mask bit
   std::vector<uint8_t> loose_reward_;

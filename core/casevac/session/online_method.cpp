@@ -28,31 +28,41 @@ std::string_view formulation_name(OnlineFormulation f) {
   return "";
 }
 
+// Every switch; those of the improved profile alone only where it turns them on, so that the
+// reference and paper profiles print what they printed before them.
 json to_json(const OnlineConfig& c) {
-  return {{"formulation", formulation_name(c.formulation)},
-          {"phi", c.phi},
-          {"planning_reward", optional_json(c.planning_reward)},
-          {"time_offset", c.time_offset},
-          {"horizon_rule", c.horizon_rule == HorizonRule::kAbsolute ? "absolute" : "relative"},
-          {"horizon", c.horizon},
-          {"observations", c.observations},
-          {"observed", c.observed == ObservedAdversaries::kFirstForAll ? "first_for_all" : "each"},
-          {"prior", c.prior},
-          {"refresh_estimate", c.refresh_estimate},
-          {"early_exit", early_exit_name(c.early_exit)},
-          {"step_cap", optional_json(c.step_cap)},
-          {"risk_steps", optional_json(c.risk_steps)},
-          {"later_risk_weight", c.later_risk_weight},
-          {"prune", c.prune},
-          {"prune_by_bound", c.prune_by_bound}};
+  json config = {
+      {"formulation", formulation_name(c.formulation)},
+      {"phi", c.phi},
+      {"planning_reward", optional_json(c.planning_reward)},
+      {"time_offset", c.time_offset},
+      {"horizon_rule", c.horizon_rule == HorizonRule::kAbsolute ? "absolute" : "relative"},
+      {"horizon", c.horizon},
+      {"observations", c.observations},
+      {"observed", c.observed == ObservedAdversaries::kFirstForAll ? "first_for_all" : "each"},
+      {"prior", c.prior},
+      {"refresh_estimate", c.refresh_estimate},
+      {"early_exit", early_exit_name(c.early_exit)},
+      {"step_cap", optional_json(c.step_cap)},
+      {"risk_steps", optional_json(c.risk_steps)},
+      {"later_risk_weight", c.later_risk_weight},
+      {"prune", c.prune},
+      {"prune_by_bound", c.prune_by_bound}};
+  if (c.weigh_movements) config["weigh_movements"] = true;
+  return config;
 }
 
 json to_json(const PlanStats& s) {
-  return {{"status", solve_status_name(s.status)}, {"rows", s.rows},
-          {"columns", s.columns},                  {"nonzeros", s.nonzeros},
-          {"nodes", s.nodes},                      {"seconds", s.seconds},
-          {"objective", finite_or_null(s.objective)}, {"search_nodes", s.search_nodes},
-          {"dp_optimal", s.dp_optimal}, {"fallback_walk", s.fallback_walk},
+  return {{"status", solve_status_name(s.status)},
+          {"rows", s.rows},
+          {"columns", s.columns},
+          {"nonzeros", s.nonzeros},
+          {"nodes", s.nodes},
+          {"seconds", s.seconds},
+          {"objective", finite_or_null(s.objective)},
+          {"search_nodes", s.search_nodes},
+          {"dp_optimal", s.dp_optimal},
+          {"fallback_walk", s.fallback_walk},
           {"second_search", s.second_search}};
 }
 
@@ -123,7 +133,7 @@ class OnlineSessionMethod final : public SessionMethod {
     ModelObserver observer;
     if (hooks.model) {
       observer = [&hooks, models = std::map<int, int>()](const State& state,
-                                                          const OnlineModel& model) mutable {
+                                                         const OnlineModel& model) mutable {
         hooks.model(state.t, ++models[state.t], model.mip);
       };
     }
@@ -151,9 +161,8 @@ class OnlineSessionMethod final : public SessionMethod {
       unit.decision_seconds_max = record["max_solve_seconds"].get<double>();
     }
     unit.record = dump(record);
-    unit.report = dump({{"config", to_json(config_)},
-                        {"estimate", estimate_source()},
-                        {"game", record}});
+    unit.report =
+        dump({{"config", to_json(config_)}, {"estimate", estimate_source()}, {"game", record}});
     return unit;
   }
 
@@ -164,7 +173,8 @@ class OnlineSessionMethod final : public SessionMethod {
   MethodMove next_move(const State& state, Rng& /*method_rng*/) override {
     const Plan plan = planner_->plan(state);
     if (plan.action) return {plan.action, "", ""};
-    return {std::nullopt, std::string(replication_outcome_name(no_plan_outcome(plan))), plan.message};
+    return {std::nullopt, std::string(replication_outcome_name(no_plan_outcome(plan))),
+            plan.message};
   }
 
   std::vector<double> forecast(const State& state, int steps) const override {
@@ -185,7 +195,9 @@ class OnlineSessionMethod final : public SessionMethod {
     std::vector<TransitionView> views;
     for (int k = 0; k < scenario().adversary_count(); ++k) {
       const Patrol& patrol = scenario().patrol(k);
-      TransitionView view{{}, rows(estimate.matrix(k)), rows(exact_transitions(patrol)),
+      TransitionView view{{},
+                          rows(estimate.matrix(scenario(), k)),
+                          rows(exact_transitions(patrol)),
                           estimate.observed_moves(scenario(), k)};
       for (int cell : patrol.territory()) view.territory.push_back(scenario().grid().cell(cell));
       views.push_back(std::move(view));
@@ -237,8 +249,7 @@ Result<std::unique_ptr<SessionMethod>> make_online_method(const MethodContext& c
     CASEVAC_TRY(shown, observe_adversaries(c.scenario, config, c.seed));
   }
   return std::unique_ptr<SessionMethod>(std::make_unique<OnlineSessionMethod>(
-      c.scenario, config, std::move(shared), c.params.estimate_seed, std::move(shown),
-      c.optimum));
+      c.scenario, config, std::move(shared), c.params.estimate_seed, std::move(shown), c.optimum));
 }
 
 }  // namespace casevac
