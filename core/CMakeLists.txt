@@ -10,6 +10,7 @@ add_library(casevac_game STATIC
   casevac/game/check.cpp
   casevac/game/exact.cpp
   casevac/game/game.cpp
+  casevac/game/generate.cpp
   casevac/game/grid.cpp
   casevac/game/input_limits.cpp
   casevac/game/method.cpp
@@ -35,7 +36,9 @@ add_library(casevac_plan STATIC
   casevac/plan/online.cpp
   casevac/plan/online_estimate.cpp
   casevac/plan/online_model.cpp
+  casevac/plan/online_order.cpp
   casevac/plan/online_walks.cpp
+  casevac/plan/ordered_walks.cpp
   casevac/plan/optimal_method.cpp
 )
 add_library(casevac_session STATIC

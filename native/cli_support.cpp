@@ -3,6 +3,7 @@
 #include <array>
 #include <atomic>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -27,8 +28,10 @@ namespace fs = std::filesystem;
 int exit_code(const Error& error) {
   switch (error.code) {
     case ErrorCode::kInvalidInput:
-    case ErrorCode::kLimitExceeded: return kExitBadInput;
-    default: return kExitInternal;
+    case ErrorCode::kLimitExceeded:
+      return kExitBadInput;
+    default:
+      return kExitInternal;
   }
 }
 
@@ -162,8 +165,8 @@ void remove_stale_temporaries(const fs::path& target) {
     if (name.rfind(prefix, 0) != 0) continue;
     const std::string rest = name.substr(prefix.size());
     const std::size_t dot = rest.find('.');
-    if (dot == 0 || dot == std::string::npos ||
-        rest.find_first_not_of("0123456789") != dot || dot > 9) {
+    if (dot == 0 || dot == std::string::npos || rest.find_first_not_of("0123456789") != dot ||
+        dot > 9) {
       continue;
     }
     const pid_t pid = static_cast<pid_t>(std::stol(rest.substr(0, dot)));
@@ -178,7 +181,8 @@ void remove_stale_temporaries(const fs::path& target) {
 Result<int> open_temporary(const fs::path& target, const fs::path& shown, fs::path& temporary) {
   static std::atomic<unsigned> counter{0};
   for (int attempt = 0; attempt < 100; ++attempt) {
-    temporary = target.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+    temporary =
+        target.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
     const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd >= 0) return fd;
     if (errno != EEXIST) break;
@@ -208,14 +212,18 @@ Result<ResultFile> ResultFile::open(const fs::path& path) {
       CASEVAC_TRY(file.fd_, open_through(file.target_, path));
       return file;
     }
-    case fs::file_type::directory: return invalid_input(path.string() + ": is a directory, not a file");
+    case fs::file_type::directory:
+      return invalid_input(path.string() + ": is a directory, not a file");
     default:
       if (ec) return invalid_input(path.string() + ": cannot write file (" + ec.message() + ")");
-      return invalid_input(path.string() + ": not a regular file, character device or FIFO: refused");
+      return invalid_input(path.string() +
+                           ": not a regular file, character device or FIFO: refused");
   }
 }
 
-ResultFile::ResultFile(ResultFile&& other) noexcept { *this = std::move(other); }
+ResultFile::ResultFile(ResultFile&& other) noexcept {
+  *this = std::move(other);
+}
 
 ResultFile& ResultFile::operator=(ResultFile&& other) noexcept {
   if (this != &other) {
@@ -230,7 +238,9 @@ ResultFile& ResultFile::operator=(ResultFile&& other) noexcept {
   return *this;
 }
 
-ResultFile::~ResultFile() { discard(); }
+ResultFile::~ResultFile() {
+  discard();
+}
 
 void ResultFile::discard() {
   if (fd_ >= 0) ::close(fd_);
@@ -328,8 +338,8 @@ Result<Ok> check_distinct_paths(const std::vector<NamedPath>& inputs,
     }
     for (std::size_t j = 0; j < i; ++j) {
       if (same_file(output.path, outputs[j].path)) {
-        return invalid_input(output.flag + " " + output.path + ": is also the " +
-                             outputs[j].flag + " output; give each output its own path");
+        return invalid_input(output.flag + " " + output.path + ": is also the " + outputs[j].flag +
+                             " output; give each output its own path");
       }
     }
   }
@@ -360,7 +370,8 @@ Result<Ok> finish_standard_output() {
   const bool failed = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout) != 0;
   if (failed) {
     return Error{ErrorCode::kInternal, std::string("cannot write to standard output (") +
-                                           std::strerror(errno) + "): the command's output was lost"};
+                                           std::strerror(errno) +
+                                           "): the command's output was lost"};
   }
   return Ok{};
 }
@@ -380,8 +391,10 @@ std::optional<uint64_t> number_in(const char* path) {
 ExactOptions exact_options() {
   uint64_t memory = static_cast<uint64_t>(::sysconf(_SC_PHYS_PAGES)) *
                     static_cast<uint64_t>(::sysconf(_SC_PAGESIZE));
-  for (const char* limit : {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
-    if (const auto cgroup = number_in(limit); cgroup && *cgroup > 0) memory = std::min(memory, *cgroup);
+  for (const char* limit :
+       {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
+    if (const auto cgroup = number_in(limit); cgroup && *cgroup > 0)
+      memory = std::min(memory, *cgroup);
   }
   ExactOptions options;
   options.max_bytes = std::max(options.max_bytes, memory / 2);
@@ -429,6 +442,10 @@ std::string& invocation() {
 std::string version_line() {
   return std::string("casevac ") + CASEVAC_VERSION + " (git " + CASEVAC_GIT_REVISION + ", " +
          CASEVAC_COMPILER + ", " + CASEVAC_BUILD_TYPE + ")";
+}
+
+double steady_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 }  // namespace casevac::cli

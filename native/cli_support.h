@@ -125,4 +125,7 @@ std::string& invocation();
 /// The build's one-line identity: version, git revision, compiler, build type.
 std::string version_line();
 
+/// Seconds on the steady clock (the clock a unit's hooks time the planner's decisions with).
+double steady_seconds();
+
 }  // namespace casevac::cli

@@ -40,20 +40,22 @@ struct RunFlags {
   bool json = false;
 };
 
-int run_failed(const Error& error) { return report_error("run", error); }
+int run_failed(const Error& error) {
+  return report_error("run", error);
+}
 
 // The registry's parameters and hooks that were given but do not apply to `entry`.
 Result<Ok> check_applicable(const RunFlags& flags, const MethodEntry& entry) {
-  const std::pair<Param, bool> params[] = {
-      {Param::kEpochs, flags.epochs.has_value()},
-      {Param::kObservations, flags.observations.has_value()},
-      {Param::kPhi, flags.phi.has_value()},
-      {Param::kEstimateSeed, flags.estimate_seed.has_value()},
-      {Param::kAllEpochs, flags.all_epochs}};
+  const std::pair<Param, bool> params[] = {{Param::kEpochs, flags.epochs.has_value()},
+                                           {Param::kObservations, flags.observations.has_value()},
+                                           {Param::kPhi, flags.phi.has_value()},
+                                           {Param::kEstimateSeed, flags.estimate_seed.has_value()},
+                                           {Param::kAllEpochs, flags.all_epochs}};
   for (const auto& [param, given] : params) {
     if (given && !entry.uses(param)) {
       return invalid_input("--" + std::string(param_info(param).name) + ": applies to --method " +
-                           methods_using(param) + " only, not to --method " + std::string(entry.name));
+                           methods_using(param) + " only, not to --method " +
+                           std::string(entry.name));
     }
   }
   const std::pair<Hook, bool> hooks[] = {{Hook::kTrace, !flags.trace.empty()},
@@ -62,7 +64,8 @@ Result<Ok> check_applicable(const RunFlags& flags, const MethodEntry& entry) {
   for (const auto& [hook, given] : hooks) {
     if (given && !entry.offers(hook)) {
       return invalid_input("--" + std::string(hook_info(hook).name) + ": applies to --method " +
-                           methods_offering(hook) + " only, not to --method " + std::string(entry.name));
+                           methods_offering(hook) + " only, not to --method " +
+                           std::string(entry.name));
     }
   }
   if (flags.profile && entry.profiles.empty()) {
@@ -110,7 +113,7 @@ Result<MethodParams> params_of(const RunFlags& flags, const MethodEntry& entry) 
 struct Extras {
   std::optional<ResultFile> trace;
   std::optional<Error> error;
-  UnitHooks hooks;
+  UnitHooks hooks{.clock = steady_seconds};
 
   void keep(const Result<Ok>& written) {
     if (!written && !error) error = written.error();
@@ -123,7 +126,8 @@ class ProgressLine {
  public:
   void update(const UnitProgress& progress) {
     const auto now = std::chrono::steady_clock::now();
-    if (progress.epochs_done < progress.epochs && now - shown_ < std::chrono::milliseconds(200)) return;
+    if (progress.epochs_done < progress.epochs && now - shown_ < std::chrono::milliseconds(200))
+      return;
     shown_ = now;
     const double elapsed = std::chrono::duration<double>(now - started_).count();
     const double left = elapsed / progress.epochs_done * (progress.epochs - progress.epochs_done);
@@ -180,10 +184,11 @@ void print(const json& summary, bool as_json) {
   }
   for (const auto& [key, value] : summary.items()) {
     if (value.is_object()) {
-      for (const auto& [inner, v] : value.items()) std::cout << key << "." << inner << ": " << dump(v) << "\n";
+      for (const auto& [inner, v] : value.items())
+        std::cout << key << "." << inner << ": " << dump(v) << "\n";
     } else {
-      std::cout << key << ": " << (value.is_string() ? one_line(value.get<std::string>()) : dump(value))
-                << "\n";
+      std::cout << key << ": "
+                << (value.is_string() ? one_line(value.get<std::string>()) : dump(value)) << "\n";
     }
   }
 }
@@ -193,9 +198,11 @@ int run_unit(const RunFlags& flags) {
   if (!found) return run_failed(invalid_input("--" + found.error().message));
   const MethodEntry& entry = **found;
   if (!entry.has_cli) {
-    return run_failed(invalid_input("--method: " + std::string(entry.name) + " is played on the page only"));
+    return run_failed(
+        invalid_input("--method: " + std::string(entry.name) + " is played on the page only"));
   }
-  if (auto applicable = check_applicable(flags, entry); !applicable) return run_failed(applicable.error());
+  if (auto applicable = check_applicable(flags, entry); !applicable)
+    return run_failed(applicable.error());
   if (auto distinct = check_distinct_paths({{"--scenario", flags.scenario}}, outputs(flags));
       !distinct) {
     return run_failed(distinct.error());
@@ -230,14 +237,16 @@ int run_unit(const RunFlags& flags) {
   if (extras.trace) {
     if (auto written = extras.trace->commit(); !written) return run_failed(written.error());
   }
-  json summary = {{"scenario", scenario->name()},
-                  {"scenario_file", flags.scenario},
-                  {"method", entry.name},
-                  {"profile", entry.profiles.empty() ? json(nullptr) : json(profile_name(params->profile))},
-                  {"adversary", movement_label(*scenario)},
-                  {"seed", std::to_string(*seed)}};
+  json summary = {
+      {"scenario", scenario->name()},
+      {"scenario_file", flags.scenario},
+      {"method", entry.name},
+      {"profile", entry.profiles.empty() ? json(nullptr) : json(profile_name(params->profile))},
+      {"adversary", movement_label(*scenario)},
+      {"seed", std::to_string(*seed)}};
   summary.update(json::parse(unit->report));
-  summary["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  summary["seconds"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   print(summary, flags.json);
   return kExitOk;
 }
@@ -263,16 +272,19 @@ std::string methods_help() {
 void add_run_command(CLI::App& app, std::function<int()>& run) {
   auto flags = std::make_shared<RunFlags>();
   CLI::App* command =
-      app.add_subcommand("run", "One unit of a method on a scenario: a trial or replication "
-                                "(learners), a game (planners)");
+      app.add_subcommand("run",
+                         "One unit of a method on a scenario: a trial or replication "
+                         "(learners), a game (planners)");
   command->footer(methods_help());
   command->add_option("--scenario", flags->scenario, "Scenario file (JSON)")->required();
   command->add_option("--method", flags->method, method_names())->required();
-  command->add_option("--profile", flags->profile,
-                      "reference (the authors' code, the default), paper (as the paper describes "
-                      "it) or improved (as a careful practitioner builds it), where the method has it");
-  command->add_option("--adversary", flags->adversary,
-                      "scenario (its own), clockwise, counterclockwise or random")
+  command->add_option(
+      "--profile", flags->profile,
+      "reference (the authors' code, the default), paper (as the paper describes "
+      "it) or improved (as a careful practitioner builds it), where the method has it");
+  command
+      ->add_option("--adversary", flags->adversary,
+                   "scenario (its own), clockwise, counterclockwise or random")
       ->capture_default_str();
   const auto help = [](Param p) { return std::string(param_info(p).help); };
   command->add_option("--epochs", flags->epochs, help(Param::kEpochs) + " (default 1000)")
@@ -287,7 +299,8 @@ void add_run_command(CLI::App& app, std::function<int()>& run) {
   command->add_option("--save-model", flags->save_model, hook(Hook::kSaveModel))
       ->check(non_empty_path());
   command->add_option("--trace", flags->trace, hook(Hook::kTrace))->check(non_empty_path());
-  command->add_option("--seed", flags->seed, "The unit's seed (0 .. 2^64-1)")->capture_default_str();
+  command->add_option("--seed", flags->seed, "The unit's seed (0 .. 2^64-1)")
+      ->capture_default_str();
   command->add_flag("--json", flags->json, "Print one JSON object");
   command->callback([flags, &run] { run = [flags] { return run_unit(*flags); }; });
 }

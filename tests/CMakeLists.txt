@@ -1,6 +1,6 @@
 # Test suites. The doctest sources run natively under ctest and, compiled with emcc, under node;
 # node:test covers the JavaScript surface of the WebAssembly module and, in chromium, the page.
-set(_core_suites conformance dqn exact game golden mip mlp online replay rng route scenario
+set(_core_suites conformance dqn exact game golden mip mlp online ordered replay rng route scenario
     session tabular vocabulary)
 list(TRANSFORM _core_suites PREPEND core/test_ OUTPUT_VARIABLE _core_sources)
 list(TRANSFORM _core_sources APPEND .cpp)

@@ -11,7 +11,8 @@ Result<std::shared_ptr<const ColumnMethod>> ColumnMethod::make(const std::string
                                                                const std::string& movement,
                                                                const std::string& method,
                                                                const MethodParams& params) {
-  CASEVAC_TRY(const Scenario base, load_scenario_file(assets_dir() + "/scenarios/" + scenario + ".json"));
+  CASEVAC_TRY(const Scenario base,
+              load_scenario_file(assets_dir() + "/scenarios/" + scenario + ".json"));
   CASEVAC_TRY(Scenario played, with_adversary(base, movement));
   return make(std::move(played), method, params);
 }
@@ -42,6 +43,10 @@ json ColumnMethod::inputs() const {
           {"adversary", movement_label(scenario())},
           {"config", json::parse(method_->config_json())},
           {"exact_optimum", optional_json(unit_optimum_)}};
+}
+
+Result<UnitOutcome> ColumnMethod::run_unit(uint64_t seed) const {
+  return method_->run_unit(seed, UnitHooks{.clock = steady_seconds});
 }
 
 Result<json> ColumnMethod::run(uint64_t seed) const {

@@ -42,8 +42,8 @@ class ColumnMethod {
   nlohmann::json inputs() const;
   /// Unit `seed`'s record (the method's JSON of it).
   Result<nlohmann::json> run(uint64_t seed) const;
-  /// Unit `seed` as every method reports it.
-  Result<UnitOutcome> run_unit(uint64_t seed) const { return method_->run_unit(seed, {}); }
+  /// Unit `seed` as every method reports it, the planner's decisions timed on the steady clock.
+  Result<UnitOutcome> run_unit(uint64_t seed) const;
 
  private:
   ColumnMethod() = default;

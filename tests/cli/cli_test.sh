@@ -64,6 +64,11 @@ expect 0 '"outcome":"success".*"total_reward":294' -- run --scenario "$assets/sc
 "$casevac" run --scenario "$assets/scenarios/paper-5x5.json" --method online --dump-lp "$work/lp" --trace "$work/online.jsonl" >/dev/null
 [ "$(ls "$work/lp" | wc -l)" -ge 8 ] && grep -q "^Minimize" "$work/lp/step-000-model-1.lp" || fail "--dump-lp should write CPLEX LP models"
 [ "$(wc -l <"$work/online.jsonl")" -eq 8 ] && grep -q '"status":"optimal"' "$work/online.jsonl" || fail "online trace: one line per step"
+# The trace says which layer answered each step: the reference profile's own model; the improved
+# profile's exact DP where it fits, else its ordered layer.
+grep -q '"layer":"model"' "$work/online.jsonl" || fail "online trace: the reference profile's layer"
+"$casevac" run --scenario "$assets/scenarios/paper-5x5.json" --method online --profile improved --trace "$work/improved.jsonl" >/dev/null
+[ "$(grep -c '"layer":"exact"' "$work/improved.jsonl")" -eq "$(wc -l <"$work/improved.jsonl")" ] || fail "improved trace: exact layer"
 expect 2 "^casevac run: --phi: applies to --method online only, not to --method tabular$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --phi 3
 # Deep Q-learning: one replication, its per-epoch trace and its network, which loads back.
 "$casevac" run --scenario "$assets/scenarios/paper-5x5.json" --method dqn --seed 3 --json \

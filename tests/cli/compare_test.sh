@@ -102,8 +102,8 @@ for chart in "Regret per method and game" "Successful units per method and game"
 done
 
 # A game whose exact model fits no machine (16x16, 14 rewards: 268 million states, over 90 GiB):
-# the optimum and the improved planner refuse it on a line each, the paper planner plays it, and
-# the regret is against the best method there.
+# the optimum refuses it on a line, both planners play it (the improved one in its ordered
+# layer), and the regret is against the best method there.
 python3 -c '
 import json, sys
 json.dump({"name": "wide", "size": 16, "start": [0, 0], "exits": [[15, 15]],
@@ -115,10 +115,10 @@ json.dump({"name": "wide", "size": 16, "start": [0, 0], "exits": [[15, 15]],
   >"$work/wide.txt" 2>&1 || fail "compare on a game without an exact optimum: $(head -c 500 "$work/wide.txt")"
 grep -q "^  not run: optimum on wide, adversaries random+clockwise: the exact model of 'wide' has 268435456 states" "$work/wide.txt" ||
   fail "the optimum's refusal: $(grep 'not run' "$work/wide.txt")"
-grep -q "^  not run: online improved on wide" "$work/wide.txt" || fail "the improved planner's refusal"
-grep -Eq "^Regret vs the best method here \(no exact optimum\) +0\.00 +- +-$" "$work/wide.txt" ||
+grep -q "^  not run: online improved" "$work/wide.txt" && fail "the improved planner refused: $(grep 'not run' "$work/wide.txt")"
+grep -Eq "^Regret vs the best method here \(no exact optimum\) +[0-9.]+ +[0-9.]+ +-$" "$work/wide.txt" ||
   fail "regret against the best method: $(grep Regret "$work/wide.txt")"
-grep -Eq "^Units +2 +- +-$" "$work/wide.txt" || fail "units of the refused columns: $(grep ^Units "$work/wide.txt")"
+grep -Eq "^Units +2 +2 +-$" "$work/wide.txt" || fail "units of the columns: $(grep ^Units "$work/wide.txt")"
 
 # `replicate --tables compare`: the shipped scenarios, every method (one shard's unit, to be quick;
 # planning solves evac-16's exact model once: the release build only). Within 2 GB of address

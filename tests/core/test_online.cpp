@@ -552,7 +552,7 @@ TEST_CASE("the improved profile plays any layout; the reference's shared estimat
     CHECK(game->outcome == ReplicationOutcome::kSuccess);
     CHECK(game->final_state.collected == odd.all_rewards());
   }
-  // Too many (time, cell, rewards) states: refused, naming the field.
+  // Too many (time, cell, rewards) states for the exact layer: the ordered layer plans it.
   std::string rewards;
   for (int c = 0; c < 16; ++c) {
     rewards += std::string(c ? ", " : "") + "{\"cell\": [10, " + std::to_string(c + 5) + "]}";
@@ -560,9 +560,12 @@ TEST_CASE("the improved profile plays any layout; the reference's shared estimat
   const Scenario crowded = casevac::testing::scenario_from(
       R"({"name": "crowded", "size": 32, "start": [0, 0], "exits": [[31, 31]], "rewards": [)" +
       rewards + R"(], "adversaries": []})");
-  const Result<Ok> check = check_online_scenario(crowded, improved_online_config(crowded));
-  REQUIRE_FALSE(check.ok());
-  CHECK(check.error().message.find("rewards:") == 0);
+  CHECK(check_online_scenario(crowded, improved_online_config(crowded)).ok());
+  auto game = run_online_replication(crowded, improved_online_config(crowded), std::nullopt, 1);
+  REQUIRE(game.ok());
+  CHECK(game->outcome == ReplicationOutcome::kSuccess);
+  CHECK(game->solves.front().layer == PlanLayer::kOrdered);
+  CHECK(game->total_reward == 16 * 200 + 100 - (shortest_route(crowded).length - 17));
 }
 
 TEST_CASE("unpruned reference models have the sizes of spec 5.4 at t0 = 0") {

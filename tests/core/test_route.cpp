@@ -23,15 +23,21 @@ std::vector<int> random_cells(int n, int count, int avoid, Rng& rng) {
   return cells;
 }
 
-int brute_force_length(const Grid& grid, int from, const std::vector<int>& cells,
+int brute_force_length(const Grid& grid, int from, std::vector<int> cells,
                        const std::vector<int>& exits) {
-  std::vector<int> order(cells.size());
-  std::iota(order.begin(), order.end(), 0);
+  std::sort(cells.begin(), cells.end());
   int best = std::numeric_limits<int>::max();
   do {
-    best = std::min(best, route_length(grid, from, cells, order, exits));
-  } while (std::next_permutation(order.begin(), order.end()));
+    best = std::min(best, route_length(grid, from, cells, exits));
+  } while (std::next_permutation(cells.begin(), cells.end()));
   return best;
+}
+
+// The order's cells.
+std::vector<int> visits(const Route& route, const std::vector<int>& cells) {
+  std::vector<int> out;
+  for (int k : route.order) out.push_back(cells[k]);
+  return out;
 }
 
 bool is_permutation_of(const std::vector<int>& order, std::size_t count) {
@@ -54,7 +60,7 @@ TEST_CASE("best_route tries every order up to kExactRouteCells cells") {
     const Route route = best_route(grid, from, cells, exits);
     CHECK(route.proven());
     CHECK(is_permutation_of(route.order, cells.size()));
-    CHECK(route.length == route_length(grid, from, cells, route.order, exits));
+    CHECK(route.length == route_length(grid, from, visits(route, cells), exits));
     CHECK(route.length == brute_force_length(grid, from, cells, exits));
   }
   const Grid grid(5);
@@ -71,15 +77,15 @@ TEST_CASE("beyond kExactRouteCells cells best_route gives a local optimum and a 
     const std::vector<int> cells = random_cells(64, count, 0, rng);
     const Route route = best_route(grid, 0, cells, exits);
     CHECK(is_permutation_of(route.order, cells.size()));
-    CHECK(route.length == route_length(grid, 0, cells, route.order, exits));
+    CHECK(route.length == route_length(grid, 0, visits(route, cells), exits));
     CHECK(route.lower <= route.length);
     CHECK(route.lower > 0);
     // No single 2-opt reversal shortens it.
     for (int i = 0; i < count; ++i) {
       for (int j = i + 1; j < count; ++j) {
-        std::vector<int> reversed = route.order;
+        std::vector<int> reversed = visits(route, cells);
         std::reverse(reversed.begin() + i, reversed.begin() + j + 1);
-        CHECK(route_length(grid, 0, cells, reversed, exits) >= route.length);
+        CHECK(route_length(grid, 0, reversed, exits) >= route.length);
       }
     }
   }

@@ -2,6 +2,7 @@
 // input (each error must name the field and the problem).
 #include <nlohmann/json.hpp>
 
+#include "casevac/game/generate.h"
 #include "casevac/game/input_limits.h"
 #include "casevac/game/scenario.h"
 #include "support.h"
@@ -306,4 +307,28 @@ TEST_CASE("bad input: scheme and reward values beyond +-1,000,000") {
           return j.dump();
         }())
             .ok());
+}
+
+TEST_CASE("generated evacuations: valid, every movement and both territory kinds, seeded") {
+  for (const EvacuationShape shape : {EvacuationShape{16, 4, 1}, EvacuationShape{16, 32, 2},
+                                      EvacuationShape{64, 24, 8}, EvacuationShape{128, 32, 16}}) {
+    auto text = generate_evacuation(shape, 3);
+    REQUIRE(text.ok());
+    CHECK(*text == *generate_evacuation(shape, 3));
+    CHECK(*text != *generate_evacuation(shape, 4));
+    const Scenario s = casevac::testing::scenario_from(*text);
+    CHECK(s.size() == shape.size);
+    CHECK(s.reward_count() == shape.casualties);
+    CHECK(s.adversary_count() == shape.patrols);
+    const Json json = Json::parse(*text);
+    int rings = 0;
+    for (int k = 0; k < shape.patrols; ++k) {
+      CHECK(s.patrol(k).movement() == kMovements[k % 3]);
+      rings += json["adversaries"][k]["territory"].contains("ring");
+    }
+    CHECK(rings == (shape.patrols + 1) / 2);
+  }
+  CHECK(generate_evacuation({16, 8, 8}, 1).error().message ==
+        "generate: 8 patrols do not fit a 16x16 grid");
+  CHECK(generate_evacuation({200, 8, 1}, 1).error().message.find("generate: size") == 0);
 }

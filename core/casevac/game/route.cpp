@@ -102,7 +102,7 @@ int lower_bound(const Grid& grid, int from, std::span<const int> cells,
 Route local_search_route(const Grid& grid, int from, std::span<const int> cells,
                          std::span<const int> exits) {
   const int n = static_cast<int>(cells.size());
-  std::vector<int> order;
+  std::vector<int> visits;  // cells in visiting order
   std::vector<bool> used(n, false);
   int at = from;
   for (int step = 0; step < n; ++step) {
@@ -114,48 +114,47 @@ Route local_search_route(const Grid& grid, int from, std::span<const int> cells,
       }
     }
     used[chosen] = true;
-    order.push_back(chosen);
+    visits.push_back(cells[chosen]);
     at = cells[chosen];
   }
-  int length = route_length(grid, from, cells, order, exits);
+  int length = route_length(grid, from, visits, exits);
+  const auto try_move = [&](std::vector<int>& trial) {
+    const int shorter = route_length(grid, from, trial, exits);
+    if (shorter >= length) return false;
+    visits.swap(trial);
+    length = shorter;
+    return true;
+  };
   std::vector<int> trial;
   for (bool improved = true; improved;) {
     improved = false;
     for (int i = 0; i < n && !improved; ++i) {
       for (int j = i + 1; j < n && !improved; ++j) {
-        trial = order;
+        trial = visits;
         std::reverse(trial.begin() + i, trial.begin() + j + 1);
-        const int shorter = route_length(grid, from, cells, trial, exits);
-        if (shorter < length) {
-          order.swap(trial);
-          length = shorter;
-          improved = true;
-        }
+        improved = try_move(trial);
       }
     }
     for (int span = 1; span <= 3 && !improved; ++span) {
       for (int i = 0; i + span <= n && !improved; ++i) {
         for (int to = 0; to + span <= n && !improved; ++to) {
-          for (int reversed = 0; reversed < 2 && !improved; ++reversed) {
-            if (to == i) continue;
-            trial = order;
+          for (int reversed = 0; reversed < 2 && !improved && to != i; ++reversed) {
+            trial = visits;
             std::vector<int> stretch(trial.begin() + i, trial.begin() + i + span);
             if (reversed) std::reverse(stretch.begin(), stretch.end());
             trial.erase(trial.begin() + i, trial.begin() + i + span);
             trial.insert(trial.begin() + to, stretch.begin(), stretch.end());
-            const int shorter = route_length(grid, from, cells, trial, exits);
-            if (shorter < length) {
-              order.swap(trial);
-              length = shorter;
-              improved = true;
-            }
+            improved = try_move(trial);
           }
         }
       }
     }
   }
   Route route;
-  route.order = std::move(order);
+  for (int cell : visits) {
+    route.order.push_back(
+        static_cast<int>(std::find(cells.begin(), cells.end(), cell) - cells.begin()));
+  }
   route.length = length;
   route.lower = std::min(length, lower_bound(grid, from, cells, exits));
   return route;
@@ -163,13 +162,13 @@ Route local_search_route(const Grid& grid, int from, std::span<const int> cells,
 
 }  // namespace
 
-int route_length(const Grid& grid, int from, std::span<const int> cells, std::span<const int> order,
+int route_length(const Grid& grid, int from, std::span<const int> visits,
                  std::span<const int> exits) {
   int length = 0;
   int at = from;
-  for (int k : order) {
-    length += grid.distance(at, cells[k]);
-    at = cells[k];
+  for (int cell : visits) {
+    length += grid.distance(at, cell);
+    at = cell;
   }
   return length + to_exit(grid, at, exits);
 }

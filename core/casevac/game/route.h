@@ -35,8 +35,8 @@ struct Route {
 Route best_route(const Grid& grid, int from, std::span<const int> cells,
                  std::span<const int> exits);
 
-/// The length of `order` (positions in `cells`) from `from`, ending at the nearest exit.
-int route_length(const Grid& grid, int from, std::span<const int> cells, std::span<const int> order,
+/// The length of the route from `from` through `visits` in that order to the nearest exit.
+int route_length(const Grid& grid, int from, std::span<const int> visits,
                  std::span<const int> exits);
 
 }  // namespace casevac

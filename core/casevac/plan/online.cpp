@@ -2,6 +2,7 @@
 #include "casevac/plan/online.h"
 
 #include "casevac/plan/online_walks.h"
+#include "casevac/plan/ordered_walks.h"
 
 #include <algorithm>
 #include <array>
@@ -120,21 +121,14 @@ Result<Ok> check_online_config(const OnlineConfig& config) {
   if (!std::isfinite(config.prior) || config.prior < 0) {
     return invalid_input("online.prior: must be a finite number >= 0");
   }
+  if (config.ordered.slack < 0 || config.ordered.states < 1) {
+    return invalid_input("online.ordered: the slack must be >= 0 and the states >= 1");
+  }
   return Ok{};
 }
 
-Result<Ok> check_online_scenario(const Scenario& scenario, const OnlineConfig& config) {
-  if (config.formulation != OnlineFormulation::kExpectedReturn) return Ok{};
-  const int64_t states = walks::route_states(scenario, config);
-  if (states <= kMaxRouteStates) return Ok{};
-  return invalid_input(
-      "rewards: the improved planner tracks which rewards a route has collected, and this "
-      "scenario's " +
-      std::to_string(scenario.reward_count()) + " rewards on " +
-      std::to_string(scenario.grid().cell_count()) + " cells make " + std::to_string(states) +
-      " (time, cell, rewards) states, more than the " + std::to_string(kMaxRouteStates) +
-      " it plans over (fewer rewards or a smaller grid; the reference and paper profiles plan "
-      "without them)");
+Result<Ok> check_online_scenario(const Scenario& /*scenario*/, const OnlineConfig& /*config*/) {
+  return Ok{};
 }
 
 Result<TransitionEstimate> observe_adversaries(const Scenario& scenario, const OnlineConfig& config,
@@ -192,11 +186,38 @@ std::vector<std::pair<int, int>> solved_walk(const OnlineModel& model, const Sol
 
 }  // namespace
 
+std::string_view plan_layer_name(PlanLayer layer) {
+  static constexpr std::array<std::string_view, 4> kNames{"model", "exact", "ordered", "receding"};
+  return kNames[static_cast<int>(layer)];
+}
+
+OnlineModel OnlinePlanner::build_model(const State& state, const ModelOptions& options,
+                                       PlanLayer& layer) {
+  const bool improved = config_.formulation == OnlineFormulation::kExpectedReturn;
+  if (!improved || (!config_.ordered.ordered_only &&
+                    walks::route_states(*scenario_, config_, state) <= kMaxRouteStates)) {
+    layer = improved ? PlanLayer::kExact : PlanLayer::kModel;
+    return build_online_model(*scenario_, config_, estimate_, state, options);
+  }
+  const ordered::Problem problem(*scenario_, config_, estimate_, state, visit_order(state),
+                                 config_.ordered.slack, config_.ordered.states);
+  layer = problem.whole() ? PlanLayer::kOrdered : PlanLayer::kReceding;
+  return ordered::build_model(problem, options);
+}
+
 Plan OnlinePlanner::plan(const State& state) {
+  const double started = clock_ ? clock_() : 0.0;
+  Plan plan = planned(state);
+  if (clock_) plan.stats.decision_seconds = clock_() - started;
+  last_plan_ = plan;
+  return plan;
+}
+
+Plan OnlinePlanner::planned(const State& state) {
   Plan plan;
   ModelOptions options;
   options.with_names = model_observer_names_;
-  const OnlineModel model = build_online_model(*scenario_, config_, estimate_, state, options);
+  const OnlineModel model = build_model(state, options, plan.stats.layer);
   const bool seeded = config_.prune && config_.prune_by_bound && !model.incumbent.empty();
   SolveOptions solve = config_.solve;
   // The simple-walk formulations' LP relaxation is fractional: GLPK would branch to prove what
@@ -236,7 +257,6 @@ Plan OnlinePlanner::plan(const State& state) {
   } else {
     plan.message = solved.message;
   }
-  last_plan_ = plan;
   return plan;
 }
 
@@ -306,7 +326,7 @@ ReplicationOutcome outcome_of(Status status) {
 
 Result<Replication> run_online_replication(const Scenario& scenario, const OnlineConfig& config,
                                            const std::optional<TransitionEstimate>& estimate,
-                                           uint64_t seed, const ModelObserver& observer) {
+                                           uint64_t seed, const PlannerHooks& hooks) {
   CASEVAC_CHECK_OK(check_online_config(config));
   CASEVAC_CHECK_OK(check_online_scenario(scenario, config));
   const Rules rules = online_rules(scenario, config);
@@ -319,7 +339,8 @@ Result<Replication> run_online_replication(const Scenario& scenario, const Onlin
     CASEVAC_TRY(initial, observe_adversaries(scenario, config, seed));
   }
   OnlinePlanner planner(scenario, config, std::move(initial));
-  if (observer) planner.set_model_observer(observer);
+  if (hooks.observer) planner.set_model_observer(hooks.observer);
+  if (hooks.clock) planner.set_clock(hooks.clock);
   Rng adversary_rng = Rng::stream(seed, "adversary");
   Replication replication;
   State state = initial_state(scenario);

@@ -203,6 +203,19 @@ enum class OnlineFormulation : uint8_t {
                     ///< each move priced as the game pays it (the plan's expected return)
 };
 
+/// The scalable layer of the improved planner: the order of the remaining casualties, then a DP
+/// over (time, cell, stage) along it (ordered_walks.h).
+struct OrderedLayer {
+  bool ordered_only = false;  ///< plan every step in this layer, even where the exact one fits
+  /// The moves a plan may spend beyond the route's length on waits and detours, at most (the
+  /// exact layer's slack is the horizon, 2n): 24 are three laps of a patrol's 8-cell ring, and
+  /// the states grow with its square.
+  int slack = 24;
+  /// The most states a step plans over; past them only the first stages of the route are
+  /// planned in time, the rest counted at its length (a receding horizon).
+  int64_t states = 400'000;
+};
+
 enum class HorizonRule : uint8_t {
   kAbsolute,  ///< plans end at the absolute time `horizon` (O4: the code's T, shrinking)
   kRelative,  ///< plans end `horizon` steps after the shortest route that collects every
@@ -268,6 +281,10 @@ struct OnlineConfig {
   /// proven it optimal, stop GLPK there. The optimum is unchanged.
   bool prune_by_bound = true;
   SearchBudgets search;  ///< with prune_by_bound
+  /// kExpectedReturn: the ordered layer (ordered_walks.h) plans every step whose exact model
+  /// would track more than kMaxRouteStates (time, cell, collected rewards) states; with
+  /// `ordered_only`, every step (to compare the layers where both run).
+  OrderedLayer ordered;
   /// Most-fractional branching: about 3x faster than GLPK's default on these models (the
   /// relaxation is usually tight but fractional), with the same optimum.
   SolveOptions solve = [] {
@@ -299,12 +316,15 @@ OnlineConfig online_config(Profile profile, const Scenario& scenario);
 /// Checks the config's fields (errors name the field).
 Result<Ok> check_online_config(const OnlineConfig& config);
 
-/// Checks that the config can plan on `scenario`: kExpectedReturn's (time, cell, collected
-/// rewards) states must stay within kMaxRouteStates (errors name the field).
+/// Checks that the config can plan on `scenario` within the planner's bounds (errors name the
+/// count and the limit).
 Result<Ok> check_online_scenario(const Scenario& scenario, const OnlineConfig& config);
 
-/// The most (time, cell, collected rewards) states a kExpectedReturn model may have.
-inline constexpr int64_t kMaxRouteStates = int64_t{1} << 21;
+/// The most (time, cell, collected rewards) states the exact layer of the improved planner plans
+/// a step over; beyond them the ordered layer plans it. About 20 ms a step at this size (a
+/// 64x64 grid's last steps with two casualties left took 96 ms at up to 2^21 states, where the
+/// ordered layer took 3 ms).
+inline constexpr int64_t kMaxRouteStates = int64_t{1} << 20;
 
 /// Watches the adversaries as the config says (its observations, observed adversaries and prior).
 Result<TransitionEstimate> observe_adversaries(const Scenario& scenario, const OnlineConfig& config,
@@ -373,7 +393,19 @@ OnlineModel build_online_model(const Scenario& scenario, const OnlineConfig& con
 // The planner and one replication
 
 /// Statistics of one step's solve (status, size and objective of its model).
+/// Which model answered a step.
+enum class PlanLayer : uint8_t {
+  kModel,     ///< the profile's own formulation (every profile but improved)
+  kExact,     ///< improved: the DP over (time, cell, collected rewards), its exact optimum
+  kOrdered,   ///< improved: the order, then the DP over (time, cell, stage) to an exit
+  kReceding,  ///< improved: the order, the DP over its first stages, the rest at its length
+};
+
+/// "model", "exact", "ordered" or "receding".
+std::string_view plan_layer_name(PlanLayer layer);
+
 struct PlanStats {
+  PlanLayer layer = PlanLayer::kModel;
   SolveStatus status = SolveStatus::kError;
   int rows = 0;  ///< after pruning
   int columns = 0;
@@ -392,6 +424,9 @@ struct PlanStats {
   /// (OnlineModel::second_search).
   bool second_search = false;
   bool dp_optimal = false;  ///< the DP had proven its plan (GLPK's first incumbent) optimal
+  /// The whole decision: building the model (the DP and its searches) and solving it, by the
+  /// planner's clock (OnlinePlanner::set_clock; 0 without one).
+  double decision_seconds = 0;
 };
 
 struct Plan {
@@ -404,6 +439,8 @@ struct Plan {
 
 /// Called with every model the planner builds, before it is solved.
 using ModelObserver = std::function<void(const State&, const OnlineModel&)>;
+/// A clock in seconds, from the front end (the core reads none): it times whole decisions.
+using Clock = std::function<double()>;
 
 /// The online planner as a Method. It owns a copy of the estimate (refreshed during play when
 /// the config says so); use one planner per game.
@@ -429,17 +466,32 @@ class OnlinePlanner final : public Method {
     model_observer_ = std::move(observer);
     model_observer_names_ = with_names;
   }
+  /// Times every decision with `clock` (PlanStats::decision_seconds).
+  void set_clock(Clock clock) { clock_ = std::move(clock); }
 
  private:
   SolveResult solve_model(const State& state, const OnlineModel& model, const SolveOptions& options,
                           std::span<const double> incumbent, PlanStats& stats);
 
+  /// plan(state) without the clock.
+  Plan planned(const State& state);
+  /// The model of `state` and the layer that builds it.
+  OnlineModel build_model(const State& state, const ModelOptions& options, PlanLayer& layer);
+  /// The order of the uncollected casualties for the ordered layer (online_order.cpp).
+  const std::vector<int>& visit_order(const State& state);
+
   const Scenario* scenario_;
   OnlineConfig config_;
   TransitionEstimate estimate_;
   Plan last_plan_;
+  /// The last order, from where and its length: kept while the UAV walks along it (a move along
+  /// the route shortens every order by at most one, this one by exactly one).
+  std::vector<int> order_;
+  int order_cell_ = -1;
+  int order_length_ = 0;
   ModelObserver model_observer_;
   bool model_observer_names_ = false;
+  Clock clock_;
 };
 
 enum class ReplicationOutcome : uint8_t {
@@ -468,12 +520,18 @@ struct Replication {
   std::string message;  ///< the planner's, when it found no plan
 };
 
+/// What a front end lends a game: an observer of every model (with names, e.g. to write it as
+/// CPLEX LP) and a clock for the decisions, each optional.
+struct PlannerHooks {
+  ModelObserver observer;
+  Clock clock;
+};
+
 /// Plays one game with the planner. `estimate` is the shared estimate of a run (5.2: the authors
 /// share one per run); nullopt estimates from this seed's "observation" stream with
 /// config.observations and config.observed. The adversaries draw from stream "adversary".
-/// `observer`, when set, sees every model (with names, e.g. to write it as CPLEX LP).
 Result<Replication> run_online_replication(const Scenario& scenario, const OnlineConfig& config,
                                            const std::optional<TransitionEstimate>& estimate,
-                                           uint64_t seed, const ModelObserver& observer = {});
+                                           uint64_t seed, const PlannerHooks& hooks = {});
 
 }  // namespace casevac

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 
 namespace casevac::walks {
@@ -64,11 +65,13 @@ int full_route_length(const Scenario& scenario, int from, uint32_t collected) {
   return best_route(scenario.grid(), from, cells, scenario.exits()).length;
 }
 
-int64_t route_states(const Scenario& scenario, const OnlineConfig& config) {
-  const State start = initial_state(scenario);
-  const int span = horizon_end(scenario, config, 0, start.agent, start.collected) + 1;
-  return static_cast<int64_t>(scenario.grid().cell_count()) * std::max(span, 1)
-         << scenario.reward_count();
+int64_t route_states(const Scenario& scenario, const OnlineConfig& config, const State& state) {
+  const int left = scenario.reward_count() - std::popcount(state.collected);
+  const int64_t cells = scenario.grid().cell_count();
+  if ((cells << left) > kMaxRouteStates) return cells << left;  // without the route's length
+  const int span =
+      horizon_end(scenario, config, state.t, state.agent, state.collected) - state.t + 1;
+  return cells * std::max(span, 1) << left;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -255,9 +255,10 @@ SimpleWalkSearch better_simple_walk(const Dp& dp, int64_t node_budget, const Wal
 /// this pass's walk it starts from a plan, and online.h's kNodeLimit bounds its branching.
 inline constexpr int64_t kFallbackBudget = 200'000;
 
-/// The (time, cell, collected rewards) states a kExpectedReturn model of `scenario` would track at
-/// the start of a game under `config` (for check_online_scenario).
-int64_t route_states(const Scenario& scenario, const OnlineConfig& config);
+/// The (time, cell, collected rewards) states a kExpectedReturn model of the ongoing `state`
+/// would track under `config` (at least cells x 2^rewards left, the count where that alone
+/// exceeds kMaxRouteStates).
+int64_t route_states(const Scenario& scenario, const OnlineConfig& config, const State& state);
 
 /// Length of the shortest route from `from` through every reward not in `collected` to an exit
 /// (best_route: exact up to kExactRouteCells rewards, else the local search's).

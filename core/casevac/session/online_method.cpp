@@ -53,12 +53,14 @@ json to_json(const OnlineConfig& c) {
 }
 
 json to_json(const PlanStats& s) {
-  return {{"status", solve_status_name(s.status)},
+  return {{"layer", plan_layer_name(s.layer)},
+          {"status", solve_status_name(s.status)},
           {"rows", s.rows},
           {"columns", s.columns},
           {"nonzeros", s.nonzeros},
           {"nodes", s.nodes},
           {"seconds", s.seconds},
+          {"decision_seconds", s.decision_seconds},
           {"objective", finite_or_null(s.objective)},
           {"search_nodes", s.search_nodes},
           {"dp_optimal", s.dp_optimal},
@@ -75,6 +77,8 @@ json to_json(const Replication& r, const Scenario& scenario) {
   json statuses = json::object();
   double seconds = 0;
   double max_seconds = 0;
+  double decisions = 0;
+  double max_decision = 0;
   int64_t nodes = 0;
   int max_columns = 0;
   int capped = 0;
@@ -84,6 +88,8 @@ json to_json(const Replication& r, const Scenario& scenario) {
         statuses.value(std::string(solve_status_name(s.status)), 0) + 1;
     seconds += s.seconds;
     max_seconds = std::max(max_seconds, s.seconds);
+    decisions += s.decision_seconds;
+    max_decision = std::max(max_decision, s.decision_seconds);
     nodes += s.nodes;
     max_columns = std::max(max_columns, s.columns);
   }
@@ -97,6 +103,8 @@ json to_json(const Replication& r, const Scenario& scenario) {
           {"solve_statuses", statuses},
           {"solve_seconds", seconds},
           {"max_solve_seconds", max_seconds},
+          {"decision_seconds", decisions},
+          {"max_decision_seconds", max_decision},
           {"capped_steps", capped},
           {"nodes", nodes},
           {"max_columns", max_columns},
@@ -130,15 +138,15 @@ class OnlineSessionMethod final : public SessionMethod {
 
   // One game, with the shared estimate or one from its own seed.
   Result<UnitOutcome> run_unit(uint64_t seed, const UnitHooks& hooks) const override {
-    ModelObserver observer;
+    PlannerHooks planner_hooks{{}, hooks.clock};
     if (hooks.model) {
-      observer = [&hooks, models = std::map<int, int>()](const State& state,
-                                                         const OnlineModel& model) mutable {
+      planner_hooks.observer = [&hooks, models = std::map<int, int>()](
+                                   const State& state, const OnlineModel& model) mutable {
         hooks.model(state.t, ++models[state.t], model.mip);
       };
     }
     CASEVAC_TRY(const Replication game,
-                run_online_replication(scenario(), config_, shared_, seed, observer));
+                run_online_replication(scenario(), config_, shared_, seed, planner_hooks));
     if (hooks.trace) {
       for (std::size_t i = 0; i < game.solves.size(); ++i) {
         json line = {{"t", i}, {"solve", to_json(game.solves[i])}};
@@ -155,10 +163,11 @@ class OnlineSessionMethod final : public SessionMethod {
     unit.steps = game.steps;
     unit.outcome = std::string(replication_outcome_name(game.outcome));
     const json record = to_json(game, scenario());
-    if (!game.solves.empty()) {
+    if (!game.solves.empty()) {  // the whole decisions where a clock timed them, else GLPK's
+      const std::string timed = hooks.clock ? "decision_seconds" : "solve_seconds";
       unit.decision_seconds_mean =
-          record["solve_seconds"].get<double>() / static_cast<double>(game.solves.size());
-      unit.decision_seconds_max = record["max_solve_seconds"].get<double>();
+          record[timed].get<double>() / static_cast<double>(game.solves.size());
+      unit.decision_seconds_max = record["max_" + timed].get<double>();
     }
     unit.record = dump(record);
     unit.report =

@@ -45,7 +45,7 @@ struct MethodParams {
 /// How far a learner's unit is: its training epochs and environment steps so far.
 struct UnitProgress {
   int epochs_done = 0;
-  int epochs = 0;      ///< planned (a replication that stops at its first win plays fewer)
+  int epochs = 0;  ///< planned (a replication that stops at its first win plays fewer)
   int64_t steps = 0;
 };
 
@@ -60,6 +60,9 @@ struct UnitHooks {
   std::function<void(int t, int model, const MipModel& mip)> model;
   /// After every training epoch (learners).
   std::function<void(const UnitProgress& progress)> progress;
+  /// A clock in seconds that times the planner's whole decisions (the core reads none; without
+  /// it a decision's time is GLPK's clock alone).
+  std::function<double()> clock;
 };
 
 /// The action values overlay: the UAV placed on every cell, the rest of the state as now.
