@@ -64,6 +64,19 @@ expect 0 '"outcome":"success".*"total_reward":294' -- run --scenario "$assets/sc
 "$casevac" run --scenario "$assets/scenarios/paper-5x5.json" --method online --dump-lp "$work/lp" --trace "$work/online.jsonl" >/dev/null
 [ "$(ls "$work/lp" | wc -l)" -ge 8 ] && grep -q "^Minimize" "$work/lp/step-000-model-1.lp" || fail "--dump-lp should write CPLEX LP models"
 [ "$(wc -l <"$work/online.jsonl")" -eq 8 ] && grep -q '"status":"optimal"' "$work/online.jsonl" || fail "online trace: one line per step"
+# evac-64 (64x64, 24 casualties, 8 patrols): every method that cannot play it refuses on one
+# line naming the count and the limit (exit 2), at once; the improved planner plays it.
+e64="$assets/scenarios/evac-64.json"
+expect 2 "^casevac run: the exact model of 'evac-64' has [0-9]+ states" -- run --scenario "$e64" --method optimum
+expect 2 "^casevac run: tabular: a Q table of 'evac-64' has [0-9]+ rows \(2\^rewards x cells\)" -- run --scenario "$e64" --method tabular
+expect 2 "^casevac run: tabular: a Q table of 'evac-64' has [0-9]+ rows \(game states\)" -- run --scenario "$e64" --method tabular --profile improved
+expect 2 "^casevac run: dqn: a unit on 'evac-64' \(a network of 278000 weights, 3000 games of up to 16384 steps\) may train for [0-9]+ multiply-adds, more than the limit of 1000000000000000" -- run --scenario "$e64" --method dqn --profile improved
+expect 2 "^casevac run: dqn: a unit on 'evac-64' .* more than the limit" -- run --scenario "$e64" --method dqn
+expect 2 "^casevac run: online: the first step on 'evac-64' would plan over 1345781760 .* states .* more than the limit of 33554432 states" -- run --scenario "$e64" --method online
+expect 2 "^casevac run: online: the first step on 'evac-64' would plan over [0-9]+ .* more than the limit" -- run --scenario "$e64" --method online --profile paper
+expect 0 '"outcome":"success"' -- run --scenario "$e64" --method online --profile improved --observations 25 --seed 3 --json
+"$casevac" run --scenario "$e64" --method online --profile improved --seed 2 --trace "$work/e64.jsonl" >/dev/null || fail "evac-64 run"
+grep -q '"layer":"ordered"' "$work/e64.jsonl" || fail "evac-64 trace: the ordered layer"
 # The trace says which layer answered each step: the reference profile's own model; the improved
 # profile's exact DP where it fits, else its ordered layer.
 grep -q '"layer":"model"' "$work/online.jsonl" || fail "online trace: the reference profile's layer"

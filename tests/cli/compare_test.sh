@@ -129,10 +129,16 @@ if [ "${CASEVAC_LIGHT_TESTS:-0}" != 1 ]; then
     fail "replicate --tables compare: $(tail -c 500 "$work/shipped.txt")"
   grep -q "^Comparison\. Every method against the exact optimum (profiles improved)$" "$work/shipped.txt" ||
     fail "replicate --tables compare: its heading"
-  # 5 scenarios x 4 methods x 3 games, less the 3 of the optimum on evac-20 (refused).
-  grep -q "partial: 1 of 57 units present" "$work/shipped.txt" || fail "units: $(grep partial "$work/shipped.txt")"
+  # 6 scenarios x 4 methods x 3 games, less the 3 of the optimum on evac-20 and the 9 of the
+  # optimum, tabular and DQN on evac-64 (refused, each a "not run" row with its reason).
+  grep -q "partial: 1 of 60 units present" "$work/shipped.txt" || fail "units: $(grep partial "$work/shipped.txt")"
+  for method in tabular dqn optimum; do
+    grep -q "^  not run: $method improved on evac-64, .*the limit of" "$work/shipped.txt" ||
+      grep -q "^  not run: $method on evac-64, .*the limit of" "$work/shipped.txt" || fail "$method's refusal of evac-64"
+  done
   for game in "paper-5x5, adversaries clockwise" "paper-9x9, adversaries clockwise" "ace, adversaries random" \
-              "evac-16, adversaries clockwise+random+counterclockwise" "evac-20, adversaries clockwise+random+counterclockwise"; do
+              "evac-16, adversaries clockwise+random+counterclockwise" "evac-20, adversaries clockwise+random+counterclockwise" \
+              "evac-64, adversaries clockwise+counterclockwise+random"; do
     grep -q "^$game" "$work/shipped.txt" || fail "replicate --tables compare lacks the block '$game'"
   done
   # The larger exact game: its state count as README gives it (256 cells x 8 x 24 x 4 x 2^3), and

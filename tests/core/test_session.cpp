@@ -8,8 +8,8 @@
 #include "casevac/game/input_limits.h"
 #include "casevac/learn/dqn.h"
 #include "casevac/learn/tabular.h"
-#include "casevac/plan/optimal_method.h"
 #include "casevac/plan/online.h"
+#include "casevac/plan/optimal_method.h"
 #include "casevac/session/session.h"
 #include "casevac/session/share.h"
 #include "support.h"
@@ -19,7 +19,8 @@ using namespace casevac;
 namespace {
 
 std::string scenario_text(const std::string& name) {
-  return casevac::testing::read_text(casevac::testing::assets_dir() + "/scenarios/" + name + ".json");
+  return casevac::testing::read_text(casevac::testing::assets_dir() + "/scenarios/" + name +
+                                     ".json");
 }
 
 void load(Session& session, const std::string& name, std::string_view method = "optimum",
@@ -104,7 +105,8 @@ TEST_CASE("the registry lists every method, each available in this build") {
         "method: unknown method 'sarsa' (available: tabular, dqn, online, optimum, manual)");
   MethodParams bad;
   bad.epochs = 0;
-  CHECK(session.set_method("tabular", bad).error().message == "epochs: must be 1..10000000 (got 0)");
+  CHECK(session.set_method("tabular", bad).error().message ==
+        "epochs: must be 1..10000000 (got 0)");
   CHECK(session.set_method("dqn", bad).error().message == "epochs: must be 1..10000000 (got 0)");
   CHECK(session.method().name == "tabular");  // unchanged by the failures
 }
@@ -136,8 +138,8 @@ TEST_CASE("the registry gives a learner's own epochs and a comparison unit's nam
   load(session, "paper-5x5", "tabular", improved);
   CHECK(session.epochs() == improved_tabular_epochs(five));
   // A method without profiles has no profile in its key (`casevac compare`'s unit names).
-  CHECK(compare_unit_name(compare_column_key("paper-5x5", "scenario", tabular, Profile::kImproved), 0) ==
-        "compare/paper-5x5/scenario/tabular/improved/0");
+  CHECK(compare_unit_name(compare_column_key("paper-5x5", "scenario", tabular, Profile::kImproved),
+                          0) == "compare/paper-5x5/scenario/tabular/improved/0");
   CHECK(compare_unit_name(compare_column_key("ace", "random", optimum, Profile::kImproved), 7) ==
         "compare/ace/random/optimum/7");
   load(session, "paper-5x5", "optimum");
@@ -156,9 +158,9 @@ TEST_CASE("tabular training in slices is the CLI's trial, epoch for epoch") {
     rules.step_cap.reset();
     const auto game = casevac::testing::solve_game(scenario, rules);
     std::vector<TrainingEpisode> cli;  // the epochs as the CLI's trace sees them
-    const auto trial = run_tabular_trial(scenario, config, 11, game.model,
-                                         game.solution.expected_return,
-                                         [&](const TabularTraining& t) { cli.push_back(t.last_episode()); });
+    const auto trial =
+        run_tabular_trial(scenario, config, 11, game.model, game.solution.expected_return,
+                          [&](const TabularTraining& t) { cli.push_back(t.last_episode()); });
     REQUIRE(trial.ok());
 
     Session session;
@@ -236,7 +238,8 @@ TEST_CASE("manual play needs the user's moves") {
         "manual play: choose a move (arrow keys or the move buttons)");
   REQUIRE(session.step(Action::kRight).ok());
   CHECK(session.state().agent == 1);
-  CHECK(session.replicate_next().error().message == "manual play has no replications: choose a method");
+  CHECK(session.replicate_next().error().message ==
+        "manual play has no replications: choose a method");
   CHECK(session.train(1).error().message == "method 'manual' does not learn: nothing to train");
   CHECK_FALSE(session.action_values()->has_value());
 }
@@ -273,12 +276,13 @@ TEST_CASE("the forecast overlay is the true model's for methods without an estim
   Session session;
   load(session, "ace", "optimum");
   const std::vector<std::vector<double>> forecast = session.forecast(4);
-  const std::vector<double> flat = forecast_risk(session.scenario(), exact_estimate(session.scenario()),
-                                                 session.state().adversaries, 4);
+  const std::vector<double> flat = forecast_risk(
+      session.scenario(), exact_estimate(session.scenario()), session.state().adversaries, 4);
   const std::size_t cells = session.scenario().grid().cell_count();
   REQUIRE(forecast.size() == 4);
   for (std::size_t s = 0; s < 4; ++s) {
-    CHECK(forecast[s] == std::vector<double>(flat.begin() + s * cells, flat.begin() + (s + 1) * cells));
+    CHECK(forecast[s] ==
+          std::vector<double>(flat.begin() + s * cells, flat.begin() + (s + 1) * cells));
   }
   CHECK(session.planned_path().empty());
   CHECK(session.transitions().empty());
@@ -297,7 +301,8 @@ TEST_CASE("replication i is the game of its unit seed, as `casevac run --seed` p
   const std::vector<UnitOutcome> units = session.replications();
   REQUIRE(units.size() == 6);
   // Unit 2 replayed by hand.
-  const auto game = casevac::testing::solve_game(session.scenario(), default_rules(session.scenario()));
+  const auto game =
+      casevac::testing::solve_game(session.scenario(), default_rules(session.scenario()));
   OptimalMethod optimal(game.model, game.solution);
   Rng adversary = Rng::stream(units[2].seed, "adversary");
   Rng own = Rng::stream(units[2].seed, "method");
@@ -326,8 +331,8 @@ TEST_CASE("a tabular replication is the CLI's trial of its unit seed") {
   const Scenario& scenario = session.scenario();
   const TabularConfig config = tabular_config(Profile::kReference, scenario, 40);
   const auto game = casevac::testing::solve_game(scenario, tabular_rules(scenario, config));
-  const auto trial = run_tabular_trial(scenario, config, unit->seed, game.model,
-                                       game.solution.expected_return);
+  const auto trial =
+      run_tabular_trial(scenario, config, unit->seed, game.model, game.solution.expected_return);
   CHECK(unit->steps == trial->steps);
   CHECK(unit->success == trial->greedy->successful);
   CHECK(unit->optimum == 294.0);
@@ -369,8 +374,8 @@ TEST_CASE("the online planner in a session: its game, plan, estimate and forecas
   CHECK(path.front().cell == grid.cell(session.scenario().start()));
   CHECK(path[1].cell == grid.cell(session.state().agent));
   CHECK(path.back().cell == grid.cell(session.scenario().reward_cell(0)));
-  const std::vector<double> truth = forecast_risk(session.scenario(), exact_estimate(session.scenario()),
-                                                  session.state().adversaries, 3);
+  const std::vector<double> truth = forecast_risk(
+      session.scenario(), exact_estimate(session.scenario()), session.state().adversaries, 3);
   CHECK(session.forecast(3).back() ==
         std::vector<double>(truth.end() - grid.cell_count(), truth.end()));
   while (session.state().status == Status::kOngoing) REQUIRE(session.step(std::nullopt).ok());
@@ -507,8 +512,8 @@ TEST_CASE("an improved DQN unit is scored by its greedy network's exact value on
   DqnPolicy player(scenario, config, cli->network);
   const PolicyEvaluation e = *evaluate_policy(model, *player.stationary_policy(model));
   CHECK(unit->success == (e.success_probability >= 0.99));
-  CHECK(unit->reward == (std::isfinite(e.expected_return) ? std::optional(e.expected_return)
-                                                          : std::nullopt));
+  CHECK(unit->reward ==
+        (std::isfinite(e.expected_return) ? std::optional(e.expected_return) : std::nullopt));
   CHECK(unit->outcome == (unit->success ? "success" : "failure"));
   CHECK(unit->optimum == 294);
   CHECK(unit->record.find("\"greedy_policy\":{\"evaluation\":") != std::string::npos);
@@ -524,10 +529,20 @@ TEST_CASE("an improved DQN unit is scored by its greedy network's exact value on
 }
 
 TEST_CASE("beyond the exact limit an improved DQN unit is scored by its greedy game") {
-  const Scenario scenario = casevac::testing::load_scenario("paper-5x5");
-  ExactOptions tiny;
-  tiny.max_bytes = 1000;  // no model fits
-  ExactOptimum optimum(scenario, default_rules(scenario), tiny);
+  // Four random patrols on the 5x5 ring: 4096 joint positions make the exact model (about 450
+  // MB) larger than the limit, which two DQN trainings (replay memories of 100,000) fit.
+  const Scenario scenario = casevac::testing::scenario_from(R"({
+    "name": "crowded", "size": 5, "start": [0, 0], "exits": [[4, 4]], "rewards": [{"cell": [2, 2]}],
+    "adversaries": [
+      {"start": [1, 1], "territory": {"ring": {"center": [2, 2]}}, "movement": "random"},
+      {"start": [1, 3], "territory": {"ring": {"center": [2, 2]}}, "movement": "random"},
+      {"start": [3, 1], "territory": {"ring": {"center": [2, 2]}}, "movement": "random"},
+      {"start": [3, 3], "territory": {"ring": {"center": [2, 2]}}, "movement": "random"}]})");
+  ExactOptions limit;
+  limit.max_bytes = 200 << 20;
+  REQUIRE(exact_size(scenario, default_rules(scenario)).bytes > limit.max_bytes);
+  REQUIRE(dqn_cost(scenario, dqn_improved_config(scenario)).bytes < limit.max_bytes / 2);
+  ExactOptimum optimum(scenario, default_rules(scenario), limit);
   const MethodParams params = learner_params(Profile::kImproved, 40);
   auto method = make_method(**find_method("dqn"), {scenario, params, 1, optimum});
   REQUIRE(method.ok());
@@ -545,6 +560,56 @@ TEST_CASE("beyond the exact limit an improved DQN unit is scored by its greedy g
   CHECK(!unit->policy);
   CHECK(unit->record.find("\"scored_by\":\"greedy_game\"") != std::string::npos);
   CHECK(unit->record.find("more than the limit") != std::string::npos);
+}
+
+TEST_CASE("methods that cannot play a game refuse it before they allocate, naming the limit") {
+  const Scenario e64 = casevac::testing::load_scenario("evac-64");
+  ExactOptions cli;  // the command line's 11.8 GiB on the build machine
+  cli.max_bytes = uint64_t{12} << 30;
+  ExactOptimum optimum(e64, default_rules(e64), cli);
+  for (Profile p : {Profile::kReference, Profile::kPaper, Profile::kImproved}) {
+    MethodParams params;
+    params.profile = p;
+    for (const char* name : {"tabular", "dqn"}) {
+      const auto refused = make_method(**find_method(name), {e64, params, 1, optimum});
+      REQUIRE_FALSE(refused.ok());
+      CHECK(refused.error().code == ErrorCode::kLimitExceeded);
+      CHECK(refused.error().message.find("the limit of") != std::string::npos);
+    }
+    const auto planner = make_method(**find_method("online"), {e64, params, 1, optimum});
+    CHECK(planner.ok() == (p == Profile::kImproved));
+  }
+  // The improved DQN's memory on the page (1 GiB): its replay memory of 100,000 transitions of
+  // 4,326 inputs does not fit, where the command line refuses its training's multiply-adds.
+  const DqnConfig improved = dqn_improved_config(e64);
+  CHECK(check_dqn_cost(e64, improved, uint64_t{1} << 29)
+            .error()
+            .message.find("GiB, more than the limit of 512.0 MiB") != std::string::npos);
+  CHECK(check_dqn_cost(e64, improved, cli.max_bytes).error().message.find("multiply-adds") !=
+        std::string::npos);
+  const Scenario five = casevac::testing::load_scenario("paper-5x5");
+  CHECK(check_dqn_cost(five, dqn_improved_config(five), cli.max_bytes).ok());
+  // The reference and paper planners' first step, against the states bound and against memory.
+  const OnlineConfig paper = paper_online_config(five);
+  CHECK(check_online_scenario(five, paper).ok());
+  const auto small = check_online_scenario(five, paper, 1000);
+  REQUIRE_FALSE(small.ok());
+  CHECK(small.error().message.find("more than the limit of 1000 bytes") != std::string::npos);
+  // A territory of 4,000 cells: its dense transition estimate alone is 768 MB.
+  std::string cells;
+  for (int c = 0; c < 4000; ++c) {
+    cells += std::string(c ? "," : "") + "[" + std::to_string(c / 100 + 10) + "," +
+             std::to_string(c % 100) + "]";
+  }
+  const Scenario vast = casevac::testing::scenario_from(
+      R"({"name": "vast", "size": 100, "start": [0, 0], "exits": [[99, 99]], "rewards": [],
+          "adversaries": [{"start": [10, 0], "territory": {"cells": [)" +
+      cells + R"(]}, "movement": "random"}]})");
+  const auto matrices =
+      check_online_scenario(vast, improved_online_config(vast), uint64_t{1} << 29);
+  REQUIRE_FALSE(matrices.ok());
+  CHECK(matrices.error().message.find(
+            "online: the transition estimate of 'vast' takes 732.4 MiB") == 0);
 }
 
 TEST_CASE("beyond the exact limit a tabular unit is scored by its greedy game") {
@@ -632,7 +697,8 @@ TEST_CASE("share links: the core reads the page's hash and checks every field") 
   CHECK(parse_share_hash(long_link, names).error().message ==
         "link: 16777247 bytes, longer than the limit of 16 MiB");
   // phi=default (an empty phi field) is the profile's own; a link without phi means 100000.
-  const auto own = parse_share_hash("scenario=paper-5x5&method=online&profile=improved&phi=default", names);
+  const auto own =
+      parse_share_hash("scenario=paper-5x5&method=online&profile=improved&phi=default", names);
   REQUIRE((own.ok() && own->has_value()));
   CHECK_FALSE((*own)->phi.has_value());
   CHECK((*parse_share_hash("scenario=paper-5x5&method=online", names))->phi == 100000.0);
@@ -644,33 +710,43 @@ TEST_CASE("share links: the core reads the page's hash and checks every field") 
   CHECK((*manual)->profile == "reference");
   CHECK((*manual)->epochs == 1000);
   // epochs=default: the profile's own budget (the page's empty Epochs field).
-  const auto unset = parse_share_hash("scenario=paper-5x5&method=tabular&profile=improved&epochs=default", names);
+  const auto unset =
+      parse_share_hash("scenario=paper-5x5&method=tabular&profile=improved&epochs=default", names);
   REQUIRE((unset.ok() && unset->has_value()));
   CHECK_FALSE((*unset)->epochs.has_value());
   const auto custom = parse_share_hash(
-      "scenario=custom&method=optimum&custom=eyJuYW1lIjoiYyIsInNpemUiOjIsInN0YXJ0IjpbMCwwXSwiZXhpdHMiOltbMSwxXV0"
+      "scenario=custom&method=optimum&custom="
+      "eyJuYW1lIjoiYyIsInNpemUiOjIsInN0YXJ0IjpbMCwwXSwiZXhpdHMiOltbMSwxXV0"
       "sInJld2FyZHMiOltdLCJhZHZlcnNhcmllcyI6W119",
       names);
   REQUIRE(custom.ok());
   CHECK((*custom)->custom_json ==
         R"({"name":"c","size":2,"start":[0,0],"exits":[[1,1]],"rewards":[],"adversaries":[]})");
   const std::pair<const char*, const char*> refused[] = {
-      {"scenario=mars&method=tabular", "scenario: unknown scenario 'mars' (available: paper-5x5, paper-9x9, ace, custom)"},
-      {"scenario=paper-5x5&method=sarsa", "method: unknown method 'sarsa' (available: tabular, dqn, online, optimum, manual)"},
-      {"scenario=paper-5x5&method=tabular&seed=abc", "seed: must be an integer 0..18446744073709551615 (got 'abc')"},
-      {"scenario=paper-5x5&method=tabular&epochs=1e300", "epochs: must be an integer 1..10000000 (got '1e300')"},
-      {"scenario=paper-5x5&method=tabular&epochs=0", "epochs: must be an integer 1..10000000 (got '0')"},
+      {"scenario=mars&method=tabular",
+       "scenario: unknown scenario 'mars' (available: paper-5x5, paper-9x9, ace, custom)"},
+      {"scenario=paper-5x5&method=sarsa",
+       "method: unknown method 'sarsa' (available: tabular, dqn, online, optimum, manual)"},
+      {"scenario=paper-5x5&method=tabular&seed=abc",
+       "seed: must be an integer 0..18446744073709551615 (got 'abc')"},
+      {"scenario=paper-5x5&method=tabular&epochs=1e300",
+       "epochs: must be an integer 1..10000000 (got '1e300')"},
+      {"scenario=paper-5x5&method=tabular&epochs=0",
+       "epochs: must be an integer 1..10000000 (got '0')"},
       {"scenario=paper-5x5&method=online&k=-1", "k: must be an integer 0..1000000 (got '-1')"},
       {"scenario=paper-5x5&method=online&phi=inf", "phi: must be a number (got 'inf')"},
       {"scenario=paper-5x5&method=online&phi=-1", "phi: must be a finite number >= 0"},
       {"scenario=paper-5x5&method=optimum&profile=best", "profile: unknown profile 'best'"},
-      {"scenario=paper-5x5&method=tabular&adversary=sideways", "adversary: unknown movement 'sideways'"},
+      {"scenario=paper-5x5&method=tabular&adversary=sideways",
+       "adversary: unknown movement 'sideways'"},
       {"scenario=paper-5x5&method=tabular&seed=1&seed=2", "link: field 'seed' given twice"},
       {"scenario=paper-5x5&method=tabular&colour=red", "link: unknown field 'colour'"},
       {"scenario=paper-5x5&method=manual&moves=UXD", "moves: letters U, R, D and L only (got 'X')"},
-      {"scenario=paper-5x5&method=manual&moves=UD&t=3", "t: a link holds the game's length or its moves, not both"},
+      {"scenario=paper-5x5&method=manual&moves=UD&t=3",
+       "t: a link holds the game's length or its moves, not both"},
       {"scenario=paper-5x5&method=tabular&trained=yes", "trained: must be 0 or 1 (got 'yes')"},
-      {"scenario=paper-5x5&method=tabular&seed=%zz", "link: a '%' that is not followed by two hex digits"},
+      {"scenario=paper-5x5&method=tabular&seed=%zz",
+       "link: a '%' that is not followed by two hex digits"},
       {"scenario=custom&method=optimum", "custom: missing (the link's scenario is custom)"},
       {"scenario=custom&method=optimum&custom=e30", "custom scenario: name: missing field"},
       {"scenario=custom&method=optimum&custom=!!", "custom: not base64url text (got '!')"},

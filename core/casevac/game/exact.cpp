@@ -23,12 +23,16 @@ struct Term {
 Term success_term(const ExactModel::Transition& t) {
   return {t.next < 0 && t.status == Status::kSuccess ? 1.0 : 0.0, true};
 }
-Term end_term(const ExactModel::Transition& t) { return {t.next < 0 ? 1.0 : 0.0, true}; }
+Term end_term(const ExactModel::Transition& t) {
+  return {t.next < 0 ? 1.0 : 0.0, true};
+}
 Term reward_term(const ExactModel::Transition& t) {
   const bool collected = (t.events & kEventCollected) != 0;
   return {collected ? 1.0 : 0.0, !collected};
 }
-Term return_term(const ExactModel::Transition& t) { return {double(t.reward), true}; }
+Term return_term(const ExactModel::Transition& t) {
+  return {double(t.reward), true};
+}
 
 // sum over the policy's transitions from s of p * (term.now + [continues] values[next]).
 template <class TermOf>
@@ -195,11 +199,9 @@ Result<double> termination_probability(const ExactModel& model, const ExactPolic
       values[s] = 0.0;
     }
   }
-  CASEVAC_CHECK_OK(sweep_to_convergence(open, values, options, "termination-probability evaluation",
-                                        [&](int s) {
-                                          return expectation(model, policy.at(s, 0, n), s, values,
-                                                             end_term);
-                                        }));
+  CASEVAC_CHECK_OK(sweep_to_convergence(
+      open, values, options, "termination-probability evaluation",
+      [&](int s) { return expectation(model, policy.at(s, 0, n), s, values, end_term); }));
   return values[model.start()];
 }
 
@@ -220,7 +222,8 @@ Result<PolicyEvaluation> evaluate(const ExactModel& model, const ExactPolicy& po
   PolicyEvaluation result;
   CASEVAC_TRY(result.success_probability,
               fixed_point(success_term, states, "success-probability evaluation"));
-  CASEVAC_TRY(result.termination_probability, termination_probability(model, policy, states, forever, options));
+  CASEVAC_TRY(result.termination_probability,
+              termination_probability(model, policy, states, forever, options));
   if (model.scenario().reward_count() > 0) {
     CASEVAC_TRY(result.reward_probability,
                 fixed_point(reward_term, states, "reward-probability evaluation"));
@@ -236,20 +239,20 @@ Result<PolicyEvaluation> evaluate(const ExactModel& model, const ExactPolicy& po
 
 }  // namespace
 
-namespace {
-
-constexpr uint64_t kSaturated = std::numeric_limits<uint64_t>::max();
-
-uint64_t times(uint64_t a, uint64_t b) {
+uint64_t saturating_times(uint64_t a, uint64_t b) {
   uint64_t product = 0;
   return __builtin_mul_overflow(a, b, &product) ? kSaturated : product;
 }
 
-uint64_t plus(uint64_t a, uint64_t b) { return a > kSaturated - b ? kSaturated : a + b; }
+uint64_t saturating_plus(uint64_t a, uint64_t b) {
+  return a > kSaturated - b ? kSaturated : a + b;
+}
 
 std::string count_text(uint64_t count) {
   return count == kSaturated ? "more than " + std::to_string(kSaturated) : std::to_string(count);
 }
+
+namespace {
 
 // The adversaries' joint positions, and their joint outcomes summed over every joint position
 // (the transitions of one UAV cell, move and collected mask).
@@ -263,11 +266,12 @@ Joint joint_of(const Scenario& scenario, const Rules& rules) {
   for (int k = 0; k < scenario.adversary_count(); ++k) {
     const Patrol& patrol = scenario.patrol(k);
     uint64_t moves = 0;
-    for (int cell : patrol.territory()) moves += static_cast<uint64_t>(adversary_moves(patrol, cell).count);
-    joint.positions = times(joint.positions, patrol.territory().size());
-    joint.outcomes = times(joint.outcomes, moves);
+    for (int cell : patrol.territory())
+      moves += static_cast<uint64_t>(adversary_moves(patrol, cell).count);
+    joint.positions = saturating_times(joint.positions, patrol.territory().size());
+    joint.outcomes = saturating_times(joint.outcomes, moves);
   }
-  if (shares_random_coin(scenario, rules)) joint.outcomes = times(joint.positions, 2);
+  if (shares_random_coin(scenario, rules)) joint.outcomes = saturating_times(joint.positions, 2);
   return joint;
 }
 
@@ -293,19 +297,20 @@ ExactSize exact_size(const Scenario& scenario, const Rules& rules) {
   }
   ExactSize size;
   size.states = game_state_count(scenario);
-  size.transitions = times(times(masks, moves), joint.outcomes);
+  size.transitions = saturating_times(saturating_times(masks, moves), joint.outcomes);
   size.horizon = rules.step_cap ? static_cast<uint64_t>(*rules.step_cap) : 0;
-  size.bytes = plus(plus(times(size.states, kExactBytesPerState),
-                         times(size.transitions, kExactBytesPerTransition)),
-                    times(times(size.states, size.horizon), kExactBytesPerTimedState));
+  size.bytes = saturating_plus(
+      saturating_plus(saturating_times(size.states, kExactBytesPerState),
+                      saturating_times(size.transitions, kExactBytesPerTransition)),
+      saturating_times(saturating_times(size.states, size.horizon), kExactBytesPerTimedState));
   return size;
 }
 
 uint64_t game_state_count(const Scenario& scenario) {
-  uint64_t states = times(uint64_t{1} << scenario.reward_count(),
-                          static_cast<uint64_t>(scenario.grid().cell_count()));
+  uint64_t states = saturating_times(uint64_t{1} << scenario.reward_count(),
+                                     static_cast<uint64_t>(scenario.grid().cell_count()));
   for (int k = 0; k < scenario.adversary_count(); ++k) {
-    states = times(states, scenario.patrol(k).territory().size());
+    states = saturating_times(states, scenario.patrol(k).territory().size());
   }
   return states;
 }
@@ -333,15 +338,15 @@ Result<ExactModel> ExactModel::build(const Scenario& scenario, const Rules& rule
   const ExactSize size = exact_size(scenario, rules);
   const bool indexable = size.states <= static_cast<uint64_t>(std::numeric_limits<int32_t>::max());
   if (size.bytes > options.max_bytes || !indexable) {
-    return Error{ErrorCode::kLimitExceeded,
-                 "the exact model of " + in_quotes(scenario.name()) + " has " +
-                     count_text(size.states) + " states and " + count_text(size.transitions) +
-                     " transitions" +
-                     (size.horizon > 0 ? " over " + std::to_string(size.horizon) + " steps" : "") +
-                     ", " + memory_text(size.bytes) + ", more than the limit of " +
-                     (size.bytes > options.max_bytes ? memory_text(options.max_bytes) : "2^31-1 states") +
-                     " (states = cells x territory sizes x 2^rewards); to fit, use a smaller "
-                     "grid, fewer rewards, fewer or smaller territories or a lower step_cap"};
+    return Error{
+        ErrorCode::kLimitExceeded,
+        "the exact model of " + in_quotes(scenario.name()) + " has " + count_text(size.states) +
+            " states and " + count_text(size.transitions) + " transitions" +
+            (size.horizon > 0 ? " over " + std::to_string(size.horizon) + " steps" : "") + ", " +
+            memory_text(size.bytes) + ", more than the limit of " +
+            (size.bytes > options.max_bytes ? memory_text(options.max_bytes) : "2^31-1 states") +
+            " (states = cells x territory sizes x 2^rewards); to fit, use a smaller "
+            "grid, fewer rewards, fewer or smaller territories or a lower step_cap"};
   }
   ExactModel model;
   model.scenario_ = scenario;
@@ -405,13 +410,13 @@ Result<ExactSolution> solve_optimum(const ExactModel& model, const ExactOptions&
     solution.sweeps = horizon;
   } else {
     solution.values.assign(n, 0.0);
-    CASEVAC_TRY(solution.sweeps,
-                sweep_to_convergence(all_states(n), solution.values, options, "value iteration",
-                                     [&](int s) {
-                  return best_action(model, s, solution.values).second;
-                }));
+    CASEVAC_TRY(
+        solution.sweeps,
+        sweep_to_convergence(all_states(n), solution.values, options, "value iteration",
+                             [&](int s) { return best_action(model, s, solution.values).second; }));
     solution.policy.actions.resize(n);
-    for (int s = 0; s < n; ++s) solution.policy.actions[s] = best_action(model, s, solution.values).first;
+    for (int s = 0; s < n; ++s)
+      solution.policy.actions[s] = best_action(model, s, solution.values).first;
   }
   solution.expected_return = solution.values[model.start()];
   CASEVAC_TRY(const PolicyEvaluation evaluation, evaluate(model, solution.policy, options));
@@ -427,8 +432,9 @@ Result<PolicyEvaluation> evaluate_policy(const ExactModel& model, std::span<cons
   }
   for (int s = 0; s < model.state_count(); ++s) {
     if (!model.legal(s, policy[s])) {
-      return invalid_input("policy: illegal action '" + std::string(action_name(policy[s])) +
-                           "' at " + to_string(model.scenario().grid().cell(s % model.scenario().grid().cell_count())));
+      return invalid_input(
+          "policy: illegal action '" + std::string(action_name(policy[s])) + "' at " +
+          to_string(model.scenario().grid().cell(s % model.scenario().grid().cell_count())));
     }
   }
   ExactPolicy stationary{{policy.begin(), policy.end()}, false};

@@ -69,6 +69,14 @@ struct ExactSize {
 /// The size of the exact model of `scenario` under `rules`.
 ExactSize exact_size(const Scenario& scenario, const Rules& rules);
 
+/// Counts that saturate at kSaturated instead of overflowing (every size estimate before an
+/// allocation counts with them).
+inline constexpr uint64_t kSaturated = std::numeric_limits<uint64_t>::max();
+uint64_t saturating_times(uint64_t a, uint64_t b);
+uint64_t saturating_plus(uint64_t a, uint64_t b);
+/// A saturating count as text: its digits, or "more than 18446744073709551615".
+std::string count_text(uint64_t count);
+
 /// A memory size as text: "512 bytes", "3.5 MiB", "1.0 GiB" ("more than 16 EiB" when saturated).
 std::string memory_text(uint64_t bytes);
 
@@ -105,7 +113,8 @@ class ExactModel {
   }
   /// Outcomes of `action` in `state` (empty when the action is illegal).
   std::span<const Transition> transitions(int state, Action action) const {
-    const std::size_t slot = static_cast<std::size_t>(state) * kActionCount + static_cast<int>(action);
+    const std::size_t slot =
+        static_cast<std::size_t>(state) * kActionCount + static_cast<int>(action);
     return {transitions_.data() + offsets_[slot], transitions_.data() + offsets_[slot + 1]};
   }
   std::size_t transition_count() const { return transitions_.size(); }

@@ -1,5 +1,7 @@
 #include "casevac/learn/dqn.h"
 
+#include "casevac/game/exact.h"
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -174,9 +176,12 @@ DqnConfig dqn_improved_config(const Scenario& scenario) {
 
 DqnConfig dqn_config(Profile profile, const Scenario& scenario) {
   switch (profile) {
-    case Profile::kReference: return dqn_reference_config(scenario);
-    case Profile::kPaper: return dqn_paper_config(scenario);
-    case Profile::kImproved: return dqn_improved_config(scenario);
+    case Profile::kReference:
+      return dqn_reference_config(scenario);
+    case Profile::kPaper:
+      return dqn_paper_config(scenario);
+    case Profile::kImproved:
+      return dqn_improved_config(scenario);
   }
   CASEVAC_ASSERT(false);
   return {};
@@ -233,15 +238,70 @@ Result<Ok> check_dqn_config(const Scenario& scenario, const DqnConfig& config) {
   return check_rules(scenario, config.rules);
 }
 
+DqnCost dqn_cost(const Scenario& scenario, const DqnConfig& config) {
+  DqnCost cost;
+  const std::vector<int> widths = network_widths(scenario, config);
+  for (std::size_t l = 0; l + 1 < widths.size(); ++l) {
+    cost.parameters = saturating_plus(
+        cost.parameters, saturating_times(widths[l], static_cast<uint64_t>(widths[l + 1]) + 1));
+  }
+  const uint64_t inputs = static_cast<uint64_t>(widths.front());
+  const uint64_t floats = saturating_plus(
+      saturating_times(static_cast<uint64_t>(config.memory_capacity), 2 * inputs + 4),
+      saturating_plus(saturating_times(cost.parameters, 5),
+                      saturating_times(inputs, 4 * static_cast<uint64_t>(config.data_size))));
+  cost.bytes = saturating_times(floats, sizeof(float));
+  if (config.rules.step_cap) {
+    cost.steps_per_game = static_cast<uint64_t>(*config.rules.step_cap);
+  } else if (config.rules.lose_below_score) {  // every step but the rewards' costs one point
+    int64_t gains = scenario.scheme().exit;
+    for (int r = 0; r < scenario.reward_count(); ++r) gains += scenario.reward_value(r);
+    cost.steps_per_game =
+        static_cast<uint64_t>((gains - *config.rules.lose_below_score) / -scenario.scheme().step +
+                              scenario.reward_count() + 2);
+  } else {
+    cost.steps_per_game = kSaturated;
+  }
+  const uint64_t samples =
+      static_cast<uint64_t>(config.data_size) * (2 + 3 * static_cast<uint64_t>(config.fit_epochs));
+  cost.multiply_adds =
+      saturating_times(saturating_times(static_cast<uint64_t>(config.epochs), cost.steps_per_game),
+                       saturating_times(samples, cost.parameters));
+  return cost;
+}
+
+Result<Ok> check_dqn_cost(const Scenario& scenario, const DqnConfig& config, uint64_t max_bytes) {
+  const DqnCost cost = dqn_cost(scenario, config);
+  const std::string what = "dqn: a unit on " + in_quotes(scenario.name()) + " (a network of " +
+                           count_text(cost.parameters) + " weights, " +
+                           std::to_string(config.epochs) + " games of up to " +
+                           count_text(cost.steps_per_game) + " steps) ";
+  if (cost.bytes > max_bytes) {
+    return Error{ErrorCode::kLimitExceeded, what + "takes " + memory_text(cost.bytes) +
+                                                ", more than the limit of " +
+                                                memory_text(max_bytes) + ": use a smaller grid"};
+  }
+  if (cost.multiply_adds > kMaxDqnMultiplyAdds) {
+    return Error{ErrorCode::kLimitExceeded,
+                 what + "may train for " + count_text(cost.multiply_adds) +
+                     " multiply-adds, more than the limit of " + count_text(kMaxDqnMultiplyAdds) +
+                     ": use a smaller grid or fewer --epochs"};
+  }
+  return Ok{};
+}
+
 double dqn_epsilon(const DqnConfig& config, int wins, int64_t steps) {
   switch (config.exploration) {
-    case Exploration::kConstant: return config.epsilon;
+    case Exploration::kConstant:
+      return config.epsilon;
     case Exploration::kLinear: {
       if (steps >= config.epsilon_anneal_steps) return config.epsilon;
-      const double done = static_cast<double>(steps) / static_cast<double>(config.epsilon_anneal_steps);
+      const double done =
+          static_cast<double>(steps) / static_cast<double>(config.epsilon_anneal_steps);
       return config.epsilon_start + done * (config.epsilon - config.epsilon_start);
     }
-    case Exploration::kWinDecay: break;
+    case Exploration::kWinDecay:
+      break;
   }
   return wins < 10 ? 0.08 + 0.72 / (1 + 0.1 * std::sqrt(static_cast<double>(wins))) : 0.08;
 }
@@ -283,10 +343,9 @@ float dqn_target(const DqnConfig& config, float reward, bool game_over, uint32_t
                  const Eigen::Ref<const Eigen::VectorXf>& q_next,
                  const Eigen::Ref<const Eigen::VectorXf>& q_target_next) {
   if (game_over) return reward;
-  const float next_value =
-      config.double_dqn
-          ? q_target_next[static_cast<int>(greedy_action(q_next, static_cast<uint8_t>(next_actions)))]
-          : masked_max(q_target_next, next_actions);
+  const float next_value = config.double_dqn ? q_target_next[static_cast<int>(greedy_action(
+                                                   q_next, static_cast<uint8_t>(next_actions)))]
+                                             : masked_max(q_target_next, next_actions);
   return reward + static_cast<float>(config.discount) * next_value;
 }
 
@@ -459,9 +518,9 @@ DqnTraining::DqnTraining(const Scenario& scenario, const DqnConfig& config, uint
 State DqnTraining::run_epoch(const StepObserver& on_step) {
   CASEVAC_ASSERT(!finished_);
   Rng no_draws;  // the agent draws from its own streams, never from the loop's method stream
-  const State final_state =
-      play_episode_from(*scenario_, config_.rules, start_, agent_, adversary_rng_, no_draws, on_step)
-          .final_state;
+  const State final_state = play_episode_from(*scenario_, config_.rules, start_, agent_,
+                                              adversary_rng_, no_draws, on_step)
+                                .final_state;
   DqnReplication& r = replication_;
   ++r.epochs;
   r.steps += final_state.t;

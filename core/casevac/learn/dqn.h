@@ -39,11 +39,11 @@
 
 #include <Eigen/Core>
 
-#include "casevac/learn/adam.h"
 #include "casevac/game/exact.h"
 #include "casevac/game/method.h"
-#include "casevac/learn/mlp.h"
 #include "casevac/game/profile.h"
+#include "casevac/learn/adam.h"
+#include "casevac/learn/mlp.h"
 #include "casevac/learn/replay.h"
 
 namespace casevac {
@@ -151,6 +151,29 @@ DqnConfig dqn_config(Profile profile, const Scenario& scenario);
 
 /// Checks every field of `config` (and its rules) against `scenario`; names the bad field.
 Result<Ok> check_dqn_config(const Scenario& scenario, const DqnConfig& config);
+
+/// What a unit of `config` on `scenario` may take, counted before anything is allocated, in
+/// counts that saturate instead of overflowing: memory (the replay memory's two observations per
+/// transition, the trained and target networks, Adam's two moments and the gradient, the
+/// minibatch inputs) and the multiply-adds of training, every game played to its last step (the
+/// step cap, or the score cutoff) and every step predicting 2 x data_size observations and
+/// fitting fit_epochs x data_size (a forward and a backward pass: about 3 x the weights each).
+struct DqnCost {
+  uint64_t parameters = 0;
+  uint64_t steps_per_game = 0;  ///< at most
+  uint64_t bytes = 0;
+  uint64_t multiply_adds = 0;
+};
+DqnCost dqn_cost(const Scenario& scenario, const DqnConfig& config);
+
+/// The most multiply-adds a unit's training may take (dqn_cost): 1e15, about a day of training
+/// at this machine's float GEMM rate (README). The improved profile's 3,000 games on evac-20 may
+/// take 5.4e13 (they took 414 s); on evac-64, 4.4e15.
+inline constexpr uint64_t kMaxDqnMultiplyAdds = 1'000'000'000'000'000;
+
+/// Checks that a unit fits `max_bytes` of memory and kMaxDqnMultiplyAdds (errors name the count
+/// and the limit).
+Result<Ok> check_dqn_cost(const Scenario& scenario, const DqnConfig& config, uint64_t max_bytes);
 
 /// Epsilon after `wins` won games and `steps` environment steps.
 double dqn_epsilon(const DqnConfig& config, int wins, int64_t steps);

@@ -1,6 +1,8 @@
 // Online optimization: profiles, the planner and one replication (spec 5.3).
 #include "casevac/plan/online.h"
 
+#include "casevac/game/exact.h"
+
 #include "casevac/plan/online_walks.h"
 #include "casevac/plan/ordered_walks.h"
 
@@ -127,8 +129,37 @@ Result<Ok> check_online_config(const OnlineConfig& config) {
   return Ok{};
 }
 
-Result<Ok> check_online_scenario(const Scenario& /*scenario*/, const OnlineConfig& /*config*/) {
-  return Ok{};
+Result<Ok> check_online_scenario(const Scenario& scenario, const OnlineConfig& config,
+                                 uint64_t max_bytes) {
+  uint64_t matrices = 0;  // the estimate's dense matrices: the counts, and a forecast's copies
+  for (int k = 0; k < scenario.adversary_count(); ++k) {
+    const uint64_t size = scenario.patrol(k).territory().size();
+    matrices = saturating_plus(matrices, saturating_times(size * size, kMatrixBytesPerEntry));
+  }
+  if (matrices > max_bytes) {
+    return Error{ErrorCode::kLimitExceeded,
+                 "online: the transition estimate of " + in_quotes(scenario.name()) + " takes " +
+                     memory_text(matrices) +
+                     " (a territory's size squared, per adversary), more "
+                     "than the limit of " +
+                     memory_text(max_bytes) + ": use smaller territories"};
+  }
+  if (config.formulation == OnlineFormulation::kExpectedReturn) return Ok{};
+  const int64_t states = walks::walk_states(scenario, config, initial_state(scenario));
+  const uint64_t bytes = saturating_times(static_cast<uint64_t>(states), kWalkBytesPerState);
+  if (states <= kMaxWalkStates && bytes <= max_bytes) return Ok{};
+  const bool slow = states > kMaxWalkStates;
+  return Error{ErrorCode::kLimitExceeded,
+               "online: the first step on " + in_quotes(scenario.name()) + " would plan over " +
+                   std::to_string(states) +
+                   " (time, cell, last move, rewards) states of its simple-walk DP (" +
+                   std::to_string(config.horizon_rule == HorizonRule::kAbsolute
+                                      ? config.horizon
+                                      : walks::full_route_length(scenario, scenario.start(), 0) +
+                                            config.horizon) +
+                   " steps), " + memory_text(bytes) + ", more than the limit of " +
+                   (slow ? std::to_string(kMaxWalkStates) + " states" : memory_text(max_bytes)) +
+                   " (--profile improved plans any grid)"};
 }
 
 Result<TransitionEstimate> observe_adversaries(const Scenario& scenario, const OnlineConfig& config,

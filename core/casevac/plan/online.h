@@ -55,6 +55,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <span>
 #include <string>
@@ -317,8 +318,25 @@ OnlineConfig online_config(Profile profile, const Scenario& scenario);
 Result<Ok> check_online_config(const OnlineConfig& config);
 
 /// Checks that the config can plan on `scenario` within the planner's bounds (errors name the
-/// count and the limit).
-Result<Ok> check_online_scenario(const Scenario& scenario, const OnlineConfig& config);
+/// count and the limit): the transition estimate's matrices must fit `max_bytes`; the reference
+/// and paper profiles' first step must track at most
+/// kMaxWalkStates states in its DP, and take at most `max_bytes` (kWalkBytesPerState each). The
+/// improved profile plans any scenario (its ordered layer is bounded by OrderedLayer::states).
+Result<Ok> check_online_scenario(const Scenario& scenario, const OnlineConfig& config,
+                                 uint64_t max_bytes = std::numeric_limits<uint64_t>::max());
+
+/// The most (time, cell, last move, bonus rewards) states the simple-walk DP of a reference or
+/// paper step may have. A step's time is bounded by the searches' budgets (kSearchBudget,
+/// kFallbackBudget, kSecondSearchBudget) and GLPK's node limit; at 27 million states (a 24x24
+/// grid, 10 casualties, a random patrol, reference profile) the worst step measured took 40 s
+/// and the process 1.7 GB.
+inline constexpr int64_t kMaxWalkStates = int64_t{1} << 25;
+/// The estimate's bytes per entry of a territory's transition matrix (size x size doubles): its
+/// counts, and a forecast's copies (the mixture of the hypotheses' matrices).
+inline constexpr uint64_t kMatrixBytesPerEntry = 6 * sizeof(double);
+/// The memory of a simple-walk step per DP state, as measured at that size (1.7 GB / 27M, with
+/// GLPK's model and the searches' tables).
+inline constexpr uint64_t kWalkBytesPerState = 64;
 
 /// The most (time, cell, collected rewards) states the exact layer of the improved planner plans
 /// a step over; beyond them the ordered layer plans it. About 20 ms a step at this size (a

@@ -65,6 +65,15 @@ int full_route_length(const Scenario& scenario, int from, uint32_t collected) {
   return best_route(scenario.grid(), from, cells, scenario.exits()).length;
 }
 
+int64_t walk_states(const Scenario& scenario, const OnlineConfig& config, const State& state) {
+  const int steps =
+      std::max(horizon_end(scenario, config, state.t, state.agent, state.collected) - state.t, 0);
+  int bonus = scenario.reward_count() - std::popcount(state.collected);
+  if (config.formulation == OnlineFormulation::kLegByLeg && bonus > 0) --bonus;  // the destination
+  return int64_t{steps + 1} * scenario.grid().cell_count() * (kActionCount + 1)
+         << std::min(bonus, kMaskedRewards);
+}
+
 int64_t route_states(const Scenario& scenario, const OnlineConfig& config, const State& state) {
   const int left = scenario.reward_count() - std::popcount(state.collected);
   const int64_t cells = scenario.grid().cell_count();

@@ -255,6 +255,10 @@ SimpleWalkSearch better_simple_walk(const Dp& dp, int64_t node_budget, const Wal
 /// this pass's walk it starts from a plan, and online.h's kNodeLimit bounds its branching.
 inline constexpr int64_t kFallbackBudget = 200'000;
 
+/// The (time, cell, came, bonus rewards) states the DP of a simple-walk model (kLegByLeg,
+/// kWholeRoute) of the ongoing `state` tracks.
+int64_t walk_states(const Scenario& scenario, const OnlineConfig& config, const State& state);
+
 /// The (time, cell, collected rewards) states a kExpectedReturn model of the ongoing `state`
 /// would track under `config` (at least cells x 2^rewards left, the count where that alone
 /// exceeds kMaxRouteStates).

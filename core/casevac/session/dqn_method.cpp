@@ -13,13 +13,17 @@ namespace {
 
 using nlohmann::json;
 
-constexpr double kSuccessful = 0.99;  // a greedy policy's success probability, as the tabular trials'
+constexpr double kSuccessful =
+    0.99;  // a greedy policy's success probability, as the tabular trials'
 
 std::string_view exploration_name(Exploration e) {
   switch (e) {
-    case Exploration::kWinDecay: return "win_decay";
-    case Exploration::kConstant: return "constant";
-    case Exploration::kLinear: return "linear";
+    case Exploration::kWinDecay:
+      return "win_decay";
+    case Exploration::kConstant:
+      return "constant";
+    case Exploration::kLinear:
+      return "linear";
   }
   return "";
 }
@@ -42,32 +46,34 @@ void add_improvements(const DqnConfig& c, json& out) {
 }
 
 json to_json(const DqnConfig& c) {
-  json out = {{"hidden_layers", c.hidden_layers},
-          {"hidden_width", c.hidden_width},
-          {"leaky_alpha", float_json(c.leaky_alpha)},
-          {"learning_rate", c.adam.learning_rate},
-          {"memory_capacity", c.memory_capacity},
-          {"data_size", c.data_size},
-          {"discount", c.discount},
-          {"bootstrap_over_all_actions", c.bootstrap_over_all_actions},
-          {"fit_epochs", c.fit_epochs},
-          {"batch_size", c.batch_size},
-          {"draw_collected_rewards", c.draw_collected_rewards},
-          {"action_set", c.action_set == ActionSet::kFrozenAtStart ? "frozen_at_start" : "legal"},
-          {"exploration", exploration_name(c.exploration)},
-          {"epsilon", c.epsilon},
-          {"epochs", c.epochs},
-          {"stop_at_first_win", c.stop_at_first_win},
-          {"carry_over_adversaries", c.carry_over_adversaries},
-          {"capture_fails_replication", c.capture_fails_replication},
-          {"rules", casevac::to_json(c.rules)}};
+  json out = {
+      {"hidden_layers", c.hidden_layers},
+      {"hidden_width", c.hidden_width},
+      {"leaky_alpha", float_json(c.leaky_alpha)},
+      {"learning_rate", c.adam.learning_rate},
+      {"memory_capacity", c.memory_capacity},
+      {"data_size", c.data_size},
+      {"discount", c.discount},
+      {"bootstrap_over_all_actions", c.bootstrap_over_all_actions},
+      {"fit_epochs", c.fit_epochs},
+      {"batch_size", c.batch_size},
+      {"draw_collected_rewards", c.draw_collected_rewards},
+      {"action_set", c.action_set == ActionSet::kFrozenAtStart ? "frozen_at_start" : "legal"},
+      {"exploration", exploration_name(c.exploration)},
+      {"epsilon", c.epsilon},
+      {"epochs", c.epochs},
+      {"stop_at_first_win", c.stop_at_first_win},
+      {"carry_over_adversaries", c.carry_over_adversaries},
+      {"capture_fails_replication", c.capture_fails_replication},
+      {"rules", casevac::to_json(c.rules)}};
   add_improvements(c, out);
   return out;
 }
 
 // The greedy network as a stationary policy of the exact model, scored exactly; none when it
 // chooses an illegal move somewhere (D1's random substitute), which a policy cannot express.
-Result<std::optional<PolicyEvaluation>> evaluate_greedy(const ExactModel& model, DqnPolicy& player) {
+Result<std::optional<PolicyEvaluation>> evaluate_greedy(const ExactModel& model,
+                                                        DqnPolicy& player) {
   const std::optional<std::vector<Action>> policy = player.stationary_policy(model);
   if (!policy) return std::optional<PolicyEvaluation>();
   CASEVAC_TRY(PolicyEvaluation e, evaluate_policy(model, *policy));
@@ -208,7 +214,8 @@ class DqnSessionMethod final : public SessionMethod {
       unit.success = greedy.status == Status::kSuccess;
       unit.reward = greedy.score;
       unit.outcome = std::string(status_name(greedy.status));
-      return json{{"evaluation", nullptr}, {"scored_by", "greedy_game"},
+      return json{{"evaluation", nullptr},
+                  {"scored_by", "greedy_game"},
                   {"message", exact.error().message}};
     }
     CASEVAC_CHECK_OK(exact);
@@ -260,7 +267,10 @@ Result<std::unique_ptr<SessionMethod>> make_dqn_method(const MethodContext& c) {
     config.capture_fails_replication = false;
   }
   CASEVAC_CHECK_OK(check_dqn_config(c.scenario, config));
-  return std::unique_ptr<SessionMethod>(std::make_unique<DqnSessionMethod>(c.scenario, config, c.seed, c.optimum));
+  // The adaptor holds the shown trial's training while a unit trains its own: two at once.
+  CASEVAC_CHECK_OK(check_dqn_cost(c.scenario, config, c.optimum.options().max_bytes / 2));
+  return std::unique_ptr<SessionMethod>(
+      std::make_unique<DqnSessionMethod>(c.scenario, config, c.seed, c.optimum));
 }
 
 }  // namespace casevac

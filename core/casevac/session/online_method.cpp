@@ -246,7 +246,7 @@ Result<std::unique_ptr<SessionMethod>> make_online_method(const MethodContext& c
   if (c.params.observations) config.observations = *c.params.observations;
   if (c.params.phi) config.phi = *c.params.phi;
   CASEVAC_CHECK_OK(check_online_config(config));
-  CASEVAC_CHECK_OK(check_online_scenario(c.scenario, config));
+  CASEVAC_CHECK_OK(check_online_scenario(c.scenario, config, c.optimum.options().max_bytes));
   std::optional<TransitionEstimate> shared;
   if (c.params.estimate_seed) {
     CASEVAC_TRY(shared, observe_adversaries(c.scenario, config, *c.params.estimate_seed));
