@@ -31,6 +31,11 @@ using namespace casevac;
 
 namespace {
 
+// Seconds on the steady clock: the clock the planner's decisions are timed with, as on the CLI.
+double steady_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
 ExactOptions exact_limits;  // set_exact_memory_limit
 
 template <class T>
@@ -176,7 +181,7 @@ py::object run_report(PyScenario& s, const std::string& method, const std::optio
   const RunSpec spec = run_spec_of(s, method, profile, adversary, seed, params);
   const auto started = std::chrono::steady_clock::now();
   const PreparedRun prepared = value_or_raise(prepare_run(spec, s.game(spec.adversary)));
-  const UnitOutcome unit = value_or_raise(prepared.method->run_unit(spec.seed, {}));
+  const UnitOutcome unit = value_or_raise(prepared.method->run_unit(spec.seed, UnitHooks{.clock = steady_seconds}));
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   py::dict report = py::module_::import("json").attr("loads")(run_report_json(spec, prepared, unit));
   report["scenario_file"] = s.file().empty() ? py::object(py::none()) : py::object(py::str(s.file()));

@@ -79,7 +79,7 @@ std::vector<NamedPath> outputs(const RunFlags& flags) {
 struct Extras {
   std::optional<ResultFile> trace;
   std::optional<Error> error;
-  UnitHooks hooks;
+  UnitHooks hooks{.clock = steady_seconds};
 
   void keep(const Result<Ok>& written) {
     if (!written && !error) error = written.error();

@@ -142,8 +142,8 @@ void remove_stale_temporaries(const fs::path& target) {
     if (name.rfind(prefix, 0) != 0) continue;
     const std::string rest = name.substr(prefix.size());
     const std::size_t dot = rest.find('.');
-    if (dot == 0 || dot == std::string::npos ||
-        rest.find_first_not_of("0123456789") != dot || dot > 9) {
+    if (dot == 0 || dot == std::string::npos || rest.find_first_not_of("0123456789") != dot ||
+        dot > 9) {
       continue;
     }
     const pid_t pid = static_cast<pid_t>(std::stol(rest.substr(0, dot)));
@@ -192,14 +192,18 @@ Result<ResultFile> ResultFile::open(const fs::path& path) {
       CASEVAC_TRY(file.fd_, open_through(file.target_, path));
       return file;
     }
-    case fs::file_type::directory: return invalid_input(path.string() + ": is a directory, not a file");
+    case fs::file_type::directory:
+      return invalid_input(path.string() + ": is a directory, not a file");
     default:
       if (ec) return invalid_input(path.string() + ": cannot write file (" + ec.message() + ")");
-      return invalid_input(path.string() + ": not a regular file, character device or FIFO: refused");
+      return invalid_input(path.string() +
+                           ": not a regular file, character device or FIFO: refused");
   }
 }
 
-ResultFile::ResultFile(ResultFile&& other) noexcept { *this = std::move(other); }
+ResultFile::ResultFile(ResultFile&& other) noexcept {
+  *this = std::move(other);
+}
 
 ResultFile& ResultFile::operator=(ResultFile&& other) noexcept {
   if (this != &other) {
@@ -214,7 +218,9 @@ ResultFile& ResultFile::operator=(ResultFile&& other) noexcept {
   return *this;
 }
 
-ResultFile::~ResultFile() { discard(); }
+ResultFile::~ResultFile() {
+  discard();
+}
 
 void ResultFile::discard() {
   if (fd_ >= 0) ::close(fd_);
@@ -312,8 +318,8 @@ Result<Ok> check_distinct_paths(const std::vector<NamedPath>& inputs,
     }
     for (std::size_t j = 0; j < i; ++j) {
       if (same_file(output.path, outputs[j].path)) {
-        return invalid_input(output.flag + " " + output.path + ": is also the " +
-                             outputs[j].flag + " output; give each output its own path");
+        return invalid_input(output.flag + " " + output.path + ": is also the " + outputs[j].flag +
+                             " output; give each output its own path");
       }
     }
   }

@@ -1,6 +1,7 @@
 #include "io/machine.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <fstream>
 #include <optional>
@@ -42,6 +43,10 @@ std::string& invocation() {
 std::string version_line() {
   return std::string("casevac ") + CASEVAC_VERSION + " (git " + CASEVAC_GIT_REVISION + ", " +
          CASEVAC_COMPILER + ", " + CASEVAC_BUILD_TYPE + ")";
+}
+
+double steady_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 }  // namespace casevac::cli

@@ -47,7 +47,7 @@ expect 2 'shared_random_coin' -- optimum --scenario "$assets/scenarios/ace.json"
 # Bad scenario files: one line naming the file, the field and the problem; exit 2.
 expect 2 "clockwise needs a territory that is a simple loop" -- optimum --scenario "$assets/scenarios/ace.json" --adversary clockwise
 expect 2 "bad1.json: malformed JSON" -- optimum --scenario "$(bad bad1 '{"name": ')"
-expect 2 "bad2.json: size: must be between 2 and 32 \(got 1\)" -- optimum --scenario "$(bad bad2 '{"name":"x","size":1,"start":[0,0],"exits":[[0,1]],"rewards":[],"adversaries":[]}')"
+expect 2 "bad2.json: size: must be between 2 and 128 \(got 1\)" -- optimum --scenario "$(bad bad2 '{"name":"x","size":1,"start":[0,0],"exits":[[0,1]],"rewards":[],"adversaries":[]}')"
 expect 2 "bad3.json: rewards\[0\]\.cell: \(1, 1\) is an exit" -- optimum --scenario "$(bad bad3 '{"name":"x","size":3,"start":[0,0],"exits":[[1,1]],"rewards":[{"cell":[1,1]}],"adversaries":[]}')"
 expect 2 "directory" -- optimum --scenario "$work"
 lines=$("$casevac" optimum --scenario "$(bad bad4 '{"name":"x"}')" 2>&1 | wc -l)
@@ -64,6 +64,24 @@ expect 0 '"outcome":"success".*"total_reward":294' -- run --scenario "$assets/sc
 "$casevac" run --scenario "$assets/scenarios/paper-5x5.json" --method online --dump-lp "$work/lp" --trace "$work/online.jsonl" >/dev/null
 [ "$(ls "$work/lp" | wc -l)" -ge 8 ] && grep -q "^Minimize" "$work/lp/step-000-model-1.lp" || fail "--dump-lp should write CPLEX LP models"
 [ "$(wc -l <"$work/online.jsonl")" -eq 8 ] && grep -q '"status":"optimal"' "$work/online.jsonl" || fail "online trace: one line per step"
+# evac-64 (64x64, 24 casualties, 8 patrols): every method that cannot play it refuses on one
+# line naming the count and the limit (exit 2), at once; the improved planner plays it.
+e64="$assets/scenarios/evac-64.json"
+expect 2 "^casevac run: the exact model of 'evac-64' has [0-9]+ states" -- run --scenario "$e64" --method optimum
+expect 2 "^casevac run: tabular: a Q table of 'evac-64' has [0-9]+ rows \(2\^rewards x cells\)" -- run --scenario "$e64" --method tabular
+expect 2 "^casevac run: tabular: a Q table of 'evac-64' has [0-9]+ rows \(game states\)" -- run --scenario "$e64" --method tabular --profile improved
+expect 2 "^casevac run: dqn: a unit on 'evac-64' \(a network of 278000 weights, 3000 games of up to 16384 steps\) may train for [0-9]+ multiply-adds, more than the limit of 1000000000000000" -- run --scenario "$e64" --method dqn --profile improved
+expect 2 "^casevac run: dqn: a unit on 'evac-64' .* more than the limit" -- run --scenario "$e64" --method dqn
+expect 2 "^casevac run: online: the first step on 'evac-64' would plan over 1345781760 .* states .* more than the limit of 33554432 states" -- run --scenario "$e64" --method online
+expect 2 "^casevac run: online: the first step on 'evac-64' would plan over [0-9]+ .* more than the limit" -- run --scenario "$e64" --method online --profile paper
+expect 0 '"outcome":"success"' -- run --scenario "$e64" --method online --profile improved --observations 25 --seed 3 --json
+"$casevac" run --scenario "$e64" --method online --profile improved --seed 2 --trace "$work/e64.jsonl" >/dev/null || fail "evac-64 run"
+grep -q '"layer":"ordered"' "$work/e64.jsonl" || fail "evac-64 trace: the ordered layer"
+# The trace says which layer answered each step: the reference profile's own model; the improved
+# profile's exact DP where it fits, else its ordered layer.
+grep -q '"layer":"model"' "$work/online.jsonl" || fail "online trace: the reference profile's layer"
+"$casevac" run --scenario "$assets/scenarios/paper-5x5.json" --method online --profile improved --trace "$work/improved.jsonl" >/dev/null
+[ "$(grep -c '"layer":"exact"' "$work/improved.jsonl")" -eq "$(wc -l <"$work/improved.jsonl")" ] || fail "improved trace: exact layer"
 expect 2 "^casevac run: --phi: applies to method online only, not to method tabular$" -- run --scenario "$assets/scenarios/paper-5x5.json" --method tabular --phi 3
 # Deep Q-learning: one replication, its per-epoch trace and its network, which loads back.
 "$casevac" run --scenario "$assets/scenarios/paper-5x5.json" --method dqn --seed 3 --json \

@@ -19,12 +19,17 @@ TEST_CASE("an environment replays an episode from its seed, with the exact model
   a.observe(planes);
   CHECK(std::count(planes.begin(), planes.end(), 1.0f) >= 2);  // the UAV and the adversary
   const ExactModel model = ExactModel::build(random, default_rules(random)).value();
-  while (!a.over()) {
+  const ExactSolution optimum = solve_optimum(model).value();
+  // The optimal policy wins with probability 1 here; the cap only keeps a broken step finite.
+  for (int t = 0; t < 200 && !a.over(); ++t) {
+    REQUIRE(a.state_index().has_value());
     CHECK(model.index_of(a.state()) == a.state_index());
-    const Action action = nth_action(a.action_mask(), 0);
+    const Action action = optimum.policy.actions[static_cast<std::size_t>(*a.state_index())];
+    CHECK(has_action(a.action_mask(), action));
     CHECK(a.step(action).value().reward == b.step(action).value().reward);
     CHECK(a.state() == b.state());
   }
+  REQUIRE(a.over());
   CHECK_FALSE(a.state_index().has_value());
   CHECK(a.step(Action::kUp).error().message.rfind("the game is over", 0) == 0);
   a.reset(7);

@@ -145,8 +145,11 @@ class EnvTest(unittest.TestCase):
 
 class RunTest(unittest.TestCase):
     def test_run_returns_what_casevac_run_json_prints(self):
-        untimed = lambda report: {k: v for k, v in report.items()
-                                  if k not in ("seconds", "scenario_file")}
+        def untimed(report):  # a report without its times (every "*seconds" field) or file
+            if not isinstance(report, dict):
+                return report
+            return {k: untimed(v) for k, v in report.items()
+                    if not k.endswith("seconds") and k != "scenario_file"}
         five = casevac.load_scenario(scenario_file("paper-5x5"))
         for method, kwargs, flags in (
                 ("tabular", {"profile": "improved", "epochs": 300}, ["--profile", "improved", "--epochs", "300"]),

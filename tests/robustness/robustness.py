@@ -34,10 +34,10 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 
 # ---- The scenario limits of README "Scenario files" (change here when they change) ------------
-SIZE_MIN = 2            # `size`: integer 2..32
-SIZE_MAX = 32
-MAX_REWARDS = 16        # `rewards`: at most 16
-MAX_ADVERSARIES = 4     # `adversaries`: at most 4
+SIZE_MIN = 2            # `size`: integer 2..128
+SIZE_MAX = 128
+MAX_REWARDS = 32        # `rewards`: at most 32
+MAX_ADVERSARIES = 16    # `adversaries`: at most 16
 VALUE_LIMIT = 1_000_000  # reward values and `scheme` entries: within -1,000,000..1,000,000
 NESTING_LIMIT = 64       # JSON arrays and objects nested deeper than this are refused
 DEFAULT_SCHEME = {"step": -1, "reward": 200, "capture": -1000, "exit": 100}

@@ -28,31 +28,43 @@ std::string_view formulation_name(OnlineFormulation f) {
   return "";
 }
 
+// Every switch; those of the improved profile alone only where it turns them on, so that the
+// reference and paper profiles print what they printed before them.
 json to_json(const OnlineConfig& c) {
-  return {{"formulation", formulation_name(c.formulation)},
-          {"phi", c.phi},
-          {"planning_reward", optional_json(c.planning_reward)},
-          {"time_offset", c.time_offset},
-          {"horizon_rule", c.horizon_rule == HorizonRule::kAbsolute ? "absolute" : "relative"},
-          {"horizon", c.horizon},
-          {"observations", c.observations},
-          {"observed", c.observed == ObservedAdversaries::kFirstForAll ? "first_for_all" : "each"},
-          {"prior", c.prior},
-          {"refresh_estimate", c.refresh_estimate},
-          {"early_exit", early_exit_name(c.early_exit)},
-          {"step_cap", optional_json(c.step_cap)},
-          {"risk_steps", optional_json(c.risk_steps)},
-          {"later_risk_weight", c.later_risk_weight},
-          {"prune", c.prune},
-          {"prune_by_bound", c.prune_by_bound}};
+  json config = {
+      {"formulation", formulation_name(c.formulation)},
+      {"phi", c.phi},
+      {"planning_reward", optional_json(c.planning_reward)},
+      {"time_offset", c.time_offset},
+      {"horizon_rule", c.horizon_rule == HorizonRule::kAbsolute ? "absolute" : "relative"},
+      {"horizon", c.horizon},
+      {"observations", c.observations},
+      {"observed", c.observed == ObservedAdversaries::kFirstForAll ? "first_for_all" : "each"},
+      {"prior", c.prior},
+      {"refresh_estimate", c.refresh_estimate},
+      {"early_exit", early_exit_name(c.early_exit)},
+      {"step_cap", optional_json(c.step_cap)},
+      {"risk_steps", optional_json(c.risk_steps)},
+      {"later_risk_weight", c.later_risk_weight},
+      {"prune", c.prune},
+      {"prune_by_bound", c.prune_by_bound}};
+  if (c.weigh_movements) config["weigh_movements"] = true;
+  return config;
 }
 
 json to_json(const PlanStats& s) {
-  return {{"status", solve_status_name(s.status)}, {"rows", s.rows},
-          {"columns", s.columns},                  {"nonzeros", s.nonzeros},
-          {"nodes", s.nodes},                      {"seconds", s.seconds},
-          {"objective", finite_or_null(s.objective)}, {"search_nodes", s.search_nodes},
-          {"dp_optimal", s.dp_optimal}, {"fallback_walk", s.fallback_walk},
+  return {{"layer", plan_layer_name(s.layer)},
+          {"status", solve_status_name(s.status)},
+          {"rows", s.rows},
+          {"columns", s.columns},
+          {"nonzeros", s.nonzeros},
+          {"nodes", s.nodes},
+          {"seconds", s.seconds},
+          {"decision_seconds", s.decision_seconds},
+          {"objective", finite_or_null(s.objective)},
+          {"search_nodes", s.search_nodes},
+          {"dp_optimal", s.dp_optimal},
+          {"fallback_walk", s.fallback_walk},
           {"second_search", s.second_search}};
 }
 
@@ -65,6 +77,8 @@ json to_json(const Replication& r, const Scenario& scenario) {
   json statuses = json::object();
   double seconds = 0;
   double max_seconds = 0;
+  double decisions = 0;
+  double max_decision = 0;
   int64_t nodes = 0;
   int max_columns = 0;
   int capped = 0;
@@ -74,6 +88,8 @@ json to_json(const Replication& r, const Scenario& scenario) {
         statuses.value(std::string(solve_status_name(s.status)), 0) + 1;
     seconds += s.seconds;
     max_seconds = std::max(max_seconds, s.seconds);
+    decisions += s.decision_seconds;
+    max_decision = std::max(max_decision, s.decision_seconds);
     nodes += s.nodes;
     max_columns = std::max(max_columns, s.columns);
   }
@@ -87,6 +103,8 @@ json to_json(const Replication& r, const Scenario& scenario) {
           {"solve_statuses", statuses},
           {"solve_seconds", seconds},
           {"max_solve_seconds", max_seconds},
+          {"decision_seconds", decisions},
+          {"max_decision_seconds", max_decision},
           {"capped_steps", capped},
           {"nodes", nodes},
           {"max_columns", max_columns},
@@ -120,15 +138,15 @@ class OnlineSessionMethod final : public MethodAdaptor {
 
   // One game, with the shared estimate or one from its own seed.
   Result<UnitOutcome> run_unit(uint64_t seed, const UnitHooks& hooks) const override {
-    ModelObserver observer;
+    PlannerHooks planner_hooks{{}, hooks.clock};
     if (hooks.model) {
-      observer = [&hooks, models = std::map<int, int>()](const State& state,
-                                                          const OnlineModel& model) mutable {
+      planner_hooks.observer = [&hooks, models = std::map<int, int>()](
+                                   const State& state, const OnlineModel& model) mutable {
         hooks.model(state.t, ++models[state.t], model.mip);
       };
     }
     CASEVAC_TRY(const Replication game,
-                run_online_replication(scenario(), config_, shared_, seed, observer));
+                run_online_replication(scenario(), config_, shared_, seed, planner_hooks));
     if (hooks.trace) {
       for (std::size_t i = 0; i < game.solves.size(); ++i) {
         json line = {{"t", i}, {"solve", to_json(game.solves[i])}};
@@ -145,15 +163,15 @@ class OnlineSessionMethod final : public MethodAdaptor {
     unit.steps = game.steps;
     unit.ending = game.outcome;
     const json record = to_json(game, scenario());
-    if (!game.solves.empty()) {
+    if (!game.solves.empty()) {  // the whole decisions where a clock timed them, else GLPK's
+      const std::string timed = hooks.clock ? "decision_seconds" : "solve_seconds";
       unit.decision_seconds_mean =
-          record["solve_seconds"].get<double>() / static_cast<double>(game.solves.size());
-      unit.decision_seconds_max = record["max_solve_seconds"].get<double>();
+          record[timed].get<double>() / static_cast<double>(game.solves.size());
+      unit.decision_seconds_max = record["max_" + timed].get<double>();
     }
     unit.record = dump(record);
-    unit.report = dump({{"config", to_json(config_)},
-                        {"estimate", estimate_source()},
-                        {"game", record}});
+    unit.report =
+        dump({{"config", to_json(config_)}, {"estimate", estimate_source()}, {"game", record}});
     return unit;
   }
 
@@ -185,7 +203,9 @@ class OnlineSessionMethod final : public MethodAdaptor {
     std::vector<TransitionView> views;
     for (int k = 0; k < scenario().adversary_count(); ++k) {
       const Patrol& patrol = scenario().patrol(k);
-      TransitionView view{{}, rows(estimate.matrix(k)), rows(exact_transitions(patrol)),
+      TransitionView view{{},
+                          rows(estimate.matrix(scenario(), k)),
+                          rows(exact_transitions(patrol)),
                           estimate.observed_moves(scenario(), k)};
       for (int cell : patrol.territory()) view.territory.push_back(scenario().grid().cell(cell));
       views.push_back(std::move(view));
@@ -239,7 +259,7 @@ Result<std::unique_ptr<MethodAdaptor>> make_online_method(const MethodContext& c
   if (c.params.observations) config.observations = *c.params.observations;
   if (c.params.phi) config.phi = *c.params.phi;
   CASEVAC_CHECK_OK(check_online_config(config));
-  CASEVAC_CHECK_OK(check_online_scenario(c.scenario, config));
+  CASEVAC_CHECK_OK(check_online_scenario(c.scenario, config, c.optimum.options().max_bytes));
   std::optional<TransitionEstimate> shared;
   if (c.params.estimate_seed) {
     CASEVAC_TRY(shared, observe_adversaries(c.scenario, config, *c.params.estimate_seed));

@@ -1,7 +1,10 @@
 // Online optimization: profiles, the planner and one replication (spec 5.3).
 #include "casevac/plan/online.h"
 
+#include "casevac/game/exact.h"
+
 #include "casevac/plan/online_walks.h"
+#include "casevac/plan/ordered_walks.h"
 
 #include <algorithm>
 #include <array>
@@ -50,10 +53,16 @@ OnlineConfig improved_online_config(const Scenario& scenario) {
   config.horizon = 2 * n;                        // room to wait for a patrol to pass
   config.observed = ObservedAdversaries::kEach;  // against O5: every adversary watched, any layout
   config.prior = 1;                              // against O5's raw counts: Laplace's rule
-  config.refresh_estimate = true;                // against O6: every move seen during play counts
-  config.early_exit = EarlyExit::kContinue;      // against O10: the game's own rule
-  config.step_cap = 4 * n * n;                   // a safety net; the forecast is from the current
-                                                 // cells, as in every profile (5.3.5)
+  // Each adversary's movement weighed by Bayes' rule (against O5's counts alone): the game's
+  // patrols move clockwise, counterclockwise or at random, and eight moves of a deterministic
+  // patrol leave 0.4% on the random ones, where Laplace's counts give its other direction 1/3 in
+  // every cell. With those counts the plan waited for patrols that never come: 463 of 475 on
+  // paper-9x9 clockwise (50 games, k = 8), 292 of 294 on paper-5x5 clockwise.
+  config.weigh_movements = true;
+  config.refresh_estimate = true;            // against O6: every move seen during play counts
+  config.early_exit = EarlyExit::kContinue;  // against O10: the game's own rule
+  config.step_cap = 4 * n * n;               // a safety net; the forecast is from the current
+                                             // cells, as in every profile (5.3.5)
   // The risk of the next two steps in full, of later ones at a tenth (against every step alike):
   // the planner replans every step, so a patrol met later is mostly avoided then, while the
   // open-loop forecast of far meetings spreads over the territory and makes the plan take a near
@@ -114,25 +123,49 @@ Result<Ok> check_online_config(const OnlineConfig& config) {
   if (!std::isfinite(config.prior) || config.prior < 0) {
     return invalid_input("online.prior: must be a finite number >= 0");
   }
+  if (config.ordered.slack < 0 || config.ordered.states < 1) {
+    return invalid_input("online.ordered: the slack must be >= 0 and the states >= 1");
+  }
   return Ok{};
 }
 
-Result<Ok> check_online_scenario(const Scenario& scenario, const OnlineConfig& config) {
-  if (config.formulation != OnlineFormulation::kExpectedReturn) return Ok{};
-  const int64_t states = walks::route_states(scenario, config);
-  if (states <= kMaxRouteStates) return Ok{};
-  return invalid_input(
-      "rewards: the improved planner tracks which rewards a route has collected, and this "
-      "scenario's " + std::to_string(scenario.reward_count()) + " rewards on " +
-      std::to_string(scenario.grid().cell_count()) + " cells make " + std::to_string(states) +
-      " (time, cell, rewards) states, more than the " + std::to_string(kMaxRouteStates) +
-      " it plans over (fewer rewards or a smaller grid; the reference and paper profiles plan "
-      "without them)");
+Result<Ok> check_online_scenario(const Scenario& scenario, const OnlineConfig& config,
+                                 uint64_t max_bytes) {
+  uint64_t matrices = 0;  // the estimate's dense matrices: the counts, and a forecast's copies
+  for (int k = 0; k < scenario.adversary_count(); ++k) {
+    const uint64_t size = scenario.patrol(k).territory().size();
+    matrices = saturating_plus(matrices, saturating_times(size * size, kMatrixBytesPerEntry));
+  }
+  if (matrices > max_bytes) {
+    return Error{ErrorCode::kLimitExceeded,
+                 "online: the transition estimate of " + in_quotes(scenario.name()) + " takes " +
+                     memory_text(matrices) +
+                     " (a territory's size squared, per adversary), more "
+                     "than the limit of " +
+                     memory_text(max_bytes) + ": use smaller territories"};
+  }
+  if (config.formulation == OnlineFormulation::kExpectedReturn) return Ok{};
+  const int64_t states = walks::walk_states(scenario, config, initial_state(scenario));
+  const uint64_t bytes = saturating_times(static_cast<uint64_t>(states), kWalkBytesPerState);
+  if (states <= kMaxWalkStates && bytes <= max_bytes) return Ok{};
+  const bool slow = states > kMaxWalkStates;
+  return Error{ErrorCode::kLimitExceeded,
+               "online: the first step on " + in_quotes(scenario.name()) + " would plan over " +
+                   std::to_string(states) +
+                   " (time, cell, last move, rewards) states of its simple-walk DP (" +
+                   std::to_string(config.horizon_rule == HorizonRule::kAbsolute
+                                      ? config.horizon
+                                      : walks::full_route_length(scenario, scenario.start(), 0) +
+                                            config.horizon) +
+                   " steps), " + memory_text(bytes) + ", more than the limit of " +
+                   (slow ? std::to_string(kMaxWalkStates) + " states" : memory_text(max_bytes)) +
+                   " (--profile improved plans any grid)"};
 }
 
 Result<TransitionEstimate> observe_adversaries(const Scenario& scenario, const OnlineConfig& config,
                                                uint64_t seed) {
-  return estimate_transitions(scenario, config.observations, config.observed, seed, config.prior);
+  return estimate_transitions(scenario, config.observations, config.observed, seed, config.prior,
+                              config.weigh_movements);
 }
 
 Rules online_rules(const Scenario& scenario, const OnlineConfig& config) {
@@ -184,18 +217,45 @@ std::vector<std::pair<int, int>> solved_walk(const OnlineModel& model, const Sol
 
 }  // namespace
 
+std::string_view plan_layer_name(PlanLayer layer) {
+  static constexpr std::array<std::string_view, 4> kNames{"model", "exact", "ordered", "receding"};
+  return kNames[static_cast<int>(layer)];
+}
+
+OnlineModel OnlinePlanner::build_model(const State& state, const ModelOptions& options,
+                                       PlanLayer& layer) {
+  const bool improved = config_.formulation == OnlineFormulation::kExpectedReturn;
+  if (!improved || (!config_.ordered.ordered_only &&
+                    walks::route_states(*scenario_, config_, state) <= kMaxRouteStates)) {
+    layer = improved ? PlanLayer::kExact : PlanLayer::kModel;
+    return build_online_model(*scenario_, config_, estimate_, state, options);
+  }
+  const ordered::Problem problem(*scenario_, config_, estimate_, state, visit_order(state),
+                                 config_.ordered.slack, config_.ordered.states);
+  layer = problem.whole() ? PlanLayer::kOrdered : PlanLayer::kReceding;
+  return ordered::build_model(problem, options);
+}
+
 Plan OnlinePlanner::plan(const State& state) {
+  const double started = clock_ ? clock_() : 0.0;
+  Plan plan = planned(state);
+  if (clock_) plan.stats.decision_seconds = clock_() - started;
+  last_plan_ = plan;
+  return plan;
+}
+
+Plan OnlinePlanner::planned(const State& state) {
   Plan plan;
   ModelOptions options;
   options.with_names = model_observer_names_;
-  const OnlineModel model = build_online_model(*scenario_, config_, estimate_, state, options);
+  const OnlineModel model = build_model(state, options, plan.stats.layer);
   const bool seeded = config_.prune && config_.prune_by_bound && !model.incumbent.empty();
   SolveOptions solve = config_.solve;
   // The simple-walk formulations' LP relaxation is fractional: GLPK would branch to prove what
   // the DP's search has proven already, so it stops at the DP's plan. kExpectedReturn's is
   // integral, and GLPK's root LP proves the plan itself.
-  const bool stop_at_plan =
-      seeded && model.incumbent_optimal && config_.formulation != OnlineFormulation::kExpectedReturn;
+  const bool stop_at_plan = seeded && model.incumbent_optimal &&
+                            config_.formulation != OnlineFormulation::kExpectedReturn;
   if (stop_at_plan) {
     solve.objective_target =
         model.incumbent_objective + 1e-7 * std::max(1.0, std::abs(model.incumbent_objective));
@@ -204,9 +264,9 @@ Plan OnlinePlanner::plan(const State& state) {
   plan.stats.fallback_walk = seeded && model.fallback_walk;
   plan.stats.second_search = model.second_search;
   plan.stats.dp_optimal = seeded && model.incumbent_optimal;
-  const SolveResult solved =
-      solve_model(state, model, solve, seeded ? std::span<const double>(model.incumbent)
-                                              : std::span<const double>(), plan.stats);
+  const SolveResult solved = solve_model(
+      state, model, solve,
+      seeded ? std::span<const double>(model.incumbent) : std::span<const double>(), plan.stats);
   if (stop_at_plan && solved.status == SolveStatus::kFeasible) {
     plan.stats.status = SolveStatus::kOptimal;  // the DP proved that no plan costs less
   }
@@ -228,7 +288,6 @@ Plan OnlinePlanner::plan(const State& state) {
   } else {
     plan.message = solved.message;
   }
-  last_plan_ = plan;
   return plan;
 }
 
@@ -278,7 +337,7 @@ Result<Ok> check_estimate(const Scenario& scenario, const TransitionEstimate& es
 
 Result<Replication> run_online_replication(const Scenario& scenario, const OnlineConfig& config,
                                            const std::optional<TransitionEstimate>& estimate,
-                                           uint64_t seed, const ModelObserver& observer) {
+                                           uint64_t seed, const PlannerHooks& hooks) {
   CASEVAC_CHECK_OK(check_online_config(config));
   CASEVAC_CHECK_OK(check_online_scenario(scenario, config));
   const Rules rules = online_rules(scenario, config);
@@ -291,7 +350,8 @@ Result<Replication> run_online_replication(const Scenario& scenario, const Onlin
     CASEVAC_TRY(initial, observe_adversaries(scenario, config, seed));
   }
   OnlinePlanner planner(scenario, config, std::move(initial));
-  if (observer) planner.set_model_observer(observer);
+  if (hooks.observer) planner.set_model_observer(hooks.observer);
+  if (hooks.clock) planner.set_clock(hooks.clock);
   Rng adversary_rng = Rng::stream(seed, "adversary");
   Replication replication;
   State state = initial_state(scenario);

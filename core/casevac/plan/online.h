@@ -55,6 +55,7 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <span>
 #include <string>
@@ -63,8 +64,8 @@
 
 #include "casevac/game/game.h"
 #include "casevac/game/method.h"
-#include "casevac/plan/mip.h"
 #include "casevac/game/profile.h"
+#include "casevac/plan/mip.h"
 
 namespace casevac {
 
@@ -101,18 +102,43 @@ enum class ObservedAdversaries : uint8_t {
   kEach,         ///< every adversary, k steps each
 };
 
+/// The movements the improved estimate weighs for an adversary: the game's three and, for a
+/// patrol that follows none of them, the counts' own matrix.
+enum class Hypothesis : uint8_t {
+  kClockwise,         ///< the loop's next cell, always (loop territories only)
+  kCounterclockwise,  ///< the loop's previous cell, always (loop territories only)
+  kUniform,           ///< a uniform choice among the territory neighbours: the game's random
+  kCounted,           ///< the counts' matrix, the Dirichlet prior's posterior mean
+};
+inline constexpr int kHypothesisCount = 4;
+/// One adversary's posterior probability of each Hypothesis.
+using Beliefs = std::array<double, kHypothesisCount>;
+
+/// Adversary's matrix under hypothesis h (its counts for kCounted).
+TransitionMatrix hypothesis_matrix(const Patrol& patrol, const TransitionMatrix& counts,
+                                   Hypothesis h);
+
 /// What the UAV knows of the adversaries' movement: per adversary, counts of observed moves
-/// between its territory positions, plus a Dirichlet prior's pseudo-counts when it has one.
+/// between its territory positions, plus a Dirichlet prior's pseudo-counts when it has one; and,
+/// when it weighs the movements (the improved profile), its belief in each Hypothesis: Bayes'
+/// rule over the moves seen, from equal odds among those its territory allows, each move's
+/// probability under kCounted being the counts' prediction before it. Eight clockwise moves on
+/// an 8-cell ring leave 2^-8 / (1 + 2^-8 + 2^-8) = 0.4% on each random hypothesis, where
+/// Laplace's counts alone give the counterclockwise move 1/3 in every cell.
 struct TransitionEstimate {
   std::vector<TransitionMatrix> counts;  ///< one per adversary, pseudo-counts included
   int observations = 0;                  ///< steps watched per observed adversary
   /// The pseudo-count the counts started with on every move a territory allows (0: none, 5.2).
   double prior = 0;
+  /// Per adversary, when the movements are weighed; empty: the counts alone (5.2).
+  std::vector<Beliefs> beliefs;
 
-  /// Adversary k's estimated matrix: normalised counts, i.e. the posterior mean under the
-  /// Dirichlet prior (the raw frequencies without one).
-  TransitionMatrix matrix(int adversary) const { return normalised(counts[adversary]); }
-  /// Counts one observed move of adversary k between two cells of its territory.
+  /// Adversary k's estimated one-step matrix: normalised counts, i.e. the posterior mean under
+  /// the Dirichlet prior (the raw frequencies without one); with beliefs, their mixture of the
+  /// hypotheses' matrices.
+  TransitionMatrix matrix(const Scenario& scenario, int adversary) const;
+  /// Counts one observed move of adversary k between two cells of its territory (and weighs it
+  /// against each hypothesis first).
   void observe(const Scenario& scenario, int adversary, int from_cell, int to_cell);
   /// The moves of adversary k counted so far (its counts without the prior's pseudo-counts).
   int observed_moves(const Scenario& scenario, int adversary) const;
@@ -121,19 +147,50 @@ struct TransitionEstimate {
 /// Watches the adversaries for `observations` steps each from their start cells, moving by their
 /// true movement (one uniform01 per step from stream "observation" of `seed`), and counts, on
 /// top of `prior` pseudo-counts on every move each territory allows (a symmetric Dirichlet prior
-/// per territory cell: 1 is Laplace's rule of succession). kFirstForAll maps adversary 0's counts
-/// onto adversary k by offset from the start cells; it fails when a territory is not a translate
-/// of adversary 0's.
+/// per territory cell: 1 is Laplace's rule of succession), weighing the movements when
+/// `weigh_movements`. kFirstForAll maps adversary 0's counts onto adversary k by offset from the
+/// start cells; it fails when a territory is not a translate of adversary 0's.
 Result<TransitionEstimate> estimate_transitions(const Scenario& scenario, int observations,
                                                 ObservedAdversaries observed, uint64_t seed,
-                                                double prior = 0);
+                                                double prior = 0, bool weigh_movements = false);
 
 /// The true model as an estimate: each adversary's exact matrix (the "true matrix" runs, 5.6).
 TransitionEstimate exact_estimate(const Scenario& scenario);
 
-/// Risk on the grid for the `steps` times after now: entry [(s - 1) * cells + cell] is the
-/// expected number of adversaries on `cell` after s moves from `now` under the estimate (the
-/// probability when territories are disjoint, as in the paper's games).
+/// The risk forecast of one planning step: the expected number of adversaries on each cell
+/// after 1..steps moves from `now` under the estimate (the probability when territories are
+/// disjoint, as in the paper's games), kept per territory: a 64x64 grid's 300-step forecast
+/// would otherwise be 1.2 million numbers, nearly all of them 0.
+class RiskForecast {
+ public:
+  RiskForecast(const Scenario& scenario, const TransitionEstimate& estimate,
+               const AdversaryCells& now, int steps);
+  int steps() const { return steps_; }
+  /// Expected adversaries on `cell` after s moves, 1 <= s <= steps().
+  double at(int cell, int s) const {
+    double risk = 0.0;
+    for (int i = first_[cell]; i < first_[cell + 1]; ++i) {
+      const Cover& c = covers_[i];
+      risk +=
+          where_[c.adversary][static_cast<std::size_t>(s - 1) * sizes_[c.adversary] + c.position];
+    }
+    return risk;
+  }
+
+ private:
+  struct Cover {  // a territory holding a cell
+    int adversary;
+    int position;
+  };
+  int steps_ = 0;
+  std::vector<std::vector<double>> where_;  // per adversary: [(s - 1) * size + position]
+  std::vector<int> sizes_;                  // per adversary: its territory's size
+  std::vector<int> first_;  // per cell: its covers, first_[cell] .. first_[cell + 1]
+  std::vector<Cover> covers_;
+};
+
+/// Risk on the grid for the `steps` times after now, every cell: entry [(s - 1) * cells + cell]
+/// is RiskForecast::at(cell, s).
 std::vector<double> forecast_risk(const Scenario& scenario, const TransitionEstimate& estimate,
                                   const AdversaryCells& now, int steps);
 
@@ -145,6 +202,19 @@ enum class OnlineFormulation : uint8_t {
   kWholeRoute,      ///< (1a)-(1h): one route to an exit, rewards as bonuses (5.5)
   kExpectedReturn,  ///< improved: one route to an exit through every reward, revisits allowed,
                     ///< each move priced as the game pays it (the plan's expected return)
+};
+
+/// The scalable layer of the improved planner: the order of the remaining casualties, then a DP
+/// over (time, cell, stage) along it (ordered_walks.h).
+struct OrderedLayer {
+  bool ordered_only = false;  ///< plan every step in this layer, even where the exact one fits
+  /// The moves a plan may spend beyond the route's length on waits and detours, at most (the
+  /// exact layer's slack is the horizon, 2n): 24 are three laps of a patrol's 8-cell ring, and
+  /// the states grow with its square.
+  int slack = 24;
+  /// The most states a step plans over; past them only the first stages of the route are
+  /// planned in time, the rest counted at its length (a receding horizon).
+  int64_t states = 400'000;
 };
 
 enum class HorizonRule : uint8_t {
@@ -192,6 +262,9 @@ struct OnlineConfig {
   /// Dirichlet pseudo-count on every move a territory allows before anything is watched (O5: 0,
   /// no smoothing; 1: Laplace's rule).
   double prior = 0;
+  /// Weigh each adversary's movement hypotheses by the moves seen (TransitionEstimate::beliefs;
+  /// O5: the counts alone).
+  bool weigh_movements = false;
   bool refresh_estimate = false;  ///< O6: count every adversary move seen during play
   EarlyExit early_exit = EarlyExit::kEndAsSuccess;  ///< O10: entering the exit ends the game
   std::optional<int> step_cap;                      ///< games are truncated after this many steps
@@ -209,6 +282,10 @@ struct OnlineConfig {
   /// proven it optimal, stop GLPK there. The optimum is unchanged.
   bool prune_by_bound = true;
   SearchBudgets search;  ///< with prune_by_bound
+  /// kExpectedReturn: the ordered layer (ordered_walks.h) plans every step whose exact model
+  /// would track more than kMaxRouteStates (time, cell, collected rewards) states; with
+  /// `ordered_only`, every step (to compare the layers where both run).
+  OrderedLayer ordered;
   /// Most-fractional branching: about 3x faster than GLPK's default on these models (the
   /// relaxation is usually tight but fractional), with the same optimum.
   SolveOptions solve = [] {
@@ -240,12 +317,32 @@ OnlineConfig online_config(Profile profile, const Scenario& scenario);
 /// Checks the config's fields (errors name the field).
 Result<Ok> check_online_config(const OnlineConfig& config);
 
-/// Checks that the config can plan on `scenario`: kExpectedReturn's (time, cell, collected
-/// rewards) states must stay within kMaxRouteStates (errors name the field).
-Result<Ok> check_online_scenario(const Scenario& scenario, const OnlineConfig& config);
+/// Checks that the config can plan on `scenario` within the planner's bounds (errors name the
+/// count and the limit): the transition estimate's matrices must fit `max_bytes`; the reference
+/// and paper profiles' first step must track at most
+/// kMaxWalkStates states in its DP, and take at most `max_bytes` (kWalkBytesPerState each). The
+/// improved profile plans any scenario (its ordered layer is bounded by OrderedLayer::states).
+Result<Ok> check_online_scenario(const Scenario& scenario, const OnlineConfig& config,
+                                 uint64_t max_bytes = std::numeric_limits<uint64_t>::max());
 
-/// The most (time, cell, collected rewards) states a kExpectedReturn model may have.
-inline constexpr int64_t kMaxRouteStates = int64_t{1} << 21;
+/// The most (time, cell, last move, bonus rewards) states the simple-walk DP of a reference or
+/// paper step may have. A step's time is bounded by the searches' budgets (kSearchBudget,
+/// kFallbackBudget, kSecondSearchBudget) and GLPK's node limit; at 27 million states (a 24x24
+/// grid, 10 casualties, a random patrol, reference profile) the worst step measured took 40 s
+/// and the process 1.7 GB.
+inline constexpr int64_t kMaxWalkStates = int64_t{1} << 25;
+/// The estimate's bytes per entry of a territory's transition matrix (size x size doubles): its
+/// counts, and a forecast's copies (the mixture of the hypotheses' matrices).
+inline constexpr uint64_t kMatrixBytesPerEntry = 6 * sizeof(double);
+/// The memory of a simple-walk step per DP state, as measured at that size (1.7 GB / 27M, with
+/// GLPK's model and the searches' tables).
+inline constexpr uint64_t kWalkBytesPerState = 64;
+
+/// The most (time, cell, collected rewards) states the exact layer of the improved planner plans
+/// a step over; beyond them the ordered layer plans it. About 20 ms a step at this size (a
+/// 64x64 grid's last steps with two casualties left took 96 ms at up to 2^21 states, where the
+/// ordered layer took 3 ms).
+inline constexpr int64_t kMaxRouteStates = int64_t{1} << 20;
 
 /// Watches the adversaries as the config says (its observations, observed adversaries and prior).
 Result<TransitionEstimate> observe_adversaries(const Scenario& scenario, const OnlineConfig& config,
@@ -300,7 +397,8 @@ struct OnlineModel {
 struct ModelOptions {
   bool with_names = false;  ///< name columns and rows (for write_cplex_lp)
   /// With pruning: leave out every x and y through which even the DP costs more than this
-  /// objective, a known plan's (the optimal plans survive), when it is lower than the DP's own plan.
+  /// objective, a known plan's (the optimal plans survive), when it is lower than the DP's own
+  /// plan.
   std::optional<double> bound;
 };
 
@@ -313,12 +411,24 @@ OnlineModel build_online_model(const Scenario& scenario, const OnlineConfig& con
 // The planner and one replication
 
 /// Statistics of one step's solve (status, size and objective of its model).
+/// Which model answered a step.
+enum class PlanLayer : uint8_t {
+  kModel,     ///< the profile's own formulation (every profile but improved)
+  kExact,     ///< improved: the DP over (time, cell, collected rewards), its exact optimum
+  kOrdered,   ///< improved: the order, then the DP over (time, cell, stage) to an exit
+  kReceding,  ///< improved: the order, the DP over its first stages, the rest at its length
+};
+
+/// "model", "exact", "ordered" or "receding".
+std::string_view plan_layer_name(PlanLayer layer);
+
 struct PlanStats {
+  PlanLayer layer = PlanLayer::kModel;
   SolveStatus status = SolveStatus::kError;
   int rows = 0;  ///< after pruning
   int columns = 0;
   int64_t nonzeros = 0;
-  int64_t nodes = 0;   ///< branch-and-bound nodes
+  int64_t nodes = 0;  ///< branch-and-bound nodes
   /// GLPK's clock: the MIP solve, and the LP relaxation the model's second search solved
   /// (OnlineModel::lp_seconds)
   double seconds = 0;
@@ -331,7 +441,10 @@ struct PlanStats {
   /// The first search proved no plan and a second one ran, under the LP relaxation's penalties
   /// (OnlineModel::second_search).
   bool second_search = false;
-  bool dp_optimal = false;   ///< the DP had proven its plan (GLPK's first incumbent) optimal
+  bool dp_optimal = false;  ///< the DP had proven its plan (GLPK's first incumbent) optimal
+  /// The whole decision: building the model (the DP and its searches) and solving it, by the
+  /// planner's clock (OnlinePlanner::set_clock; 0 without one).
+  double decision_seconds = 0;
 };
 
 struct Plan {
@@ -344,6 +457,8 @@ struct Plan {
 
 /// Called with every model the planner builds, before it is solved.
 using ModelObserver = std::function<void(const State&, const OnlineModel&)>;
+/// A clock in seconds, from the front end (the core reads none): it times whole decisions.
+using Clock = std::function<double()>;
 
 /// The online planner as a Method. It owns a copy of the estimate (refreshed during play when
 /// the config says so); use one planner per game.
@@ -369,17 +484,32 @@ class OnlinePlanner final : public Method {
     model_observer_ = std::move(observer);
     model_observer_names_ = with_names;
   }
+  /// Times every decision with `clock` (PlanStats::decision_seconds).
+  void set_clock(Clock clock) { clock_ = std::move(clock); }
 
  private:
   SolveResult solve_model(const State& state, const OnlineModel& model, const SolveOptions& options,
                           std::span<const double> incumbent, PlanStats& stats);
 
+  /// plan(state) without the clock.
+  Plan planned(const State& state);
+  /// The model of `state` and the layer that builds it.
+  OnlineModel build_model(const State& state, const ModelOptions& options, PlanLayer& layer);
+  /// The order of the uncollected casualties for the ordered layer (online_order.cpp).
+  const std::vector<int>& visit_order(const State& state);
+
   const Scenario* scenario_;
   OnlineConfig config_;
   TransitionEstimate estimate_;
   Plan last_plan_;
+  /// The last order, from where and its length: kept while the UAV walks along it (a move along
+  /// the route shortens every order by at most one, this one by exactly one).
+  std::vector<int> order_;
+  int order_cell_ = -1;
+  int order_length_ = 0;
   ModelObserver model_observer_;
   bool model_observer_names_ = false;
+  Clock clock_;
 };
 
 /// How a game ends when the planner has no move (`plan.action` is empty): kInfeasible when the
@@ -396,12 +526,18 @@ struct Replication {
   std::string message;  ///< the planner's, when it found no plan
 };
 
+/// What a front end lends a game: an observer of every model (with names, e.g. to write it as
+/// CPLEX LP) and a clock for the decisions, each optional.
+struct PlannerHooks {
+  ModelObserver observer;
+  Clock clock;
+};
+
 /// Plays one game with the planner. `estimate` is the shared estimate of a run (5.2: the authors
 /// share one per run); nullopt estimates from this seed's "observation" stream with
 /// config.observations and config.observed. The adversaries draw from stream "adversary".
-/// `observer`, when set, sees every model (with names, e.g. to write it as CPLEX LP).
 Result<Replication> run_online_replication(const Scenario& scenario, const OnlineConfig& config,
                                            const std::optional<TransitionEstimate>& estimate,
-                                           uint64_t seed, const ModelObserver& observer = {});
+                                           uint64_t seed, const PlannerHooks& hooks = {});
 
 }  // namespace casevac

@@ -35,6 +35,10 @@ json ColumnMethod::inputs() const {
           {"exact_optimum", optional_json(unit_optimum_)}};
 }
 
+Result<UnitOutcome> ColumnMethod::run_unit(uint64_t seed) const {
+  return run_.method->run_unit(seed, UnitHooks{.clock = steady_seconds});
+}
+
 Result<json> ColumnMethod::run(uint64_t seed) const {
   CASEVAC_TRY(const UnitOutcome unit, run_unit(seed));
   return json::parse(unit.record);

@@ -32,7 +32,8 @@ class ColumnMethod {
   /// Unit `seed`'s record (the method's JSON of it).
   Result<nlohmann::json> run(uint64_t seed) const;
   /// Unit `seed` as every method reports it.
-  Result<UnitOutcome> run_unit(uint64_t seed) const { return run_.method->run_unit(seed, {}); }
+  /// (The planner's decisions are timed on the steady clock.)
+  Result<UnitOutcome> run_unit(uint64_t seed) const;
 
  private:
   ColumnMethod() = default;
