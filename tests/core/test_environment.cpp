@@ -54,9 +54,9 @@ TEST_CASE("a policy file reads back as its actions, and names what is wrong with
       {R"({"format":"casevac-policy","format":"casevac-policy","version":1,"states":0,"actions":""})",
        "policy: format: appears twice (duplicate key)"},
   };
-  for (const auto& [text, message] : refused) {
-    CAPTURE(text);
-    CHECK(parse_policy(text).error().message == message);
+  for (const auto& entry : refused) {
+    CAPTURE(entry.first);
+    CHECK(parse_policy(entry.first).error().message == entry.second);
   }
   const Scenario five = load_scenario("paper-5x5");
   const ExactModel model = ExactModel::build(five, default_rules(five)).value();

@@ -218,9 +218,9 @@ const parseShareHash = (hash) => {
 
 test('share links: the run request\'s fields by their table names, read back by the core', () => {
   const run = { scenario: 'paper-5x5', adversary: 'random', method: 'online', profile: 'improved', observations: '25', seed: '3' };
-  const hash = shareHash({ run, custom_json: '', trained: false, t: 4, moves: [] });
+  const hash = shareHash({ run, custom_json: '', trained: 0, t: 4, moves: [] });
   assert.equal(hash, '#scenario=paper-5x5&adversary=random&method=online&profile=improved&observations=25&seed=3&t=4');
-  assert.deepEqual(parseShareHash(hash), { run, custom_json: '', trained: false, t: 4, moves: [] });
+  assert.deepEqual(parseShareHash(hash), { run, custom_json: '', trained: 0, t: 4, moves: [] });
   // An unset parameter is left out, and means the profile's own; a link without a profile means
   // the method's first (reference).
   assert.equal(parseShareHash('scenario=paper-5x5&method=tabular').run.epochs, undefined);
@@ -235,9 +235,20 @@ test('share links: the run request\'s fields by their table names, read back by 
   // A custom scenario travels inline (compact JSON).
   const custom = { ...run, scenario: 'custom' };
   const json = scenarioText('paper-5x5');
-  const back = parseShareHash(shareHash({ run: custom, custom_json: json, trained: true, t: 0, moves: [2, 1] }));
-  assert.deepEqual({ ...back, custom_json: JSON.parse(back.custom_json) },
-    { run: custom, custom_json: JSON.parse(json), trained: true, t: 0, moves: [2, 1] });
+  const back = parseShareHash(shareHash({ run: custom, custom_json: json, trained: 250, t: 0, moves: [2, 1] }));
+  assert.deepEqual({ ...back, custom_json: '' }, { run: custom, custom_json: '', trained: 250, t: 0, moves: [2, 1] });
+  // The link's scenario is compact (defaults left out) and reads back as the same game.
+  assert.ok(back.custom_json.length < json.length, back.custom_json);
+  const readBack = (text) => {
+    const session = new casevac.Session();
+    try {
+      unwrap(session.configure('{"method": "optimum"}', text));
+      return JSON.parse(unwrap(session.scenarioJson()));
+    } finally {
+      session.delete();
+    }
+  };
+  assert.deepEqual(readBack(back.custom_json), readBack(json));
 });
 
 test('the `casevac run` line of a request comes from the core', () => {
