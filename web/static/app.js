@@ -405,7 +405,7 @@ function wire() {
     render();
   });
   $('speed').addEventListener('input', () => { $('speed-value').textContent = `${$('speed').value} steps/s`; });
-  $('train').addEventListener('click', train);
+  $('train').addEventListener('click', () => train());
   $('play').addEventListener('click', togglePlay);
   $('step').addEventListener('click', () => { stop(); stepOnce(); });
   $('reset').addEventListener('click', () => applySetting());
