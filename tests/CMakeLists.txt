@@ -54,6 +54,9 @@ else()
       COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/robustness/robustness.py"
               --casevac "$<TARGET_FILE:casevac>" --assets "${CMAKE_SOURCE_DIR}/assets" --jobs 2)
     set_tests_properties(robustness_tests PROPERTIES COST 60 TIMEOUT 900)
+    # Every relative link of README.md and docs/ names a file of the repository.
+    add_test(NAME docs_tests
+      COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/docs/links.py" "${CMAKE_SOURCE_DIR}")
     # The Python module against the command line (unittest; python/ builds the module).
     add_test(NAME python_tests
       COMMAND "${Python3_EXECUTABLE}" -m unittest discover -s "${CMAKE_CURRENT_SOURCE_DIR}/python" -v)
