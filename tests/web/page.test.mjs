@@ -186,6 +186,16 @@ test('the canvas shows the known cells of the 5x5 game', async () => {
   await page.close();
 });
 
+test('each adversary\'s territory has a tint of its own', async () => {
+  const page = await openPage(browser.context, server.url);
+  await choose(page, { scenario: 'paper-9x9', method: 'optimum' });
+  // Corners of cells the forecast cloud (at the cell centres) does not reach at t = 0.
+  assertColour(await pixel(page, [2, 7], [-0.35, -0.35]), '#f7d9d6', 'the first patrol\'s territory');
+  assertColour(await pixel(page, [8, 1], [-0.35, -0.35]), '#e4dcf3', 'the second patrol\'s territory');
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
 test('the exact optimum plays the ACE game to the end', async () => {
   const page = await openPage(browser.context, server.url);
   await choose(page, { scenario: 'ace', seed: 4 });
@@ -203,6 +213,7 @@ test('the exact optimum plays the ACE game to the end', async () => {
 test('tabular Q-learning trains, shows its values and plays its policy to the end', async () => {
   const page = await openPage(browser.context, server.url);
   await choose(page, { method: 'tabular', profile: 'reference', epochs: 1000, seed: 2 });
+  assert.equal(await page.isVisible('section.charts'), true, 'a learner shows its training charts');
   await trainToEnd(page);
   const trained = await snapshot(page);
   assert.equal(trained.epochsDone, 1000);
@@ -252,6 +263,7 @@ test('Deep Q-learning trains in the worker, shows its values and the published T
 test('online optimization plans every move and wins the clockwise 9x9 game with 475', async () => {
   const page = await openPage(browser.context, server.url);
   await choose(page, { scenario: 'paper-9x9', method: 'online', profile: 'reference', adversary: 'clockwise', observations: 8, seed: 3 });
+  assert.equal(await page.isHidden('section.charts'), true, 'a planner has no training charts');
   await page.check('#show-plan');
   await page.check('#show-forecast');
   await fastest(page);

@@ -62,6 +62,8 @@ function updateControls() {
   $('cmp-run').disabled = busy;
   $('manual-pad').hidden = app.setting?.method !== 'manual';
   $('network-row').hidden = app.setting?.method !== 'dqn';
+  // The Training panel's charts are a learner's: the planners and the optimum have none to show.
+  document.querySelector('section.charts').hidden = !entry?.learns;
   $('network-save').disabled = busy;
   $('network-file').disabled = busy;
   for (const b of $('manual-pad').querySelectorAll('button')) b.disabled = busy || !ongoing;

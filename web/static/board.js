@@ -1,6 +1,8 @@
 // Draws a scenario, a game snapshot and the overlays on a canvas (device-pixel sharp).
 export const colours = {
-  background: '#ffffff', grid: '#d5dae1', territory: '#f7d9d6', reward: '#2e8b57',
+  // One tint per adversary's territory (the i-th adversary's is territories[i % 5]).
+  background: '#ffffff', grid: '#d5dae1', territories: ['#f7d9d6', '#e4dcf3', '#fbe5c8', '#d4ece8', '#eceecd'],
+  reward: '#2e8b57',
   collected: '#bfe0cc', exit: '#e3b23c', start: '#a9c2ee', agent: '#1f5fd1', adversary: '#c62828',
   trail: '#1f5fd1', arrow: '#27303d', plan: '#7b2cbf', forecast: '198, 40, 40', visits: '31, 95, 209',
 };
@@ -69,9 +71,10 @@ export function drawBoard(canvas, view) {
 
   ctx.fillStyle = colours.background;
   ctx.fillRect(0, 0, side, side);
-  for (const adversary of scenario.adversaries) {
-    for (const c of adversary.territory.cells) fill(c, colours.territory);
-  }
+  scenario.adversaries.forEach((adversary, i) => {
+    const tint = colours.territories[i % colours.territories.length];
+    for (const c of adversary.territory.cells) fill(c, tint);
+  });
   if (show.visits && overlays.visits?.length) {
     const top = Math.max(...overlays.visits);
     forEachCell((c, i) => {

@@ -80,7 +80,8 @@ export function drawTransitions(canvas, transitions) {
     const x0 = m * (side + gap);
     ctx.fillStyle = '#1d2430';
     ctx.font = '12px system-ui, sans-serif';
-    ctx.fillText(`${label} (${view.observations} observed moves)`, x0, 12);
+    // Each caption fits over its own map (fillText's maxWidth narrows it rather than overrun).
+    ctx.fillText(m === 0 ? `${label} from ${view.observations} observed moves` : label, x0, 12, side);
     rows.forEach((row, r) => row.forEach((p, c) => {
       ctx.fillStyle = p === null ? '#999' : `rgba(198, 40, 40, ${p.toFixed(3)})`;
       ctx.fillRect(x0 + c * cell, 18 + r * cell, cell - 1, cell - 1);
