@@ -41,7 +41,8 @@ ExactOptions exact_limits;  // set_exact_memory_limit
 template <class T>
 T value_or_raise(Result<T> result) {
   if (!result) {
-    if (result.error().code == ErrorCode::kInternal) throw std::runtime_error(result.error().message);
+    if (result.error().code == ErrorCode::kInternal)
+      throw std::runtime_error(result.error().message);
     throw py::value_error(result.error().message);
   }
   return std::move(result).value();
@@ -51,7 +52,8 @@ T value_or_raise(Result<T> result) {
 // its games under each adversary keyword, whose exact models are built once.
 class PyScenario {
  public:
-  PyScenario(Scenario scenario, std::string file) : scenario_(std::move(scenario)), file_(std::move(file)) {}
+  PyScenario(Scenario scenario, std::string file)
+      : scenario_(std::move(scenario)), file_(std::move(file)) {}
   const Scenario& scenario() const { return scenario_; }
   const std::string& file() const { return file_; }
   std::shared_ptr<PreparedGame> game(const std::optional<std::string>& adversary) {
@@ -91,14 +93,16 @@ std::pair<std::string, std::string> text_or_file(const std::string& path_or_json
 PyScenario load_scenario(const std::string& path_or_json) {
   const auto [text, file] = text_or_file(path_or_json);
   auto scenario = parse_scenario(text);
-  if (!scenario) throw py::value_error((file.empty() ? "" : file + ": ") + scenario.error().message);
+  if (!scenario)
+    throw py::value_error((file.empty() ? "" : file + ": ") + scenario.error().message);
   return PyScenario(std::move(scenario).value(), file);
 }
 
 py::dict evaluation_dict(const PolicyEvaluation& e) {
   py::dict out;
-  out["expected_return"] = std::isfinite(e.expected_return) ? py::object(py::float_(e.expected_return))
-                                                             : py::object(py::none());
+  out["expected_return"] = std::isfinite(e.expected_return)
+                               ? py::object(py::float_(e.expected_return))
+                               : py::object(py::none());
   out["success_probability"] = e.success_probability;
   out["reward_probability"] = e.reward_probability;
   out["termination_probability"] = e.termination_probability;
@@ -126,12 +130,15 @@ py::array_t<int8_t> optimal_policy(PyScenario& s, const std::optional<std::strin
   }
   py::array_t<int8_t> out(shape);
   int8_t* data = out.mutable_data();
-  for (std::size_t i = 0; i < policy.actions.size(); ++i) data[i] = static_cast<int8_t>(policy.actions[i]);
+  for (std::size_t i = 0; i < policy.actions.size(); ++i)
+    data[i] = static_cast<int8_t>(policy.actions[i]);
   return out;
 }
 
-std::vector<Action> actions_of(const py::array_t<int64_t, py::array::c_style | py::array::forcecast>& policy) {
-  if (policy.ndim() != 1) throw py::value_error("policy: must be a 1-D array of actions (0-3), one per exact state");
+std::vector<Action> actions_of(
+    const py::array_t<int64_t, py::array::c_style | py::array::forcecast>& policy) {
+  if (policy.ndim() != 1)
+    throw py::value_error("policy: must be a 1-D array of actions (0-3), one per exact state");
   std::vector<Action> actions;
   actions.reserve(static_cast<std::size_t>(policy.size()));
   const int64_t* data = policy.data();
@@ -145,21 +152,26 @@ std::vector<Action> actions_of(const py::array_t<int64_t, py::array::c_style | p
   return actions;
 }
 
-py::dict evaluate_policy_dict(PyScenario& s, const py::array_t<int64_t, py::array::c_style | py::array::forcecast>& policy,
-                         const std::optional<std::string>& adversary) {
+py::dict evaluate_policy_dict(
+    PyScenario& s, const py::array_t<int64_t, py::array::c_style | py::array::forcecast>& policy,
+    const std::optional<std::string>& adversary) {
   const std::vector<Action> actions = actions_of(policy);
   const ExactOptimum& optimum = s.solved(adversary);
   value_or_raise(check_policy(optimum.model(), actions));
-  py::dict out = evaluation_dict(value_or_raise(evaluate_policy(optimum.model(), actions, exact_limits)));
+  py::dict out =
+      evaluation_dict(value_or_raise(evaluate_policy(optimum.model(), actions, exact_limits)));
   out["exact_optimum"] = optimum.solution().expected_return;
   return out;
 }
 
-// The run request of Python's arguments: params' names with '_' for the CLI's '-', True for a switch.
+// The run request of Python's arguments: params' names with '_' for the CLI's '-', True for a
+// switch.
 RunSpec run_spec_of(const PyScenario& s, const std::string& method,
-                    const std::optional<std::string>& profile, const std::optional<std::string>& adversary,
+                    const std::optional<std::string>& profile,
+                    const std::optional<std::string>& adversary,
                     const std::optional<uint64_t>& seed, const py::kwargs& params) {
-  RunFields fields{{"scenario", s.file().empty() ? s.scenario().name() : s.file()}, {"method", method}};
+  RunFields fields{{"scenario", s.file().empty() ? s.scenario().name() : s.file()},
+                   {"method", method}};
   if (profile) fields.emplace_back("profile", *profile);
   if (adversary) fields.emplace_back("adversary", *adversary);
   if (seed) fields.emplace_back("seed", std::to_string(*seed));
@@ -175,16 +187,21 @@ RunSpec run_spec_of(const PyScenario& s, const std::string& method,
   return value_or_raise(parse_run_fields(fields));
 }
 
-py::object run_report(PyScenario& s, const std::string& method, const std::optional<std::string>& profile,
-               const std::optional<uint64_t>& seed, const std::optional<std::string>& adversary,
-               const py::kwargs& params) {
+py::object run_report(PyScenario& s, const std::string& method,
+                      const std::optional<std::string>& profile,
+                      const std::optional<uint64_t>& seed,
+                      const std::optional<std::string>& adversary, const py::kwargs& params) {
   const RunSpec spec = run_spec_of(s, method, profile, adversary, seed, params);
   const auto started = std::chrono::steady_clock::now();
   const PreparedRun prepared = value_or_raise(prepare_run(spec, s.game(spec.adversary)));
-  const UnitOutcome unit = value_or_raise(prepared.method->run_unit(spec.seed, UnitHooks{.clock = steady_seconds}));
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  py::dict report = py::module_::import("json").attr("loads")(run_report_json(spec, prepared, unit));
-  report["scenario_file"] = s.file().empty() ? py::object(py::none()) : py::object(py::str(s.file()));
+  const UnitOutcome unit =
+      value_or_raise(prepared.method->run_unit(spec.seed, UnitHooks::timed(steady_seconds)));
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  py::dict report =
+      py::module_::import("json").attr("loads")(run_report_json(spec, prepared, unit));
+  report["scenario_file"] =
+      s.file().empty() ? py::object(py::none()) : py::object(py::str(s.file()));
   report["seconds"] = seconds;
   return report;
 }
@@ -205,7 +222,8 @@ class Env {
 
   py::tuple step(int action) {
     if (action < 0 || action >= kActionCount) {
-      throw py::value_error("action: must be 0-3 (up, right, down, left), got " + std::to_string(action));
+      throw py::value_error("action: must be 0-3 (up, right, down, left), got " +
+                            std::to_string(action));
     }
     const Environment::Step step = value_or_raise(env_.step(static_cast<Action>(action)));
     return py::make_tuple(observation(), step.reward, step.terminated, step.truncated, info());
@@ -241,7 +259,8 @@ class Env {
   int episodes_ = 0;
 };
 
-std::string policy_text(const py::array_t<int64_t, py::array::c_style | py::array::forcecast>& policy) {
+std::string policy_text(
+    const py::array_t<int64_t, py::array::c_style | py::array::forcecast>& policy) {
   return policy_json(actions_of(policy));
 }
 
@@ -250,21 +269,27 @@ py::array_t<int8_t> load_policy(const std::string& path_or_json) {
   auto actions = parse_policy(text);
   if (!actions) throw py::value_error((file.empty() ? "" : file + ": ") + actions.error().message);
   py::array_t<int8_t> out(static_cast<py::ssize_t>(actions->size()));
-  for (std::size_t i = 0; i < actions->size(); ++i) out.mutable_data()[i] = static_cast<int8_t>((*actions)[i]);
+  for (std::size_t i = 0; i < actions->size(); ++i)
+    out.mutable_data()[i] = static_cast<int8_t>((*actions)[i]);
   return out;
 }
 
 }  // namespace
 
 PYBIND11_MODULE(casevac, m) {
-  m.doc() = "casevac: UAV reward-collecting games, their exact optimum, and an exact score for any policy";
+  m.doc() =
+      "casevac: UAV reward-collecting games, their exact optimum, and an exact score for any "
+      "policy";
   py::class_<PyScenario>(m, "Scenario")
       .def_property_readonly("name", [](const PyScenario& s) { return s.scenario().name(); })
       .def_property_readonly("size", [](const PyScenario& s) { return s.scenario().size(); })
       .def_property_readonly("file", [](const PyScenario& s) { return s.file(); })
-      .def_property_readonly("states", [](const PyScenario& s) { return game_state_count(s.scenario()); })
-      .def_property_readonly("json", [](const PyScenario& s) { return scenario_to_json(s.scenario().spec()); })
-      .def("__repr__", [](const PyScenario& s) { return "<casevac.Scenario " + s.scenario().name() + ">"; });
+      .def_property_readonly("states",
+                             [](const PyScenario& s) { return game_state_count(s.scenario()); })
+      .def_property_readonly(
+          "json", [](const PyScenario& s) { return scenario_to_json(s.scenario().spec()); })
+      .def("__repr__",
+           [](const PyScenario& s) { return "<casevac.Scenario " + s.scenario().name() + ">"; });
   m.def("load_scenario", &load_scenario, py::arg("path_or_json"),
         "A scenario from a file path or JSON text, validated as the CLI validates it");
   m.def("optimum", &optimum_dict, py::arg("scenario"), py::arg("adversary") = py::none(),
@@ -282,8 +307,9 @@ PYBIND11_MODULE(casevac, m) {
         "(epochs=..., observations=..., phi=..., estimate_seed=..., all_epochs=True)");
   m.def("policy_json", &policy_text, py::arg("policy"), "The policy file of `casevac score`");
   m.def("load_policy", &load_policy, py::arg("path_or_json"), "A policy file's actions");
-  m.def("set_exact_memory_limit", [](uint64_t bytes) { exact_limits.max_bytes = bytes; },
-        py::arg("bytes"), "The exact model's memory limit (default 1 GiB)");
+  m.def(
+      "set_exact_memory_limit", [](uint64_t bytes) { exact_limits.max_bytes = bytes; },
+      py::arg("bytes"), "The exact model's memory limit (default 1 GiB)");
   py::class_<Env>(m, "Env")
       .def(py::init<PyScenario&, const std::optional<std::string>&, std::optional<uint64_t>>(),
            py::arg("scenario"), py::arg("adversary") = py::none(), py::arg("seed") = py::none(),

@@ -54,6 +54,9 @@ else()
       COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/robustness/robustness.py"
               --casevac "$<TARGET_FILE:casevac>" --assets "${CMAKE_SOURCE_DIR}/assets" --jobs 2)
     set_tests_properties(robustness_tests PROPERTIES COST 60 TIMEOUT 900)
+    # Every C++ file is formatted as .clang-format says (clang-format-14 --dry-run -Werror).
+    add_test(NAME format_tests
+      COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/format/format_test.sh" "${CMAKE_SOURCE_DIR}")
     # Every relative link of README.md and docs/ names a file of the repository.
     add_test(NAME docs_tests
       COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/docs/links.py" "${CMAKE_SOURCE_DIR}")

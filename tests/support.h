@@ -16,7 +16,9 @@
 
 namespace casevac::testing {
 
-inline std::string assets_dir() { return CASEVAC_ASSETS_DIR; }
+inline std::string assets_dir() {
+  return CASEVAC_ASSETS_DIR;
+}
 
 /// True in the AddressSanitizer build, where long learning runs are 20 times slower: tests that
 /// only measure learning skip there (they run in the release and WebAssembly builds).
@@ -43,7 +45,9 @@ inline constexpr bool kSlowLearningBuild = kSanitizerBuild;
 /// A test's size in the sanitizer build, where training and planning run several times slower:
 /// the same assertions on a smaller instance there (`sanitized`), the full size in the release
 /// and WebAssembly builds.
-inline constexpr int sized(int full, int sanitized) { return kSanitizerBuild ? sanitized : full; }
+inline constexpr int sized(int full, int sanitized) {
+  return kSanitizerBuild ? sanitized : full;
+}
 
 inline std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

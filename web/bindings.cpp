@@ -28,10 +28,16 @@ using namespace casevac;
 // ---- the reply envelope ------------------------------------------------------------------------
 
 template <class T>
-val to_val(const T& value) { return val(value); }
+val to_val(const T& value) {
+  return val(value);
+}
 template <class T>
-val to_val(const std::optional<T>& value) { return value ? val(*value) : val::null(); }
-val to_val(const Ok&) { return val::null(); }
+val to_val(const std::optional<T>& value) {
+  return value ? val(*value) : val::null();
+}
+val to_val(const Ok&) {
+  return val::null();
+}
 
 template <class T>
 val reply(const Result<T>& result) {
@@ -44,13 +50,21 @@ val reply(const Result<T>& result) {
 // ---- field getters: the conversions embind cannot make itself ---------------------------------
 
 template <class T, uint64_t T::*Member>
-std::string seed_text(const T& value) { return std::to_string(value.*Member); }
+std::string seed_text(const T& value) {
+  return std::to_string(value.*Member);
+}
 template <class T, std::optional<double> T::*Member>
-double number_or_nan(const T& value) { return (value.*Member).value_or(std::nan("")); }
+double number_or_nan(const T& value) {
+  return (value.*Member).value_or(std::nan(""));
+}
 template <class T, class N, std::optional<N> T::*Member>
-val number_or_null(const T& value) { return to_val(value.*Member); }
+val number_or_null(const T& value) {
+  return to_val(value.*Member);
+}
 template <class T>
-std::string status_text(const T& value) { return std::string(status_name(value.status)); }
+std::string status_text(const T& value) {
+  return std::string(status_name(value.status));
+}
 template <class T, class V>
 void read_only(T&, V) {}
 // A unit's policy score: null, or {success_probability, expected_return (NaN: none)}.
@@ -98,7 +112,8 @@ Result<std::optional<double>> default_phi(const Session& s) {
 Result<std::string> compare_unit_seed(const std::string& spec, int index) {
   CASEVAC_TRY(const RunSpec run, parse_run_spec_json(spec));
   CASEVAC_TRY(const MethodEntry* entry, find_method(run.method));
-  const std::string key = compare_column_key(run.scenario, run.adversary, *entry, run.params.profile);
+  const std::string key =
+      compare_column_key(run.scenario, run.adversary, *entry, run.params.profile);
   return std::to_string(derive_seed(run.seed, compare_unit_name(key, index)));
 }
 
@@ -162,8 +177,10 @@ EMSCRIPTEN_BINDINGS(casevac) {
 
   value_array<Cell>("Cell").element(&Cell::row).element(&Cell::col);
   value_array<std::array<double, kActionCount>>("ActionValuesOfCell")
-      .element(emscripten::index<0>()).element(emscripten::index<1>())
-      .element(emscripten::index<2>()).element(emscripten::index<3>());
+      .element(emscripten::index<0>())
+      .element(emscripten::index<1>())
+      .element(emscripten::index<2>())
+      .element(emscripten::index<3>());
   register_vector<Cell>("CellVector");
   register_vector<int>("IntVector");
   register_vector<double>("DoubleVector");
@@ -172,28 +189,41 @@ EMSCRIPTEN_BINDINGS(casevac) {
   register_vector<std::array<double, kActionCount>>("ActionValuesVector");
 
   value_object<Snapshot>("Snapshot")
-      .field("size", &Snapshot::size).field("t", &Snapshot::t).field("score", &Snapshot::score)
-      .field("status", &Snapshot::status).field("message", &Snapshot::message)
-      .field("agent", &Snapshot::agent).field("adversaries", &Snapshot::adversaries)
+      .field("size", &Snapshot::size)
+      .field("t", &Snapshot::t)
+      .field("score", &Snapshot::score)
+      .field("status", &Snapshot::status)
+      .field("message", &Snapshot::message)
+      .field("agent", &Snapshot::agent)
+      .field("adversaries", &Snapshot::adversaries)
       .field("collected", &booleans, &read_only<Snapshot, val>)
       .field("seed", &seed_text<Snapshot, &Snapshot::seed>, &read_only<Snapshot, std::string>)
-      .field("method", &Snapshot::method).field("epochs", &Snapshot::epochs)
+      .field("method", &Snapshot::method)
+      .field("epochs", &Snapshot::epochs)
       .field("epochsDone", &Snapshot::epochs_done);
   value_object<TrainingEpisode>("TrainingEpisode")
-      .field("epoch", &TrainingEpisode::epoch).field("epsilon", &TrainingEpisode::epsilon)
-      .field("steps", &TrainingEpisode::steps).field("score", &TrainingEpisode::score)
+      .field("epoch", &TrainingEpisode::epoch)
+      .field("epsilon", &TrainingEpisode::epsilon)
+      .field("steps", &TrainingEpisode::steps)
+      .field("score", &TrainingEpisode::score)
       .field("status", &status_text<TrainingEpisode>, &read_only<TrainingEpisode, std::string>);
   register_vector<TrainingEpisode>("TrainingEpisodeVector");
   value_object<TrainingSlice>("TrainingSlice")
-      .field("episodes", &TrainingSlice::episodes).field("epochs", &TrainingSlice::epochs)
+      .field("episodes", &TrainingSlice::episodes)
+      .field("epochs", &TrainingSlice::epochs)
       .field("epochsDone", &TrainingSlice::epochs_done);
   value_object<ActionValues>("ActionValues")
-      .field("values", &ActionValues::values).field("greedy", &ActionValues::greedy);
-  value_object<PlannedStep>("PlannedStep").field("t", &PlannedStep::t).field("cell", &PlannedStep::cell);
+      .field("values", &ActionValues::values)
+      .field("greedy", &ActionValues::greedy);
+  value_object<PlannedStep>("PlannedStep")
+      .field("t", &PlannedStep::t)
+      .field("cell", &PlannedStep::cell);
   register_vector<PlannedStep>("PlannedStepVector");
   value_object<TransitionView>("TransitionView")
-      .field("territory", &TransitionView::territory).field("estimated", &TransitionView::estimated)
-      .field("truth", &TransitionView::truth).field("observations", &TransitionView::observations);
+      .field("territory", &TransitionView::territory)
+      .field("estimated", &TransitionView::estimated)
+      .field("truth", &TransitionView::truth)
+      .field("observations", &TransitionView::observations);
   register_vector<TransitionView>("TransitionViewVector");
   value_object<PolicyEvaluation>("PolicyEvaluation")
       .field("expected_return", &PolicyEvaluation::expected_return)
@@ -206,72 +236,137 @@ EMSCRIPTEN_BINDINGS(casevac) {
       .field("success_probability", &OptimumSummary::success_probability)
       .field("states", &OptimumSummary::states);
   value_object<UnitOutcome>("UnitOutcome")
-      .field("seed", &seed_text<UnitOutcome, &UnitOutcome::seed>, &read_only<UnitOutcome, std::string>)
-      .field("success", &UnitOutcome::success)
-      .field("outcome", +[](const UnitOutcome& u) { return std::string(outcome_name(u)); },
+      .field("seed", &seed_text<UnitOutcome, &UnitOutcome::seed>,
              &read_only<UnitOutcome, std::string>)
-      .field("reward", &number_or_nan<UnitOutcome, &UnitOutcome::reward>, &read_only<UnitOutcome, double>)
-      .field("optimum", &number_or_nan<UnitOutcome, &UnitOutcome::optimum>, &read_only<UnitOutcome, double>)
-      .field("steps", +[](const UnitOutcome& u) { return static_cast<double>(u.steps); },
+      .field("success", &UnitOutcome::success)
+      .field(
+          "outcome", +[](const UnitOutcome& u) { return std::string(outcome_name(u)); },
+          &read_only<UnitOutcome, std::string>)
+      .field("reward", &number_or_nan<UnitOutcome, &UnitOutcome::reward>,
              &read_only<UnitOutcome, double>)
-      .field("training_games", +[](const UnitOutcome& u) { return static_cast<double>(u.training_games); },
+      .field("optimum", &number_or_nan<UnitOutcome, &UnitOutcome::optimum>,
              &read_only<UnitOutcome, double>)
+      .field(
+          "steps", +[](const UnitOutcome& u) { return static_cast<double>(u.steps); },
+          &read_only<UnitOutcome, double>)
+      .field(
+          "training_games",
+          +[](const UnitOutcome& u) { return static_cast<double>(u.training_games); },
+          &read_only<UnitOutcome, double>)
       .field("policy", &policy_score, &read_only<UnitOutcome, val>)
-      .field("decision_seconds_mean", &number_or_nan<UnitOutcome, &UnitOutcome::decision_seconds_mean>,
+      .field("decision_seconds_mean",
+             &number_or_nan<UnitOutcome, &UnitOutcome::decision_seconds_mean>,
              &read_only<UnitOutcome, double>)
-      .field("decision_seconds_max", &number_or_nan<UnitOutcome, &UnitOutcome::decision_seconds_max>,
+      .field("decision_seconds_max",
+             &number_or_nan<UnitOutcome, &UnitOutcome::decision_seconds_max>,
              &read_only<UnitOutcome, double>);
   value_object<UnitSummary>("UnitSummary")
-      .field("replications", &UnitSummary::units).field("successes", &UnitSummary::successes)
-      .field("mean_reward", &number_or_nan<UnitSummary, &UnitSummary::mean_reward>, &read_only<UnitSummary, double>)
-      .field("mean_regret", &number_or_nan<UnitSummary, &UnitSummary::mean_regret>, &read_only<UnitSummary, double>);
+      .field("replications", &UnitSummary::units)
+      .field("successes", &UnitSummary::successes)
+      .field("mean_reward", &number_or_nan<UnitSummary, &UnitSummary::mean_reward>,
+             &read_only<UnitSummary, double>)
+      .field("mean_regret", &number_or_nan<UnitSummary, &UnitSummary::mean_regret>,
+             &read_only<UnitSummary, double>);
 
   class_<Session>("Session")
       .constructor<>()
-      .class_function("registryJson", +[] { return reply(Result<std::string>(registry_json())); })
-      .class_function("comparisonRows", +[](std::string columns) { return reply(comparison_rows_of(columns)); })
-      .class_function("shippedScenarios", +[] { return reply(Result<std::vector<std::string>>(kShippedScenarios)); })
-      .class_function("inputLimits", +[] {  // the longest uploads, checked before they are read
-        val limits = val::object();
-        limits.set("scenarioBytes", static_cast<double>(kMaxInputBytes));
-        limits.set("networkBytes", static_cast<double>(kMaxNetworkBytes));
-        return limits;
-      })
-      .class_function("validate", +[](std::string json) { return reply(validate(json)); })
-      .class_function("compareUnitSeed", +[](std::string spec, int index) {
-        return reply(compare_unit_seed(spec, index));
-      })
-      .class_function("parseShareHash", +[](std::string hash) {
-        return reply(shared_run_text(parse_share_hash(hash, kShippedScenarios)));
-      })
-      .class_function("shareHash", +[](std::string shared) { return reply(share_hash_of(shared)); })
-      .class_function("commandLine", +[](std::string spec, std::string scenario_file) {
-        return reply(command_line_of(spec, scenario_file));
-      })
-      .function("configure", +[](Session& s, std::string spec, std::string json) {
-        return reply(configure(s, spec, json));
-      })
-      .function("load", +[](Session& s, std::string json) { return reply(s.load(json)); })  // the editor's scenario
-      .function("scenarioJson", +[](const Session& s) { return reply(scenario_json(s)); })
-      .function("newGame", +[](Session& s) { s.new_game(); return reply(Result<Ok>(Ok{})); })
-      .function("train", +[](Session& s, int epochs) { return reply(s.train(epochs)); })
-      .function("step", +[](Session& s, int action) { return reply(step(s, action)); })
-      .function("snapshot", +[](const Session& s) { return reply(Result<Snapshot>(s.snapshot())); })
-      .function("optimum", +[](Session& s) { return reply(s.optimum()); })
-      .function("exactStates", +[](const Session& s) { return reply(exact_states(s)); })
-      .function("actionValues", +[](Session& s) { return reply(s.action_values()); })
-      .function("forecast", +[](const Session& s, int steps) { return reply(Result<std::vector<std::vector<double>>>(s.forecast(steps))); })
-      .function("plannedPath", +[](const Session& s) { return reply(Result<std::vector<PlannedStep>>(s.planned_path())); })
-      .function("transitions", +[](const Session& s) { return reply(Result<std::vector<TransitionView>>(s.transitions())); })
-      .function("visits", +[](const Session& s) { return reply(visits(s)); })
-      .function("evaluation", +[](Session& s) { return reply(s.evaluation()); })
-      .function("replicationSeed", +[](const Session& s, int i) { return reply(Result<std::string>(std::to_string(s.replication_seed(i)))); })
-      .function("runUnit", +[](const Session& s, std::string seed) { return reply(run_unit(s, seed)); })
-      .function("unitOptimum", +[](const Session& s) { return reply(s.unit_optimum()); })
-      .function("defaultEpochs", +[](const Session& s) { return reply(default_epochs(s)); })
-      .function("defaultPhi", +[](const Session& s) { return reply(default_phi(s)); })
-      .function("replicateNext", +[](Session& s) { return reply(s.replicate_next()); })
-      .function("replicationSummary", +[](const Session& s) { return reply(Result<UnitSummary>(s.replication_summary())); })
-      .function("networkJson", +[](const Session& s) { return reply(s.network_json()); })
-      .function("loadNetwork", +[](Session& s, std::string json) { return reply(s.load_network(json)); });
+      .class_function(
+          "registryJson", +[] { return reply(Result<std::string>(registry_json())); })
+      .class_function(
+          "comparisonRows", +[](std::string columns) { return reply(comparison_rows_of(columns)); })
+      .class_function(
+          "shippedScenarios",
+          +[] { return reply(Result<std::vector<std::string>>(kShippedScenarios)); })
+      .class_function(
+          "inputLimits",
+          +[] {  // the longest uploads, checked before they are read
+            val limits = val::object();
+            limits.set("scenarioBytes", static_cast<double>(kMaxInputBytes));
+            limits.set("networkBytes", static_cast<double>(kMaxNetworkBytes));
+            return limits;
+          })
+      .class_function(
+          "validate", +[](std::string json) { return reply(validate(json)); })
+      .class_function(
+          "compareUnitSeed",
+          +[](std::string spec, int index) { return reply(compare_unit_seed(spec, index)); })
+      .class_function(
+          "parseShareHash",
+          +[](std::string hash) {
+            return reply(shared_run_text(parse_share_hash(hash, kShippedScenarios)));
+          })
+      .class_function(
+          "shareHash", +[](std::string shared) { return reply(share_hash_of(shared)); })
+      .class_function(
+          "commandLine",
+          +[](std::string spec, std::string scenario_file) {
+            return reply(command_line_of(spec, scenario_file));
+          })
+      .function(
+          "configure", +[](Session& s, std::string spec,
+                           std::string json) { return reply(configure(s, spec, json)); })
+      .function(
+          "load", +[](Session& s,
+                      std::string json) { return reply(s.load(json)); })  // the editor's scenario
+      .function(
+          "scenarioJson", +[](const Session& s) { return reply(scenario_json(s)); })
+      .function(
+          "newGame",
+          +[](Session& s) {
+            s.new_game();
+            return reply(Result<Ok>(Ok{}));
+          })
+      .function(
+          "train", +[](Session& s, int epochs) { return reply(s.train(epochs)); })
+      .function(
+          "step", +[](Session& s, int action) { return reply(step(s, action)); })
+      .function(
+          "snapshot", +[](const Session& s) { return reply(Result<Snapshot>(s.snapshot())); })
+      .function(
+          "optimum", +[](Session& s) { return reply(s.optimum()); })
+      .function(
+          "exactStates", +[](const Session& s) { return reply(exact_states(s)); })
+      .function(
+          "actionValues", +[](Session& s) { return reply(s.action_values()); })
+      .function(
+          "forecast",
+          +[](const Session& s, int steps) {
+            return reply(Result<std::vector<std::vector<double>>>(s.forecast(steps)));
+          })
+      .function(
+          "plannedPath",
+          +[](const Session& s) {
+            return reply(Result<std::vector<PlannedStep>>(s.planned_path()));
+          })
+      .function(
+          "transitions",
+          +[](const Session& s) {
+            return reply(Result<std::vector<TransitionView>>(s.transitions()));
+          })
+      .function(
+          "visits", +[](const Session& s) { return reply(visits(s)); })
+      .function(
+          "evaluation", +[](Session& s) { return reply(s.evaluation()); })
+      .function(
+          "replicationSeed",
+          +[](const Session& s, int i) {
+            return reply(Result<std::string>(std::to_string(s.replication_seed(i))));
+          })
+      .function(
+          "runUnit", +[](const Session& s, std::string seed) { return reply(run_unit(s, seed)); })
+      .function(
+          "unitOptimum", +[](const Session& s) { return reply(s.unit_optimum()); })
+      .function(
+          "defaultEpochs", +[](const Session& s) { return reply(default_epochs(s)); })
+      .function(
+          "defaultPhi", +[](const Session& s) { return reply(default_phi(s)); })
+      .function(
+          "replicateNext", +[](Session& s) { return reply(s.replicate_next()); })
+      .function(
+          "replicationSummary",
+          +[](const Session& s) { return reply(Result<UnitSummary>(s.replication_summary())); })
+      .function(
+          "networkJson", +[](const Session& s) { return reply(s.network_json()); })
+      .function(
+          "loadNetwork", +[](Session& s, std::string json) { return reply(s.load_network(json)); });
 }

@@ -21,7 +21,8 @@ inline double best_seconds(const std::function<void()>& work, int repeats = 3) {
   for (int i = 0; i < repeats; ++i) {
     const auto start = std::chrono::steady_clock::now();
     work();
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     best = s < best ? s : best;
   }
   return best;

@@ -23,7 +23,7 @@ std::string scenario_path(const std::string& name) {
 int main(int argc, char** argv) {
   using namespace casevac::bench;
   const std::vector<Section> sections = {exact_section(), tabular_section(), online_section(),
-                                           dqn_section()};
+                                         dqn_section()};
   std::vector<std::string> wanted(argv + 1, argv + argc);
   std::cout << casevac::cli::version_line() << "\n";
   for (const std::string& name : wanted) {
@@ -37,7 +37,8 @@ int main(int argc, char** argv) {
     }
   }
   for (const Section& s : sections) {
-    if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), s.name) == wanted.end()) continue;
+    if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), s.name) == wanted.end())
+      continue;
     std::cout << "# " << s.name << ": " << s.description << "\n";
     s.run();
   }

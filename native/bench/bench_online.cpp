@@ -97,10 +97,10 @@ struct ChangedStep {
 // Every step's solve of a set of games: the planner's wall time (model, DP and GLPK) and GLPK's
 // own clock, and the games' outcomes.
 struct Steps {
-  std::vector<double> plan;  // seconds per step, the whole plan() call
-  std::vector<double> glpk;  // seconds per step, GLPK's clock
-  int capped = 0;            // steps whose solve the node limit stopped (online.h, kNodeLimit)
-  int second_searches = 0;   // steps whose first search proved no plan (a second one ran)
+  std::vector<double> plan;    // seconds per step, the whole plan() call
+  std::vector<double> glpk;    // seconds per step, GLPK's clock
+  int capped = 0;              // steps whose solve the node limit stopped (online.h, kNodeLimit)
+  int second_searches = 0;     // steps whose first search proved no plan (a second one ran)
   double worst_unchanged = 0;  // seconds of the slowest step the previous build planned alike
   std::optional<ChangedStep> worst_changed;  // the slowest of the others
   int games = 0;
@@ -171,9 +171,11 @@ void report_steps(const std::string& label, const Steps& steps) {
   report("online", label + " successes", steps.successes, "of " + std::to_string(steps.games));
   report("online", label + " mean return", steps.total_return / std::max(1, steps.games), "");
   report("online", label + " steps", static_cast<double>(steps.plan.size()), "");
-  report("online", label + " worst step", *std::max_element(steps.plan.begin(), steps.plan.end()) * 1e3, "ms");
+  report("online", label + " worst step",
+         *std::max_element(steps.plan.begin(), steps.plan.end()) * 1e3, "ms");
   report("online", label + " median step", median(steps.plan) * 1e3, "ms");
-  report("online", label + " worst glpk solve", *std::max_element(steps.glpk.begin(), steps.glpk.end()) * 1e3, "ms");
+  report("online", label + " worst glpk solve",
+         *std::max_element(steps.glpk.begin(), steps.glpk.end()) * 1e3, "ms");
   report("online", label + " median glpk solve", median(steps.glpk) * 1e3, "ms");
   report("online", label + " steps at the node limit", steps.capped,
          "(GLPK stopped after " + std::to_string(kNodeLimit) + " nodes; plan unproven)");

@@ -84,35 +84,41 @@ int run_compare(const CompareOptions& options) {
 
 void add_compare_command(CLI::App& app, std::function<int()>& run) {
   auto options = std::make_shared<CompareOptions>();
-  CLI::App* command = app.add_subcommand(
-      "compare", "Every method against the exact optimum on any scenario: success, return, "
-                 "regret and cost per method and profile");
+  CLI::App* command =
+      app.add_subcommand("compare",
+                         "Every method against the exact optimum on any scenario: success, return, "
+                         "regret and cost per method and profile");
   command->add_option("--scenario", options->scenarios, "Scenario files (one block each)")
       ->check(non_empty_path())
       ->required()
       ->expected(1, -1);
-  command->add_option("--adversary", options->adversaries,
-                      "Adversary movements: a comma list of scenario (as the file says), "
-                      "clockwise, counterclockwise, random, or all (the three, skipping those a "
-                      "territory does not allow)")
+  command
+      ->add_option("--adversary", options->adversaries,
+                   "Adversary movements: a comma list of scenario (as the file says), "
+                   "clockwise, counterclockwise, random, or all (the three, skipping those a "
+                   "territory does not allow)")
       ->capture_default_str();
   command->add_option("--methods", options->methods, "Methods: a comma list or all")
       ->capture_default_str();
-  command->add_option("--profiles", options->profiles,
-                      "Profiles: a comma list of reference, paper, improved, both or all")
+  command
+      ->add_option("--profiles", options->profiles,
+                   "Profiles: a comma list of reference, paper, improved, both or all")
       ->capture_default_str();
-  command->add_option("--games", options->games,
-                      "Units per method (trials, replications or games; default 10, --quick 3)")
+  command
+      ->add_option("--games", options->games,
+                   "Units per method (trials, replications or games; default 10, --quick 3)")
       ->check(decimal_integer())
       ->check(CLI::Range(1, kMaxUnitsPerColumn));
   command->add_option("--seed", options->seed, "Root seed; every unit derives its own")
       ->capture_default_str();
-  command->add_option("--jobs", options->display.jobs, "Units run on this many threads (same results)")
+  command
+      ->add_option("--jobs", options->display.jobs, "Units run on this many threads (same results)")
       ->check(decimal_integer())
       ->check(CLI::Range(1, 1024))
       ->capture_default_str();
-  command->add_option("--out", options->display.out,
-                      "Directory for units.jsonl, manifest.json and the report (rerunning resumes)")
+  command
+      ->add_option("--out", options->display.out,
+                   "Directory for units.jsonl, manifest.json and the report (rerunning resumes)")
       ->check(non_empty_path());
   command->add_option("--shard", options->shard, "Run only the units whose index is K mod N")
       ->capture_default_str();

@@ -9,9 +9,9 @@ namespace {
 CLI::Validator matching(const std::regex& pattern, const char* expected, const char* name) {
   return CLI::Validator(
       [&pattern, expected](const std::string& text) {
-        return std::regex_match(text, pattern) ? std::string()
-                                               : "must be " + std::string(expected) + " (got '" +
-                                                     text + "')";
+        return std::regex_match(text, pattern)
+                   ? std::string()
+                   : "must be " + std::string(expected) + " (got '" + text + "')";
       },
       "", name);
 }

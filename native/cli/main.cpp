@@ -6,9 +6,9 @@
 #include <new>
 #include <system_error>
 
+#include "cli/commands.h"
 #include "io/errors.h"
 #include "io/standard_streams.h"
-#include "cli/commands.h"
 
 using namespace casevac::cli;
 

@@ -26,7 +26,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-int merge_failed(const Error& error) { return report_error("merge", error); }
+int merge_failed(const Error& error) {
+  return report_error("merge", error);
+}
 
 struct MergeOptions {
   std::string out;
@@ -38,8 +40,9 @@ struct MergeOptions {
 // A missing shard or unit: an error, or with --partial a warning on stderr.
 Result<Ok> incomplete(const std::string& problem, bool partial) {
   if (!partial) {
-    return invalid_input(problem + ": rerun its replicate command with the same --out (it "
-                                   "resumes), or merge with --partial");
+    return invalid_input(problem +
+                         ": rerun its replicate command with the same --out (it "
+                         "resumes), or merge with --partial");
   }
   std::cerr << one_line("casevac merge: " + problem + "; the merged report is partial") << "\n";
   return Ok{};
@@ -59,7 +62,8 @@ Result<Ok> check_shards(const std::vector<LoadedRun>& runs, const std::vector<st
                              dump(runs[0].manifest.value(field, json())) + ")");
       }
     }
-    CASEVAC_TRY(const Shard shard, parse_shard(runs[i].manifest.value("shard", std::string("0/1"))));
+    CASEVAC_TRY(const Shard shard,
+                parse_shard(runs[i].manifest.value("shard", std::string("0/1"))));
     if (i == 0) count = shard.count;
     if (shard.count != count) {
       return invalid_input(dirs[i] + ": shard " + std::to_string(shard.index) + "/" +
@@ -72,19 +76,21 @@ Result<Ok> check_shards(const std::vector<LoadedRun>& runs, const std::vector<st
     }
     std::size_t planned = 0;
     for (const PlannedUnit& unit : runs[i].plan.units) {
-      planned += unit.global_index % static_cast<std::size_t>(count) == static_cast<std::size_t>(shard.index);
+      planned += unit.global_index % static_cast<std::size_t>(count) ==
+                 static_cast<std::size_t>(shard.index);
     }
     if (runs[i].records.size() < planned) {
       CASEVAC_CHECK_OK(incomplete(dirs[i] + " (shard " + std::to_string(shard.index) + "/" +
-                                      std::to_string(count) + ") is incomplete: " +
-                                      std::to_string(runs[i].records.size()) + " of " +
-                                      std::to_string(planned) + " units",
+                                      std::to_string(count) +
+                                      ") is incomplete: " + std::to_string(runs[i].records.size()) +
+                                      " of " + std::to_string(planned) + " units",
                                   partial));
     }
   }
   for (int k = 0; k < count; ++k) {
     if (seen.count(k) == 0) {
-      CASEVAC_CHECK_OK(incomplete("shard " + std::to_string(k) + "/" + std::to_string(count) + " is missing", partial));
+      CASEVAC_CHECK_OK(incomplete(
+          "shard " + std::to_string(k) + "/" + std::to_string(count) + " is missing", partial));
     }
   }
   return Ok{};
@@ -96,7 +102,8 @@ Result<DirectoryLock> prepare_merge_dir(const MergeOptions& options) {
   const std::string shown = "--out " + options.out;
   std::error_code ec;
   fs::create_directories(options.out, ec);
-  if (ec || !fs::is_directory(options.out)) return invalid_input(shown + ": cannot create the directory");
+  if (ec || !fs::is_directory(options.out))
+    return invalid_input(shown + ": cannot create the directory");
   CASEVAC_TRY(DirectoryLock lock,
               DirectoryLock::acquire(options.out, shown, DirectoryLock::Mode::kExclusive));
   remove_leftovers(options.out);
@@ -106,8 +113,9 @@ Result<DirectoryLock> prepare_merge_dir(const MergeOptions& options) {
   const bool same_merge = previous && previous->value.is_object() &&
                           previous->value.value("merged_from", json()) == json(options.shards);
   if (!same_merge) {
-    return invalid_input(shown + ": must be a new or empty directory, or one that an earlier "
-                                 "merge of the same shards wrote");
+    return invalid_input(shown +
+                         ": must be a new or empty directory, or one that an earlier "
+                         "merge of the same shards wrote");
   }
   CASEVAC_CHECK_OK(check_run_files(options.out, shown));
   return lock;
@@ -129,7 +137,8 @@ int run_merge(const MergeOptions& options) {
     for (const UnitRecord& r : run.records) {
       const auto [it, inserted] = units.emplace(r.name, r);
       if (!inserted && it->second.outcome != r.outcome) {
-        return merge_failed(invalid_input("unit " + r.name + " appears in two shards with different outcomes"));
+        return merge_failed(
+            invalid_input("unit " + r.name + " appears in two shards with different outcomes"));
       }
     }
   }
@@ -165,10 +174,13 @@ void add_merge_command(CLI::App& app, std::function<int()>& run) {
   merge->add_option("--out", options->out, "New directory for the merged run")
       ->required()
       ->check(non_empty_path());
-  merge->add_option("SHARD_DIR", options->shards, "Shard directories")->required()->check(CLI::ExistingDirectory);
+  merge->add_option("SHARD_DIR", options->shards, "Shard directories")
+      ->required()
+      ->check(CLI::ExistingDirectory);
   merge->add_flag("--strict", options->strict, "Stop at a corrupt units.jsonl line");
-  merge->add_flag("--partial", options->partial,
-                  "Merge even when a shard is missing or incomplete (a warning instead of an error)");
+  merge->add_flag(
+      "--partial", options->partial,
+      "Merge even when a shard is missing or incomplete (a warning instead of an error)");
   merge->callback([options, &run] { run = [options] { return run_merge(*options); }; });
 }
 

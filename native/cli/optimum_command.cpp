@@ -8,12 +8,12 @@
 
 #include "casevac/game/exact.h"
 #include "casevac/methods/json_forms.h"
+#include "cli/commands.h"
+#include "cli/flags.h"
 #include "io/errors.h"
 #include "io/machine.h"
 #include "io/scenario_files.h"
 #include "io/text.h"
-#include "cli/commands.h"
-#include "cli/flags.h"
 
 namespace casevac::cli {
 namespace {
@@ -154,9 +154,10 @@ void add_optimum_command(CLI::App& app, std::function<int()>& run) {
       ->check(non_empty_path())
       ->required()
       ->check(CLI::ExistingFile);
-  command->add_option("--adversary", options->adversary,
-                      "Adversary movement: scenario (each file's own), clockwise, "
-                      "counterclockwise, random, a comma list, or all (skips invalid ones)")
+  command
+      ->add_option("--adversary", options->adversary,
+                   "Adversary movement: scenario (each file's own), clockwise, "
+                   "counterclockwise, random, a comma list, or all (skips invalid ones)")
       ->capture_default_str();
   command->add_flag("--shared-coin", options->shared_coin,
                     "Random adversaries share one coin per step (the tabular code's rule, E3)");

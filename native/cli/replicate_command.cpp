@@ -64,8 +64,9 @@ Result<std::vector<int>> parse_observations(const std::string& text) {
   std::vector<int> values;
   if (text.empty()) return values;
   for (const std::string& item : comma_items(text)) {
-    if (item.empty() || item.size() > 7 || item.find_first_not_of("0123456789") != std::string::npos ||
-        std::stoi(item) < 1 || std::stoi(item) > kMaxObservations) {
+    if (item.empty() || item.size() > 7 ||
+        item.find_first_not_of("0123456789") != std::string::npos || std::stoi(item) < 1 ||
+        std::stoi(item) > kMaxObservations) {
       return invalid_input("--observations: expected a comma list of integers 1.." +
                            std::to_string(kMaxObservations) + " (got " + in_quotes(item) + ")");
     }
@@ -74,7 +75,9 @@ Result<std::vector<int>> parse_observations(const std::string& text) {
   return values;
 }
 
-int replicate_failed(const Error& error) { return report_error("replicate", error); }
+int replicate_failed(const Error& error) {
+  return report_error("replicate", error);
+}
 
 // The comparison on every shipped scenario with every method (`replicate --tables compare`).
 Result<CompareSettings> shipped_comparison() {
@@ -85,8 +88,9 @@ Result<CompareSettings> shipped_comparison() {
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
     if (entry.path().extension() == ".json") files.push_back(entry.path());
   }
-  if (ec) return invalid_input(dir + ": cannot list the shipped scenarios (" + ec.message() +
-                               "; set CASEVAC_ASSETS to casevac's assets directory)");
+  if (ec)
+    return invalid_input(dir + ": cannot list the shipped scenarios (" + ec.message() +
+                         "; set CASEVAC_ASSETS to casevac's assets directory)");
   std::sort(files.begin(), files.end());
   for (const auto& file : files) {
     CASEVAC_TRY(const Scenario scenario, load_scenario_file(file));
@@ -109,7 +113,7 @@ int run_replicate(const ReplicateOptions& options) {
   if (!shard) return replicate_failed(shard.error());
   if (options.estimate != "per-run" && options.estimate != "per-replication") {
     return replicate_failed(invalid_input("--estimate: must be per-run or per-replication (got '" +
-                              options.estimate + "')"));
+                                          options.estimate + "')"));
   }
   ReplicateRequest request;
   request.tables = *tables;
@@ -122,7 +126,8 @@ int run_replicate(const ReplicateOptions& options) {
   settings.quick = options.quick;
   settings.observations = *observations;
   settings.estimate = options.estimate;
-  if (std::find(request.tables.begin(), request.tables.end(), kCompareTable) != request.tables.end()) {
+  if (std::find(request.tables.begin(), request.tables.end(), kCompareTable) !=
+      request.tables.end()) {
     auto compare = shipped_comparison();
     if (!compare) return replicate_failed(compare.error());
     settings.compare = std::move(compare).value();
@@ -139,10 +144,14 @@ void add_replicate_command(CLI::App& app, std::function<int()>& run) {
       "replicate", "The paper's tables (1-8): ours beside the published figures");
   command->add_option("--tables", options->tables, "Tables to run: a comma list (e.g. 1,5) or all")
       ->capture_default_str();
-  command->add_option("--profile", options->profile, "reference (the authors' code), paper, improved, a comma list, both (reference,paper) or all")
+  command
+      ->add_option("--profile", options->profile,
+                   "reference (the authors' code), paper, improved, a comma list, both "
+                   "(reference,paper) or all")
       ->capture_default_str();
-  command->add_option("--out", options->out,
-                      "Directory for units.jsonl and manifest.json (rerunning resumes)")
+  command
+      ->add_option("--out", options->out,
+                   "Directory for units.jsonl and manifest.json (rerunning resumes)")
       ->check(non_empty_path());
   command->add_option("--trials", options->trials, "Trials per column of Tables 1 and 5")
       ->check(decimal_integer())
@@ -158,11 +167,13 @@ void add_replicate_command(CLI::App& app, std::function<int()>& run) {
       ->capture_default_str();
   command->add_option("--shard", options->shard, "Run only the units whose index is K mod N")
       ->capture_default_str();
-  command->add_option("--observations", options->observations,
-                      "Observation counts for Tables 4 and 8 (comma list)")
+  command
+      ->add_option("--observations", options->observations,
+                   "Observation counts for Tables 4 and 8 (comma list)")
       ->check(non_empty_value());
-  command->add_option("--estimate", options->estimate,
-                      "Online planner estimate: per-run (the authors') or per-replication")
+  command
+      ->add_option("--estimate", options->estimate,
+                   "Online planner estimate: per-run (the authors') or per-replication")
       ->capture_default_str();
   command->add_flag("--quick", options->quick, "Reduced sizes (stated in the output)");
   command->add_flag("--json", options->json, "One JSON object per table instead of text");

@@ -18,11 +18,11 @@ int run_report(const std::string& dir, bool strict) {
   if (!run) return report_error("report", run.error());
   if (run->records.empty()) {
     return report_error("report", invalid_input(dir + ": holds no finished unit of its run" +
-                                        (run->skipped_lines > 0
-                                             ? " (" + std::to_string(run->skipped_lines) +
-                                                   " units.jsonl lines skipped)"
-                                             : std::string()) +
-                                        ": nothing to report"));
+                                                (run->skipped_lines > 0
+                                                     ? " (" + std::to_string(run->skipped_lines) +
+                                                           " units.jsonl lines skipped)"
+                                                     : std::string()) +
+                                                ": nothing to report"));
   }
   return report_to("report", dir, run->plan, run->records, run->manifest);
 }
@@ -34,9 +34,12 @@ void add_report_command(CLI::App& app, std::function<int()>& run) {
   auto strict = std::make_shared<bool>(false);
   CLI::App* report = app.add_subcommand(
       "report", "Write DIR/report.md and DIR/report.html from a replicate --out directory");
-  report->add_option("DIR", *dir, "The replicate --out directory")->required()->check(CLI::ExistingDirectory);
+  report->add_option("DIR", *dir, "The replicate --out directory")
+      ->required()
+      ->check(CLI::ExistingDirectory);
   report->add_flag("--strict", *strict, "Stop at a corrupt units.jsonl line");
-  report->callback([dir, strict, &run] { run = [dir, strict] { return run_report(*dir, *strict); }; });
+  report->callback(
+      [dir, strict, &run] { run = [dir, strict] { return run_report(*dir, *strict); }; });
 }
 
 }  // namespace casevac::cli

@@ -51,7 +51,9 @@ struct RunFlags {
   }
 };
 
-int run_failed(const Error& error) { return report_error("run", error); }
+int run_failed(const Error& error) {
+  return report_error("run", error);
+}
 
 // The hooks that were given but that the method's units do not offer.
 Result<Ok> check_hooks(const RunFlags& flags, const MethodEntry& entry) {
@@ -79,7 +81,7 @@ std::vector<NamedPath> outputs(const RunFlags& flags) {
 struct Extras {
   std::optional<ResultFile> trace;
   std::optional<Error> error;
-  UnitHooks hooks{.clock = steady_seconds};
+  UnitHooks hooks = UnitHooks::timed(steady_seconds);
 
   void keep(const Result<Ok>& written) {
     if (!written && !error) error = written.error();
@@ -92,7 +94,8 @@ class ProgressLine {
  public:
   void update(const UnitProgress& progress) {
     const auto now = std::chrono::steady_clock::now();
-    if (progress.epochs_done < progress.epochs && now - shown_ < std::chrono::milliseconds(200)) return;
+    if (progress.epochs_done < progress.epochs && now - shown_ < std::chrono::milliseconds(200))
+      return;
     shown_ = now;
     const double elapsed = std::chrono::duration<double>(now - started_).count();
     const double left = elapsed / progress.epochs_done * (progress.epochs - progress.epochs_done);
@@ -149,10 +152,11 @@ void print(const json& summary, bool as_json) {
   }
   for (const auto& [key, value] : summary.items()) {
     if (value.is_object()) {
-      for (const auto& [inner, v] : value.items()) std::cout << key << "." << inner << ": " << dump(v) << "\n";
+      for (const auto& [inner, v] : value.items())
+        std::cout << key << "." << inner << ": " << dump(v) << "\n";
     } else {
-      std::cout << key << ": " << (value.is_string() ? one_line(value.get<std::string>()) : dump(value))
-                << "\n";
+      std::cout << key << ": "
+                << (value.is_string() ? one_line(value.get<std::string>()) : dump(value)) << "\n";
     }
   }
 }
@@ -210,7 +214,8 @@ int run_unit(const RunFlags& flags) {
   }
   json summary = json::parse(run_report_json(spec, *prepared, *unit));
   summary["scenario_file"] = spec.scenario;
-  summary["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  summary["seconds"] =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   print(summary, flags.json);
   return kExitOk;
 }
@@ -236,15 +241,17 @@ std::string methods_help() {
 void add_run_command(CLI::App& app, std::function<int()>& run) {
   auto flags = std::make_shared<RunFlags>();
   CLI::App* command =
-      app.add_subcommand("run", "One unit of a method on a scenario: a trial or replication "
-                                "(learners), a game (planners)");
+      app.add_subcommand("run",
+                         "One unit of a method on a scenario: a trial or replication "
+                         "(learners), a game (planners)");
   command->footer(methods_help());
   // The request's fields, then one flag per row of the registry's parameter and hook tables.
   const std::pair<const char*, std::string> request[] = {
       {"scenario", "Scenario file (JSON)"},
       {"method", method_names()},
-      {"profile", "reference (the authors' code, the default), paper (as the paper describes it) "
-                  "or improved (as a careful practitioner builds it), where the method has it"},
+      {"profile",
+       "reference (the authors' code, the default), paper (as the paper describes it) "
+       "or improved (as a careful practitioner builds it), where the method has it"},
       {"adversary", "scenario (its own, the default), clockwise, counterclockwise or random"}};
   std::size_t count = std::size(request) + param_table().size() + 1;
   flags->fields.reserve(count);  // the options keep pointers into it
@@ -257,8 +264,8 @@ void add_run_command(CLI::App& app, std::function<int()>& run) {
   for (const ParamSpec& param : param_table()) {
     auto& [field, value] = flags->fields.emplace_back(std::string(param.name), std::nullopt);
     if (param.kind == ParamKind::kSwitch) {
-      command->add_flag_callback("--" + field, [&value = value] { value = "true"; },
-                                 std::string(param.help));
+      command->add_flag_callback(
+          "--" + field, [&value = value] { value = "true"; }, std::string(param.help));
       continue;
     }
     CLI::Option* option = command->add_option("--" + field, value, std::string(param.help));

@@ -30,7 +30,9 @@ struct ScoreOptions {
   bool json = false;
 };
 
-int score_failed(const Error& error) { return report_error("score", error); }
+int score_failed(const Error& error) {
+  return report_error("score", error);
+}
 
 // The score of the policy file on the game, and the game's optimum.
 Result<json> score(const ScoreOptions& options) {
@@ -47,20 +49,21 @@ Result<json> score(const ScoreOptions& options) {
   CASEVAC_TRY(const PolicyEvaluation evaluation, evaluate_policy(model, *actions, limits));
   CASEVAC_TRY(const ExactSolution optimum, solve_optimum(model, limits));
   const json expected = finite_or_null(evaluation.expected_return);
-  return json{{"scenario", game.name()},
-              {"scenario_file", options.scenario},
-              {"adversary", movement_label(game)},
-              {"policy_file", options.policy},
-              {"states", model.state_count()},
-              {"expected_return", expected},
-              {"success_probability", evaluation.success_probability},
-              {"reward_probability", evaluation.reward_probability},
-              {"termination_probability", evaluation.termination_probability},
-              {"always_terminates", evaluation.always_terminates},
-              {"successful", evaluation.success_probability >= kSuccessfulPolicy},
-              {"exact_optimum", optimum.expected_return},
-              {"regret", expected.is_null() ? json(nullptr)
-                                            : json(optimum.expected_return - evaluation.expected_return)}};
+  return json{
+      {"scenario", game.name()},
+      {"scenario_file", options.scenario},
+      {"adversary", movement_label(game)},
+      {"policy_file", options.policy},
+      {"states", model.state_count()},
+      {"expected_return", expected},
+      {"success_probability", evaluation.success_probability},
+      {"reward_probability", evaluation.reward_probability},
+      {"termination_probability", evaluation.termination_probability},
+      {"always_terminates", evaluation.always_terminates},
+      {"successful", evaluation.success_probability >= kSuccessfulPolicy},
+      {"exact_optimum", optimum.expected_return},
+      {"regret", expected.is_null() ? json(nullptr)
+                                    : json(optimum.expected_return - evaluation.expected_return)}};
 }
 
 int run_score(const ScoreOptions& options) {
@@ -72,7 +75,7 @@ int run_score(const ScoreOptions& options) {
   }
   for (const auto& [key, value] : scored->items()) {
     std::cout << key << ": "
-              << (value.is_string() ? one_line(value.get<std::string>())
+              << (value.is_string()         ? one_line(value.get<std::string>())
                   : value.is_number_float() ? fixed(value.get<double>())
                                             : dump(value))
               << "\n";
@@ -85,14 +88,16 @@ int run_score(const ScoreOptions& options) {
 void add_score_command(CLI::App& app, std::function<int()>& run) {
   auto options = std::make_shared<ScoreOptions>();
   CLI::App* command = app.add_subcommand(
-      "score", "The exact value of a stationary policy (a policy file) on a scenario's game, and "
-               "its regret against the exact optimum");
+      "score",
+      "The exact value of a stationary policy (a policy file) on a scenario's game, and "
+      "its regret against the exact optimum");
   command->add_option("--scenario", options->scenario, "Scenario file (JSON)")
       ->required()
       ->check(non_empty_path());
-  command->add_option("--policy", options->policy,
-                      "Policy file: {\"format\": \"casevac-policy\", \"version\": 1, \"states\": "
-                      "N, \"actions\": \"URDL...\"}, one action per exact model state")
+  command
+      ->add_option("--policy", options->policy,
+                   "Policy file: {\"format\": \"casevac-policy\", \"version\": 1, \"states\": "
+                   "N, \"actions\": \"URDL...\"}, one action per exact model state")
       ->required()
       ->check(non_empty_path());
   command->add_option("--adversary", options->adversary,

@@ -26,7 +26,8 @@ void stop_at_next_unit(int /*signal*/) {
 
 Result<std::vector<Profile>> parse_profiles(const std::string& text, const std::string& flag) {
   if (text == "both") return std::vector<Profile>{Profile::kReference, Profile::kPaper};
-  if (text == "all") return std::vector<Profile>{Profile::kReference, Profile::kPaper, Profile::kImproved};
+  if (text == "all")
+    return std::vector<Profile>{Profile::kReference, Profile::kPaper, Profile::kImproved};
   std::vector<Profile> profiles;
   for (const std::string& item : comma_items(text)) {
     const auto profile = parse_profile(item);
@@ -64,9 +65,9 @@ int execute(const ReplicateRequest& request, const Display& display) {
   run.out_dir = display.out;
   run.strict = display.strict;
   // Progress goes to stderr: a bar on a terminal, a line per unit otherwise, nothing with --quiet.
-  run.progress = display.quiet                  ? ProgressStyle::kNone
+  run.progress = display.quiet                ? ProgressStyle::kNone
                  : isatty(STDERR_FILENO) != 0 ? ProgressStyle::kBar
-                                                : ProgressStyle::kLines;
+                                              : ProgressStyle::kLines;
   run.manifest = make_manifest(request, display.jobs);
   std::signal(SIGINT, stop_at_next_unit);
   std::signal(SIGTERM, stop_at_next_unit);

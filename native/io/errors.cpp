@@ -8,8 +8,10 @@ namespace casevac::cli {
 int exit_code(const Error& error) {
   switch (error.code) {
     case ErrorCode::kInvalidInput:
-    case ErrorCode::kLimitExceeded: return kExitBadInput;
-    default: return kExitInternal;
+    case ErrorCode::kLimitExceeded:
+      return kExitBadInput;
+    default:
+      return kExitInternal;
   }
 }
 

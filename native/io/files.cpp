@@ -159,7 +159,8 @@ void remove_stale_temporaries(const fs::path& target) {
 Result<int> open_temporary(const fs::path& target, const fs::path& shown, fs::path& temporary) {
   static std::atomic<unsigned> counter{0};
   for (int attempt = 0; attempt < 100; ++attempt) {
-    temporary = target.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+    temporary =
+        target.string() + ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
     remember_temporary(temporary);
     const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (fd >= 0) return fd;

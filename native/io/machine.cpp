@@ -27,8 +27,10 @@ std::optional<uint64_t> number_in(const char* path) {
 ExactOptions exact_options() {
   uint64_t memory = static_cast<uint64_t>(::sysconf(_SC_PHYS_PAGES)) *
                     static_cast<uint64_t>(::sysconf(_SC_PAGESIZE));
-  for (const char* limit : {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
-    if (const auto cgroup = number_in(limit); cgroup && *cgroup > 0) memory = std::min(memory, *cgroup);
+  for (const char* limit :
+       {"/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"}) {
+    if (const auto cgroup = number_in(limit); cgroup && *cgroup > 0)
+      memory = std::min(memory, *cgroup);
   }
   ExactOptions options;
   options.max_bytes = std::max(options.max_bytes, memory / 2);

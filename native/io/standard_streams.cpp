@@ -35,7 +35,8 @@ Result<Ok> finish_standard_output() {
   const bool failed = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout) != 0;
   if (failed) {
     return Error{ErrorCode::kInternal, std::string("cannot write to standard output (") +
-                                           std::strerror(errno) + "): the command's output was lost"};
+                                           std::strerror(errno) +
+                                           "): the command's output was lost"};
   }
   return Ok{};
 }

@@ -20,8 +20,10 @@ UnitOutcome game_unit(double reward, Ending ending, std::optional<double> optimu
 
 UnitOutcome policy_unit(double expected, double success_probability) {
   UnitOutcome unit;
-  score_by_policy({.expected_return = expected, .success_probability = success_probability,
-                   .reward_probability = 1, .termination_probability = 1,
+  score_by_policy({.expected_return = expected,
+                   .success_probability = success_probability,
+                   .reward_probability = 1,
+                   .termination_probability = 1,
                    .always_terminates = true},
                   unit);
   unit.optimum = 300;
@@ -51,8 +53,7 @@ TEST_CASE("comparison rows: every unit counts, and regret is against the exact o
   columns[1].units[0].unit.decision_seconds_max = 0.010;
   // A method that refused the game: no units, no values.
   const auto rows = comparison_rows(columns);
-  CHECK(row_named(rows, "Units").values ==
-        std::vector<std::optional<double>>{2, 2, std::nullopt});
+  CHECK(row_named(rows, "Units").values == std::vector<std::optional<double>>{2, 2, std::nullopt});
   CHECK(row_named(rows, "Successful units").values[0] == 1);
   CHECK(row_named(rows, "Success probability").values[0] == doctest::Approx(0.75));
   CHECK_FALSE(row_named(rows, "Success probability").values[1].has_value());  // no policy
@@ -94,13 +95,16 @@ TEST_CASE("a comparison unit's record reads back as the same unit, and columns f
   CHECK(comparison_record_json(back) == comparison_record_json(unit));
   const UnitOutcome captured = game_unit(-1000, Ending::kCaptured, 300);
   CHECK(parse_comparison_record(comparison_record_json(captured))->ending == Ending::kCaptured);
-  const auto columns = parse_comparison_columns(
-      R"([{"units": [{"unit": )" + comparison_record_json(captured) + R"(, "seconds": 2}], "optimum": 300},
+  const auto columns =
+      parse_comparison_columns(R"([{"units": [{"unit": )" + comparison_record_json(captured) +
+                               R"(, "seconds": 2}], "optimum": 300},
           {"units": [], "optimum": null}])");
   REQUIRE(columns.ok());
   CHECK(columns->size() == 2);
   CHECK((*columns)[0].units[0].seconds == 2);
   CHECK_FALSE((*columns)[1].optimum.has_value());
   CHECK_FALSE(parse_comparison_columns(R"({"units": []})").ok());
-  CHECK(comparison_rows_json(comparison_rows(*columns)).rfind(R"([{"decimals":0,"kind":"count","label":"Units","values":[1.0,null]})", 0) == 0);
+  CHECK(comparison_rows_json(comparison_rows(*columns))
+            .rfind(R"([{"decimals":0,"kind":"count","label":"Units","values":[1.0,null]})", 0) ==
+        0);
 }

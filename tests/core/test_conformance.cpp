@@ -64,7 +64,8 @@ uint64_t check_random_play(const Scenario& s, uint64_t seed, int games) {
 
 }  // namespace
 
-TEST_CASE("conformance: random play keeps every invariant, and the same seed gives the same trace") {
+TEST_CASE(
+    "conformance: random play keeps every invariant, and the same seed gives the same trace") {
   for (const Scenario& s : every_variant()) {
     CAPTURE(s.name());
     CAPTURE(movement_name(s.patrol(0).movement()));
@@ -111,7 +112,9 @@ namespace {
 
 using nlohmann::json;
 
-json cell_json(int row, int col) { return json::array({row, col}); }
+json cell_json(int row, int col) {
+  return json::array({row, col});
+}
 
 // A valid scenario file written to order.
 std::vector<std::string> written_scenarios() {
@@ -151,8 +154,11 @@ json random_adversary(Rng& rng, int size) {
   int col = at(0, size - 2);
   json cells = json::array();
   if (kind == 1) {
-    cells = {cell_json(row, col), cell_json(row, col + 1), cell_json(row + 1, col + 1), cell_json(row + 1, col)};
-    return {{"start", cells[0]}, {"territory", {{"cells", cells}}}, {"movement", movements[rng.uniform_int(3)]}};
+    cells = {cell_json(row, col), cell_json(row, col + 1), cell_json(row + 1, col + 1),
+             cell_json(row + 1, col)};
+    return {{"start", cells[0]},
+            {"territory", {{"cells", cells}}},
+            {"movement", movements[rng.uniform_int(3)]}};
   }
   cells.push_back(cell_json(row, col));
   for (int i = at(2, 6); i > 0; --i) {
@@ -178,9 +184,11 @@ constexpr uint64_t kBatteryStates = 20'000;
 std::string random_scenario(Rng& rng, int index) {
   const int size = 3 + static_cast<int>(rng.uniform_int(4));
   const auto any_cell = [&] {
-    return cell_json(static_cast<int>(rng.uniform_int(size)), static_cast<int>(rng.uniform_int(size)));
+    return cell_json(static_cast<int>(rng.uniform_int(size)),
+                     static_cast<int>(rng.uniform_int(size)));
   };
-  json file = {{"name", "generated-" + std::to_string(index)}, {"size", size}, {"start", any_cell()}};
+  json file = {
+      {"name", "generated-" + std::to_string(index)}, {"size", size}, {"start", any_cell()}};
   file["exits"] = rng.bernoulli(0.3) ? json("periphery") : json::array({any_cell()});
   file["rewards"] = json::array();
   file["adversaries"] = json::array();
@@ -197,10 +205,16 @@ std::string random_scenario(Rng& rng, int index) {
     }
   };
   for (int k = static_cast<int>(rng.uniform_int(5)); k > 0; --k) {
-    keep_if_valid(file["adversaries"], [&] { return random_adversary(rng, size); }, 3);
+    keep_if_valid(
+        file["adversaries"], [&] { return random_adversary(rng, size); }, 3);
   }
   for (int r = static_cast<int>(rng.uniform_int(4)); r > 0; --r) {
-    keep_if_valid(file["rewards"], [&] { return json{{"cell", any_cell()}}; }, 1);
+    keep_if_valid(
+        file["rewards"],
+        [&] {
+          return json{{"cell", any_cell()}};
+        },
+        1);
   }
   if (rng.bernoulli(0.25)) {
     file["step_cap"] = 4 + static_cast<int>(rng.uniform_int(40));
@@ -212,7 +226,8 @@ std::string random_scenario(Rng& rng, int index) {
 // The battery: the written scenarios and 16 generated ones.
 std::vector<Scenario> battery() {
   std::vector<Scenario> scenarios;
-  for (const std::string& text : written_scenarios()) scenarios.push_back(casevac::testing::scenario_from(text));
+  for (const std::string& text : written_scenarios())
+    scenarios.push_back(casevac::testing::scenario_from(text));
   Rng rng(20240518);
   for (int attempt = 0; scenarios.size() < written_scenarios().size() + 16; ++attempt) {
     REQUIRE(attempt < 1000);
@@ -350,9 +365,10 @@ TEST_CASE("battery: the page's Session plays every method on every valid scenari
         if (entry.learns) REQUIRE(session.train(casevac::testing::sized(1000, 100)).ok());
         for (int step = 0; step < 12 && session.snapshot().status == "ongoing"; ++step) {
           const bool manual = entry.name == "manual";
-          const auto action = manual ? std::optional<Action>(nth_action(
-                                           legal_action_mask(session.scenario(), session.state()), 0))
-                                     : std::nullopt;
+          const auto action = manual
+                                  ? std::optional<Action>(nth_action(
+                                        legal_action_mask(session.scenario(), session.state()), 0))
+                                  : std::nullopt;
           const auto stepped = session.step(action);
           works_or_refuses(stepped);
           if (!stepped) break;

@@ -461,7 +461,8 @@ Eigen::VectorXf observed(const Scenario& s, const DqnConfig& config, const State
 
 }  // namespace
 
-TEST_CASE("the improved profile: the whole state, masked moves, stable targets, the game as it is") {
+TEST_CASE(
+    "the improved profile: the whole state, masked moves, stable targets, the game as it is") {
   for (const char* name : {"paper-5x5", "paper-9x9", "ace"}) {
     CAPTURE(name);
     const Scenario s = load_scenario(name);
@@ -592,7 +593,9 @@ TEST_CASE("the planes: the UAV's cell, each adversary in its territory, the unco
   CHECK(input[98] == 0);
 }
 
-TEST_CASE("masking in acting: the greedy move is the best legal one, wherever an illegal one looks best") {
+TEST_CASE(
+    "masking in acting: the greedy move is the best legal one, wherever an illegal one looks "
+    "best") {
   const Scenario s = load_scenario("paper-5x5", Movement::kRandom);
   DqnConfig c = dqn_improved_config(s);
   c.exploration = Exploration::kConstant;
@@ -641,7 +644,8 @@ TEST_CASE("the target: masked max, Double DQN's decoupled choice, nothing after 
   c.double_dqn = true;
   CHECK(dqn_target(c, -1, false, kRightDownMask, online, target) == -1 + 0.5f * 1);
   // Ties go to the lowest action id: right before down.
-  CHECK(dqn_target(c, -1, false, kRightDownMask, Eigen::Vector4f(0, 4, 4, 0), target) == -1 + 0.5f * 1);
+  CHECK(dqn_target(c, -1, false, kRightDownMask, Eigen::Vector4f(0, 4, 4, 0), target) ==
+        -1 + 0.5f * 1);
   // A transition that ended the game is not bootstrapped.
   CHECK(dqn_target(c, -10, true, kRightDownMask, online, target) == -10);
 }
@@ -685,12 +689,14 @@ TEST_CASE("improved: a fixed-seed DQN learns the clockwise 5x5 game exactly" *
   const DqnReplication r = *run_dqn_replication(s, c, 1);
   CHECK(r.epochs == 1000);
   const PolicyEvaluation e = greedy_evaluation(s, c, r.network);
-  MESSAGE("expected return " << e.expected_return << ", success probability " << e.success_probability);
+  MESSAGE("expected return " << e.expected_return << ", success probability "
+                             << e.success_probability);
   CHECK(e.success_probability == 1);
   CHECK(e.expected_return >= 0.99 * 294);
 }
 
-TEST_CASE("golden: a short improved training run gives the same Q-values natively and in WebAssembly") {
+TEST_CASE(
+    "golden: a short improved training run gives the same Q-values natively and in WebAssembly") {
   // As the reference golden above, for the improved trainer: every move random, 1,099 steps, so
   // 600 training steps from the 500th (one target-network sync), each one minibatch
   // of 64 with Double-DQN targets on the Huber loss and an annealed learning rate. Golden values

@@ -43,8 +43,10 @@ TEST_CASE("a policy file reads back as its actions, and names what is wrong with
   CHECK(parse_policy(policy_json(actions)).value() == actions);
   const std::pair<const char*, const char*> refused[] = {
       {"[]", "policy: must be a JSON object"},
-      {R"({"format":"x","version":1,"states":0,"actions":""})", "policy: format: must be \"casevac-policy\""},
-      {R"({"format":"casevac-policy","version":2,"states":0,"actions":""})", "policy: version: must be 1"},
+      {R"({"format":"x","version":1,"states":0,"actions":""})",
+       "policy: format: must be \"casevac-policy\""},
+      {R"({"format":"casevac-policy","version":2,"states":0,"actions":""})",
+       "policy: version: must be 1"},
       {R"({"format":"casevac-policy","version":1,"states":2,"actions":"R"})",
        "policy: actions: holds 1 letters, not one per state (states: 2)"},
       {R"({"format":"casevac-policy","version":1,"states":2,"actions":"RX"})",
@@ -63,5 +65,6 @@ TEST_CASE("a policy file reads back as its actions, and names what is wrong with
   CHECK(check_policy(model, actions).error().message ==
         "policy: has 4 actions, the game's exact model 400 states");
   std::vector<Action> up(static_cast<std::size_t>(model.state_count()), Action::kUp);
-  CHECK(check_policy(model, up).error().message == "policy: state 0: 'up' leaves the grid at (0, 0)");
+  CHECK(check_policy(model, up).error().message ==
+        "policy: state 0: 'up' leaves the grid at (0, 0)");
 }

@@ -16,7 +16,9 @@ Solved solve(const Scenario& scenario, const Rules& rules) {
   return casevac::testing::solve_game(scenario, rules);
 }
 
-Solved solve(const Scenario& scenario) { return solve(scenario, default_rules(scenario)); }
+Solved solve(const Scenario& scenario) {
+  return solve(scenario, default_rules(scenario));
+}
 
 }  // namespace
 
@@ -176,7 +178,8 @@ TEST_CASE("state counts that overflow 64 bits saturate instead of wrapping") {
   CHECK(size.bytes == std::numeric_limits<uint64_t>::max());
   const auto refused = ExactModel::build(*huge, default_rules(*huge));
   REQUIRE_FALSE(refused.ok());
-  CHECK(refused.error().message.find("has more than 18446744073709551615 states") != std::string::npos);
+  CHECK(refused.error().message.find("has more than 18446744073709551615 states") !=
+        std::string::npos);
 }
 
 TEST_CASE("exact_size counts the states and transitions the model builds") {

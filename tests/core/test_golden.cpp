@@ -20,8 +20,8 @@ uint64_t trace_hash(const Scenario& s, uint64_t seed, int games) {
 }  // namespace
 
 TEST_CASE("golden trace hash") {
-  const uint64_t nine = trace_hash(casevac::testing::load_scenario("paper-9x9", Movement::kRandom),
-                                   2026, 200);
+  const uint64_t nine =
+      trace_hash(casevac::testing::load_scenario("paper-9x9", Movement::kRandom), 2026, 200);
   const uint64_t ace = trace_hash(casevac::testing::load_scenario("ace"), 2026, 100);
   CHECK(nine == 0xf0da14243401adc6ULL);
   CHECK(ace == 0x93df3345fc01b81aULL);

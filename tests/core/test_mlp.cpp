@@ -114,7 +114,8 @@ TEST_CASE("the Huber loss: squared within 1 of the target, linear beyond; its gr
   Eigen::VectorXd gradient(2);
   CHECK(mlp.loss_gradient(x, targets, work, gradient, Loss::kHuber) == doctest::Approx(1.3125));
   CHECK(gradient[1] == doctest::Approx(0.25));
-  CHECK(mlp.loss_gradient(x, targets, work, gradient, Loss::kMeanSquared) == doctest::Approx(4.625));
+  CHECK(mlp.loss_gradient(x, targets, work, gradient, Loss::kMeanSquared) ==
+        doctest::Approx(4.625));
   CHECK(gradient[1] == doctest::Approx(2.5));
 }
 
@@ -212,7 +213,8 @@ TEST_CASE("load_mlp rejects malformed networks with the field") {
   CHECK(error_of("{") == "mlp: not a JSON object");
   std::string bomb = R"({"format":"casevac-mlp","layers":)";
   bomb.append(100'000, '[').append(100'000, ']').append("}");
-  CHECK(error_of(bomb) == "mlp: arrays and objects nested deeper than the limit of 64 levels (at byte 96)");
+  CHECK(error_of(bomb) ==
+        "mlp: arrays and objects nested deeper than the limit of 64 levels (at byte 96)");
   CHECK(error_of("[1]") == "mlp: not a JSON object");
   std::string text = good;
   text.replace(text.find("casevac-mlp"), 11, "other");

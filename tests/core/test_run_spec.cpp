@@ -35,10 +35,14 @@ TEST_CASE("a run request reads its fields and writes them back, as fields, JSON 
   CHECK(spec.params.estimate_seed == 9u);
   CHECK(spec.seed == 18446744073709551615ULL);
   const RunFields written = run_fields(spec);
-  CHECK(written == RunFields{{"scenario", "my game.json"}, {"adversary", "random"},
-                             {"method", "online"},         {"profile", "improved"},
-                             {"observations", "25"},       {"phi", "100000"},
-                             {"estimate-seed", "9"},       {"seed", "18446744073709551615"}});
+  CHECK(written == RunFields{{"scenario", "my game.json"},
+                             {"adversary", "random"},
+                             {"method", "online"},
+                             {"profile", "improved"},
+                             {"observations", "25"},
+                             {"phi", "100000"},
+                             {"estimate-seed", "9"},
+                             {"seed", "18446744073709551615"}});
   CHECK(run_fields(parse_run_fields(written).value()) == written);
   CHECK(command_line(spec, spec.scenario) ==
         "casevac run --scenario 'my game.json' --adversary random --method online --profile "
@@ -65,17 +69,23 @@ TEST_CASE("a run request refuses what no method could play, naming the field") {
         "profile: method optimum has no profiles");
   CHECK(request_error({{"method", "tabular"}, {"profile", "best"}}) ==
         "profile: unknown profile 'best' (expected one of reference, paper, improved)");
-  CHECK(request_error({{"method", "tabular"}, {"adversary", "up"}}).find("adversary: unknown movement") == 0);
-  CHECK(request_error({{"method", "tabular"}, {"seed", "-1"}}).find("seed: must be an integer") == 0);
+  CHECK(request_error({{"method", "tabular"}, {"adversary", "up"}})
+            .find("adversary: unknown movement") == 0);
+  CHECK(request_error({{"method", "tabular"}, {"seed", "-1"}}).find("seed: must be an integer") ==
+        0);
   CHECK(request_error({{"method", "tabular"}, {"epochs", "0x10"}}) ==
         "epochs: must be an integer (got '0x10')");
-  CHECK(request_error({{"method", "tabular"}, {"epochs", "+5"}}) == "epochs: must be an integer (got '+5')");
-  CHECK(request_error({{"method", "online"}, {"phi", "nan"}}) == "phi: must be a number (got 'nan')");
+  CHECK(request_error({{"method", "tabular"}, {"epochs", "+5"}}) ==
+        "epochs: must be an integer (got '+5')");
+  CHECK(request_error({{"method", "online"}, {"phi", "nan"}}) ==
+        "phi: must be a number (got 'nan')");
   CHECK(request_error({{"method", "dqn"}, {"all-epochs", "yes"}}) ==
         "all-epochs: must be true or false (got 'yes')");
-  CHECK(request_error({{"method", "tabular"}, {"colour", "red"}}).find("unknown field 'colour'") == 0);
+  CHECK(request_error({{"method", "tabular"}, {"colour", "red"}}).find("unknown field 'colour'") ==
+        0);
   CHECK(request_error({{"method", "tabular"}, {"method", "dqn"}}) == "method: given twice");
-  CHECK(parse_run_spec_json(R"({"method": 3})").error().message == "method: must be a string (got number)");
+  CHECK(parse_run_spec_json(R"({"method": 3})").error().message ==
+        "method: must be a string (got number)");
   CHECK(parse_run_spec_json(R"({"method": "dqn", "method": "tabular"})").error().message ==
         "run: method: appears twice (duplicate key)");
   // Ranges are checked once, when the run is prepared.
@@ -84,19 +94,21 @@ TEST_CASE("a run request refuses what no method could play, naming the field") {
   REQUIRE(game.ok());
   const RunSpec zero = parse_run_fields({{"method", "tabular"}, {"epochs", "0"}}).value();
   CHECK(prepare_run(zero, *game).error().message == "epochs: must be 1..10000000 (got 0)");
-  CHECK(prepare_game(five, "sideways", {}).error().message.find("adversary: unknown movement") == 0);
+  CHECK(prepare_game(five, "sideways", {}).error().message.find("adversary: unknown movement") ==
+        0);
 }
 
-TEST_CASE("every parameter row reads back what it writes, and every method reads rows of the table") {
+TEST_CASE(
+    "every parameter row reads back what it writes, and every method reads rows of the table") {
   for (const ParamSpec& param : param_table()) {
     CAPTURE(param.name);
     CHECK(find_param(param.name) == &param);
     CHECK(&param_spec(param.param) == &param);
     MethodParams params;
     CHECK_FALSE(param.write(params).has_value());  // unset: the profile's own
-    const std::string sample = param.kind == ParamKind::kSwitch ? "true"
+    const std::string sample = param.kind == ParamKind::kSwitch   ? "true"
                                : param.kind == ParamKind::kNumber ? "0.25"
-                                                                   : "12";
+                                                                  : "12";
     REQUIRE(param.read(sample, params).ok());
     CHECK(param.write(params) == sample);
     CHECK_FALSE(param.read("", params).ok());
@@ -117,11 +129,12 @@ TEST_CASE("every parameter row reads back what it writes, and every method reads
   }
 }
 
-// ---- A method registered by this test alone ------------------------------------------------------
-// The recipe for adding a method (README, "Adding a method"): its player (here the game room's
-// RandomMethod), its adaptor and factory (below), its test (this file), a CMake line for its
-// source, and a registry row (for a test method, a TestMethodRegistration). Nothing else changes:
-// the run request, the Session and the share link pick it up from the registry.
+// ---- A method registered by this test alone
+// ------------------------------------------------------ The recipe for adding a method (README,
+// "Adding a method"): its player (here the game room's RandomMethod), its adaptor and factory
+// (below), its test (this file), a CMake line for its source, and a registry row (for a test
+// method, a TestMethodRegistration). Nothing else changes: the run request, the Session and the
+// share link pick it up from the registry.
 namespace {
 
 class RandomWalkAdaptor final : public MethodAdaptor {
@@ -157,10 +170,21 @@ Result<std::unique_ptr<MethodAdaptor>> make_random_walk(const MethodContext& con
 constexpr std::array kRandomWalkProfiles{Profile::kReference};
 constexpr std::array kRandomWalkHelp{ProfileHelp{Profile::kReference, "Every move at random."}};
 
-const MethodEntry kRandomWalk{
-    "random-walk", "Random walk (test)", "Uniformly random legal moves.", kRandomWalkProfiles, 0, 0,
-    false, true, &make_random_walk, nullptr, nullptr, kRandomWalkHelp,
-    "A test's method: every move at random.", false, {}};
+const MethodEntry kRandomWalk{"random-walk",
+                              "Random walk (test)",
+                              "Uniformly random legal moves.",
+                              kRandomWalkProfiles,
+                              0,
+                              0,
+                              false,
+                              true,
+                              &make_random_walk,
+                              nullptr,
+                              nullptr,
+                              kRandomWalkHelp,
+                              "A test's method: every move at random.",
+                              false,
+                              {}};
 
 }  // namespace
 
@@ -170,7 +194,8 @@ TEST_CASE("a method registered by a test alone plays through every path a front 
   CHECK(method_registry().back().name == "random-walk");
   // The run request and its command line.
   const RunSpec spec =
-      parse_run_fields({{"scenario", "paper-5x5"}, {"method", "random-walk"}, {"seed", "4"}}).value();
+      parse_run_fields({{"scenario", "paper-5x5"}, {"method", "random-walk"}, {"seed", "4"}})
+          .value();
   CHECK(command_line(spec, "x.json") ==
         "casevac run --scenario x.json --method random-walk --profile reference --seed 4");
   CHECK(parse_run_fields({{"method", "random-walk"}, {"epochs", "3"}}).error().message ==
@@ -184,7 +209,10 @@ TEST_CASE("a method registered by a test alone plays through every path a front 
   CHECK(unit.ending.has_value());
   // The page's Session plays it, from the same request.
   Session session;
-  REQUIRE(session.configure(spec, testing::read_text(testing::assets_dir() + "/scenarios/paper-5x5.json")).ok());
+  REQUIRE(
+      session
+          .configure(spec, testing::read_text(testing::assets_dir() + "/scenarios/paper-5x5.json"))
+          .ok());
   CHECK(session.method().name == "random-walk");
   REQUIRE(session.step(std::nullopt).ok());
   CHECK(session.snapshot().t == 1);
@@ -237,13 +265,15 @@ TEST_CASE("the registry as JSON lists what the tables hold, for the page's menus
   CHECK(registry["profiles"][0]["name"] == "improved");  // the menu's first
   // A shared run as JSON reads back as the same run and link.
   SharedRun shared;
-  shared.run = parse_run_fields({{"scenario", "ace"}, {"method", "tabular"}, {"epochs", "5"}}).value();
+  shared.run =
+      parse_run_fields({{"scenario", "ace"}, {"method", "tabular"}, {"epochs", "5"}}).value();
   shared.trained = true;
   shared.moves = {1, 2};
   const SharedRun back = parse_shared_run_json(shared_run_json(shared)).value();
   CHECK(share_hash(back) == share_hash(shared));
-  CHECK(share_hash(shared) == "#scenario=ace&adversary=scenario&method=tabular&profile=reference"
-                              "&epochs=5&seed=1&trained=1&moves=RD");
+  CHECK(share_hash(shared) ==
+        "#scenario=ace&adversary=scenario&method=tabular&profile=reference"
+        "&epochs=5&seed=1&trained=1&moves=RD");
 }
 
 TEST_CASE("every method's records hold the fields its adaptor declares, of the declared kinds") {
@@ -255,8 +285,11 @@ TEST_CASE("every method's records hold the fields its adaptor declares, of the d
                                                                          entry.profiles.end())) {
       CAPTURE(entry.name);
       CAPTURE(profile_name(profile));
-      RunSpec spec{.scenario = "paper-5x5", .adversary = "scenario", .method = std::string(entry.name),
-                   .params = {}, .seed = 3};
+      RunSpec spec{.scenario = "paper-5x5",
+                   .adversary = "scenario",
+                   .method = std::string(entry.name),
+                   .params = {},
+                   .seed = 3};
       spec.params.profile = profile;
       if (entry.learns) spec.params.epochs = 5;
       const PreparedRun run = prepare_run(spec, prepare_game(five, "scenario", {}).value()).value();

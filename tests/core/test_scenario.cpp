@@ -123,12 +123,14 @@ TEST_CASE("the compact form of a scenario reads back as the same game, in a frac
     CHECK(compact.size() * 2 < full.size());
   }
   // A territory that only looks like a ring, and a changed scheme, stay as they are.
-  const std::string text = R"({"name":"c","size":5,"start":[0,0],"exits":[[4,4]],"rewards":[],)"
-                           R"("adversaries":[{"start":[1,1],"territory":{"cells":[[1,1],[1,2],[2,2]]},)"
-                           R"("movement":"random"}],"scheme":{"capture":-100}})";
-  CHECK(scenario_to_compact_json(casevac::testing::scenario_from(text).spec()) ==
-        R"({"adversaries":[{"movement":"random","start":[1,1],"territory":{"cells":[[1,1],[1,2],[2,2]]}}],)"
-        R"("exits":[[4,4]],"name":"c","rewards":[],"scheme":{"capture":-100},"size":5,"start":[0,0]})");
+  const std::string text =
+      R"({"name":"c","size":5,"start":[0,0],"exits":[[4,4]],"rewards":[],)"
+      R"("adversaries":[{"start":[1,1],"territory":{"cells":[[1,1],[1,2],[2,2]]},)"
+      R"("movement":"random"}],"scheme":{"capture":-100}})";
+  CHECK(
+      scenario_to_compact_json(casevac::testing::scenario_from(text).spec()) ==
+      R"({"adversaries":[{"movement":"random","start":[1,1],"territory":{"cells":[[1,1],[1,2],[2,2]]}}],)"
+      R"("exits":[[4,4]],"name":"c","rewards":[],"scheme":{"capture":-100},"size":5,"start":[0,0]})");
 }
 
 TEST_CASE("bad input: malformed JSON reports where") {
@@ -288,8 +290,11 @@ TEST_CASE("bad input: beyond the documented limits") {
 TEST_CASE("bad input: an exit that pays less than a step") {
   // Wandering would then beat leaving, and the exact model's value iteration would take as many
   // sweeps as the difference (an exit of -1,000,000: a million).
-  CHECK(error_with([](Json& j) { j["scheme"] = {{"step", -1}, {"exit", -2}}; }) ==
-        "scheme.exit: must be at least scheme.step (-1) (got -2): otherwise wandering beats leaving");
+  CHECK(
+      error_with([](Json& j) {
+        j["scheme"] = {{"step", -1}, {"exit", -2}};
+      }) ==
+      "scheme.exit: must be at least scheme.step (-1) (got -2): otherwise wandering beats leaving");
   CHECK(parse_scenario([] {
           Json j = paper_5x5();
           j["scheme"] = {{"step", -5}, {"exit", -5}};

@@ -511,8 +511,8 @@ TEST_CASE("an improved DQN unit is scored by its greedy network's exact value on
   DqnPolicy player(scenario, config, cli->network);
   const PolicyEvaluation e = *evaluate_policy(model, *player.stationary_policy(model));
   CHECK(unit->success == (e.success_probability >= 0.99));
-  CHECK(unit->reward == (std::isfinite(e.expected_return) ? std::optional(e.expected_return)
-                                                          : std::nullopt));
+  CHECK(unit->reward ==
+        (std::isfinite(e.expected_return) ? std::optional(e.expected_return) : std::nullopt));
   CHECK_FALSE(unit->ending.has_value());  // scored by its policy
   CHECK(unit->optimum == 294);
   CHECK(unit->record.find("\"greedy_policy\":{\"evaluation\":") != std::string::npos);
@@ -713,27 +713,37 @@ TEST_CASE("share links: the core reads the page's hash and checks every field") 
   CHECK((*custom)->custom_json ==
         R"({"name":"c","size":2,"start":[0,0],"exits":[[1,1]],"rewards":[],"adversaries":[]})");
   const std::pair<const char*, const char*> refused[] = {
-      {"scenario=mars&method=tabular", "scenario: unknown scenario 'mars' (available: paper-5x5, paper-9x9, ace, custom)"},
+      {"scenario=mars&method=tabular",
+       "scenario: unknown scenario 'mars' (available: paper-5x5, paper-9x9, ace, custom)"},
       {"scenario=paper-5x5&method=sarsa", "method: unknown method 'sarsa' (available: "},
-      {"scenario=paper-5x5&method=tabular&seed=abc", "seed: must be an integer 0..18446744073709551615 (got 'abc')"},
-      {"scenario=paper-5x5&method=tabular&epochs=1e300", "epochs: must be an integer (got '1e300')"},
+      {"scenario=paper-5x5&method=tabular&seed=abc",
+       "seed: must be an integer 0..18446744073709551615 (got 'abc')"},
+      {"scenario=paper-5x5&method=tabular&epochs=1e300",
+       "epochs: must be an integer (got '1e300')"},
       {"scenario=paper-5x5&method=tabular&epochs=0", "epochs: must be 1..10000000 (got 0)"},
-      {"scenario=paper-5x5&method=online&observations=-1", "observations: must be 0..1000000 (got -1)"},
+      {"scenario=paper-5x5&method=online&observations=-1",
+       "observations: must be 0..1000000 (got -1)"},
       {"scenario=paper-5x5&method=online&phi=inf", "phi: must be a number (got 'inf')"},
       {"scenario=paper-5x5&method=online&phi=-1", "phi: must be a finite number >= 0"},
-      {"scenario=paper-5x5&method=tabular&phi=1", "phi: applies to method online only, not to method tabular"},
+      {"scenario=paper-5x5&method=tabular&phi=1",
+       "phi: applies to method online only, not to method tabular"},
       {"scenario=paper-5x5&method=optimum&profile=best", "profile: method optimum has no profiles"},
       {"scenario=paper-5x5&method=tabular&profile=best", "profile: unknown profile 'best'"},
-      {"scenario=paper-5x5&method=tabular&adversary=sideways", "adversary: unknown movement 'sideways'"},
+      {"scenario=paper-5x5&method=tabular&adversary=sideways",
+       "adversary: unknown movement 'sideways'"},
       {"scenario=paper-5x5&method=tabular&seed=1&seed=2", "link: field 'seed' given twice"},
       {"scenario=paper-5x5&method=tabular&colour=red", "link: unknown field 'colour'"},
       {"scenario=paper-5x5&method=manual&moves=UXD", "moves: letters U, R, D and L only (got 'X')"},
-      {"scenario=paper-5x5&method=manual&moves=UD&t=3", "t: a link holds the game's length or its moves, not both"},
-      {"scenario=paper-5x5&method=tabular&trained=yes", "trained: must be an integer 0..10000000 (got 'yes')"},
-      {"scenario=paper-5x5&method=tabular&trained=-1", "trained: must be an integer 0..10000000 (got '-1')"},
+      {"scenario=paper-5x5&method=manual&moves=UD&t=3",
+       "t: a link holds the game's length or its moves, not both"},
+      {"scenario=paper-5x5&method=tabular&trained=yes",
+       "trained: must be an integer 0..10000000 (got 'yes')"},
+      {"scenario=paper-5x5&method=tabular&trained=-1",
+       "trained: must be an integer 0..10000000 (got '-1')"},
       {"garbage", "link: unknown field 'garbage'"},
       {"=", "link: unknown field ''"},
-      {"scenario=paper-5x5&method=tabular&seed=%zz", "link: a '%' that is not followed by two hex digits"},
+      {"scenario=paper-5x5&method=tabular&seed=%zz",
+       "link: a '%' that is not followed by two hex digits"},
       {"scenario=custom&method=optimum", "custom: missing (the link's scenario is custom)"},
       {"scenario=custom&method=optimum&custom=e30", "custom scenario: name: missing field"},
       {"scenario=custom&method=optimum&custom=!!", "custom: not base64url text (got '!')"},
@@ -753,22 +763,28 @@ TEST_CASE("share links: the core reads the page's hash and checks every field") 
 TEST_CASE("share links: the core writes the hash it reads back, the custom scenario compact") {
   const std::vector<std::string> names{"paper-5x5"};
   SharedRun shared;
-  shared.run = parse_run_fields({{"scenario", "paper-5x5"}, {"method", "online"},
-                                 {"profile", "improved"}, {"adversary", "random"},
-                                 {"observations", "25"}, {"phi", "0.5"}, {"seed", "7"}})
+  shared.run = parse_run_fields({{"scenario", "paper-5x5"},
+                                 {"method", "online"},
+                                 {"profile", "improved"},
+                                 {"adversary", "random"},
+                                 {"observations", "25"},
+                                 {"phi", "0.5"},
+                                 {"seed", "7"}})
                    .value();
   shared.t = 9;
   const std::string hash = share_hash(shared);
-  CHECK(hash == "#scenario=paper-5x5&adversary=random&method=online&profile=improved"
-                "&observations=25&phi=0.5&seed=7&t=9");
+  CHECK(hash ==
+        "#scenario=paper-5x5&adversary=random&method=online&profile=improved"
+        "&observations=25&phi=0.5&seed=7&t=9");
   const auto back = parse_share_hash(hash, names);
   REQUIRE((back.ok() && back->has_value()));
   CHECK(run_fields((*back)->run) == run_fields(shared.run));
   CHECK((*back)->t == 9);
   // A custom scenario goes compact, whatever its layout; text that needs it is form-encoded.
   shared.run.scenario = "custom";
-  shared.custom_json = "{\n  \"name\": \"a b&c\",\n  \"size\": 2, \"start\": [0, 0],\n"
-                       "  \"exits\": [[1, 1]], \"rewards\": [], \"adversaries\": []\n}";
+  shared.custom_json =
+      "{\n  \"name\": \"a b&c\",\n  \"size\": 2, \"start\": [0, 0],\n"
+      "  \"exits\": [[1, 1]], \"rewards\": [], \"adversaries\": []\n}";
   shared.run.params = MethodParams();
   shared.moves = {0, 1, 2, 3};
   const auto custom = parse_share_hash(share_hash(shared), names);

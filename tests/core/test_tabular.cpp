@@ -1,5 +1,5 @@
-// Tabular Q-learning: the epsilon schedule of spec 3.3, the reference quirks T2-T4 and T9, learning,
-// and the exact scoring of greedy and printed (T7) policies (Tables 1 and 5).
+// Tabular Q-learning: the epsilon schedule of spec 3.3, the reference quirks T2-T4 and T9,
+// learning, and the exact scoring of greedy and printed (T7) policies (Tables 1 and 5).
 #include <cmath>
 
 #include "casevac/learn/tabular.h"
@@ -124,11 +124,11 @@ TEST_CASE("T9: the reference max reads every cell of rows r' and c' of the level
   const Scenario s = load_scenario("paper-5x5");
   auto target_after = [&](TabularConfig config, double row_three_value) {
     TabularLearner learner(s, config);
-    learner.set_q(at(s, {1, 3}, 0), Action::kUp, 5.0);      // the next cell itself
-    learner.set_q(at(s, {1, 0}, 0), Action::kLeft, 25.0);   // row 1, an illegal action
+    learner.set_q(at(s, {1, 3}, 0), Action::kUp, 5.0);                // the next cell itself
+    learner.set_q(at(s, {1, 0}, 0), Action::kLeft, 25.0);             // row 1, an illegal action
     learner.set_q(at(s, {3, 4}, 0), Action::kDown, row_three_value);  // row 3 = c'
-    learner.set_q(at(s, {2, 3}, 0), Action::kDown, 90.0);   // column 3, not row 3: not read
-    learner.set_q(at(s, {1, 3}, 1), Action::kUp, 500.0);    // another level: not read
+    learner.set_q(at(s, {2, 3}, 0), Action::kDown, 90.0);  // column 3, not row 3: not read
+    learner.set_q(at(s, {1, 3}, 1), Action::kUp, 500.0);   // another level: not read
     const State before = at(s, {0, 3});
     learner.observe(before, Action::kDown, transition(s, before, {1, 3}, -1, false, 0));
     return learner.q(before, Action::kDown) / 0.99 + 1;  // gamma * max
@@ -160,12 +160,14 @@ TEST_CASE("T9: the row maxima follow every update, also the ones that lower a ro
     double row_union = -INFINITY;
     for (int line : {next.agent / n, next.agent % n}) {
       for (int col = 0; col < n; ++col) {
-        for (Action a : kActions) row_union = std::max(row_union, learner.q(at(s, {line, col}, before.collected), a));
+        for (Action a : kActions)
+          row_union = std::max(row_union, learner.q(at(s, {line, col}, before.collected), a));
       }
     }
     const double old = learner.q(before, action);
-    learner.observe(before, action,
-                    transition(s, before, s.grid().cell(next.agent), reward, false, next.collected));
+    learner.observe(
+        before, action,
+        transition(s, before, s.grid().cell(next.agent), reward, false, next.collected));
     REQUIRE(learner.q(before, action) == old + 0.99 * (reward + 0.99 * row_union - old));
   }
 }
@@ -200,8 +202,7 @@ TEST_CASE("a tiny game's learned greedy policy is the optimal route") {
   CHECK(learner.greedy_action(at(s, {0, 1}, 0)) == Action::kRight);
   CHECK(learner.greedy_action(at(s, {0, 2}, 1)) == Action::kDown);
   CHECK(learner.greedy_action(at(s, {1, 2}, 1)) == Action::kDown);
-  const auto assessment =
-      assess_greedy_policy(exact.model, exact.optimum, learner);
+  const auto assessment = assess_greedy_policy(exact.model, exact.optimum, learner);
   REQUIRE(assessment.ok());
   CHECK(assessment->optimal);
   CHECK(assessment->evaluation.expected_return == 298.0);
@@ -218,8 +219,9 @@ TEST_CASE("the paper profile learns the clockwise 5x5 optimum (fixed seeds)") {
   int successful = 0;
   for (uint64_t seed = 1; seed <= 10; ++seed) {
     int epochs = 0;
-    const auto trial = run_tabular_trial(s, config, seed, exact.model, exact.optimum,
-                                         [&](const TabularTraining& t) { CHECK(t.last_episode().epoch == epochs++); });
+    const auto trial = run_tabular_trial(
+        s, config, seed, exact.model, exact.optimum,
+        [&](const TabularTraining& t) { CHECK(t.last_episode().epoch == epochs++); });
     REQUIRE(trial.ok());
     CHECK(epochs == 1000);
     REQUIRE(trial->greedy.has_value());
@@ -253,12 +255,14 @@ TEST_CASE("one Q-value away: a hand-built Q table with a single wrong action") {
   const Exact exact = exact_for(s, config);
   TabularLearner learner(s, config);
   // The optimal route of spec 2.4 (down, down, right, right | right, down, down, right) ...
-  const std::pair<Cell, Action> route[] = {
-      {{0, 0}, Action::kDown}, {{1, 0}, Action::kDown}, {{2, 0}, Action::kRight},
-      {{2, 1}, Action::kRight}};
-  const std::pair<Cell, Action> after[] = {
-      {{2, 2}, Action::kRight}, {{2, 3}, Action::kDown}, {{3, 3}, Action::kDown},
-      {{4, 3}, Action::kRight}};
+  const std::pair<Cell, Action> route[] = {{{0, 0}, Action::kDown},
+                                           {{1, 0}, Action::kDown},
+                                           {{2, 0}, Action::kRight},
+                                           {{2, 1}, Action::kRight}};
+  const std::pair<Cell, Action> after[] = {{{2, 2}, Action::kRight},
+                                           {{2, 3}, Action::kDown},
+                                           {{3, 3}, Action::kDown},
+                                           {{4, 3}, Action::kRight}};
   for (const auto& [cell, action] : route) learner.set_q(at(s, cell, 0), action, 1.0);
   for (const auto& [cell, action] : after) learner.set_q(at(s, cell, 1), action, 1.0);
   auto assess = [&] {
@@ -271,7 +275,7 @@ TEST_CASE("one Q-value away: a hand-built Q table with a single wrong action") {
   CHECK(good.optimal);
   CHECK(good.successful);
   CHECK_FALSE(good.table->one_away_from_optimal);  // only set for policies without the property
-  CHECK(good.table->printed_successful);            // as printed (T7), the same arrows
+  CHECK(good.table->printed_successful);           // as printed (T7), the same arrows
   // ... with one wrong action: at (1, 0) go right instead of down, into a loop along row 1/0.
   learner.set_q(at(s, {1, 0}, 0), Action::kRight, 2.0);
   const GreedyAssessment bad = assess();
@@ -295,8 +299,7 @@ TEST_CASE("single award: collecting one 9x9 reward safely") {
   // clockwise adversary goes (2, 6) -> (1, 6) -> (0, 6). Level 1 is left at ties (all zero).
   for (int col = 0; col < 7; ++col) learner.set_q(at(s, {0, col}, 0), Action::kRight, 1.0);
   learner.set_q(at(s, {0, 7}, 0), Action::kDown, 1.0);
-  const auto assessment =
-      assess_greedy_policy(exact.model, exact.optimum, learner);
+  const auto assessment = assess_greedy_policy(exact.model, exact.optimum, learner);
   REQUIRE(assessment.ok());
   REQUIRE(assessment->table);
   CHECK(assessment->evaluation.reward_probability == 1.0);
@@ -373,13 +376,13 @@ TEST_CASE("improved: the table sees the adversaries, and epsilon falls linearly 
   CHECK(learner.q(other, Action::kRight) == 0.0);  // another row: the adversary is elsewhere
   const double span = kImprovedEpsilonFraction * 1000;
   CHECK(epsilon_of_episode(s, config, 1) == 1.0);
-  CHECK(epsilon_of_episode(s, config, static_cast<int>(span / 2) + 1) ==
-        doctest::Approx(0.5));
+  CHECK(epsilon_of_episode(s, config, static_cast<int>(span / 2) + 1) == doctest::Approx(0.5));
   CHECK(epsilon_of_episode(s, config, static_cast<int>(span) + 1) == 0.0);
   CHECK(epsilon_of_episode(s, config, 1000) == 0.0);
 }
 
-TEST_CASE("improved: a capture is not bootstrapped, a truncated step is, the max is over legal moves") {
+TEST_CASE(
+    "improved: a capture is not bootstrapped, a truncated step is, the max is over legal moves") {
   const Scenario s = load_scenario("paper-5x5", Movement::kClockwise);
   TabularLearner learner(s, tabular_config(Profile::kImproved, s, 1000));  // alpha 1
   const State from = at(s, {0, 1});

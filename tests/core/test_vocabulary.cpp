@@ -13,11 +13,12 @@ TEST_CASE("seeds are decimal integers 0..2^64-1 and nothing else") {
   CHECK(parse_seed("0").value() == 0);
   CHECK(parse_seed("18446744073709551615").value() == UINT64_MAX);
   CHECK(parse_seed("007").value() == 7);
-  for (const char* bad : {"", "-1", "+1", "18446744073709551616", "1e3", " 7", "7 ", "0x10", "seven"}) {
+  for (const char* bad :
+       {"", "-1", "+1", "18446744073709551616", "1e3", " 7", "7 ", "0x10", "seven"}) {
     const auto seed = parse_seed(bad, "--seed");
     REQUIRE_FALSE(seed.ok());
-    CHECK(seed.error().message == "--seed: must be an integer 0..18446744073709551615 (got " +
-                                      in_quotes(bad) + ")");
+    CHECK(seed.error().message ==
+          "--seed: must be an integer 0..18446744073709551615 (got " + in_quotes(bad) + ")");
   }
 }
 
@@ -25,17 +26,20 @@ TEST_CASE("the adversary keyword: scenario or a movement") {
   CHECK_FALSE(parse_adversary("scenario").value().has_value());
   CHECK(parse_adversary("random").value() == Movement::kRandom);
   CHECK(parse_adversary("sideways").error().message ==
-        "adversary: unknown movement 'sideways' (expected scenario, clockwise, counterclockwise or random)");
+        "adversary: unknown movement 'sideways' (expected scenario, clockwise, counterclockwise or "
+        "random)");
   const Scenario five = casevac::testing::load_scenario("paper-5x5");
   CHECK(with_adversary(five, std::nullopt)->patrol(0).movement() == Movement::kClockwise);
   CHECK(with_adversary(five, Movement::kRandom)->patrol(0).movement() == Movement::kRandom);
 }
 
 TEST_CASE("the movement label names what the adversaries do") {
-  CHECK(movement_label(casevac::testing::load_scenario("paper-9x9", Movement::kRandom)) == "random");
-  CHECK(movement_label(casevac::testing::scenario_from(
-            R"({"name":"none","size":3,"start":[0,0],"exits":[[2,2]],"rewards":[],"adversaries":[]})")) ==
-        "none");
+  CHECK(movement_label(casevac::testing::load_scenario("paper-9x9", Movement::kRandom)) ==
+        "random");
+  CHECK(
+      movement_label(casevac::testing::scenario_from(
+          R"({"name":"none","size":3,"start":[0,0],"exits":[[2,2]],"rewards":[],"adversaries":[]})")) ==
+      "none");
   CHECK(movement_label(casevac::testing::scenario_from(R"({"name":"mixed","size":6,"start":[0,0],
       "exits":[[5,5]],"rewards":[],"adversaries":[
       {"start":[0,3],"territory":{"cells":[[0,3],[0,4]]},"movement":"random"},

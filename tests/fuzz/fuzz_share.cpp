@@ -10,7 +10,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   using namespace casevac;
   static const std::vector<std::string> kScenarios{"paper-5x5", "paper-9x9", "ace"};
-  const auto run = parse_share_hash(std::string_view(reinterpret_cast<const char*>(data), size), kScenarios);
+  const auto run =
+      parse_share_hash(std::string_view(reinterpret_cast<const char*>(data), size), kScenarios);
   if (!run) CASEVAC_ASSERT(run.error().message.find('\n') == std::string::npos);
   return 0;
 }

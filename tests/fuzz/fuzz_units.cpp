@@ -10,9 +10,9 @@
 #include <string_view>
 
 #include "io/scenario_files.h"
-#include "replicate/report/report.h"
 #include "replicate/engine/plan.h"
 #include "replicate/engine/units_file.h"
+#include "replicate/report/report.h"
 
 namespace {
 

@@ -23,10 +23,14 @@ std::string_view ending_name(Ending ending) {
 Ending ending_of(Status status) {
   CASEVAC_ASSERT(status != Status::kOngoing);
   switch (status) {
-    case Status::kSuccess: return Ending::kSuccess;
-    case Status::kCaptured: return Ending::kCaptured;
-    case Status::kFailed: return Ending::kFailed;
-    default: return Ending::kTruncated;
+    case Status::kSuccess:
+      return Ending::kSuccess;
+    case Status::kCaptured:
+      return Ending::kCaptured;
+    case Status::kFailed:
+      return Ending::kFailed;
+    default:
+      return Ending::kTruncated;
   }
 }
 

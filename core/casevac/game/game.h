@@ -44,7 +44,7 @@ std::string_view status_name(Status status);
 /// How a game a unit played ended: the game's ends (its terminal statuses), and the planner's
 /// two ways out of a game it cannot go on with. One spelling for every method and front end.
 enum class Ending : uint8_t {
-  kSuccess,      ///< exited with every reward (or early where a rule counts that a success)
+  kSuccess,  ///< exited with every reward (or early where a rule counts that a success)
   kCaptured,
   kFailed,       ///< lost without a capture (an early exit as a loss, a score cutoff)
   kTruncated,    ///< cut off by a step cap

@@ -20,7 +20,9 @@ std::string to_string(Cell cell) {
   return text;
 }
 
-std::string_view action_name(Action action) { return kActionNames[static_cast<int>(action)]; }
+std::string_view action_name(Action action) {
+  return kActionNames[static_cast<int>(action)];
+}
 
 int Grid::move(int index, Action action) const {
   const Cell from = cell(index);

@@ -28,7 +28,7 @@ enum class Action : uint8_t { kUp = 0, kRight = 1, kDown = 2, kLeft = 3 };
 
 inline constexpr int kActionCount = 4;
 inline constexpr std::array<Action, kActionCount> kActions{Action::kUp, Action::kRight,
-                                                            Action::kDown, Action::kLeft};
+                                                           Action::kDown, Action::kLeft};
 
 /// "up", "right", "down" or "left".
 std::string_view action_name(Action action);
@@ -38,7 +38,9 @@ inline constexpr std::array<int8_t, 16> kActionCounts{0, 1, 1, 2, 1, 2, 2, 3,
                                                       1, 2, 2, 3, 2, 3, 3, 4};
 
 /// Number of actions in a 4-bit action mask (a static table, not a local one copied per call).
-constexpr int action_count(uint8_t mask) { return kActionCounts[mask & 15]; }
+constexpr int action_count(uint8_t mask) {
+  return kActionCounts[mask & 15];
+}
 
 /// True when `action`'s bit is set in `mask`.
 constexpr bool has_action(uint8_t mask, Action action) {

@@ -6,15 +6,17 @@ namespace casevac {
 
 namespace {
 
-std::string mebibytes(std::size_t bytes) { return std::to_string(bytes >> 20) + " MiB"; }
+std::string mebibytes(std::size_t bytes) {
+  return std::to_string(bytes >> 20) + " MiB";
+}
 
 }  // namespace
 
 Result<Ok> check_json_limits(std::string_view text, std::size_t max_bytes) {
   if (text.size() > max_bytes) {
-    return Error{ErrorCode::kLimitExceeded,
-                 std::to_string(text.size()) +
-                     " bytes, longer than the limit of " + mebibytes(max_bytes)};
+    return Error{
+        ErrorCode::kLimitExceeded,
+        std::to_string(text.size()) + " bytes, longer than the limit of " + mebibytes(max_bytes)};
   }
   int depth = 0;
   bool in_string = false;
@@ -32,8 +34,8 @@ Result<Ok> check_json_limits(std::string_view text, std::size_t max_bytes) {
       if (++depth > kMaxJsonDepth) {
         return Error{ErrorCode::kLimitExceeded,
                      "arrays and objects nested deeper than the limit of " +
-                         std::to_string(kMaxJsonDepth) + " levels (at byte " +
-                         std::to_string(i) + ")"};
+                         std::to_string(kMaxJsonDepth) + " levels (at byte " + std::to_string(i) +
+                         ")"};
       }
     } else if (c == ']' || c == '}') {
       --depth;

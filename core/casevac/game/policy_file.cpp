@@ -40,9 +40,9 @@ Result<std::vector<Action>> parse_policy(std::string_view text) {
   }
   const std::string& letters = j["actions"].get_ref<const std::string&>();
   if (letters.size() != j["states"].get<uint64_t>()) {
-    return policy_error("actions", "holds " + std::to_string(letters.size()) +
-                                       " letters, not one per state (states: " +
-                                       j["states"].dump() + ")");
+    return policy_error("actions",
+                        "holds " + std::to_string(letters.size()) +
+                            " letters, not one per state (states: " + j["states"].dump() + ")");
   }
   std::vector<Action> actions;
   actions.reserve(letters.size());
@@ -62,16 +62,16 @@ std::string policy_json(std::span<const Action> actions) {
   std::string letters;
   letters.reserve(actions.size());
   for (Action a : actions) letters += kLetters[static_cast<std::size_t>(a)];
-  return nlohmann::json{{"format", kFormat}, {"version", 1}, {"states", actions.size()},
-                        {"actions", letters}}
+  return nlohmann::json{
+      {"format", kFormat}, {"version", 1}, {"states", actions.size()}, {"actions", letters}}
       .dump();
 }
 
 Result<Ok> check_policy(const ExactModel& model, std::span<const Action> actions) {
   if (actions.size() != static_cast<std::size_t>(model.state_count())) {
     return invalid_input("policy: has " + std::to_string(actions.size()) +
-                         " actions, the game's exact model " +
-                         std::to_string(model.state_count()) + " states");
+                         " actions, the game's exact model " + std::to_string(model.state_count()) +
+                         " states");
   }
   for (int s = 0; s < model.state_count(); ++s) {
     if (!model.legal(s, actions[s])) {

@@ -1,9 +1,9 @@
 // Method profiles. `reference` reproduces the authors' code, bugs included
 // (../shared/spec/reference-implementation.md), to reproduce the published tables; `paper` is the
 // method as the paper describes it; `improved` is the method as a careful practitioner builds it
-// today, to answer the paper's question honestly. A profile is data: a method's config aggregate whose switches
-// are named for what differs and commented with the spec id they come from (T2, D1, O4 ...).
-// Which profiles a method has is its registry entry's business (methods/registry.h).
+// today, to answer the paper's question honestly. A profile is data: a method's config aggregate
+// whose switches are named for what differs and commented with the spec id they come from (T2, D1,
+// O4 ...). Which profiles a method has is its registry entry's business (methods/registry.h).
 #pragma once
 
 #include <array>
@@ -33,7 +33,8 @@ constexpr std::optional<Profile> parse_profile(std::string_view name) {
 /// "reference, paper, improved": every profile's name, for messages.
 inline std::string profile_names() {
   std::string names;
-  for (std::string_view name : kProfileNames) names += (names.empty() ? "" : ", ") + std::string(name);
+  for (std::string_view name : kProfileNames)
+    names += (names.empty() ? "" : ", ") + std::string(name);
   return names;
 }
 

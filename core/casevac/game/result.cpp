@@ -28,6 +28,8 @@ std::string shortened(std::string_view text) {
   return one_line(text.substr(0, kLongest)) + (text.size() > kLongest ? "..." : "");
 }
 
-std::string in_quotes(std::string_view text) { return "'" + shortened(text) + "'"; }
+std::string in_quotes(std::string_view text) {
+  return "'" + shortened(text) + "'";
+}
 
 }  // namespace casevac

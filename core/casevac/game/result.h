@@ -49,7 +49,7 @@ struct Ok {};
 template <class T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : v_(std::move(value)) {}  // NOLINT: implicit by design
+  Result(T value) : v_(std::move(value)) {}      // NOLINT: implicit by design
   Result(Error error) : v_(std::move(error)) {}  // NOLINT: implicit by design
 
   bool ok() const { return v_.index() == 0; }
@@ -87,15 +87,15 @@ class [[nodiscard]] Result {
 #define CASEVAC_CONCAT(a, b) CASEVAC_CONCAT_INNER(a, b)
 
 /// `CASEVAC_TRY(auto x, expr);` assigns the value of a Result or returns its error.
-#define CASEVAC_TRY(lhs, expr)                                       \
-  auto CASEVAC_CONCAT(try_result_, __LINE__) = (expr);               \
-  if (!CASEVAC_CONCAT(try_result_, __LINE__))                        \
-    return CASEVAC_CONCAT(try_result_, __LINE__).error();            \
+#define CASEVAC_TRY(lhs, expr)                            \
+  auto CASEVAC_CONCAT(try_result_, __LINE__) = (expr);    \
+  if (!CASEVAC_CONCAT(try_result_, __LINE__))             \
+    return CASEVAC_CONCAT(try_result_, __LINE__).error(); \
   lhs = std::move(CASEVAC_CONCAT(try_result_, __LINE__)).value()
 
 /// `CASEVAC_CHECK_OK(expr);` returns the error of a failed Result.
-#define CASEVAC_CHECK_OK(expr)                                             \
-  do {                                                                     \
-    auto&& check_result_ = (expr);                                         \
-    if (!check_result_) return check_result_.error();                      \
+#define CASEVAC_CHECK_OK(expr)                        \
+  do {                                                \
+    auto&& check_result_ = (expr);                    \
+    if (!check_result_) return check_result_.error(); \
   } while (false)

@@ -17,7 +17,9 @@ uint64_t splitmix64(uint64_t& x) {
   return z ^ (z >> 31);
 }
 
-uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+uint64_t rotl(uint64_t x, int k) {
+  return (x << k) | (x >> (64 - k));
+}
 
 }  // namespace
 
@@ -55,11 +57,12 @@ void partial_shuffle(std::span<int> values, size_t count, Rng& rng) {
 Result<uint64_t> parse_seed(std::string_view text, std::string_view field) {
   uint64_t seed = 0;
   const char* end = text.data() + text.size();
-  const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string_view::npos;
+  const bool digits =
+      !text.empty() && text.find_first_not_of("0123456789") == std::string_view::npos;
   const auto [stop, ec] = std::from_chars(text.data(), end, seed);
   if (!digits || ec != std::errc() || stop != end) {
-    return invalid_input(std::string(field) + ": must be an integer 0.." + std::to_string(UINT64_MAX) +
-                         " (got " + in_quotes(text) + ")");
+    return invalid_input(std::string(field) + ": must be an integer 0.." +
+                         std::to_string(UINT64_MAX) + " (got " + in_quotes(text) + ")");
   }
   return seed;
 }

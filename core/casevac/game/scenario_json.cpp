@@ -231,7 +231,8 @@ Json compact_territory(const std::vector<Cell>& cells) {
   if (bottom - top != right - left || (bottom - top) % 2 != 0) return listed;
   const Cell center{top + outer, left + outer};
   int radius = outer;
-  for (Cell c : cells) radius = std::min(radius, std::max(std::abs(c.row - center.row), std::abs(c.col - center.col)));
+  for (Cell c : cells)
+    radius = std::min(radius, std::max(std::abs(c.row - center.row), std::abs(c.col - center.col)));
   const int width = outer - radius + 1;
   if (radius < 1 || cell_set(ring_cells(center, radius, width)) != set) return listed;
   Json ring = {{"center", cell_json(center)}};
@@ -254,7 +255,8 @@ Json spec_json(const ScenarioSpec& spec, bool compact) {
   if (!spec.description.empty()) root["description"] = spec.description;
   root["size"] = spec.size;
   root["start"] = cell_json(spec.start);
-  root["exits"] = compact && is_periphery(spec.exits, spec.size) ? Json("periphery") : cells_json(spec.exits);
+  root["exits"] =
+      compact && is_periphery(spec.exits, spec.size) ? Json("periphery") : cells_json(spec.exits);
   root["rewards"] = Json::array();
   for (const RewardSpec& reward : spec.rewards) {
     Json item = {{"cell", cell_json(reward.cell)}};
@@ -271,14 +273,17 @@ Json spec_json(const ScenarioSpec& spec, bool compact) {
   }
   const RewardScheme defaults;
   const std::tuple<const char*, int, int> scheme[] = {
-      {"step", spec.scheme.step, defaults.step}, {"reward", spec.scheme.reward, defaults.reward},
-      {"capture", spec.scheme.capture, defaults.capture}, {"exit", spec.scheme.exit, defaults.exit}};
+      {"step", spec.scheme.step, defaults.step},
+      {"reward", spec.scheme.reward, defaults.reward},
+      {"capture", spec.scheme.capture, defaults.capture},
+      {"exit", spec.scheme.exit, defaults.exit}};
   root["scheme"] = Json::object();
   for (const auto& [key, value, fallback] : scheme) {
     if (!compact || value != fallback) root["scheme"][key] = value;
   }
   if (compact && root["scheme"].empty()) root.erase("scheme");
-  if (!compact || spec.step_cap) root["step_cap"] = spec.step_cap ? Json(*spec.step_cap) : Json(nullptr);
+  if (!compact || spec.step_cap)
+    root["step_cap"] = spec.step_cap ? Json(*spec.step_cap) : Json(nullptr);
   return root;
 }
 
@@ -322,8 +327,12 @@ Result<ScenarioSpec> parse_scenario_spec(std::string_view text) {
   return spec;
 }
 
-std::string scenario_to_json(const ScenarioSpec& spec) { return spec_json(spec, false).dump(2) + "\n"; }
+std::string scenario_to_json(const ScenarioSpec& spec) {
+  return spec_json(spec, false).dump(2) + "\n";
+}
 
-std::string scenario_to_compact_json(const ScenarioSpec& spec) { return spec_json(spec, true).dump(); }
+std::string scenario_to_compact_json(const ScenarioSpec& spec) {
+  return spec_json(spec, true).dump();
+}
 
 }  // namespace casevac

@@ -67,7 +67,8 @@ class StrictParser : public nlohmann::detail::json_sax_dom_parser<Json> {
   std::string next_path() {
     if (frames_.empty()) return "";
     Frame& frame = frames_.back();
-    return frame.object ? json_member(frame.path, frame.key) : json_element(frame.path, frame.index++);
+    return frame.object ? json_member(frame.path, frame.key)
+                        : json_element(frame.path, frame.index++);
   }
   bool value() {
     if (!frames_.empty() && !frames_.back().object) ++frames_.back().index;

@@ -28,8 +28,7 @@ struct StrictJson {
 /// The DOM of `text`, or an error for the caller to prefix with the input's name: over the
 /// limits (as check_json_limits says), or "malformed JSON: ..." with the parser's line and
 /// column.
-Result<StrictJson> parse_strict_json(std::string_view text,
-                                     std::size_t max_bytes = kMaxInputBytes);
+Result<StrictJson> parse_strict_json(std::string_view text, std::size_t max_bytes = kMaxInputBytes);
 
 /// A field's path: `key` after `path` ("a" + "b" = "a.b"), the key shortened (an unknown key
 /// can hold any text).

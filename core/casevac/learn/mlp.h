@@ -5,9 +5,10 @@
 // with a linear output, Glorot-uniform weights and zero biases (Keras defaults), trained on the
 // mean squared error (Keras 'mse': the mean over outputs and samples) or the Huber loss (Keras
 // 'huber', delta 1: squared within 1 of the target, linear beyond, so that one large error does
-// not dominate a batch; also a mean over outputs and samples). It knows nothing of the game. Batches are matrices whose columns are samples. All parameters live in one flat vector
-// (layer by layer: the weights, an outputs x inputs column-major matrix, then the biases), so an
-// optimizer updates them in one pass and a gradient has the same layout.
+// not dominate a batch; also a mean over outputs and samples). It knows nothing of the game.
+// Batches are matrices whose columns are samples. All parameters live in one flat vector (layer by
+// layer: the weights, an outputs x inputs column-major matrix, then the biases), so an optimizer
+// updates them in one pass and a gradient has the same layout.
 //
 // float is the default scalar (Keras float32); the double instantiation serves the gradient check.
 // Once a workspace has seen the largest batch, forward and gradient passes allocate nothing.

@@ -99,11 +99,10 @@ std::vector<ComparisonRow> comparison_rows(std::span<const ComparisonColumn> col
   rows.push_back(count_of("Units", false, columns, [](const UnitOutcome&) { return true; }));
   rows.push_back(count_of("Successful units (the method's own test)", true, columns,
                           [](const UnitOutcome& u) { return u.success; }));
-  rows.push_back(mean_of("Success probability of the final policy (exact)", 4, true, columns,
-                         [](const TimedUnit& u) {
-                           return u.unit.policy ? std::optional(u.unit.policy->success_probability)
-                                                : std::nullopt;
-                         }));
+  rows.push_back(mean_of(
+      "Success probability of the final policy (exact)", 4, true, columns, [](const TimedUnit& u) {
+        return u.unit.policy ? std::optional(u.unit.policy->success_probability) : std::nullopt;
+      }));
   rows.push_back(mean_of("Return (exact expected return of the policy, or the game's score)", 2,
                          true, columns, [](const TimedUnit& u) { return unit_return(u.unit); }));
   rows.push_back(regret_row(columns, rows.back()));
@@ -121,18 +120,20 @@ std::vector<ComparisonRow> comparison_rows(std::span<const ComparisonColumn> col
   }));
   rows.push_back(mean_of("Seconds per unit", 3, false, columns,
                          [](const TimedUnit& u) { return std::optional<double>(u.seconds); }));
-  rows.push_back(mean_of("Decision milliseconds per step (mean)", 3, false, columns,
-                         [](const TimedUnit& u) { return scaled(u.unit.decision_seconds_mean, 1000); }));
-  rows.push_back(row_of("Decision milliseconds, worst step", Kind::kMax, 3, false, columns,
-                        [](const TimedUnit& u) { return scaled(u.unit.decision_seconds_max, 1000); }));
+  rows.push_back(
+      mean_of("Decision milliseconds per step (mean)", 3, false, columns,
+              [](const TimedUnit& u) { return scaled(u.unit.decision_seconds_mean, 1000); }));
+  rows.push_back(
+      row_of("Decision milliseconds, worst step", Kind::kMax, 3, false, columns,
+             [](const TimedUnit& u) { return scaled(u.unit.decision_seconds_max, 1000); }));
   rows.push_back(count_of("Ended captured", true, columns,
                           [](const UnitOutcome& u) { return ended(u, {Ending::kCaptured}); }));
   rows.push_back(count_of("Ended truncated", true, columns,
                           [](const UnitOutcome& u) { return ended(u, {Ending::kTruncated}); }));
-  rows.push_back(count_of("Ended infeasible or with a solver error", true, columns,
-                          [](const UnitOutcome& u) {
-                            return ended(u, {Ending::kInfeasible, Ending::kSolverError});
-                          }));
+  rows.push_back(
+      count_of("Ended infeasible or with a solver error", true, columns, [](const UnitOutcome& u) {
+        return ended(u, {Ending::kInfeasible, Ending::kSolverError});
+      }));
   return rows;
 }
 
@@ -189,9 +190,9 @@ Result<UnitOutcome> parse_comparison_record(std::string_view text) {
   unit.steps = static_cast<int64_t>(number_of(j, "steps").value_or(0));
   unit.training_games = static_cast<int64_t>(number_of(j, "training_games").value_or(0));
   if (j.contains("policy") && j["policy"].is_object()) {
-    unit.policy = UnitOutcome::PolicyScore{
-        number_of(j["policy"], "success_probability").value_or(0),
-        number_of(j["policy"], "expected_return")};
+    unit.policy =
+        UnitOutcome::PolicyScore{number_of(j["policy"], "success_probability").value_or(0),
+                                 number_of(j["policy"], "expected_return")};
   }
   unit.decision_seconds_mean = number_of(j, "decision_seconds_mean");
   unit.decision_seconds_max = number_of(j, "decision_seconds_max");

@@ -13,7 +13,6 @@ namespace {
 
 using nlohmann::json;
 
-
 std::string_view exploration_name(Exploration e) {
   switch (e) {
     case Exploration::kWinDecay:
@@ -209,7 +208,8 @@ class DqnSessionMethod final : public MethodAdaptor {
     const auto exact = exact_->ensure();
     if (!exact && exact.error().code == ErrorCode::kLimitExceeded) {
       score_by_game(greedy, unit);
-      return json{{"evaluation", nullptr}, {"scored_by", "greedy_game"},
+      return json{{"evaluation", nullptr},
+                  {"scored_by", "greedy_game"},
                   {"message", exact.error().message}};
     }
     CASEVAC_CHECK_OK(exact);
@@ -276,7 +276,8 @@ Result<std::unique_ptr<MethodAdaptor>> make_dqn_method(const MethodContext& c) {
   CASEVAC_CHECK_OK(check_dqn_config(c.scenario, config));
   // The adaptor holds the shown trial's training while a unit trains its own: two at once.
   CASEVAC_CHECK_OK(check_dqn_cost(c.scenario, config, c.optimum.options().max_bytes / 2));
-  return std::unique_ptr<MethodAdaptor>(std::make_unique<DqnSessionMethod>(c.scenario, config, c.seed, c.optimum));
+  return std::unique_ptr<MethodAdaptor>(
+      std::make_unique<DqnSessionMethod>(c.scenario, config, c.seed, c.optimum));
 }
 
 }  // namespace casevac

@@ -32,7 +32,9 @@ Result<Environment::Step> Environment::step(Action action) {
   return Step{result.reward, result.terminated, result.truncated};
 }
 
-int Environment::observation_size() const { return dqn_input_size(scenario_, observation_); }
+int Environment::observation_size() const {
+  return dqn_input_size(scenario_, observation_);
+}
 
 void Environment::observe(std::span<float> out) const {
   CASEVAC_ASSERT(out.size() == static_cast<std::size_t>(observation_size()));
@@ -41,7 +43,8 @@ void Environment::observe(std::span<float> out) const {
 }
 
 std::optional<int> Environment::state_index() const {
-  if (over() || game_state_count(scenario_) > static_cast<uint64_t>(std::numeric_limits<int>::max())) {
+  if (over() ||
+      game_state_count(scenario_) > static_cast<uint64_t>(std::numeric_limits<int>::max())) {
     return std::nullopt;
   }
   return game_state_index(scenario_, state_.collected, state_.agent, state_.adversaries);

@@ -8,9 +8,13 @@ namespace casevac {
 
 using nlohmann::json;
 
-json finite_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+json finite_or_null(double x) {
+  return std::isfinite(x) ? json(x) : json(nullptr);
+}
 
-json optional_json(const std::optional<int>& value) { return value ? json(*value) : json(nullptr); }
+json optional_json(const std::optional<int>& value) {
+  return value ? json(*value) : json(nullptr);
+}
 
 json optional_json(const std::optional<double>& value) {
   return value ? finite_or_null(*value) : json(nullptr);
@@ -29,9 +33,12 @@ json float_json(float value) {
 
 std::string_view early_exit_name(EarlyExit rule) {
   switch (rule) {
-    case EarlyExit::kContinue: return "continue";
-    case EarlyExit::kEndAsLoss: return "end_as_loss";
-    case EarlyExit::kEndAsSuccess: return "end_as_success";
+    case EarlyExit::kContinue:
+      return "continue";
+    case EarlyExit::kEndAsLoss:
+      return "end_as_loss";
+    case EarlyExit::kEndAsSuccess:
+      return "end_as_success";
   }
   return "continue";
 }

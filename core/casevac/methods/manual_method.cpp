@@ -10,7 +10,9 @@ class ManualSessionMethod final : public MethodAdaptor {
       : MethodAdaptor(scenario), rules_(default_rules(scenario)), optimum_(&optimum) {}
   const Rules& rules() const override { return rules_; }
   Method* player() override { return nullptr; }
-  Result<std::optional<double>> unit_optimum() const override { return optimum_->expected_return(); }
+  Result<std::optional<double>> unit_optimum() const override {
+    return optimum_->expected_return();
+  }
   Result<UnitOutcome> run_unit(uint64_t /*seed*/, const UnitHooks& /*hooks*/) const override {
     return invalid_input("manual play has no replications: choose a method");
   }
@@ -23,7 +25,8 @@ class ManualSessionMethod final : public MethodAdaptor {
 }  // namespace
 
 Result<std::unique_ptr<MethodAdaptor>> make_manual_method(const MethodContext& c) {
-  return std::unique_ptr<MethodAdaptor>(std::make_unique<ManualSessionMethod>(c.scenario, c.optimum));
+  return std::unique_ptr<MethodAdaptor>(
+      std::make_unique<ManualSessionMethod>(c.scenario, c.optimum));
 }
 
 }  // namespace casevac

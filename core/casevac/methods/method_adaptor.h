@@ -18,13 +18,14 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "casevac/game/exact.h"
 #include "casevac/game/method.h"
 #include "casevac/game/profile.h"
-#include "casevac/plan/mip.h"
 #include "casevac/methods/unit.h"
+#include "casevac/plan/mip.h"
 
 namespace casevac {
 
@@ -63,6 +64,13 @@ struct UnitHooks {
   /// A clock in seconds that times the planner's whole decisions (the core reads none; without
   /// it a decision's time is GLPK's clock alone).
   std::function<double()> clock;
+
+  /// No hooks but `clock`.
+  static UnitHooks timed(std::function<double()> clock) {
+    UnitHooks hooks;
+    hooks.clock = std::move(clock);
+    return hooks;
+  }
 };
 
 /// The action values overlay: the UAV placed on every cell, the rest of the state as now.

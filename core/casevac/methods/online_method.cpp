@@ -7,9 +7,9 @@
 #include <bit>
 #include <map>
 
-#include "casevac/plan/online.h"
 #include "casevac/methods/json_forms.h"
 #include "casevac/methods/method_adaptor.h"
+#include "casevac/plan/online.h"
 
 namespace casevac {
 namespace {
@@ -97,8 +97,8 @@ json to_json(const Replication& r, const Scenario& scenario) {
           {"total_reward", r.total_reward},
           {"steps", r.steps},
           {"collected", std::popcount(r.final_state.collected)},
-          {"early_exit", r.outcome == Ending::kSuccess &&
-                             r.final_state.collected != scenario.all_rewards()},
+          {"early_exit",
+           r.outcome == Ending::kSuccess && r.final_state.collected != scenario.all_rewards()},
           {"moves", moves},
           {"solve_statuses", statuses},
           {"solve_seconds", seconds},
@@ -271,8 +271,7 @@ Result<std::unique_ptr<MethodAdaptor>> make_online_method(const MethodContext& c
     CASEVAC_TRY(shown, observe_adversaries(c.scenario, config, c.seed));
   }
   return std::unique_ptr<MethodAdaptor>(std::make_unique<OnlineSessionMethod>(
-      c.scenario, config, std::move(shared), c.params.estimate_seed, std::move(shown),
-      c.optimum));
+      c.scenario, config, std::move(shared), c.params.estimate_seed, std::move(shown), c.optimum));
 }
 
 }  // namespace casevac

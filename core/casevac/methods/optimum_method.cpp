@@ -1,8 +1,8 @@
 // The exact optimum as the front ends use it: the optimal policy of the scenario's game (default
 // rules), played against the seed's adversary moves.
-#include "casevac/plan/optimal_method.h"
 #include "casevac/methods/json_forms.h"
 #include "casevac/methods/method_adaptor.h"
+#include "casevac/plan/optimal_method.h"
 
 namespace casevac {
 namespace {
@@ -38,7 +38,8 @@ class OptimumSessionMethod final : public MethodAdaptor {
                           {"status", status_name(r.next.status)}}));
       };
     }
-    const State end = play_episode(scenario(), rules_, optimal, adversary, own, on_step).final_state;
+    const State end =
+        play_episode(scenario(), rules_, optimal, adversary, own, on_step).final_state;
     UnitOutcome unit;
     unit.seed = seed;
     score_by_game(end, unit);
@@ -56,7 +57,8 @@ class OptimumSessionMethod final : public MethodAdaptor {
 
   Result<Ok> prepare() override {
     CASEVAC_CHECK_OK(optimum_->ensure());
-    if (!player_) player_ = std::make_unique<OptimalMethod>(optimum_->model(), optimum_->solution());
+    if (!player_)
+      player_ = std::make_unique<OptimalMethod>(optimum_->model(), optimum_->solution());
     return Ok{};
   }
   Method* player() override { return player_.get(); }
@@ -75,7 +77,9 @@ class OptimumSessionMethod final : public MethodAdaptor {
           }
           return q;
         },
-        [&](const State& s) { return solution.policy.at(model.index_of(s), 0, model.state_count()); }));
+        [&](const State& s) {
+          return solution.policy.at(model.index_of(s), 0, model.state_count());
+        }));
   }
 
   Result<std::optional<PolicyEvaluation>> evaluation() override {
@@ -102,7 +106,8 @@ std::span<const RecordField> optimum_record_fields() {
 }
 
 Result<std::unique_ptr<MethodAdaptor>> make_optimum_method(const MethodContext& c) {
-  return std::unique_ptr<MethodAdaptor>(std::make_unique<OptimumSessionMethod>(c.scenario, c.optimum));
+  return std::unique_ptr<MethodAdaptor>(
+      std::make_unique<OptimumSessionMethod>(c.scenario, c.optimum));
 }
 
 }  // namespace casevac

@@ -48,7 +48,8 @@ Result<double> read_number(std::string_view text, std::string_view name) {
   const std::string copy(text);
   char* end = nullptr;
   const double value = std::strtod(copy.c_str(), &end);
-  const bool decimal = !copy.empty() && copy.find_first_not_of("0123456789.eE+-") == std::string::npos;
+  const bool decimal =
+      !copy.empty() && copy.find_first_not_of("0123456789.eE+-") == std::string::npos;
   if (!decimal || end != copy.c_str() + copy.size() || !std::isfinite(value)) {
     return invalid_input(std::string(name) + ": must be a number (got " + in_quotes(text) + ")");
   }
@@ -73,8 +74,8 @@ constexpr std::array<ParamSpec, 5> kParams{{
        return p.epochs ? std::optional(std::to_string(*p.epochs)) : std::nullopt;
      }},
     {Param::kObservations, "observations", "k", "Observations k",
-     "online: steps the adversaries are watched before the game (k); default 8",
-     ParamKind::kCount, 0, kMaxObservations,
+     "online: steps the adversaries are watched before the game (k); default 8", ParamKind::kCount,
+     0, kMaxObservations,
      [](std::string_view text, MethodParams& p) -> Result<Ok> {
        CASEVAC_TRY(p.observations, read_count(text, "observations"));
        return Ok{};
@@ -196,12 +197,20 @@ constexpr std::array kOnlineHelp{
                 "shortcuts."},
 };
 
-constexpr uint8_t bits(Param a) { return static_cast<uint8_t>(a); }
-constexpr uint8_t bits(Hook a) { return static_cast<uint8_t>(a); }
+constexpr uint8_t bits(Param a) {
+  return static_cast<uint8_t>(a);
+}
+constexpr uint8_t bits(Hook a) {
+  return static_cast<uint8_t>(a);
+}
 template <class... Rest>
-constexpr uint8_t bits(Param a, Rest... rest) { return bits(a) | bits(rest...); }
+constexpr uint8_t bits(Param a, Rest... rest) {
+  return bits(a) | bits(rest...);
+}
 template <class... Rest>
-constexpr uint8_t bits(Hook a, Rest... rest) { return bits(a) | bits(rest...); }
+constexpr uint8_t bits(Hook a, Rest... rest) {
+  return bits(a) | bits(rest...);
+}
 
 std::vector<MethodEntry> make_registry() {
   std::vector<MethodEntry> entries{
@@ -210,8 +219,8 @@ std::vector<MethodEntry> make_registry() {
        "after which the greedy policy is scored exactly on the game. Profile improved learns "
        "over the whole game state (adversaries included); its default budget is 5,000 epochs "
        "on 5x5 and 20,000 on larger grids.",
-       kTabularProfiles, bits(Param::kEpochs), bits(Hook::kTrace), true, true,
-       &make_tabular_method, &tabular_default_epochs, nullptr, kTabularHelp,
+       kTabularProfiles, bits(Param::kEpochs), bits(Hook::kTrace), true, true, &make_tabular_method,
+       &tabular_default_epochs, nullptr, kTabularHelp,
        "Tabular Q-learning keeps one value Q(s, a) per situation and move, and learns it by "
        "playing the game over and over: after each move, Q moves toward the reward it got plus "
        "the best value of where the UAV landed. Early epochs explore at random (epsilon near "
@@ -240,20 +249,41 @@ std::vector<MethodEntry> make_registry() {
        "(each step costs, casualties pay, risk costs phi times p_i^t), flies the first move of "
        "the plan and plans again (GLPK, in this page's WebAssembly).",
        false, online_record_fields()},
-      {"optimum", "Exact optimum",
+      {"optimum",
+       "Exact optimum",
        "The exact optimum (value iteration over the whole game), played against the seed's "
        "adversary moves; a unit is one game.",
-       {}, 0, bits(Hook::kTrace), false, true, &make_optimum_method, nullptr, nullptr, {},
+       {},
+       0,
+       bits(Hook::kTrace),
+       false,
+       true,
+       &make_optimum_method,
+       nullptr,
+       nullptr,
+       {},
        "The exact optimum: value iteration over every state of the game (UAV cell, adversary "
        "cells, casualties picked up) gives the best possible expected return and the moves that "
        "reach it. It sees where the adversaries are and knows how they move, so it detours only "
        "when a capture is possible. It is the yardstick for the other methods.",
-       /*is_default=*/true, optimum_record_fields()},
-      {"manual", "Manual (you fly)", "You choose every move (the page only).", {}, 0, 0, false,
-       false, &make_manual_method, nullptr, nullptr, {},
+       /*is_default=*/true,
+       optimum_record_fields()},
+      {"manual",
+       "Manual (you fly)",
+       "You choose every move (the page only).",
+       {},
+       0,
+       0,
+       false,
+       false,
+       &make_manual_method,
+       nullptr,
+       nullptr,
+       {},
        "You fly: the arrow keys or the buttons move the UAV one cell; the adversaries move after "
        "each of your moves. The cloud shows where they may be next.",
-       false, {}},
+       false,
+       {}},
   };
   entries.reserve(kMaxMethods);  // a test method's registration never moves the entries
   return entries;
@@ -279,7 +309,9 @@ std::string names_of(bool (*keep)(const MethodEntry&, uint8_t), uint8_t bit) {
 
 }  // namespace
 
-std::span<const ParamSpec> param_table() { return kParams; }
+std::span<const ParamSpec> param_table() {
+  return kParams;
+}
 
 const ParamSpec& param_spec(Param param) {
   for (const ParamSpec& spec : kParams) {
@@ -296,7 +328,9 @@ const ParamSpec* find_param(std::string_view name) {
   return nullptr;
 }
 
-std::span<const HookSpec> hook_table() { return kHooks; }
+std::span<const HookSpec> hook_table() {
+  return kHooks;
+}
 
 const HookSpec& hook_spec(Hook hook) {
   for (const HookSpec& spec : kHooks) {
@@ -306,7 +340,9 @@ const HookSpec& hook_spec(Hook hook) {
   return kHooks[0];
 }
 
-std::span<const ProfileSpec> profile_table() { return kProfileSpecs; }
+std::span<const ProfileSpec> profile_table() {
+  return kProfileSpecs;
+}
 
 const ProfileSpec& profile_spec(Profile profile) {
   for (const ProfileSpec& spec : kProfileSpecs) {
@@ -330,7 +366,9 @@ bool MethodEntry::has_profile(Profile profile) const {
   return false;
 }
 
-std::span<const MethodEntry> method_registry() { return registry(); }
+std::span<const MethodEntry> method_registry() {
+  return registry();
+}
 
 std::string registry_json() {
   using nlohmann::json;
@@ -351,18 +389,30 @@ std::string registry_json() {
     for (const HookSpec& h : kHooks) {
       if (e.offers(h.hook)) hooks.push_back(h.name);
     }
-    methods.push_back({{"name", e.name}, {"label", e.label}, {"help", e.help}, {"guide", e.guide},
-                       {"learns", e.learns}, {"has_cli", e.has_cli}, {"profiles", profiles},
-                       {"profile_help", profile_help}, {"params", params}, {"hooks", hooks}});
+    methods.push_back({{"name", e.name},
+                       {"label", e.label},
+                       {"help", e.help},
+                       {"guide", e.guide},
+                       {"learns", e.learns},
+                       {"has_cli", e.has_cli},
+                       {"profiles", profiles},
+                       {"profile_help", profile_help},
+                       {"params", params},
+                       {"hooks", hooks}});
   }
   json params = json::array();
   for (const ParamSpec& p : kParams) {
-    params.push_back({{"name", p.name}, {"label", p.label}, {"help", p.help},
-                      {"kind", kKinds[static_cast<int>(p.kind)]}, {"min", p.min}, {"max", p.max}});
+    params.push_back({{"name", p.name},
+                      {"label", p.label},
+                      {"help", p.help},
+                      {"kind", kKinds[static_cast<int>(p.kind)]},
+                      {"min", p.min},
+                      {"max", p.max}});
   }
   json profiles = json::array();
   for (const ProfileSpec& p : kProfileSpecs) {
-    profiles.push_back({{"name", profile_name(p.profile)}, {"caption", p.caption}, {"help", p.help}});
+    profiles.push_back(
+        {{"name", profile_name(p.profile)}, {"caption", p.caption}, {"help", p.help}});
   }
   return json{{"methods", methods}, {"params", params}, {"profiles", profiles}}.dump();
 }
@@ -372,14 +422,17 @@ TestMethodRegistration::TestMethodRegistration(const MethodEntry& entry) {
   registry().push_back(entry);
 }
 
-TestMethodRegistration::~TestMethodRegistration() { registry().pop_back(); }
+TestMethodRegistration::~TestMethodRegistration() {
+  registry().pop_back();
+}
 
 Result<const MethodEntry*> find_method(std::string_view name) {
   for (const MethodEntry& entry : registry()) {
     if (entry.name == name) return &entry;
   }
   std::string names;
-  for (const MethodEntry& entry : registry()) names += (names.empty() ? "" : ", ") + std::string(entry.name);
+  for (const MethodEntry& entry : registry())
+    names += (names.empty() ? "" : ", ") + std::string(entry.name);
   return invalid_input("method: unknown method " + in_quotes(name) + " (available: " + names + ")");
 }
 
@@ -396,7 +449,8 @@ std::string methods_offering(Hook hook) {
 Result<Ok> check_params(const MethodEntry& entry, const MethodParams& params) {
   if (!entry.profiles.empty() && !entry.has_profile(params.profile)) {
     std::string names;
-    for (Profile p : entry.profiles) names += (names.empty() ? "" : ", ") + std::string(profile_name(p));
+    for (Profile p : entry.profiles)
+      names += (names.empty() ? "" : ", ") + std::string(profile_name(p));
     return invalid_input("profile: " + std::string(entry.name) + " has no profile '" +
                          std::string(profile_name(params.profile)) + "' (it has " + names + ")");
   }
@@ -404,7 +458,8 @@ Result<Ok> check_params(const MethodEntry& entry, const MethodParams& params) {
     return invalid_input("epochs: must be 1.." + std::to_string(kMaxEpochs) + " (got " +
                          std::to_string(*params.epochs) + ")");
   }
-  if (params.observations && (*params.observations < 0 || *params.observations > kMaxObservations)) {
+  if (params.observations &&
+      (*params.observations < 0 || *params.observations > kMaxObservations)) {
     return invalid_input("observations: must be 0.." + std::to_string(kMaxObservations) + " (got " +
                          std::to_string(*params.observations) + ")");
   }
@@ -420,12 +475,14 @@ Result<std::unique_ptr<MethodAdaptor>> make_method(const MethodEntry& entry,
   return entry.create(context);
 }
 
-std::optional<int> default_epochs(const MethodEntry& entry, Profile profile, const Scenario& scenario) {
+std::optional<int> default_epochs(const MethodEntry& entry, Profile profile,
+                                  const Scenario& scenario) {
   if (entry.default_epochs == nullptr) return std::nullopt;
   return entry.default_epochs(profile, scenario);
 }
 
-std::optional<double> default_phi(const MethodEntry& entry, Profile profile, const Scenario& scenario) {
+std::optional<double> default_phi(const MethodEntry& entry, Profile profile,
+                                  const Scenario& scenario) {
   if (entry.default_phi == nullptr) return std::nullopt;
   return entry.default_phi(profile, scenario);
 }

@@ -57,8 +57,8 @@ struct ParamSpec {
   std::string_view label;     ///< the page's field
   std::string_view help;
   ParamKind kind;
-  double min = 0;             ///< counts and numbers: the smallest value check_params accepts
-  double max = 0;             ///< counts: the largest
+  double min = 0;  ///< counts and numbers: the smallest value check_params accepts
+  double max = 0;  ///< counts: the largest
   /// Sets the parameter in `params` from `text` as written (a switch: "true" or "false"); an
   /// error says what the spelling must be.
   Result<Ok> (*read)(std::string_view text, MethodParams& params);
@@ -104,9 +104,9 @@ struct ProfileHelp {
 };
 
 struct MethodEntry {
-  std::string_view name;   ///< as `casevac run --method` takes it
-  std::string_view label;  ///< for menus
-  std::string_view help;   ///< one paragraph: what the method does and what a unit is
+  std::string_view name;              ///< as `casevac run --method` takes it
+  std::string_view label;             ///< for menus
+  std::string_view help;              ///< one paragraph: what the method does and what a unit is
   std::span<const Profile> profiles;  ///< empty: the method has no profiles
   uint8_t params = 0;                 ///< Param bits it reads
   uint8_t hooks = 0;                  ///< Hook bits its units offer
@@ -170,11 +170,13 @@ Result<std::unique_ptr<MethodAdaptor>> make_method(const MethodEntry& entry,
 
 /// The epochs a unit of `entry` trains for when MethodParams.epochs is unset: the profile's own
 /// budget on `scenario` (nullopt: the method does not learn).
-std::optional<int> default_epochs(const MethodEntry& entry, Profile profile, const Scenario& scenario);
+std::optional<int> default_epochs(const MethodEntry& entry, Profile profile,
+                                  const Scenario& scenario);
 
 /// The risk weight phi a planner of `entry` uses when MethodParams.phi is unset: the profile's
 /// own on `scenario` (the improved profile's is step - capture; nullopt: the method has no phi).
-std::optional<double> default_phi(const MethodEntry& entry, Profile profile, const Scenario& scenario);
+std::optional<double> default_phi(const MethodEntry& entry, Profile profile,
+                                  const Scenario& scenario);
 
 /// A comparison's column (`casevac compare`, the page's Compare panel) of `entry` under
 /// `profile` on the scenario named `scenario` with adversary keyword `adversary`:

@@ -106,8 +106,8 @@ Result<RunSpec> parse_run_fields(const RunFields& fields) {
 }
 
 RunFields run_fields(const RunSpec& spec) {
-  RunFields fields{{"scenario", spec.scenario}, {"adversary", spec.adversary},
-                   {"method", spec.method}};
+  RunFields fields{
+      {"scenario", spec.scenario}, {"adversary", spec.adversary}, {"method", spec.method}};
   const auto entry = find_method(spec.method);
   if (entry && !(*entry)->profiles.empty()) {
     fields.emplace_back("profile", std::string(profile_name(spec.params.profile)));
@@ -155,8 +155,7 @@ Result<RunSpec> parse_run_spec_json(std::string_view text) {
 PreparedGame::PreparedGame(Scenario scenario, const ExactOptions& options)
     : scenario_(std::move(scenario)), optimum_(scenario_, default_rules(scenario_), options) {}
 
-Result<std::shared_ptr<PreparedGame>> prepare_game(const Scenario& base,
-                                                   std::string_view adversary,
+Result<std::shared_ptr<PreparedGame>> prepare_game(const Scenario& base, std::string_view adversary,
                                                    const ExactOptions& options) {
   CASEVAC_TRY(const std::optional<Movement> movement, parse_adversary(adversary));
   CASEVAC_TRY(Scenario played, with_adversary(base, movement));

@@ -69,8 +69,7 @@ class PreparedGame {
 };
 
 /// `base` played under the adversary keyword, within the exact solver's `options`.
-Result<std::shared_ptr<PreparedGame>> prepare_game(const Scenario& base,
-                                                   std::string_view adversary,
+Result<std::shared_ptr<PreparedGame>> prepare_game(const Scenario& base, std::string_view adversary,
                                                    const ExactOptions& options);
 
 /// A request made runnable: its method on its game. The method refers to the game, which it
@@ -84,8 +83,7 @@ struct PreparedRun {
 /// What `casevac run --json` prints of a unit of `run` (the front end adds where the scenario
 /// came from and the seconds): the scenario's name, method, profile (null for a method without
 /// profiles), the adversaries' movement label, the seed as text, and the unit's report fields.
-std::string run_report_json(const RunSpec& spec, const PreparedRun& run,
-                            const UnitOutcome& unit);
+std::string run_report_json(const RunSpec& spec, const PreparedRun& run, const UnitOutcome& unit);
 
 /// The method of `spec` on `game` (`spec.scenario` and `spec.adversary` are the game's): the
 /// parameters checked once (check_params), then the registry's factory, with `spec.seed` as the

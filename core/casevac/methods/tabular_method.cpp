@@ -31,15 +31,15 @@ json to_json(const GreedyAssessment& a) {
 // profiles' JSON stays as it was; epsilon_beta only when the harmonic decay it shapes is used.
 json to_json(const TabularConfig& c) {
   json out{{"epochs", c.epochs},
-          {"alpha", c.alpha},
-          {"gamma", c.gamma},
-          {"epsilon_start", c.epsilon_start},
-          {"bootstrap_with_pre_step_level", c.bootstrap_with_pre_step_level},
-          {"bootstrap_over_illegal_actions", c.bootstrap_over_illegal_actions},
-          {"bootstrap_row_union", c.bootstrap_row_union},
-          {"bootstrap_terminal_steps", c.bootstrap_terminal_steps},
-          {"shared_random_coin", c.shared_random_coin},
-          {"step_cap", optional_json(c.step_cap)}};
+           {"alpha", c.alpha},
+           {"gamma", c.gamma},
+           {"epsilon_start", c.epsilon_start},
+           {"bootstrap_with_pre_step_level", c.bootstrap_with_pre_step_level},
+           {"bootstrap_over_illegal_actions", c.bootstrap_over_illegal_actions},
+           {"bootstrap_row_union", c.bootstrap_row_union},
+           {"bootstrap_terminal_steps", c.bootstrap_terminal_steps},
+           {"shared_random_coin", c.shared_random_coin},
+           {"step_cap", optional_json(c.step_cap)}};
   if (!c.epsilon_linear_fraction) out["epsilon_beta"] = c.epsilon_beta;
   if (c.full_game_state) {
     out["full_game_state"] = true;
@@ -51,12 +51,9 @@ json to_json(const TabularConfig& c) {
 
 // A trial without its episode log.
 json to_json(const TabularTrial& t) {
-  return {{"wins", t.wins},
-          {"optimal_wins", t.optimal_wins},
-          {"captures", t.captures},
-          {"truncations", t.truncations},
-          {"steps", t.steps},
-          {"greedy", t.greedy ? to_json(*t.greedy) : json(nullptr)}};
+  return {{"wins", t.wins},         {"optimal_wins", t.optimal_wins},
+          {"captures", t.captures}, {"truncations", t.truncations},
+          {"steps", t.steps},       {"greedy", t.greedy ? to_json(*t.greedy) : json(nullptr)}};
 }
 
 // One line of the trace.
@@ -71,9 +68,7 @@ json to_json(const TrainingEpisode& e) {
 class TabularGreedyPlayer final : public Method {
  public:
   explicit TabularGreedyPlayer(const TabularLearner& learner) : learner_(&learner) {}
-  Action act(const State& state, Rng& /*rng*/) override {
-    return learner_->greedy_action(state);
-  }
+  Action act(const State& state, Rng& /*rng*/) override { return learner_->greedy_action(state); }
 
  private:
   const TabularLearner* learner_;
@@ -96,9 +91,9 @@ class TabularSessionMethod final : public MethodAdaptor {
 
   // A trial, its greedy policy scored exactly on the game without the safety step cap. Beyond the
   // exact model's limit the trial is unscored and the unit scored by one greedy game (success =
-  // that game won, reward = its score), as an improved DQN unit is. The trace has a line per epoch, and on the
-  // learning curve's epochs of a scored trial the greedy policy's exact evaluation ("greedy":
-  // null when its sweeps did not converge within kCurveSweeps).
+  // that game won, reward = its score), as an improved DQN unit is. The trace has a line per epoch,
+  // and on the learning curve's epochs of a scored trial the greedy policy's exact evaluation
+  // ("greedy": null when its sweeps did not converge within kCurveSweeps).
   Result<UnitOutcome> run_unit(uint64_t seed, const UnitHooks& hooks) const override {
     const auto exact = exact_->ensure();
     if (!exact && exact.error().code != ErrorCode::kLimitExceeded) return exact.error();
@@ -162,8 +157,7 @@ class TabularSessionMethod final : public MethodAdaptor {
   Result<std::optional<ActionValues>> action_values(const State& state) override {
     const TabularLearner& learner = shown().training.learner();
     return std::optional<ActionValues>(action_values_around(
-        scenario(), state,
-        [&](const State& s, Action a) { return learner.q(s, a); },
+        scenario(), state, [&](const State& s, Action a) { return learner.q(s, a); },
         [&](const State& s) { return learner.greedy_action(s); }));
   }
 
@@ -184,8 +178,7 @@ class TabularSessionMethod final : public MethodAdaptor {
     TabularGreedyPlayer player(learner);
     Rng adversary = Rng::stream(seed, "greedy/adversary");
     Rng unused = Rng::stream(seed, "greedy/method");
-    return play_episode(scenario(), shown_game_rules(scenario(), rules_), player,
-                        adversary, unused)
+    return play_episode(scenario(), shown_game_rules(scenario(), rules_), player, adversary, unused)
         .final_state;
   }
 

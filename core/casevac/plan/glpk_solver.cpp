@@ -118,7 +118,7 @@ struct Work {
   int mip_status = 0;
   int write_code = 0;
   double objective = 0;
-  double* values = nullptr;  // column_count entries, written when a solution exists
+  double* values = nullptr;     // column_count entries, written when a solution exists
   double* row_duals = nullptr;  // row_count entries, written by a relaxation_only solve
   Search search;
   double milliseconds = 0;
@@ -147,7 +147,9 @@ void load(glp_prob* problem, const Work& work) {
   }
 }
 
-int on_off(bool on) { return on ? GLP_ON : GLP_OFF; }
+int on_off(bool on) {
+  return on ? GLP_ON : GLP_OFF;
+}
 
 void solve_lp(glp_prob* problem, Work& work, bool presolve) {
   const SolveOptions& options = *work.options;
@@ -334,13 +336,13 @@ SolveResult solve_mip(const MipModel& model, const SolveOptions& options,
   std::vector<double> first;  // the incumbent as GLPK reads it: x[1..n]
   if (!incumbent.empty()) {
     if (static_cast<int>(incumbent.size()) != model.column_count()) {
-      result.message = "the incumbent has " + std::to_string(incumbent.size()) +
-                       " values for " + std::to_string(model.column_count()) + " columns";
+      result.message = "the incumbent has " + std::to_string(incumbent.size()) + " values for " +
+                       std::to_string(model.column_count()) + " columns";
       return result;
     }
     if (const double by = violation(model, incumbent); by > 1e-9) {
-      result.message = "the incumbent is not a feasible solution (violation " +
-                       std::to_string(by) + ")";
+      result.message =
+          "the incumbent is not a feasible solution (violation " + std::to_string(by) + ")";
       return result;
     }
     first.assign(1, 0.0);

@@ -48,8 +48,8 @@ double violation(const MipModel& model, std::span<const double> values) {
 }
 
 std::string_view solve_status_name(SolveStatus status) {
-  static constexpr std::array<std::string_view, 6> kNames{
-      "optimal", "feasible", "infeasible", "time_limit", "node_limit", "error"};
+  static constexpr std::array<std::string_view, 6> kNames{"optimal",    "feasible",   "infeasible",
+                                                          "time_limit", "node_limit", "error"};
   return kNames[static_cast<int>(status)];
 }
 

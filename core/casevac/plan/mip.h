@@ -111,7 +111,7 @@ struct SolveOptions {
   /// Stop branch-and-bound once it has created more nodes than this: unlike the time limit, the
   /// same model stops at the same node on every machine (same seed, same result).
   std::optional<int64_t> node_limit;
-  double relative_gap = 0.0;              ///< stop once (incumbent - bound) / |incumbent| <= gap
+  double relative_gap = 0.0;  ///< stop once (incumbent - bound) / |incumbent| <= gap
   /// Stop at the first solution whose objective is at most this (e.g. a known lower bound).
   std::optional<double> objective_target;
   bool presolve = true;  ///< GLPK's MIP presolver (else: simplex, then B&B); off with an incumbent
@@ -144,9 +144,10 @@ SolveResult solve_mip(const MipModel& model, const SolveOptions& options = {},
 /// The LP relaxation of a model (integrality dropped), as GLPK's primal simplex solves it.
 struct LpSolution {
   SolveStatus status = SolveStatus::kError;  ///< kOptimal, kInfeasible, kTimeLimit or kError
-  double objective = 0;          ///< offset included; a lower bound on the model's optimum
+  double objective = 0;           ///< offset included; a lower bound on the model's optimum
   std::vector<double> values;     ///< one per column when optimal
-  std::vector<double> row_duals;  ///< one per row when optimal (for minimising: <= 0 on an upper bound that holds tight)
+  std::vector<double> row_duals;  ///< one per row when optimal (for minimising: <= 0 on an upper
+                                  ///< bound that holds tight)
   double seconds = 0;
   std::string message;  ///< why, for kError
 };

@@ -177,8 +177,8 @@ class Builder {
   // better_simple_walk under the penalized DP from the plan so far, done at a walk that meets
   // `lower_bound`; true when it found a cheaper one (then the new limit to prune against).
   bool improve(double lower_bound, const std::vector<double>* move_values) {
-    const walks::SimpleWalkSearch search = walks::better_simple_walk(
-        *dp_, config_.search.second, *walk_, lower_bound, move_values);
+    const walks::SimpleWalkSearch search =
+        walks::better_simple_walk(*dp_, config_.search.second, *walk_, lower_bound, move_values);
     model_.search_nodes += search.nodes;
     model_.incumbent_optimal = search.exhaustive;
     if (!(search.walk->objective < walk_->objective)) return false;
@@ -289,7 +289,8 @@ class Builder {
         if (!leg_by_leg && !p_.may_leave(i, t)) continue;  // an exit ends the route
         if (prune && !keep_x_[static_cast<std::size_t>(t - p_.t0()) * arcs_ + a]) continue;
         add_arc_column(0.0, a, t, 0);
-        name_column("x_" + cell_name(grid_, i) + "_" + cell_name(grid_, j) + "_t" + std::to_string(t));
+        name_column("x_" + cell_name(grid_, i) + "_" + cell_name(grid_, j) + "_t" +
+                    std::to_string(t));
       }
     }
   }
@@ -303,7 +304,8 @@ class Builder {
         const int from = net_.tail[a];
         if (t == p_.t0() && from != p_.cur()) continue;
         for (int mask = 0; mask < (t == p_.t0() ? 1 : layers_); ++mask) {
-          if (t > p_.t0() && p_.terminal(from, mask)) continue;  // an exit with every reward ends it
+          if (t > p_.t0() && p_.terminal(from, mask))
+            continue;  // an exit with every reward ends it
           const auto [next_mask, cost] = p_.enter(net_.head[a], t + 1, mask);
           if (!p_.may_enter(net_.head[a], next_mask)) continue;
           if (config_.prune && !kept(dp_->through_arc(a, t, mask))) continue;
@@ -334,7 +336,8 @@ class Builder {
           if (t < p_.end()) {
             for (int arc : net_.out[i]) entry(x(arc, t, mask), -1.0);
           }
-          row(0.0, 0.0, named("flow", i, t) + (options_.with_names ? "_m" + std::to_string(mask) : ""));
+          row(0.0, 0.0,
+              named("flow", i, t) + (options_.with_names ? "_m" + std::to_string(mask) : ""));
         }
       }
     }
@@ -447,9 +450,7 @@ class Builder {
     return -1;
   }
   // The column of the move from `from` to `to` during step t (with `mask`), or -1.
-  int move_column(int from, int to, int t, int mask) const {
-    return x(arc_of(from, to), t, mask);
-  }
+  int move_column(int from, int to, int t, int mask) const { return x(arc_of(from, to), t, mask); }
 
   // The walk as column values: its moves, its presence (the simple-walk formulations; the
   // unlinked y^E at their best), checked against the walk's objective.
@@ -478,8 +479,10 @@ class Builder {
     }
     CASEVAC_ASSERT(complete);  // the bound keeps the plan it comes from
     double objective = model_.mip.objective_offset;
-    for (int c = 0; c < model_.mip.column_count(); ++c) objective += model_.mip.objective[c] * values[c];
-    CASEVAC_ASSERT(std::abs(objective - walk.objective) <= 1e-6 * std::max(1.0, std::abs(objective)));
+    for (int c = 0; c < model_.mip.column_count(); ++c)
+      objective += model_.mip.objective[c] * values[c];
+    CASEVAC_ASSERT(std::abs(objective - walk.objective) <=
+                   1e-6 * std::max(1.0, std::abs(objective)));
     model_.incumbent = std::move(values);
     model_.incumbent_objective = objective;
   }
@@ -491,7 +494,7 @@ class Builder {
   const Network& net_;
   const int cells_;
   const int arcs_;
-  const int layers_;  // masks per state in the columns (kExpectedReturn), else 1
+  const int layers_;                  // masks per state in the columns (kExpectedReturn), else 1
   std::optional<Problem> penalized_;  // the problem with the LP's visit penalties
   std::optional<Dp> dp_;
   std::optional<walks::Walk> walk_;
@@ -499,8 +502,8 @@ class Builder {
   std::vector<bool> keep_y_;
   std::vector<bool> keep_x_;
   std::vector<int> visit_rows_;  // the simple-walk row ((b2) / (1c)) of each cell, or -1
-  std::vector<int> y_;  // column of y_i^t, or -1
-  std::vector<int> x_;  // column of x_a^t (per mask in kExpectedReturn), or -1
+  std::vector<int> y_;           // column of y_i^t, or -1
+  std::vector<int> x_;           // column of x_a^t (per mask in kExpectedReturn), or -1
   OnlineModel model_;
 };
 

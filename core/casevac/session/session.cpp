@@ -58,7 +58,8 @@ Result<std::shared_ptr<PreparedGame>> Session::game_of(const Scenario& loaded,
 Result<Ok> Session::use_scenario(std::unique_ptr<const Scenario> loaded,
                                  std::optional<Movement> movement) {
   CASEVAC_TRY(auto game, game_of(*loaded, movement));
-  CASEVAC_TRY(auto method, make_method(*entry_, {game->scenario(), params_, seed_, game->optimum()}));
+  CASEVAC_TRY(auto method,
+              make_method(*entry_, {game->scenario(), params_, seed_, game->optimum()}));
   method_.reset();  // it refers to the old game
   loaded_ = std::move(loaded);
   game_ = std::move(game);
@@ -153,7 +154,8 @@ void Session::count_visit(const State& before, const State& after) {
 Result<TrainingSlice> Session::train(int max_epochs) {
   CASEVAC_CHECK_OK(ready());
   if (!entry_->learns) {
-    return invalid_input("method '" + std::string(entry_->name) + "' does not learn: nothing to train");
+    return invalid_input("method '" + std::string(entry_->name) +
+                         "' does not learn: nothing to train");
   }
   TrainingSlice slice;
   const StepObserver count_visits = [this](const State& before, Action, const StepResult& r) {
@@ -175,7 +177,8 @@ Result<Ok> Session::step(std::optional<Action> action) {
   }
   if (!action) {
     CASEVAC_CHECK_OK(method_->prepare());
-    if (!method_->player()) return invalid_input("manual play: choose a move (arrow keys or the move buttons)");
+    if (!method_->player())
+      return invalid_input("manual play: choose a move (arrow keys or the move buttons)");
     const MethodMove move = method_->next_move(state_, method_rng_);
     if (!move.action) {  // the method ends the game, as its unit would
       halted_outcome_ = move.outcome;
@@ -188,7 +191,8 @@ Result<Ok> Session::step(std::optional<Action> action) {
                          to_string(game_->scenario().grid().cell(state_.agent)));
   }
   Method* player = method_->player();
-  const StepResult result = casevac::step(game_->scenario(), shown_rules_, state_, *action, adversary_rng_);
+  const StepResult result =
+      casevac::step(game_->scenario(), shown_rules_, state_, *action, adversary_rng_);
   if (player) player->observe(state_, *action, result);
   count_visit(state_, result.next);
   state_ = result.next;
@@ -200,7 +204,8 @@ Result<OptimumSummary> Session::optimum() {
   CASEVAC_CHECK_OK(ready());
   CASEVAC_CHECK_OK(game_->optimum().ensure());
   return OptimumSummary{game_->optimum().solution().expected_return,
-                        game_->optimum().solution().success_probability, game_->optimum().model().state_count()};
+                        game_->optimum().solution().success_probability,
+                        game_->optimum().model().state_count()};
 }
 
 Result<std::optional<ActionValues>> Session::action_values() {

@@ -54,7 +54,8 @@ Result<std::string> base64url_decoded(std::string_view text) {
     if (c >= '0' && c <= '9') value = c - '0' + 52;
     if (c == '-' || c == '+') value = 62;
     if (c == '_' || c == '/') value = 63;
-    if (value < 0) return invalid_input("custom: not base64url text (got " + in_quotes(std::string(1, c)) + ")");
+    if (value < 0)
+      return invalid_input("custom: not base64url text (got " + in_quotes(std::string(1, c)) + ")");
     bits = (bits << 6) | static_cast<uint32_t>(value);
     held += 6;
     if (held >= 8) {
@@ -77,9 +78,11 @@ Result<std::map<std::string, std::string>> fields_of(std::string_view hash) {
     if (pair.empty()) continue;
     const std::size_t eq = pair.find('=');
     CASEVAC_TRY(std::string key, form_decoded(pair.substr(0, eq)));
-    CASEVAC_TRY(std::string value,
-                form_decoded(eq == std::string_view::npos ? std::string_view() : pair.substr(eq + 1)));
-    if (fields.count(key) != 0) return invalid_input("link: field " + in_quotes(key) + " given twice");
+    CASEVAC_TRY(
+        std::string value,
+        form_decoded(eq == std::string_view::npos ? std::string_view() : pair.substr(eq + 1)));
+    if (fields.count(key) != 0)
+      return invalid_input("link: field " + in_quotes(key) + " given twice");
     fields.emplace(std::move(key), std::move(value));
   }
   return fields;
@@ -106,7 +109,8 @@ Result<std::vector<int>> moves_field(const std::string& text) {
   for (const char c : text) {
     const std::size_t action = kLetters.find(c);
     if (action == std::string_view::npos) {
-      return invalid_input("moves: letters U, R, D and L only (got " + in_quotes(std::string(1, c)) + ")");
+      return invalid_input("moves: letters U, R, D and L only (got " +
+                           in_quotes(std::string(1, c)) + ")");
     }
     moves.push_back(static_cast<int>(action));
   }
@@ -133,8 +137,8 @@ Result<Ok> check_scenario(SharedRun& shared, const std::map<std::string, std::st
     if (name == scenario) return Ok{};
     names += name + ", ";
   }
-  return invalid_input("scenario: unknown scenario " + in_quotes(scenario) + " (available: " +
-                       names + "custom)");
+  return invalid_input("scenario: unknown scenario " + in_quotes(scenario) +
+                       " (available: " + names + "custom)");
 }
 
 // The fields that are the page's own, not the run request's.
@@ -221,8 +225,11 @@ Result<std::optional<SharedRun>> parse_share_hash(std::string_view hash,
 std::string shared_run_json(const SharedRun& shared) {
   nlohmann::json run = nlohmann::json::object();
   for (const auto& [key, value] : run_fields(shared.run)) run[key] = value;
-  return nlohmann::json{{"run", run}, {"custom_json", shared.custom_json},
-                        {"trained", shared.trained}, {"t", shared.t}, {"moves", shared.moves}}
+  return nlohmann::json{{"run", run},
+                        {"custom_json", shared.custom_json},
+                        {"trained", shared.trained},
+                        {"t", shared.t},
+                        {"moves", shared.moves}}
       .dump();
 }
 

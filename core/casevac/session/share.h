@@ -31,9 +31,9 @@ namespace casevac {
 struct SharedRun {
   RunSpec run;              ///< its scenario: a shipped scenario's name, or "custom"
   std::string custom_json;  ///< the custom scenario (valid), when the scenario is "custom"
-  int trained = 0;         ///< training epochs played before the shown game
-  int t = 0;               ///< steps of the shown game to replay (without moves)
-  std::vector<int> moves;  ///< a manual game's actions (0-3: up, right, down, left)
+  int trained = 0;          ///< training epochs played before the shown game
+  int t = 0;                ///< steps of the shown game to replay (without moves)
+  std::vector<int> moves;   ///< a manual game's actions (0-3: up, right, down, left)
 };
 
 /// The largest shown game a link replays, in steps or moves.

@@ -50,7 +50,8 @@ class Progress {
     const int filled = static_cast<int>(kWidth * done_ / std::max<std::size_t>(total_, 1));
     std::fprintf(stderr, "\r[%s%s] %zu/%zu  table %d (%s): %zu/%zu  ETA %s   ",
                  std::string(filled, '#').c_str(), std::string(kWidth - filled, '.').c_str(), done_,
-                 total_, table.definition->number, std::string(profile_name(table.settings.profile)).c_str(),
+                 total_, table.definition->number,
+                 std::string(profile_name(table.settings.profile)).c_str(),
                  done_by_table_[unit.table], table_total, format_eta(eta).c_str());
     if (done_ == total_) std::fprintf(stderr, "\n");
   }
@@ -94,8 +95,9 @@ Result<UnitsText> prepare_out_dir(const ReplicationPlan& plan, const RunnerOptio
   }
   CASEVAC_TRY(const ManifestFile previous, read_manifest(options.out_dir, options.strict));
   if (previous.sealed && !previous.intact) {
-    return invalid_input(shown + ": its manifest.json was edited after the run wrote it, so its "
-                                 "units cannot be trusted; use another directory");
+    return invalid_input(shown +
+                         ": its manifest.json was edited after the run wrote it, so its "
+                         "units cannot be trusted; use another directory");
   }
   std::vector<std::string> fields = identity_fields(options.manifest);
   fields.push_back("shard");
@@ -110,7 +112,8 @@ Result<UnitsText> prepare_out_dir(const ReplicationPlan& plan, const RunnerOptio
   CASEVAC_CHECK_OK(check_run_files(dir, shown));
   const fs::path units_path = dir / "units.jsonl";
   if (!fs::exists(fs::symlink_status(units_path, ec))) return UnitsText{};
-  CASEVAC_TRY(UnitsText units, read_units(units_path.string(), plan, options.strict, previous.sealed));
+  CASEVAC_TRY(UnitsText units,
+              read_units(units_path.string(), plan, options.strict, previous.sealed));
   units.sealed = previous.sealed;
   return units;
 }
@@ -189,7 +192,7 @@ Result<RunOutcome> run_plan(const ReplicationPlan& plan, const RunnerOptions& op
         fail(Error{result.error().code, unit.name + ": " + result.error().message});
         return;
       }
-      UnitRecord record{unit.name, table.definition->number, column.key, unit.index,
+      UnitRecord record{unit.name, table.definition->number,  column.key, unit.index,
                         unit.seed, std::move(result).value(), seconds};
       if (units_fd >= 0) {
         if (auto appended = append_line(units_fd, dump(to_json(record)), units_path); !appended) {

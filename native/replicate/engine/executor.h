@@ -18,10 +18,10 @@ enum class ProgressStyle { kNone, kLines, kBar };
 struct RunnerOptions {
   int jobs = 1;
   Shard shard;
-  std::string out_dir;   ///< "" keeps everything in memory
-  bool strict = false;   ///< a corrupt units.jsonl line stops instead of being skipped
+  std::string out_dir;  ///< "" keeps everything in memory
+  bool strict = false;  ///< a corrupt units.jsonl line stops instead of being skipped
   ProgressStyle progress = ProgressStyle::kLines;  ///< on stderr
-  nlohmann::json manifest;    ///< written to out_dir/manifest.json; identity checked on resume
+  nlohmann::json manifest;  ///< written to out_dir/manifest.json; identity checked on resume
 };
 
 struct RunOutcome {
@@ -29,7 +29,7 @@ struct RunOutcome {
   std::size_t resumed = 0;          ///< of them, loaded from an earlier run
   std::size_t skipped_lines = 0;    ///< corrupt units.jsonl lines skipped
   bool interrupted = false;
-  std::size_t remaining = 0;        ///< units of this shard not finished
+  std::size_t remaining = 0;  ///< units of this shard not finished
 };
 
 /// Set by SIGINT; running units finish, no new one starts.

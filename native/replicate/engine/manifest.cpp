@@ -40,30 +40,33 @@ json make_manifest(const ReplicateRequest& request, int jobs) {
   json profiles = json::array();
   for (Profile p : request.profiles) profiles.push_back(profile_name(p));
   const ReplicateSettings& s = request.settings;
-  json manifest = {{"casevac_version", CASEVAC_VERSION},
-          {"git_revision", CASEVAC_GIT_REVISION},
-          {"compiler", CASEVAC_COMPILER},
-          {"build_type", CASEVAC_BUILD_TYPE},
-          {"simd", Eigen::SimdInstructionSetsInUse()},
-          {"machine", {{"hostname", host}, {"hardware_threads", std::thread::hardware_concurrency()}}},
-          {"seed", std::to_string(s.seed)},
-          {"profiles", profiles},
-          {"tables", request.tables},
-          {"settings",
-           {{"trials", s.trials ? json(*s.trials) : json()},
-            {"replications", s.replications ? json(*s.replications) : json()},
-            {"quick", s.quick},
-            {"observations", s.observations},
-            {"estimate", s.estimate}}},
-          {"shard", std::to_string(request.shard.index) + "/" + std::to_string(request.shard.count)},
-          {"jobs", jobs},
-          {"command_line", invocation()}};
+  json manifest = {
+      {"casevac_version", CASEVAC_VERSION},
+      {"git_revision", CASEVAC_GIT_REVISION},
+      {"compiler", CASEVAC_COMPILER},
+      {"build_type", CASEVAC_BUILD_TYPE},
+      {"simd", Eigen::SimdInstructionSetsInUse()},
+      {"machine", {{"hostname", host}, {"hardware_threads", std::thread::hardware_concurrency()}}},
+      {"seed", std::to_string(s.seed)},
+      {"profiles", profiles},
+      {"tables", request.tables},
+      {"settings",
+       {{"trials", s.trials ? json(*s.trials) : json()},
+        {"replications", s.replications ? json(*s.replications) : json()},
+        {"quick", s.quick},
+        {"observations", s.observations},
+        {"estimate", s.estimate}}},
+      {"shard", std::to_string(request.shard.index) + "/" + std::to_string(request.shard.count)},
+      {"jobs", jobs},
+      {"command_line", invocation()}};
   // The comparison's request, only in its runs' manifests (those of Tables 1-8 stay as they were).
-  if (std::find(request.tables.begin(), request.tables.end(), kCompareTable) != request.tables.end()) {
-    manifest["settings"]["compare"] = {{"scenarios", s.compare.scenarios},
-                                       {"adversaries", s.compare.adversaries},
-                                       {"methods", s.compare.methods},
-                                       {"games", s.compare.games ? json(*s.compare.games) : json()}};
+  if (std::find(request.tables.begin(), request.tables.end(), kCompareTable) !=
+      request.tables.end()) {
+    manifest["settings"]["compare"] = {
+        {"scenarios", s.compare.scenarios},
+        {"adversaries", s.compare.adversaries},
+        {"methods", s.compare.methods},
+        {"games", s.compare.games ? json(*s.compare.games) : json()}};
   }
   seal_manifest(manifest);
   return manifest;
@@ -80,7 +83,8 @@ Result<CompareSettings> compare_from_manifest(const json& settings, bool wanted)
   };
   if (!wanted && !settings.contains("compare")) return CompareSettings{};
   if (!wanted) return bad("", "absent: the run has no comparison");
-  if (!settings.contains("compare") || !settings["compare"].is_object()) return bad("", "an object");
+  if (!settings.contains("compare") || !settings["compare"].is_object())
+    return bad("", "an object");
   const json& c = settings["compare"];
   CompareSettings compare;
   if (!c.contains("scenarios") || !c["scenarios"].is_array()) return bad(".scenarios", "a list");
@@ -89,7 +93,8 @@ Result<CompareSettings> compare_from_manifest(const json& settings, bool wanted)
     compare.scenarios.push_back(scenario);
   }
   const auto strings = [&](const char* field, std::vector<std::string>& target) -> Result<Ok> {
-    if (!c.contains(field) || !c[field].is_array()) return bad(std::string(".") + field, "a list of strings");
+    if (!c.contains(field) || !c[field].is_array())
+      return bad(std::string(".") + field, "a list of strings");
     target.clear();
     for (const json& item : c[field]) {
       if (!item.is_string()) return bad(std::string(".") + field, "a list of strings");
@@ -150,14 +155,16 @@ Result<ReplicateRequest> request_from_manifest(const json& m) {
     if (!s.contains(field) || s[field].is_null()) return Ok{};
     const auto value = small_integer(s[field]);
     if (!value || *value < 1 || *value > kMaxUnitsPerColumn) {
-      return bad(std::string("settings.") + field, "null or 1.." + std::to_string(kMaxUnitsPerColumn));
+      return bad(std::string("settings.") + field,
+                 "null or 1.." + std::to_string(kMaxUnitsPerColumn));
     }
     target = *value;
     return Ok{};
   };
   CASEVAC_CHECK_OK(count("trials", r.settings.trials));
   CASEVAC_CHECK_OK(count("replications", r.settings.replications));
-  if (!s.contains("quick") || !s["quick"].is_boolean()) return bad("settings.quick", "true or false");
+  if (!s.contains("quick") || !s["quick"].is_boolean())
+    return bad("settings.quick", "true or false");
   r.settings.quick = s["quick"].get<bool>();
   if (!s.contains("observations") || !s["observations"].is_array()) {
     return bad("settings.observations", "a list of observation counts");
@@ -196,12 +203,14 @@ struct KnownFields {
 
 const std::vector<KnownFields>& known_fields() {
   static const std::vector<KnownFields> fields{
-      {"", "",
+      {"",
+       "",
        {"casevac_version", "git_revision", "compiler", "build_type", "simd", "machine", "seed",
         "profiles", "tables", "settings", "shard", "jobs", "command_line", "merged_from",
         "identity_digest"}},
       {"machine", "/machine", {"hostname", "hardware_threads"}},
-      {"settings", "/settings",
+      {"settings",
+       "/settings",
        {"trials", "replications", "quick", "observations", "estimate", "compare"}},
       {"settings.compare", "/settings/compare", {"scenarios", "adversaries", "methods", "games"}}};
   return fields;
@@ -224,8 +233,8 @@ std::vector<std::string> unknown_fields(const json& manifest) {
 
 std::string identity_digest(const json& manifest) {
   json identity = json::object();
-  for (const char* field : {"casevac_version", "seed", "profiles", "tables", "settings", "shard",
-                            "simd"}) {
+  for (const char* field :
+       {"casevac_version", "seed", "profiles", "tables", "settings", "shard", "simd"}) {
     identity[field] = manifest.value(field, json());
   }
   char hex[17];
@@ -236,7 +245,9 @@ std::string identity_digest(const json& manifest) {
 
 }  // namespace
 
-void seal_manifest(json& manifest) { manifest["identity_digest"] = identity_digest(manifest); }
+void seal_manifest(json& manifest) {
+  manifest["identity_digest"] = identity_digest(manifest);
+}
 
 Result<std::string> manifest_text(const json& manifest) {
   std::string text = dump(manifest, 2) + "\n";
@@ -263,8 +274,8 @@ Result<ManifestFile> parse_manifest(std::string_view text, const std::string& pa
   file.manifest = std::move(parsed->value);
   if (!file.manifest.is_object()) return invalid_input(path + ": not a JSON object");
   if (text.rfind("\xEF\xBB\xBF", 0) == 0) {
-    CASEVAC_CHECK_OK(corruption(path + ": starts with a byte-order mark, which casevac never writes",
-                                strict));
+    CASEVAC_CHECK_OK(
+        corruption(path + ": starts with a byte-order mark, which casevac never writes", strict));
   }
   for (const std::string& duplicate : parsed->duplicates) {
     CASEVAC_CHECK_OK(corruption(path + ": " + duplicate, strict));
@@ -282,9 +293,10 @@ Result<ManifestFile> parse_manifest(std::string_view text, const std::string& pa
   file.sealed = !digest.is_null();
   file.intact = file.sealed && digest == identity_digest(file.manifest);
   if (file.sealed && !file.intact) {
-    CASEVAC_CHECK_OK(corruption(path + ": identity_digest: does not match the run's identity fields "
-                                "(casevac_version, seed, profiles, tables, settings, shard, "
-                                "simd): one was edited after the run wrote it",
+    CASEVAC_CHECK_OK(corruption(path +
+                                    ": identity_digest: does not match the run's identity fields "
+                                    "(casevac_version, seed, profiles, tables, settings, shard, "
+                                    "simd): one was edited after the run wrote it",
                                 strict));
   }
   return file;

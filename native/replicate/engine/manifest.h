@@ -5,8 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "replicate/engine/table.h"
 #include "replicate/engine/plan.h"
+#include "replicate/engine/table.h"
 
 namespace casevac::cli {
 

@@ -12,7 +12,8 @@ Result<std::shared_ptr<const ColumnMethod>> ColumnMethod::make(const std::string
                                                                const std::string& movement,
                                                                const std::string& method,
                                                                const MethodParams& params) {
-  CASEVAC_TRY(const Scenario base, load_scenario_file(assets_dir() + "/scenarios/" + scenario + ".json"));
+  CASEVAC_TRY(const Scenario base,
+              load_scenario_file(assets_dir() + "/scenarios/" + scenario + ".json"));
   CASEVAC_TRY(auto game, prepare_game(base, movement, exact_options()));
   return make(std::move(game), method, params);
 }
@@ -21,8 +22,11 @@ Result<std::shared_ptr<const ColumnMethod>> ColumnMethod::make(std::shared_ptr<P
                                                                const std::string& method,
                                                                const MethodParams& params) {
   std::shared_ptr<ColumnMethod> column(new ColumnMethod());
-  const RunSpec spec{.scenario = game->scenario().name(), .adversary = "scenario",
-                     .method = method, .params = params, .seed = 0};
+  const RunSpec spec{.scenario = game->scenario().name(),
+                     .adversary = "scenario",
+                     .method = method,
+                     .params = params,
+                     .seed = 0};
   CASEVAC_TRY(column->run_, prepare_run(spec, std::move(game)));
   CASEVAC_TRY(column->unit_optimum_, column->run_.method->unit_optimum());
   return std::shared_ptr<const ColumnMethod>(std::move(column));
@@ -36,7 +40,7 @@ json ColumnMethod::inputs() const {
 }
 
 Result<UnitOutcome> ColumnMethod::run_unit(uint64_t seed) const {
-  return run_.method->run_unit(seed, UnitHooks{.clock = steady_seconds});
+  return run_.method->run_unit(seed, UnitHooks::timed(steady_seconds));
 }
 
 Result<json> ColumnMethod::run(uint64_t seed) const {

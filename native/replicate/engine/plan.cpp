@@ -19,16 +19,17 @@ Result<Shard> parse_shard(const std::string& text) {
   const std::size_t slash = view.find('/');
   Shard shard;
   if (slash != std::string_view::npos && number(view.substr(0, slash), shard.index) &&
-      number(view.substr(slash + 1), shard.count) && shard.count >= 1 && shard.count <= kMaxShards &&
-      shard.index < shard.count) {
+      number(view.substr(slash + 1), shard.count) && shard.count >= 1 &&
+      shard.count <= kMaxShards && shard.index < shard.count) {
     return shard;
   }
   return invalid_input("--shard: expected K/N with 0 <= K < N <= " + std::to_string(kMaxShards) +
                        " (got " + in_quotes(text) + ")");
 }
 
-Result<ReplicationPlan> make_plan(const std::vector<int>& tables, const std::vector<Profile>& profiles,
-                       const ReplicateSettings& settings) {
+Result<ReplicationPlan> make_plan(const std::vector<int>& tables,
+                                  const std::vector<Profile>& profiles,
+                                  const ReplicateSettings& settings) {
   ReplicationPlan plan;
   for (int number : tables) {
     const TableDefinition* definition = nullptr;

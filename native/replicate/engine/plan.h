@@ -33,8 +33,9 @@ struct ReplicationPlan {
 };
 
 /// Builds the columns of `tables` for every profile in `profiles` and lists their units.
-Result<ReplicationPlan> make_plan(const std::vector<int>& tables, const std::vector<Profile>& profiles,
-                       const ReplicateSettings& settings);
+Result<ReplicationPlan> make_plan(const std::vector<int>& tables,
+                                  const std::vector<Profile>& profiles,
+                                  const ReplicateSettings& settings);
 
 struct Shard {
   int index = 0;  ///< K of K/N

@@ -30,10 +30,10 @@ inline constexpr int kMaxUnitsPerColumn = 100'000;
 /// `methods` under every profile of the request, on every scenario, with every adversary
 /// movement of `adversaries`.
 struct CompareSettings {
-  std::vector<nlohmann::json> scenarios;  ///< the scenario files' contents, as read
+  std::vector<nlohmann::json> scenarios;             ///< the scenario files' contents, as read
   std::vector<std::string> adversaries{"scenario"};  ///< --adversary keywords
-  std::vector<std::string> methods;       ///< registry names
-  std::optional<int> games;               ///< units per column (trials, replications or games)
+  std::vector<std::string> methods;                  ///< registry names
+  std::optional<int> games;  ///< units per column (trials, replications or games)
 };
 
 /// The table number of the comparison (after the paper's eight).
@@ -43,22 +43,22 @@ inline constexpr int kCompareTable = 9;
 struct ReplicateSettings {
   Profile profile = Profile::kReference;
   uint64_t seed = 1;
-  std::optional<int> trials;        ///< overrides the tabular tables' trials per column
-  std::optional<int> replications;  ///< overrides the DQN / online tables' replications
-  bool quick = false;               ///< reduced sizes, stated in the output
-  std::vector<int> observations;    ///< overrides Tables 4 and 8's observation counts
-  std::string estimate = "per-run"; ///< online planner estimate sharing
-  std::vector<Profile> profiles;    ///< every profile of the request (the comparison's rows)
+  std::optional<int> trials;         ///< overrides the tabular tables' trials per column
+  std::optional<int> replications;   ///< overrides the DQN / online tables' replications
+  bool quick = false;                ///< reduced sizes, stated in the output
+  std::vector<int> observations;     ///< overrides Tables 4 and 8's observation counts
+  std::string estimate = "per-run";  ///< online planner estimate sharing
+  std::vector<Profile> profiles;     ///< every profile of the request (the comparison's rows)
   CompareSettings compare;
 };
 
 /// One game setting of a table.
 struct Column {
-  std::string key;           ///< stable id within the table, e.g. "2500/clockwise"
-  std::string label;         ///< column header
-  std::string block;         ///< the block of rows it belongs to ("" for single-block tables)
-  int units = 0;             ///< trials or replications
-  nlohmann::json inputs;     ///< echoed into every unit record
+  std::string key;        ///< stable id within the table, e.g. "2500/clockwise"
+  std::string label;      ///< column header
+  std::string block;      ///< the block of rows it belongs to ("" for single-block tables)
+  int units = 0;          ///< trials or replications
+  nlohmann::json inputs;  ///< echoed into every unit record
   /// Runs unit `index` with `seed`; must be thread-safe. Returns the unit's outcome.
   std::function<Result<nlohmann::json>(int index, uint64_t seed)> run;
 };
@@ -75,8 +75,12 @@ struct UnitRecord {
 };
 
 /// Whether the unit's game ended as `name` ("success", "captured", "infeasible", ...).
-inline bool outcome_is(const UnitRecord& u, const char* name) { return u.outcome["outcome"] == name; }
-inline bool succeeded(const UnitRecord& u) { return outcome_is(u, "success"); }
+inline bool outcome_is(const UnitRecord& u, const char* name) {
+  return u.outcome["outcome"] == name;
+}
+inline bool succeeded(const UnitRecord& u) {
+  return outcome_is(u, "success");
+}
 
 /// A 95% interval around one of our figures.
 struct Interval {
@@ -105,10 +109,11 @@ struct Chart {
   struct Series {
     std::string name;
     std::vector<double> x;  ///< line charts only
-    std::vector<double> y;  ///< line: y per x; histogram: the sample; bars: y per category (NaN: none)
+    std::vector<double>
+        y;  ///< line: y per x; histogram: the sample; bars: y per category (NaN: none)
   };
   std::vector<Series> series;
-  std::string file;  ///< when set, the report also writes DIR/<file>.svg
+  std::string file;                     ///< when set, the report also writes DIR/<file>.svg
   std::vector<std::string> categories;  ///< bars: the groups along x
 };
 
@@ -122,7 +127,7 @@ struct TableSummary {
   int number = 0;
   std::string title;
   std::string profile;
-  std::vector<std::string> setup;        ///< how ours was run (sizes, scoring), one line each
+  std::vector<std::string> setup;  ///< how ours was run (sizes, scoring), one line each
   std::vector<Block> blocks;
   std::vector<std::string> differences;  ///< where and why ours differ from the paper
   std::vector<Chart> charts;

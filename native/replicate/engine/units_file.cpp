@@ -22,7 +22,7 @@ using nlohmann::json;
 
 // A units.jsonl line's record, every field checked; the unit's own checks come after.
 Result<UnitRecord> record_from_json(const json& j) {
-  static constexpr std::string_view kFields[] = {"unit", "table", "column", "index",
+  static constexpr std::string_view kFields[] = {"unit", "table",   "column", "index",
                                                  "seed", "outcome", "seconds"};
   if (!j.is_object()) return invalid_input("not a JSON object");
   for (const auto& item : j.items()) {
@@ -70,16 +70,17 @@ Result<Ok> check_outcome(const json& outcome, std::span<const RecordField> field
         continue;
       }
     }
-    const bool fits = value != nullptr && ((field.nullable && value->is_null()) ||
-                                           (field.kind == RecordField::kBoolean  ? value->is_boolean()
-                                            : field.kind == RecordField::kNumber ? value->is_number()
-                                            : field.kind == RecordField::kString ? value->is_string()
-                                                                                  : value->is_object()));
+    const bool fits =
+        value != nullptr && ((field.nullable && value->is_null()) ||
+                             (field.kind == RecordField::kBoolean  ? value->is_boolean()
+                              : field.kind == RecordField::kNumber ? value->is_number()
+                              : field.kind == RecordField::kString ? value->is_string()
+                                                                   : value->is_object()));
     if (!fits) {
       const char* kind = field.kind == RecordField::kBoolean  ? "a boolean"
                          : field.kind == RecordField::kNumber ? "a number"
                          : field.kind == RecordField::kString ? "a string"
-                                                               : "an object";
+                                                              : "an object";
       return invalid_input("outcome" + std::string(field.pointer) + ": must be " + kind +
                            (field.nullable ? " or null" : ""));
     }
@@ -139,7 +140,8 @@ Result<UnitRecord> unit_of_line(std::string_view line, const ReplicationPlan& pl
   const json& j = parsed->value;
   CASEVAC_TRY(UnitRecord record, record_from_json(j));
   const auto it = by_name.find(record.name);
-  if (it == by_name.end()) return invalid_input("unit " + in_quotes(record.name) + " is not a unit of this run");
+  if (it == by_name.end())
+    return invalid_input("unit " + in_quotes(record.name) + " is not a unit of this run");
   const PlannedUnit& unit = *it->second;
   const PlannedTable& table = plan.tables[unit.table];
   if (record.table != table.definition->number || record.column != table.columns[unit.column].key ||
@@ -174,8 +176,9 @@ Result<Ok> rewrite_units(const std::string& path, const std::vector<UnitRecord>&
 std::optional<int> small_integer(const json& value) {
   if (value.is_number_unsigned()) {
     const uint64_t n = value.get<uint64_t>();
-    return n <= static_cast<uint64_t>(std::numeric_limits<int>::max()) ? std::optional<int>(static_cast<int>(n))
-                                                                       : std::nullopt;
+    return n <= static_cast<uint64_t>(std::numeric_limits<int>::max())
+               ? std::optional<int>(static_cast<int>(n))
+               : std::nullopt;
   }
   if (!value.is_number_integer()) return std::nullopt;
   const int64_t n = value.get<int64_t>();
@@ -185,9 +188,13 @@ std::optional<int> small_integer(const json& value) {
 }
 
 json to_json(const UnitRecord& r) {
-  json line = {{"unit", r.name},       {"table", r.table},     {"column", r.column},
-               {"index", r.index},     {"seed", std::to_string(r.seed)},
-               {"outcome", r.outcome}, {"seconds", r.seconds}};
+  json line = {{"unit", r.name},
+               {"table", r.table},
+               {"column", r.column},
+               {"index", r.index},
+               {"seed", std::to_string(r.seed)},
+               {"outcome", r.outcome},
+               {"seconds", r.seconds}};
   line["check"] = record_check(line);
   return line;
 }
@@ -241,7 +248,8 @@ Result<UnitsText> read_units(const std::string& path, const ReplicationPlan& pla
   CASEVAC_TRY(const std::string text, read_own_file(path, kUnitsLimit));
   UnitsText units = parse_units(text, plan, checks_required);
   for (const std::string& corrupt : units.corrupt) {
-    CASEVAC_CHECK_OK(corruption(path + " " + corrupt, strict, "skipped (a resume reruns what is missing)"));
+    CASEVAC_CHECK_OK(
+        corruption(path + " " + corrupt, strict, "skipped (a resume reruns what is missing)"));
   }
   return units;
 }

@@ -77,8 +77,8 @@ std::string render_text(const TableSummary& summary) {
   if (summary.number == kCompareTable) {
     add({one_line(table_heading(summary)), "\n"});
   } else {
-    add({"Table ", std::to_string(summary.number), ". ", summary.title, "  [profile: ",
-         summary.profile, "]\n"});
+    add({"Table ", std::to_string(summary.number), ". ", summary.title,
+         "  [profile: ", summary.profile, "]\n"});
   }
   for (const std::string& line : summary.setup) add({"  ", one_line(line), "\n"});
   for (const Block& block : summary.blocks) {
@@ -89,7 +89,8 @@ std::string render_text(const TableSummary& summary) {
     if (!block.heading.empty()) add({one_line(block.heading), "\n"});
     if (!has_published(block)) {  // ours only, a column as wide as its label
       add({pad_right("", label_width)});
-      for (const std::string& column : block.columns) add({"  ", pad_left(one_line(column), kCell)});
+      for (const std::string& column : block.columns)
+        add({"  ", pad_left(one_line(column), kCell)});
       add({"\n"});
       for (const Line& line : block.lines) {
         add({pad_right(line.label, label_width)});

@@ -19,24 +19,36 @@ std::string escape_html(const std::string& text) {
   std::string out;
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
 }
 
-std::string number(double x, int decimals) { return format_value(x, decimals); }
+std::string number(double x, int decimals) {
+  return format_value(x, decimals);
+}
 
 // "ours" cell text: the value and, when known, its 95% interval.
 std::string ours_text(const Line& line, std::size_t c) {
   std::string text = format_value(line.ours[c], line.decimals);
   if (c < line.intervals.size() && line.intervals[c] && line.ours[c]) {
     const int d = line.interval_kind == "wilson" ? 1 : line.decimals;
-    text += " [" + number(line.intervals[c]->low, d) + ", " + number(line.intervals[c]->high, d) + "]";
+    text +=
+        " [" + number(line.intervals[c]->low, d) + ", " + number(line.intervals[c]->high, d) + "]";
   }
   return text;
 }
@@ -203,8 +215,12 @@ std::string chart_svg(const Chart& chart) {
     if (x_max == x_min) x_min -= 1, x_max += 1;
   }
   if (y_max <= y_min) y_max = y_min + 1;
-  auto sx = [&](double x) { return kLeft + (x - x_min) / (x_max - x_min) * (kWidth - kLeft - kRight); };
-  auto sy = [&](double y) { return kHeight - kBottom - (y - y_min) / (y_max - y_min) * (kHeight - kTop - kBottom); };
+  auto sx = [&](double x) {
+    return kLeft + (x - x_min) / (x_max - x_min) * (kWidth - kLeft - kRight);
+  };
+  auto sy = [&](double y) {
+    return kHeight - kBottom - (y - y_min) / (y_max - y_min) * (kHeight - kTop - kBottom);
+  };
   char buf[256];
   std::string svg;
   std::snprintf(buf, sizeof buf,
@@ -233,8 +249,9 @@ std::string chart_svg(const Chart& chart) {
     svg += buf;
   }
   if (chart.kind == "bars" && y_min < 0) {  // the zero line, where regrets go below it
-    std::snprintf(buf, sizeof buf, "<line x1=\"%g\" y1=\"%.1f\" x2=\"%g\" y2=\"%.1f\" stroke=\"#888\"/>",
-                  kLeft, sy(0), kWidth - kRight, sy(0));
+    std::snprintf(buf, sizeof buf,
+                  "<line x1=\"%g\" y1=\"%.1f\" x2=\"%g\" y2=\"%.1f\" stroke=\"#888\"/>", kLeft,
+                  sy(0), kWidth - kRight, sy(0));
     svg += buf;
   }
   for (std::size_t c = 0; c < chart.categories.size(); ++c) {
@@ -242,11 +259,13 @@ std::string chart_svg(const Chart& chart) {
                   sx(static_cast<double>(c)), kHeight - kBottom + 14);
     svg += buf + escape_html(chart.categories[c]) + "</text>";
   }
-  std::snprintf(buf, sizeof buf, "<text x=\"%g\" y=\"%g\" text-anchor=\"middle\">", (kLeft + kWidth) / 2,
-                kHeight - 8);
+  std::snprintf(buf, sizeof buf, "<text x=\"%g\" y=\"%g\" text-anchor=\"middle\">",
+                (kLeft + kWidth) / 2, kHeight - 8);
   svg += buf + escape_html(chart.x_label) + "</text>";
-  std::snprintf(buf, sizeof buf, "<text x=\"12\" y=\"%g\" transform=\"rotate(-90 12 %g)\" "
-                "text-anchor=\"middle\">", (kTop + kHeight - kBottom) / 2, (kTop + kHeight - kBottom) / 2);
+  std::snprintf(buf, sizeof buf,
+                "<text x=\"12\" y=\"%g\" transform=\"rotate(-90 12 %g)\" "
+                "text-anchor=\"middle\">",
+                (kTop + kHeight - kBottom) / 2, (kTop + kHeight - kBottom) / 2);
   svg += buf + escape_html(chart.y_label) + "</text>";
   for (std::size_t i = 0; i < chart.series.size(); ++i) {
     const char* colour = colours[i % 6];
@@ -295,7 +314,8 @@ std::string report_html(const std::vector<TableSummary>& summaries, const json& 
       "td:first-child{text-align:left}th{background:#eef1f6}.paper{color:#555;background:#fafafa}"
       "ul{line-height:1.4}.charts{display:flex;flex-wrap:wrap;gap:1rem}</style></head><body>"
       "<h1>casevac replication report</h1><ul>";
-  for (const std::string& line : manifest_lines(manifest)) html += "<li>" + escape_html(line) + "</li>";
+  for (const std::string& line : manifest_lines(manifest))
+    html += "<li>" + escape_html(line) + "</li>";
   html += "</ul><p>" + std::string(kIntervalNote) + "</p>";
   for (const TableSummary& s : summaries) {
     html += "<h2>" + escape_html(table_heading(s)) + "</h2><ul>";

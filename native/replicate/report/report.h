@@ -9,9 +9,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "replicate/engine/table.h"
-#include "replicate/engine/run_directory.h"
 #include "replicate/engine/plan.h"
+#include "replicate/engine/run_directory.h"
+#include "replicate/engine/table.h"
 
 namespace casevac::cli {
 
@@ -21,8 +21,7 @@ Result<std::vector<TableSummary>> summarize_plan(const ReplicationPlan& plan,
 
 std::string report_markdown(const std::vector<TableSummary>& summaries,
                             const nlohmann::json& manifest);
-std::string report_html(const std::vector<TableSummary>& summaries,
-                        const nlohmann::json& manifest);
+std::string report_html(const std::vector<TableSummary>& summaries, const nlohmann::json& manifest);
 
 /// An SVG drawing of `chart` (inline-able in HTML).
 std::string chart_svg(const Chart& chart);

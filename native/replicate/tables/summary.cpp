@@ -100,15 +100,16 @@ Line SummaryBuilder::count(std::string label, const std::string& published_row,
 Line SummaryBuilder::mean(std::string label, const std::string& published_row,
                           const UnitFilter& filter, const UnitValue& value, int decimals,
                           bool with_interval) const {
-  Line line{std::move(label), {}, this->published_row(published_row), decimals, {},
-            with_interval ? "bootstrap" : ""};
+  Line line{std::move(label), {}, this->published_row(published_row),
+            decimals,         {}, with_interval ? "bootstrap" : ""};
   const auto samples = values(filter, value);
   for (std::size_t c = 0; c < samples.size(); ++c) {
     const auto& sample = samples[c];
     double sum = 0;
     for (double v : sample) sum += v;
-    line.ours.push_back(sample.empty() ? std::nullopt
-                                       : std::optional<double>(sum / static_cast<double>(sample.size())));
+    line.ours.push_back(sample.empty()
+                            ? std::nullopt
+                            : std::optional<double>(sum / static_cast<double>(sample.size())));
     if (with_interval) {
       line.intervals.push_back(sample.empty() ? std::nullopt
                                               : std::optional<Interval>(bootstrap_interval(
@@ -121,9 +122,9 @@ Line SummaryBuilder::mean(std::string label, const std::string& published_row,
 Line SummaryBuilder::max(std::string label, const UnitValue& value, int decimals) const {
   Line line{std::move(label), {}, {}, decimals, {}, ""};
   for (const std::vector<double>& sample : values(every_unit, value)) {
-    line.ours.push_back(sample.empty() ? std::nullopt
-                                       : std::optional<double>(
-                                             *std::max_element(sample.begin(), sample.end())));
+    line.ours.push_back(
+        sample.empty() ? std::nullopt
+                       : std::optional<double>(*std::max_element(sample.begin(), sample.end())));
   }
   return line;
 }
@@ -135,8 +136,7 @@ TableSummary begin_summary(int number, std::string title, const ReplicateSetting
   summary.title = std::move(title);
   summary.profile = std::string(profile_name(settings.profile));
   summary.setup = {"profile " + summary.profile + ", root seed " + std::to_string(settings.seed) +
-                   ", " + std::to_string(columns.front().units) + " " + unit_noun +
-                   " per column"};
+                   ", " + std::to_string(columns.front().units) + " " + unit_noun + " per column"};
   return summary;
 }
 

@@ -20,7 +20,9 @@ Interval binomial_range(int n, double p);
 /// Percentile bootstrap interval (95%) of the mean of `sample`, with a fixed seed.
 Interval bootstrap_interval(const std::vector<double>& sample, uint64_t seed);
 
-inline bool every_unit(const UnitRecord& /*unit*/) { return true; }
+inline bool every_unit(const UnitRecord& /*unit*/) {
+  return true;
+}
 
 /// The number at JSON pointer `pointer` of the unit's outcome, or NaN where there is none (absent
 /// or null: a policy that may not end has no expected return). Samples skip NaN values.

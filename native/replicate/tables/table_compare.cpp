@@ -37,11 +37,13 @@ std::vector<Profile> profiles_for(const MethodEntry& entry, const std::vector<Pr
 // A method that refuses a scenario (its model or table beyond a limit, a layout it cannot plan)
 // is a column without units that says why; any other failure stops the comparison.
 Result<Ok> refusal(const Error& error) {
-  if (error.code == ErrorCode::kInvalidInput || error.code == ErrorCode::kLimitExceeded) return Ok{};
+  if (error.code == ErrorCode::kInvalidInput || error.code == ErrorCode::kLimitExceeded)
+    return Ok{};
   return error;
 }
 
-Column refused_column(std::string key, std::string label, std::string block, const std::string& why) {
+Column refused_column(std::string key, std::string label, std::string block,
+                      const std::string& why) {
   Column column;
   column.key = std::move(key);
   column.label = std::move(label);
@@ -129,7 +131,8 @@ Result<std::vector<Column>> compare_columns(const ReplicateSettings& settings) {
 
 // The comparison's columns of `block` as the core summarises them: each unit's record read
 // back, and the exact optimum of the column's game.
-std::vector<ComparisonColumn> block_columns(const std::string& block, const std::vector<Column>& columns,
+std::vector<ComparisonColumn> block_columns(const std::string& block,
+                                            const std::vector<Column>& columns,
                                             const std::vector<std::vector<UnitRecord>>& units) {
   std::vector<ComparisonColumn> out;
   for (std::size_t c = 0; c < columns.size(); ++c) {
@@ -212,7 +215,8 @@ TableSummary compare_summary(const ReplicateSettings& settings, const std::vecto
   TableSummary summary = begin_summary(kCompareTable, "Every method against the exact optimum",
                                        settings, columns, "units");
   std::string profiles;
-  for (Profile p : settings.profiles) profiles += (profiles.empty() ? "" : ", ") + std::string(profile_name(p));
+  for (Profile p : settings.profiles)
+    profiles += (profiles.empty() ? "" : ", ") + std::string(profile_name(p));
   summary.profile = profiles;
   int units_per_column = 0;
   for (const Column& c : columns) units_per_column = std::max(units_per_column, c.units);
@@ -243,7 +247,8 @@ TableSummary compare_summary(const ReplicateSettings& settings, const std::vecto
                               c.inputs["refused"].get<std::string>());
     }
   }
-  for (const std::string& block : blocks) summary.blocks.push_back(compare_block(block, columns, units));
+  for (const std::string& block : blocks)
+    summary.blocks.push_back(compare_block(block, columns, units));
   // Per unit shares: a successful-units count over the units of its column.
   std::vector<Block> shares = summary.blocks;
   for (Block& block : shares) {

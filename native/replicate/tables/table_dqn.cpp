@@ -6,8 +6,8 @@
 // exploration's wins under the frozen action set (spec 4.9), not the network's. The improved
 // profile plays all its games and scores the trained network's greedy policy exactly on the game
 // instead (success = success probability >= 0.99, reward = its expected return).
-#include "replicate/engine/table.h"
 #include "replicate/engine/method_column.h"
+#include "replicate/engine/table.h"
 #include "replicate/tables/summary.h"
 
 namespace casevac::cli {
@@ -31,7 +31,9 @@ constexpr DqnTableShape kDqnTables[] = {
     {6, "paper-9x9", "9x9 Environment, Deep Q-Learning Results", 475, "days", 86400, 2, 10},
 };
 
-const DqnTableShape& dqn_table_shape(int number) { return number == 2 ? kDqnTables[0] : kDqnTables[1]; }
+const DqnTableShape& dqn_table_shape(int number) {
+  return number == 2 ? kDqnTables[0] : kDqnTables[1];
+}
 
 Result<Column> make_column(const DqnTableShape& shape, const ReplicateSettings& settings,
                            const std::string& movement, std::string label) {
@@ -47,17 +49,21 @@ Result<Column> make_column(const DqnTableShape& shape, const ReplicateSettings& 
 Result<std::vector<Column>> dqn_columns(int number, const ReplicateSettings& settings) {
   const DqnTableShape& shape = dqn_table_shape(number);
   std::vector<Column> columns;
-  for (const auto& [movement, label] : {std::pair{"clockwise", "Clockwise"},
-                                        std::pair{"counterclockwise", "Counterclockwise"},
-                                        std::pair{"random", "Random"}}) {
+  for (const auto& [movement, label] :
+       {std::pair{"clockwise", "Clockwise"}, std::pair{"counterclockwise", "Counterclockwise"},
+        std::pair{"random", "Random"}}) {
     CASEVAC_TRY(Column column, make_column(shape, settings, movement, label));
     columns.push_back(std::move(column));
   }
   return columns;
 }
 
-bool greedy_won(const UnitRecord& u) { return u.outcome["greedy_game"]["outcome"] == "success"; }
-double best_reward(const UnitRecord& u) { return u.outcome["best_total_reward"].get<double>(); }
+bool greedy_won(const UnitRecord& u) {
+  return u.outcome["greedy_game"]["outcome"] == "success";
+}
+double best_reward(const UnitRecord& u) {
+  return u.outcome["best_total_reward"].get<double>();
+}
 UnitValue field(const char* name) {
   return [name](const UnitRecord& u) { return u.outcome[name].get<double>(); };
 }
@@ -75,7 +81,9 @@ double success_probability(const UnitRecord& u) {
   return number_at(u, "/greedy_policy/evaluation/success_probability");
 }
 // False when the evaluation did not converge (the unit failed without a score).
-bool evaluated(const UnitRecord& u) { return !greedy_evaluation(u).is_null(); }
+bool evaluated(const UnitRecord& u) {
+  return !greedy_evaluation(u).is_null();
+}
 
 bool scores_greedy_policy(const json& config) {
   return config.value("unit_score", "") == "greedy_policy";
@@ -85,12 +93,12 @@ bool scores_greedy_policy(const json& config) {
 std::string improved_setup(const json& config) {
   return "input: one-hot planes (UAV, each adversary, uncollected rewards); illegal moves masked "
          "in acting and in the target; target network synced every " +
-         config["target_sync_steps"].dump() + " training steps, Double DQN, Huber loss, minibatch " +
-         config["batch_size"].dump() + " per step, replay memory " +
-         config["memory_capacity"].dump() + ", epsilon " + config["epsilon_start"].dump() + " -> " +
-         config["epsilon"].dump() + " over " + config["epsilon_anneal_steps"].dump() +
-         " steps, discount " + config["discount"].dump() + ", games truncated at " +
-         config["rules"]["step_cap"].dump() +
+         config["target_sync_steps"].dump() +
+         " training steps, Double DQN, Huber loss, minibatch " + config["batch_size"].dump() +
+         " per step, replay memory " + config["memory_capacity"].dump() + ", epsilon " +
+         config["epsilon_start"].dump() + " -> " + config["epsilon"].dump() + " over " +
+         config["epsilon_anneal_steps"].dump() + " steps, discount " + config["discount"].dump() +
+         ", games truncated at " + config["rules"]["step_cap"].dump() +
          " steps; scored exactly: the trained network's greedy policy evaluated on the whole game, "
          "successful = success probability >= 0.99, reward = its expected return";
 }
@@ -102,9 +110,9 @@ std::vector<Line> training_game_lines(const SummaryBuilder& b, const DqnTableSha
   return {
       b.count("# of Successes", "successes", succeeded),
       b.mean("Average Reward (over successes)", "average_reward", succeeded, best_reward, 2, true),
-      b.mean("Average Regret (vs " + std::to_string(shape.published_optimum) + ")",
-             "average_regret", succeeded,
-             [optimum](const UnitRecord& u) { return optimum - best_reward(u); }, 2),
+      b.mean(
+          "Average Regret (vs " + std::to_string(shape.published_optimum) + ")", "average_regret",
+          succeeded, [optimum](const UnitRecord& u) { return optimum - best_reward(u); }, 2),
       time,
   };
 }
@@ -116,11 +124,11 @@ std::vector<Line> greedy_policy_lines(const SummaryBuilder& b, const DqnTableSha
   return {
       b.count("# of Successes (greedy policy, success probability >= 0.99)", "successes",
               succeeded),
-      b.mean("Average Reward (greedy policy's expected return, over successes)",
-             "average_reward", succeeded, expected_return, 2, true),
-      b.mean("Average Regret (vs " + std::to_string(shape.published_optimum) + ")",
-             "average_regret", succeeded,
-             [optimum](const UnitRecord& u) { return optimum - expected_return(u); }, 2),
+      b.mean("Average Reward (greedy policy's expected return, over successes)", "average_reward",
+             succeeded, expected_return, 2, true),
+      b.mean(
+          "Average Regret (vs " + std::to_string(shape.published_optimum) + ")", "average_regret",
+          succeeded, [optimum](const UnitRecord& u) { return optimum - expected_return(u); }, 2),
       time,
       b.mean("Mean success probability of the greedy policy", "", evaluated, success_probability,
              4),
@@ -140,15 +148,15 @@ TableSummary dqn_summary(int number, const ReplicateSettings& settings,
   summary.setup.front() +=
       (exact_score ? ", " : ", up to ") + config["epochs"].dump() + " games each" +
       (config["stop_at_first_win"].get<bool>() ? ", stopping at the first win" : "");
-  summary.setup.insert(summary.setup.end(), {
-      "network " + config["hidden_width"].dump() + "-wide x " + config["hidden_layers"].dump() +
-          " hidden LeakyReLU layers, float32, Adam; actions: " +
-          config["action_set"].get<std::string>() + ", exploration " +
-          config["exploration"].get<std::string>() +
-          (config["exploration"] == "constant" ? " " + config["epsilon"].dump() : "") +
-          ", adversaries carried over between games: " +
-          config["carry_over_adversaries"].dump(),
-      "after training, the network plays one greedy game without learning (the greedy row)"});
+  summary.setup.insert(
+      summary.setup.end(),
+      {"network " + config["hidden_width"].dump() + "-wide x " + config["hidden_layers"].dump() +
+           " hidden LeakyReLU layers, float32, Adam; actions: " +
+           config["action_set"].get<std::string>() + ", exploration " +
+           config["exploration"].get<std::string>() +
+           (config["exploration"] == "constant" ? " " + config["epsilon"].dump() : "") +
+           ", adversaries carried over between games: " + config["carry_over_adversaries"].dump(),
+       "after training, the network plays one greedy game without learning (the greedy row)"});
   if (exact_score) summary.setup.push_back(improved_setup(config));
   if (settings.quick) {
     summary.setup.push_back("quick run: reduced replications" +
@@ -159,18 +167,25 @@ TableSummary dqn_summary(int number, const ReplicateSettings& settings,
   Block block = b.block("Adversary movement");
   const Line time = b.column_time("Time (" + std::string(shape.time_row) + ")", shape.time_row,
                                   shape.time_divisor, shape.time_divisor > 1 ? 6 : 2);
-  block.lines = exact_score ? greedy_policy_lines(b, shape, time) : training_game_lines(b, shape, time);
-  block.lines.insert(block.lines.end(), {
-      b.count("Greedy game of the trained network won", "", greedy_won),
-      b.mean("Mean games played", "", every_unit, field("epochs"), 1),
-      b.mean("Mean captures", "", every_unit, field("captures"), 1),
-      b.mean("Mean training steps", "", every_unit, field("training_steps"), 0),
-      b.input("Exact optimum of the game", "exact_optimum", 2),
-  });
+  block.lines =
+      exact_score ? greedy_policy_lines(b, shape, time) : training_game_lines(b, shape, time);
+  block.lines.insert(block.lines.end(),
+                     {
+                         b.count("Greedy game of the trained network won", "", greedy_won),
+                         b.mean("Mean games played", "", every_unit, field("epochs"), 1),
+                         b.mean("Mean captures", "", every_unit, field("captures"), 1),
+                         b.mean("Mean training steps", "", every_unit, field("training_steps"), 0),
+                         b.input("Exact optimum of the game", "exact_optimum", 2),
+                     });
   summary.blocks.push_back(std::move(block));
-  Chart rewards_chart{"Table " + std::to_string(number) + ": rewards of the successful replications",
-                      "histogram", exact_score ? "expected return" : "best total reward",
-                      "replications", {}, "", {}};
+  Chart rewards_chart{
+      "Table " + std::to_string(number) + ": rewards of the successful replications",
+      "histogram",
+      exact_score ? "expected return" : "best total reward",
+      "replications",
+      {},
+      "",
+      {}};
   const auto rewards = b.values(succeeded, exact_score ? expected_return : best_reward);
   for (std::size_t c = 0; c < columns.size(); ++c) {
     rewards_chart.series.push_back({columns[c].label, {}, rewards[c]});

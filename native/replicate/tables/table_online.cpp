@@ -8,8 +8,8 @@
 #include <map>
 #include <memory>
 
-#include "replicate/engine/table.h"
 #include "replicate/engine/method_column.h"
+#include "replicate/engine/table.h"
 #include "replicate/tables/summary.h"
 
 namespace casevac::cli {
@@ -50,7 +50,8 @@ const OnlineTableShape& online_table_shape(int number) {
 // Spec 5.9: Table 8's 75-observation column (50 successes, 453.4, 8.75 h) is consistent with two
 // pooled runs of 25 replications, each with its own estimate (the stored 9x9 random run is 25
 // replications, 4.58 h, 454.76). The reference profile's column with shared estimates runs so.
-int estimate_runs(const OnlineTableShape& shape, const ReplicateSettings& settings, int observations) {
+int estimate_runs(const OnlineTableShape& shape, const ReplicateSettings& settings,
+                  int observations) {
   const bool pooled = shape.number == 8 && observations == 75 &&
                       settings.profile == Profile::kReference && settings.estimate == "per-run";
   return pooled ? 2 : 1;
@@ -58,14 +59,14 @@ int estimate_runs(const OnlineTableShape& shape, const ReplicateSettings& settin
 
 Result<std::vector<Column>> online_columns(int number, const ReplicateSettings& settings) {
   const OnlineTableShape& shape = online_table_shape(number);
-  const int replications =
-      settings.replications.value_or(settings.quick ? shape.quick_replications : shape.replications);
+  const int replications = settings.replications.value_or(settings.quick ? shape.quick_replications
+                                                                         : shape.replications);
   std::vector<Column> columns;
   auto add = [&](const std::string& movement, const std::string& key, const std::string& label,
                  int observations) -> Result<Ok> {
-    const std::string seed_name =
-        "table" + std::to_string(number) + "/" + std::string(profile_name(settings.profile)) + "/" +
-        key + "/estimate";
+    const std::string seed_name = "table" + std::to_string(number) + "/" +
+                                  std::string(profile_name(settings.profile)) + "/" + key +
+                                  "/estimate";
     std::vector<std::shared_ptr<const ColumnMethod>> runs;  // one per shared estimate
     json seed_names = json::array();
     for (int run = 0; run < estimate_runs(shape, settings, observations); ++run) {
@@ -78,9 +79,10 @@ Result<std::vector<Column>> online_columns(int number, const ReplicateSettings& 
       runs.push_back(std::move(method));
       seed_names.push_back(name);
     }
-    Column column = method_column(runs.front(), key, label, "", replications,
-                                  {{"estimate", settings.estimate},
-                                   {"estimate_seed_name", runs.size() == 1 ? seed_names[0] : seed_names}});
+    Column column =
+        method_column(runs.front(), key, label, "", replications,
+                      {{"estimate", settings.estimate},
+                       {"estimate_seed_name", runs.size() == 1 ? seed_names[0] : seed_names}});
     if (runs.size() > 1) {  // pooled runs: replications in consecutive equal shares
       column.run = [runs, replications](int index, uint64_t seed) {
         return runs[static_cast<std::size_t>(index) * runs.size() / replications]->run(seed);
@@ -102,7 +104,9 @@ Result<std::vector<Column>> online_columns(int number, const ReplicateSettings& 
   return columns;
 }
 
-double reward(const UnitRecord& u) { return u.outcome["total_reward"].get<double>(); }
+double reward(const UnitRecord& u) {
+  return u.outcome["total_reward"].get<double>();
+}
 
 // The published column a column of ours is compared with: the same observation count.
 int published_index(const OnlineTableShape& shape, const Column& column, int position) {
@@ -137,8 +141,10 @@ Chart success_chart(const OnlineTableShape& shape, const std::vector<Column>& co
   chart.y_label = "successes";
   chart.file = shape.number == 4 ? "figure-5x5-success-vs-observations"
                                  : "figure-9x9-success-vs-observations";
-  Chart::Series ours{"ours (" + std::to_string(columns.empty() ? 0 : columns[0].units) +
-                         " games per point)", {}, {}};
+  Chart::Series ours{
+      "ours (" + std::to_string(columns.empty() ? 0 : columns[0].units) + " games per point)",
+      {},
+      {}};
   for (std::size_t c = 0; c < columns.size(); ++c) {
     if (!successes.ours[c]) continue;
     ours.x.push_back(columns[c].inputs["config"]["observations"].get<double>());
@@ -163,26 +169,29 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
   const OnlineTableShape& shape = online_table_shape(number);
   TableSummary summary = begin_summary(number, shape.title, settings, columns, "replications");
   const json& config = columns.front().inputs["config"];
-  summary.setup.insert(summary.setup.end(), {
-      "estimate: " + settings.estimate +
-          (settings.estimate == "per-run" ? " (one estimate shared by a column's games, as the "
-                                            "authors' code)"
-                                          : " (each game estimates from its own seed)"),
-      "planner: " + config["formulation"].get<std::string>() + ", phi " + config["phi"].dump() +
-          ", planning reward " + config["planning_reward"].dump() + ", horizon " +
-          config["horizon_rule"].get<std::string>() + " " + config["horizon"].dump() +
-          ", early exit " + config["early_exit"].get<std::string>() +
-          (config.contains("risk_steps") && !config["risk_steps"].is_null()
-               ? ", risk of the next " + config["risk_steps"].dump() + " steps (later ones x " +
-                     config["later_risk_weight"].dump() + ")"
-               : "") +
-          "; solved with GLPK"});
+  summary.setup.insert(
+      summary.setup.end(),
+      {"estimate: " + settings.estimate +
+           (settings.estimate == "per-run" ? " (one estimate shared by a column's games, as the "
+                                             "authors' code)"
+                                           : " (each game estimates from its own seed)"),
+       "planner: " + config["formulation"].get<std::string>() + ", phi " + config["phi"].dump() +
+           ", planning reward " + config["planning_reward"].dump() + ", horizon " +
+           config["horizon_rule"].get<std::string>() + " " + config["horizon"].dump() +
+           ", early exit " + config["early_exit"].get<std::string>() +
+           (config.contains("risk_steps") && !config["risk_steps"].is_null()
+                ? ", risk of the next " + config["risk_steps"].dump() + " steps (later ones x " +
+                      config["later_risk_weight"].dump() + ")"
+                : "") +
+           "; solved with GLPK"});
   for (const Column& column : columns) {
     if (column.inputs["estimate_seed_name"].is_array()) {
-      summary.setup.push_back(
-          "column " + column.label + ": " + std::to_string(column.inputs["estimate_seed_name"].size()) +
-          " pooled runs of equal shares of the replications, each with its own estimate (spec 5.9's "
-          "reading of the published column; --estimate per-replication runs one estimate per game)");
+      summary.setup.push_back("column " + column.label + ": " +
+                              std::to_string(column.inputs["estimate_seed_name"].size()) +
+                              " pooled runs of equal shares of the replications, each with its own "
+                              "estimate (spec 5.9's "
+                              "reading of the published column; --estimate per-replication runs "
+                              "one estimate per game)");
     }
   }
   if (settings.quick) summary.setup.push_back("quick run: reduced replications, not the paper's");
@@ -191,22 +200,22 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
   auto regret_from = [](double optimum) {
     return [optimum](const UnitRecord& u) { return optimum - reward(u); };
   };
-  Line successes = aligned(b.count("# of Successes", "", succeeded), shape, columns, published,
-                           "successes");
+  Line successes =
+      aligned(b.count("# of Successes", "", succeeded), shape, columns, published, "successes");
   const Line time = b.column_time("Time (" + std::string(shape.time_row) + ")", "",
                                   shape.time_divisor, shape.time_divisor > 1 ? 6 : 4);
   // Regret against the exact optimum of each column's own game.
   std::map<std::string, double> optimum_of;  // by column key
   for (const Column& c : columns) optimum_of[c.key] = c.inputs["exact_optimum"].get<double>();
-  const Line exact_regret =
-      b.mean("Regret vs the exact optimum (over successes)", "", succeeded,
-             [&](const UnitRecord& u) { return optimum_of.at(u.column) - reward(u); }, 2);
+  const Line exact_regret = b.mean(
+      "Regret vs the exact optimum (over successes)", "", succeeded,
+      [&](const UnitRecord& u) { return optimum_of.at(u.column) - reward(u); }, 2);
   // The return of every game (captures included): what the exact optimum is the expectation of.
   Line mean_return = b.mean("Mean return (every game)", "", every_unit, reward, 2, true);
   // The slowest single step's GLPK solve of each column.
-  const Line worst_solve = b.max("Worst solve seconds (one step)", [](const UnitRecord& u) {
-    return u.outcome["max_solve_seconds"].get<double>();
-  }, 4);
+  const Line worst_solve = b.max(
+      "Worst solve seconds (one step)",
+      [](const UnitRecord& u) { return u.outcome["max_solve_seconds"].get<double>(); }, 4);
   block.lines = {
       successes,
       aligned(b.mean("Average Reward (over successes)", "", succeeded, reward, 2, true), shape,
@@ -218,21 +227,28 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
       b.count("Captured", "", [](const UnitRecord& u) { return outcome_is(u, "captured"); }),
       b.count("Infeasible model (the authors' code would crash, O4)", "",
               [](const UnitRecord& u) { return outcome_is(u, "infeasible"); }),
-      b.count("Solver errors", "", [](const UnitRecord& u) { return outcome_is(u, "solver_error"); }),
+      b.count("Solver errors", "",
+              [](const UnitRecord& u) { return outcome_is(u, "solver_error"); }),
       b.count("Failed or truncated", "",
-              [](const UnitRecord& u) { return outcome_is(u, "failed") || outcome_is(u, "truncated"); }),
-      b.count("Successes by an early exit (O10)", "",
-              [](const UnitRecord& u) { return succeeded(u) && u.outcome["early_exit"].get<bool>(); }),
+              [](const UnitRecord& u) {
+                return outcome_is(u, "failed") || outcome_is(u, "truncated");
+              }),
+      b.count(
+          "Successes by an early exit (O10)", "",
+          [](const UnitRecord& u) { return succeeded(u) && u.outcome["early_exit"].get<bool>(); }),
       b.input("Exact optimum of the game", "exact_optimum", 2),
       exact_regret,
       mean_return,
-      b.mean("Mean steps per game", "", every_unit,
-             [](const UnitRecord& u) { return u.outcome["steps"].get<double>(); }, 1),
-      b.mean("Mean solve seconds per step", "", every_unit,
-             [](const UnitRecord& u) {
-               const double steps = std::max(1.0, u.outcome["steps"].get<double>());
-               return u.outcome["solve_seconds"].get<double>() / steps;
-             }, 4),
+      b.mean(
+          "Mean steps per game", "", every_unit,
+          [](const UnitRecord& u) { return u.outcome["steps"].get<double>(); }, 1),
+      b.mean(
+          "Mean solve seconds per step", "", every_unit,
+          [](const UnitRecord& u) {
+            const double steps = std::max(1.0, u.outcome["steps"].get<double>());
+            return u.outcome["solve_seconds"].get<double>() / steps;
+          },
+          4),
       worst_solve,
       b.count("Games with a step stopped at the node limit (its plan unproven)", "",
               [](const UnitRecord& u) { return u.outcome["capped_steps"].get<int>() > 0; }),
@@ -240,7 +256,12 @@ TableSummary online_summary(int number, const ReplicateSettings& settings,
   summary.blocks.push_back(std::move(block));
   if (shape.random) summary.charts.push_back(success_chart(shape, columns, successes, published));
   Chart rewards_chart{"Table " + std::to_string(number) + ": rewards of the successful games",
-                      "histogram", "total reward", "games", {}, "", {}};
+                      "histogram",
+                      "total reward",
+                      "games",
+                      {},
+                      "",
+                      {}};
   const auto rewards = b.values(succeeded, reward);
   for (std::size_t c = 0; c < columns.size(); ++c) {
     rewards_chart.series.push_back({columns[c].label, {}, rewards[c]});

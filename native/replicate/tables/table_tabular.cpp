@@ -9,8 +9,8 @@
 #include <map>
 #include <memory>
 
-#include "replicate/engine/table.h"
 #include "replicate/engine/method_column.h"
+#include "replicate/engine/table.h"
 #include "replicate/report/render.h"
 #include "replicate/tables/summary.h"
 
@@ -35,16 +35,21 @@ Result<Column> make_column(const std::string& scenario, const std::string& movem
   params.profile = settings.profile;
   params.epochs = epochs;
   CASEVAC_TRY(auto method, ColumnMethod::make(scenario, movement, "tabular", params));
-  return method_column(std::move(method), std::move(key), std::move(label), std::move(block), trials);
+  return method_column(std::move(method), std::move(key), std::move(label), std::move(block),
+                       trials);
 }
 
 bool greedy(const UnitRecord& u, const char* property) {
   return u.outcome["greedy"][property].get<bool>();
 }
 
-double number(const UnitRecord& u, const char* field) { return u.outcome[field].get<double>(); }
+double number(const UnitRecord& u, const char* field) {
+  return u.outcome[field].get<double>();
+}
 
-const json& evaluation(const UnitRecord& u) { return u.outcome["greedy"]["evaluation"]; }
+const json& evaluation(const UnitRecord& u) {
+  return u.outcome["greedy"]["evaluation"];
+}
 
 // The improved profile's aim (issue 15): success probability >= 0.99 and the expected return
 // within 0.5% of the exact optimum.
@@ -81,23 +86,28 @@ std::vector<Line> improved_lines(const SummaryBuilder& b, const std::vector<Colu
       b.count("Within 0.5% of the exact optimum and successful", "", near_optimal(columns)),
       b.count("Optimal (expected return equals the exact optimum)", "",
               [](const UnitRecord& u) { return greedy(u, "optimal"); }),
-      b.mean("Mean expected return of the greedy policy", "", every_unit,
-             [](const UnitRecord& u) { return number_at(u, "/greedy/evaluation/expected_return"); },
-             2),
-      b.mean("Mean success probability of the greedy policy", "", every_unit,
-             [](const UnitRecord& u) { return evaluation(u)["success_probability"].get<double>(); },
-             4),
-      b.mean("Avg. time(secs.)", "", every_unit, [](const UnitRecord& u) { return u.seconds; }, 3),
-      b.mean("Mean environment steps per trial", "", every_unit,
-             [](const UnitRecord& u) { return number(u, "steps"); }, 0),
+      b.mean(
+          "Mean expected return of the greedy policy", "", every_unit,
+          [](const UnitRecord& u) { return number_at(u, "/greedy/evaluation/expected_return"); },
+          2),
+      b.mean(
+          "Mean success probability of the greedy policy", "", every_unit,
+          [](const UnitRecord& u) { return evaluation(u)["success_probability"].get<double>(); },
+          4),
+      b.mean(
+          "Avg. time(secs.)", "", every_unit, [](const UnitRecord& u) { return u.seconds; }, 3),
+      b.mean(
+          "Mean environment steps per trial", "", every_unit,
+          [](const UnitRecord& u) { return number(u, "steps"); }, 0),
       b.input("Exact optimum of the game", "exact_optimum", 2),
   };
   if (with_reward) {
-    lines.insert(lines.begin() + 5,
-                 b.mean("Mean probability of collecting a reward", "", every_unit,
-                        [](const UnitRecord& u) {
-                          return evaluation(u)["reward_probability"].get<double>();
-                        }, 3));
+    lines.insert(lines.begin() + 5, b.mean(
+                                        "Mean probability of collecting a reward", "", every_unit,
+                                        [](const UnitRecord& u) {
+                                          return evaluation(u)["reward_probability"].get<double>();
+                                        },
+                                        3));
   }
   return lines;
 }
@@ -119,7 +129,8 @@ std::string improved_sentence(const std::vector<Column>& columns) {
          "% of the epochs, learning rate 1 / n^" + format_value(alpha_decay, 1) +
          " for an entry's n-th update against random adversaries, 1 against deterministic ones. "
          "It trains " +
-         config["epochs"].dump() + " epochs, not the paper's count, and its successes are scored "
+         config["epochs"].dump() +
+         " epochs, not the paper's count, and its successes are scored "
          "exactly, so they are not comparable with the published counts.";
 }
 
@@ -144,26 +155,27 @@ std::vector<std::string> setup_lines(const ReplicateSettings& settings,
         "profile improved, scored exactly: the final greedy policy over whole game states "
         "(argmax over legal actions, ties to the lowest action id) is evaluated on the whole "
         "game; successful = success probability >= 0.99, within 0.5% = also an expected return "
-        "at least 99.5% of the exact optimum; " + first["config"]["epochs"].dump() +
-        " epochs per trial");
+        "at least 99.5% of the exact optimum; " +
+        first["config"]["epochs"].dump() + " epochs per trial");
   } else {
     lines = {
-      "scored exactly: the final greedy policy (argmax over legal actions, ties to the lowest "
-      "action id) is evaluated on the whole game; successful = success probability >= 0.99, "
-      "optimal = expected return equals the exact optimum, one Q-value away = some single "
-      "(flag level, cell) change gives the property",
-      "as printed (T7, what the authors could see): the policy of their printout (argmax over "
-      "all four actions, illegal ones included, the first index winning ties) followed from the "
-      "start against the adversary; it counts when no arrow on its way points off the grid and "
-      "it has the property as above"};
+        "scored exactly: the final greedy policy (argmax over legal actions, ties to the lowest "
+        "action id) is evaluated on the whole game; successful = success probability >= 0.99, "
+        "optimal = expected return equals the exact optimum, one Q-value away = some single "
+        "(flag level, cell) change gives the property",
+        "as printed (T7, what the authors could see): the policy of their printout (argmax over "
+        "all four actions, illegal ones included, the first index winning ties) followed from the "
+        "start against the adversary; it counts when no arrow on its way points off the grid and "
+        "it has the property as above"};
   }
   lines.push_back(
-      "rules: " + std::string(first["config"]["shared_random_coin"].get<bool>()
-                                  ? "random adversaries share one coin (E3)"
-                                  : "random adversaries move independently") +
-          (first["config"]["step_cap"].is_null()
-               ? ", no step cap (T1)"
-               : ", training truncated at " + first["config"]["step_cap"].dump() + " steps"));
+      "rules: " +
+      std::string(first["config"]["shared_random_coin"].get<bool>()
+                      ? "random adversaries share one coin (E3)"
+                      : "random adversaries move independently") +
+      (first["config"]["step_cap"].is_null()
+           ? ", no step cap (T1)"
+           : ", training truncated at " + first["config"]["step_cap"].dump() + " steps"));
   if (settings.quick) lines.push_back("quick run: reduced sizes, not the paper's");
   return lines;
 }
@@ -193,7 +205,9 @@ std::string random_optimum(const std::vector<Column>& columns) {
   return format_value(optimum, 2);
 }
 
-std::string percent(double rate) { return std::to_string(std::lround(rate * 100)) + "%"; }
+std::string percent(double rate) {
+  return std::to_string(std::lround(rate * 100)) + "%";
+}
 
 std::string range_text(int n, double rate) {
   const Interval range = binomial_range(n, rate);
@@ -216,8 +230,7 @@ Result<std::vector<Column>> table1_columns(const ReplicateSettings& settings) {
   for (const auto& [movement, label] : kMovementColumns) {
     CASEVAC_TRY(Column column,
                 make_column("paper-5x5", movement, settings,
-                                            epochs_for(settings, "paper-5x5", 1000), movement,
-                                            label, "", trials));
+                            epochs_for(settings, "paper-5x5", 1000), movement, label, "", trials));
     columns.push_back(std::move(column));
   }
   return columns;
@@ -227,18 +240,18 @@ TableSummary table1_summary(const ReplicateSettings& settings, const std::vector
                             const std::vector<std::vector<UnitRecord>>& units,
                             const Published& published) {
   const bool improved = is_improved(columns);
-  TableSummary summary = start_summary(
-      1, "5x5 Environment, epsilon-Greedy Tabular Method (trials x " +
-             columns.front().inputs["config"]["epochs"].dump() + " epochs per column)",
-      settings, columns);
+  TableSummary summary =
+      start_summary(1,
+                    "5x5 Environment, epsilon-Greedy Tabular Method (trials x " +
+                        columns.front().inputs["config"]["epochs"].dump() + " epochs per column)",
+                    settings, columns);
   SummaryBuilder b(1, "", columns, units, published);
   if (improved) {
     Block block = b.block("");
     block.lines = improved_lines(b, columns, false);
     summary.charts.push_back(wins_chart(b, block, "Table 1: training wins per trial"));
     summary.blocks.push_back(std::move(block));
-    summary.differences = {improved_sentence(columns),
-                           "Times: C++ against the authors' Python."};
+    summary.differences = {improved_sentence(columns), "Times: C++ against the authors' Python."};
     return summary;
   }
   auto successful = [](const UnitRecord& u) { return greedy(u, "successful"); };
@@ -271,12 +284,15 @@ TableSummary table1_summary(const ReplicateSettings& settings, const std::vector
               [](const UnitRecord& u) {
                 return !greedy(u, "successful") && greedy(u, "one_away_from_successful");
               }),
-      b.mean("Mean success probability of the greedy policy", "", every_unit,
-             [](const UnitRecord& u) {
-               return u.outcome["greedy"]["evaluation"]["success_probability"].get<double>();
-             }, 3),
-      b.mean("Mean environment steps per trial", "", every_unit,
-             [](const UnitRecord& u) { return number(u, "steps"); }, 0),
+      b.mean(
+          "Mean success probability of the greedy policy", "", every_unit,
+          [](const UnitRecord& u) {
+            return u.outcome["greedy"]["evaluation"]["success_probability"].get<double>();
+          },
+          3),
+      b.mean(
+          "Mean environment steps per trial", "", every_unit,
+          [](const UnitRecord& u) { return number(u, "steps"); }, 0),
       b.input("Exact optimum of the game", "exact_optimum", 2),
   };
   summary.charts.push_back(wins_chart(b, block, "Table 1: training wins per trial"));
@@ -287,9 +303,8 @@ TableSummary table1_summary(const ReplicateSettings& settings, const std::vector
       "The authors' code, seeded, 1000 epochs: " + percent(kAuthorsClockwiseRate) +
           " of trials successful clockwise, " + percent(kAuthorsCounterclockwiseRate) +
           " counterclockwise (spec 3.2); at those rates 95% of columns of " +
-          std::to_string(trials) +
-          " trials count " + range_text(trials, kAuthorsClockwiseRate) + " and " +
-          range_text(trials, kAuthorsCounterclockwiseRate) + " successes (binomial).",
+          std::to_string(trials) + " trials count " + range_text(trials, kAuthorsClockwiseRate) +
+          " and " + range_text(trials, kAuthorsCounterclockwiseRate) + " successes (binomial).",
       "Clockwise and counterclockwise are mirror images (E4), but rows r' and c' are not the "
       "mirror of the mirrored cell's rows, so under T9 the two columns differ.",
       "Random column: a policy that ignores the adversary (T8) cannot be safe against it, so there "
@@ -364,18 +379,23 @@ TableSummary table5_summary(const ReplicateSettings& settings, const std::vector
                 [](const UnitRecord& u) {
                   return !greedy(u, "single_award") && greedy(u, "one_away_from_single_award");
                 }),
-        b.mean("Avg. time(secs.)", "avg_seconds", every_unit,
-               [](const UnitRecord& u) { return u.seconds; }, 3),
+        b.mean(
+            "Avg. time(secs.)", "avg_seconds", every_unit,
+            [](const UnitRecord& u) { return u.seconds; }, 3),
         b.count("Policies collecting both rewards and exiting (successful)", "",
                 [](const UnitRecord& u) { return greedy(u, "successful"); }),
-        b.mean("Mean probability of collecting a reward", "", every_unit,
-               [](const UnitRecord& u) {
-                 return u.outcome["greedy"]["evaluation"]["reward_probability"].get<double>();
-               }, 3),
-        b.mean("Mean training wins", "", every_unit,
-               [](const UnitRecord& u) { return number(u, "wins"); }, 1),
-        b.mean("Mean environment steps per trial", "", every_unit,
-               [](const UnitRecord& u) { return number(u, "steps"); }, 0),
+        b.mean(
+            "Mean probability of collecting a reward", "", every_unit,
+            [](const UnitRecord& u) {
+              return u.outcome["greedy"]["evaluation"]["reward_probability"].get<double>();
+            },
+            3),
+        b.mean(
+            "Mean training wins", "", every_unit,
+            [](const UnitRecord& u) { return number(u, "wins"); }, 1),
+        b.mean(
+            "Mean environment steps per trial", "", every_unit,
+            [](const UnitRecord& u) { return number(u, "steps"); }, 0),
         b.input("Exact optimum of the game", "exact_optimum", 2),
     };
     for (const auto& column_units : b.units()) {
@@ -384,8 +404,8 @@ TableSummary table5_summary(const ReplicateSettings& settings, const std::vector
         ++trials;
       }
     }
-    summary.charts.push_back(
-        wins_chart(b, block, "Table 5, " + std::to_string(epochs) + " epochs: training wins per trial"));
+    summary.charts.push_back(wins_chart(
+        b, block, "Table 5, " + std::to_string(epochs) + " epochs: training wins per trial"));
     summary.blocks.push_back(std::move(block));
   }
   if (is_improved(columns)) {

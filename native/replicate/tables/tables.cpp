@@ -11,8 +11,9 @@ const std::vector<TableDefinition>& table_definitions() {
     for (TableDefinition& t : dqn_tables()) tables.push_back(std::move(t));
     for (TableDefinition& t : online_tables()) tables.push_back(std::move(t));
     for (TableDefinition& t : compare_tables()) tables.push_back(std::move(t));
-    std::sort(tables.begin(), tables.end(),
-              [](const TableDefinition& a, const TableDefinition& b) { return a.number < b.number; });
+    std::sort(tables.begin(), tables.end(), [](const TableDefinition& a, const TableDefinition& b) {
+      return a.number < b.number;
+    });
     return tables;
   }();
   return kTables;
