@@ -19,9 +19,13 @@ TEST_CASE("an environment replays an episode from its seed, with the exact model
   a.observe(planes);
   CHECK(std::count(planes.begin(), planes.end(), 1.0f) >= 2);  // the UAV and the adversary
   const ExactModel model = ExactModel::build(random, default_rules(random)).value();
+  // The optimal policy, which ends the game (success probability 1): the first legal move may
+  // walk back and forth clear of the patrol forever (the scenario has no step cap).
+  const ExactSolution optimum = solve_optimum(model).value();
+  REQUIRE(optimum.success_probability > 1 - 1e-9);
   while (!a.over()) {
     CHECK(model.index_of(a.state()) == a.state_index());
-    const Action action = nth_action(a.action_mask(), 0);
+    const Action action = optimum.policy.at(model.index_of(a.state()), a.state().t, model.state_count());
     CHECK(a.step(action).value().reward == b.step(action).value().reward);
     CHECK(a.state() == b.state());
   }
@@ -49,9 +53,11 @@ TEST_CASE("a policy file reads back as its actions, and names what is wrong with
       {R"({"format":"casevac-policy","format":"casevac-policy","version":1,"states":0,"actions":""})",
        "policy: format: appears twice (duplicate key)"},
   };
-  for (const auto& [text, message] : refused) {
+  // Not a structured binding: CAPTURE's lambda cannot capture one in clang 14 (the wasm build).
+  for (const auto& entry : refused) {
+    const char* text = entry.first;
     CAPTURE(text);
-    CHECK(parse_policy(text).error().message == message);
+    CHECK(parse_policy(text).error().message == entry.second);
   }
   const Scenario five = load_scenario("paper-5x5");
   const ExactModel model = ExactModel::build(five, default_rules(five)).value();
