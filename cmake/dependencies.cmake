@@ -78,9 +78,6 @@ else()
   add_library(casevac_headers INTERFACE)
   target_link_libraries(casevac_headers INTERFACE nlohmann_json::nlohmann_json casevac_eigen)
 
-  find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
-  find_library(GLPK_LIBRARY glpk REQUIRED)
-  add_library(GLPK::glpk UNKNOWN IMPORTED)
-  set_target_properties(GLPK::glpk PROPERTIES
-    IMPORTED_LOCATION "${GLPK_LIBRARY}" INTERFACE_INCLUDE_DIRECTORIES "${GLPK_INCLUDE_DIR}")
+  list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_LIST_DIR}/modules")
+  find_package(GLPK REQUIRED)  # cmake/modules/FindGLPK.cmake
 endif()

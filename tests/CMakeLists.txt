@@ -59,6 +59,13 @@ else()
       COMMAND "${Python3_EXECUTABLE}" -m unittest discover -s "${CMAKE_CURRENT_SOURCE_DIR}/python" -v)
     set_tests_properties(python_tests PROPERTIES COST 10 ENVIRONMENT
       "PYTHONPATH=$<TARGET_FILE_DIR:casevac_python>;CASEVAC_CLI=$<TARGET_FILE:casevac>;CASEVAC_ASSETS_DIR=${CMAKE_SOURCE_DIR}/assets")
+    # The installed C++ package (core/CMakeLists.txt) through examples/consumer/, a project of
+    # its own, built against a fresh install.
+    add_test(NAME package_consumer_test
+      COMMAND "${CMAKE_COMMAND}" "-DBUILD_DIR=${CMAKE_BINARY_DIR}" "-DSOURCE_DIR=${CMAKE_SOURCE_DIR}"
+              "-DWORK=${CMAKE_BINARY_DIR}/package-test" "-DCXX=${CMAKE_CXX_COMPILER}"
+              -P "${CMAKE_CURRENT_SOURCE_DIR}/package/consumer_test.cmake")
+    set_tests_properties(package_consumer_test PROPERTIES COST 10)
   endif()
   add_test(NAME layering_tests COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh" "${CMAKE_SOURCE_DIR}")
 endif()
