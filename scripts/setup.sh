@@ -19,7 +19,7 @@ as_root() {
 packages=(cmake ninja-build g++ git python3 dpkg-dev
           libeigen3-dev libglpk-dev doctest-dev libcli11-dev nlohmann-json3-dev
           pybind11-dev python3-dev python3-numpy
-          emscripten node-acorn parallel chromium clang-14 libfuzzer-14-dev
+          emscripten node-acorn node-typescript parallel chromium clang-14 libfuzzer-14-dev
           slurmctld slurmd slurm-client munge)
 missing=()
 for package in "${packages[@]}"; do

@@ -26,6 +26,11 @@ if(EMSCRIPTEN)
   add_test(NAME js_tests COMMAND node --test "${CMAKE_CURRENT_SOURCE_DIR}/js/")
   set_tests_properties(js_tests PROPERTIES ENVIRONMENT
     "CASEVAC_WEB_DIR=${CMAKE_BINARY_DIR}/web;CASEVAC_NATIVE_CLI=${CMAKE_SOURCE_DIR}/build/native-release/native/casevac;CASEVAC_ASSETS_DIR=${CMAKE_SOURCE_DIR}/assets")
+  # The npm package (web/CMakeLists.txt stages it): packed, installed offline into a scratch
+  # project, the README's example run there, and its TypeScript declarations against the module.
+  add_test(NAME npm_package_tests COMMAND node --test "${CMAKE_CURRENT_SOURCE_DIR}/npm/")
+  set_tests_properties(npm_package_tests PROPERTIES COST 20 ENVIRONMENT
+    "CASEVAC_NPM_DIR=${CMAKE_BINARY_DIR}/npm;CASEVAC_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
   # The page in headless Debian chromium (playwright-core from node_modules, scripts/setup.sh);
   # screenshots of each method go to build/wasm-release/test-output/.
   add_test(NAME browser_tests COMMAND node --test "${CMAKE_CURRENT_SOURCE_DIR}/web/")

@@ -64,3 +64,24 @@ add_dependencies(casevac_web casevac_site)
 add_custom_command(TARGET casevac_web POST_BUILD
   COMMAND ${CMAKE_COMMAND} -DSITE=${CASEVAC_SITE_DIR} -P "${CMAKE_CURRENT_SOURCE_DIR}/bundle_size.cmake"
   VERBATIM)
+
+# The npm package (web/npm/: its entry point, TypeScript declarations and package.json template),
+# staged in build/<preset>/npm/ with the module, ready for `npm pack` (tests/npm/npm_package.test.mjs
+# packs and installs it).
+set(CASEVAC_NPM_DIR "${CMAKE_BINARY_DIR}/npm")
+configure_file(npm/package.json.in "${CASEVAC_NPM_DIR}/package.json" @ONLY)
+set(_npm_outputs)
+foreach(_file "${CMAKE_CURRENT_SOURCE_DIR}/npm/index.mjs" "${CMAKE_CURRENT_SOURCE_DIR}/npm/index.d.ts"
+              "${CMAKE_SOURCE_DIR}/LICENSE")
+  get_filename_component(_name "${_file}" NAME)
+  list(APPEND _npm_outputs "${CASEVAC_NPM_DIR}/${_name}")
+  add_custom_command(OUTPUT "${CASEVAC_NPM_DIR}/${_name}"
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different "${_file}" "${CASEVAC_NPM_DIR}/${_name}"
+    DEPENDS "${_file}" VERBATIM)
+endforeach()
+list(APPEND _npm_outputs "${CASEVAC_NPM_DIR}/casevac.mjs" "${CASEVAC_NPM_DIR}/casevac.wasm")
+add_custom_command(OUTPUT "${CASEVAC_NPM_DIR}/casevac.mjs" "${CASEVAC_NPM_DIR}/casevac.wasm"
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different "${CASEVAC_SITE_DIR}/casevac.mjs"
+          "${CASEVAC_SITE_DIR}/casevac.wasm" "${CASEVAC_NPM_DIR}/"
+  DEPENDS casevac_web VERBATIM)
+add_custom_target(casevac_npm ALL DEPENDS ${_npm_outputs})
