@@ -91,8 +91,9 @@ set_source_files_properties(casevac/learn/adam.cpp casevac/learn/dqn.cpp casevac
 # P/include/casevac/, the five static libraries in P/lib/ and casevacConfig.cmake (with its
 # version file and FindGLPK.cmake) in P/lib/cmake/casevac/, so that a CMake project's
 # find_package(casevac) gives it casevac::core. examples/consumer/ is such a project
-# (tests/CMakeLists.txt builds it against a fresh install).
-if(NOT EMSCRIPTEN)
+# (tests/CMakeLists.txt builds it against a fresh install). Not for the sanitized build, whose
+# libraries would need the sanitizers' flags and runtime in every consumer.
+if(NOT EMSCRIPTEN AND NOT CASEVAC_SANITIZE)
   include(CMakePackageConfigHelpers)
   set(_package_dir "${CMAKE_INSTALL_LIBDIR}/cmake/casevac")
   set_target_properties(casevac_eigen PROPERTIES EXPORT_NAME eigen)
