@@ -68,6 +68,11 @@ target_link_libraries(casevac_cli PUBLIC casevac_core casevac_headers CLI11::CLI
 # precompiled once for the command line's unity batches.
 target_precompile_headers(casevac_cli PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp>
                           <casevac/methods/registry.h>)
+# The two files that include build_info.h, which every commit rewrites (the git revision), are
+# compiled on their own: a commit then recompiles them, not the unity batches they would join
+# (which took 54-59 s before scripts/run.sh could serve again).
+set_source_files_properties(io/machine.cpp replicate/engine/manifest.cpp
+                            PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 add_executable(casevac cli/main.cpp)
 target_link_libraries(casevac PRIVATE casevac_cli)
