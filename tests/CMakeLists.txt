@@ -26,6 +26,11 @@ if(EMSCRIPTEN)
   add_test(NAME js_tests COMMAND node --test "${CMAKE_CURRENT_SOURCE_DIR}/js/")
   set_tests_properties(js_tests PROPERTIES ENVIRONMENT
     "CASEVAC_WEB_DIR=${CMAKE_BINARY_DIR}/web;CASEVAC_NATIVE_CLI=${CMAKE_SOURCE_DIR}/build/native-release/native/casevac;CASEVAC_ASSETS_DIR=${CMAKE_SOURCE_DIR}/assets")
+  # The npm package (web/CMakeLists.txt stages it): packed, installed offline into a scratch
+  # project, the README's example run there, and its TypeScript declarations against the module.
+  add_test(NAME npm_package_tests COMMAND node --test "${CMAKE_CURRENT_SOURCE_DIR}/npm/")
+  set_tests_properties(npm_package_tests PROPERTIES COST 20 ENVIRONMENT
+    "CASEVAC_NPM_DIR=${CMAKE_BINARY_DIR}/npm;CASEVAC_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
   # The page in headless Debian chromium (playwright-core from node_modules, scripts/setup.sh);
   # screenshots of each method go to build/wasm-release/test-output/.
   add_test(NAME browser_tests COMMAND node --test "${CMAKE_CURRENT_SOURCE_DIR}/web/")
@@ -65,6 +70,13 @@ else()
       COMMAND "${Python3_EXECUTABLE}" -m unittest discover -s "${CMAKE_CURRENT_SOURCE_DIR}/python" -v)
     set_tests_properties(python_tests PROPERTIES COST 10 ENVIRONMENT
       "PYTHONPATH=$<TARGET_FILE_DIR:casevac_python>;CASEVAC_CLI=$<TARGET_FILE:casevac>;CASEVAC_ASSETS_DIR=${CMAKE_SOURCE_DIR}/assets")
+    # The installed C++ package (core/CMakeLists.txt) through examples/consumer/, a project of
+    # its own, built against a fresh install.
+    add_test(NAME package_consumer_test
+      COMMAND "${CMAKE_COMMAND}" "-DBUILD_DIR=${CMAKE_BINARY_DIR}" "-DSOURCE_DIR=${CMAKE_SOURCE_DIR}"
+              "-DWORK=${CMAKE_BINARY_DIR}/package-test" "-DCXX=${CMAKE_CXX_COMPILER}"
+              -P "${CMAKE_CURRENT_SOURCE_DIR}/package/consumer_test.cmake")
+    set_tests_properties(package_consumer_test PROPERTIES COST 10)
   endif()
   add_test(NAME layering_tests COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/layering_test.sh" "${CMAKE_SOURCE_DIR}")
 endif()
