@@ -75,7 +75,7 @@ target_link_libraries(casevac PRIVATE casevac_cli)
 # The benchmark measures release builds only; the sanitizer build skips it.
 if(NOT CASEVAC_SANITIZE)
   add_executable(casevac-bench bench/bench_main.cpp bench/bench_dqn.cpp bench/bench_exact.cpp
-    bench/bench_online.cpp bench/bench_tabular.cpp)
+    bench/bench_online.cpp bench/bench_scale.cpp bench/bench_tabular.cpp)
   target_compile_definitions(casevac-bench PRIVATE CASEVAC_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
   target_link_libraries(casevac-bench PRIVATE casevac_cli)
 endif()

@@ -37,6 +37,7 @@ std::string scenario_path(const std::string& name);
 Section exact_section();
 Section dqn_section();
 Section online_section();
+Section scale_section();
 Section tabular_section();
 
 }  // namespace casevac::bench
