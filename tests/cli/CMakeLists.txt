@@ -13,6 +13,11 @@ add_test(NAME fault_tests
 # corruptions of a run directory, strict flags.
 add_test(NAME reliability_tests
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/reliability_test.sh" "$<TARGET_FILE:casevac>" "${CMAKE_SOURCE_DIR}/assets")
+# casevac-bench scale on one tiny subset: its lines' shape (the benchmark is release-only).
+if(TARGET casevac-bench)
+  add_test(NAME bench_scale_tests
+    COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/bench_scale_test.sh" "$<TARGET_FILE:casevac-bench>")
+endif()
 set_tests_properties(fault_tests PROPERTIES COST 70)
 set_tests_properties(reliability_tests PROPERTIES COST 60)
 set_tests_properties(replicate_tests PROPERTIES COST 33)
