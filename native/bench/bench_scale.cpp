@@ -2,8 +2,9 @@
 // over grid sizes and casualty counts. Each game is a scenario of its own (generated from the
 // game's seed) and is built and played as `casevac run --method online --profile improved
 // --observations 25 --seed S` plays a unit (prepare_run, the decision clock of UnitHooks). One
-// line per shape: games won, endings, refusals, mean and worst decision time, mean return; then
-// the growth of the mean decision time with the grid size, per casualty count.
+// line per shape: games won, endings, refusals, mean and worst decision time, mean return and
+// the decisions of each layer of the planner (online.h: exact, ordered, receding); then the
+// growth of the mean decision time with the grid size, per casualty count.
 //
 // The sweep is every size in CASEVAC_SCALE_SIZES (default 16,32,64,128) times every count in
 // CASEVAC_SCALE_CASUALTIES (default 4,8,16,24,32), CASEVAC_SCALE_GAMES games each (default 2);
@@ -15,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <string>
@@ -68,8 +70,10 @@ EvacuationShape shape_of(int size, int casualties) {
   return {size, casualties, std::max(1, casualties / 3)};
 }
 
-// A generated scenario played as `casevac run` plays the improved planner's unit with `seed`.
-Result<UnitOutcome> play_game(const std::string& scenario_json, uint64_t seed) {
+// A generated scenario played as `casevac run` plays the improved planner's unit with `seed`;
+// `trace` gets the unit's --trace lines.
+Result<UnitOutcome> play_game(const std::string& scenario_json, uint64_t seed,
+                              const std::function<void(std::string)>& trace) {
   CASEVAC_TRY(const Scenario scenario, parse_scenario(scenario_json));
   ExactOptions limits;
   limits.max_bytes = kOptimumBytes;
@@ -83,6 +87,7 @@ Result<UnitOutcome> play_game(const std::string& scenario_json, uint64_t seed) {
   CASEVAC_TRY(const PreparedRun run, prepare_run(spec, std::move(game)));
   UnitHooks hooks;
   hooks.clock = cpu_clock() ? thread_cpu_seconds : cli::steady_seconds;
+  hooks.trace = trace;
   return run.method->run_unit(seed, hooks);
 }
 
@@ -92,6 +97,7 @@ struct Tally {
   int won = 0;
   int refused = 0;                     // prepare_run or run_unit returned an error
   std::map<std::string, int> endings;  // every other game's ending (success aside)
+  std::map<std::string, int> layers;   // decisions per layer of the planner (exact, ordered, ...)
   int64_t decisions = 0;
   double decision_seconds = 0;
   double worst_decision = 0;
@@ -131,6 +137,7 @@ void print_tally(const EvacuationShape& shape, const Tally& t) {
       static_cast<long long>(t.decisions), cpu_clock() ? "cpu" : "wall", t.mean_decision_ms(),
       t.worst_decision * 1e3, t.games ? t.total_return / t.games : 0.0);
   if (t.with_optimum) std::printf(" mean_regret=%.2f", t.total_regret / t.with_optimum);
+  for (const auto& [layer, count] : t.layers) std::printf(" layer_%s=%d", layer.c_str(), count);
   for (const auto& [ending, count] : t.endings) {
     if (ending != "truncated") std::printf(" %s=%d", ending.c_str(), count);
   }
@@ -159,7 +166,9 @@ Result<Tally> play_shape(const EvacuationShape& shape, int games) {
   for (int g = 1; g <= games; ++g) {
     const auto seed = static_cast<uint64_t>(g);
     CASEVAC_TRY(const std::string scenario_json, generate_evacuation(shape, seed));
-    auto unit = play_game(scenario_json, seed);
+    auto unit = play_game(scenario_json, seed, [&tally](const std::string& line) {
+      ++tally.layers[nlohmann::json::parse(line)["solve"]["layer"].get<std::string>()];
+    });
     if (unit) {
       tally.add(*unit);
       continue;

@@ -13,11 +13,12 @@ for size in 16 20; do
   line="^scale: ${size}x${size} casualties=4 patrols=1 games=1 won=[01] truncated=[01] refused=0 decisions=[1-9][0-9]* clock=wall mean_decision_ms=$number worst_decision_ms=$number mean_return=-?$number( [a-z_]+=-?$number)*$"
   grep -Eq -- "$line" <<<"$output" || fail "no well-formed line for ${size}x${size}: $output"
 done
-# The 16x16 game is small enough for the exact optimum, so its line has the regret; five patrols
+# The 16x16 game is small enough for the exact optimum, so its line has the regret, and for the
+# planner's exact layer; five patrols
 # do not fit 16x16 (guarded casualties 6 apart, 3 from the border) but do 20x20, which alone
 # makes no growth line.
-grep -Eq -- "^scale: 16x16 casualties=4 .* mean_regret=-?$number" <<<"$output" ||
-  fail "no regret on 16x16: $output"
+grep -Eq -- "^scale: 16x16 casualties=4 .* mean_regret=-?$number layer_exact=[1-9][0-9]*" <<<"$output" ||
+  fail "no regret or exact layer on 16x16: $output"
 grep -Fq -- "scale: 16x16 casualties=16 patrols=5 skipped (generate: 5 patrols do not fit a 16x16 grid)" <<<"$output" ||
   fail "16x16 with 5 patrols not skipped: $output"
 grep -Eq -- "^scale: casualties=4 mean decision ~ size\^-?$number \(least squares, sizes 16 to 20\)$" <<<"$output" ||
