@@ -13,6 +13,7 @@
 // in this thread's CPU seconds instead, which other processes on a shared machine do not inflate.
 #include <time.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -43,8 +44,9 @@ std::vector<int> env_list(const char* name, std::vector<int> fallback) {
   std::vector<int> values;
   std::stringstream in(text);
   for (std::string item; std::getline(in, item, ',');) {
-    const int value = std::atoi(item.c_str());
-    if (value <= 0) {
+    int value = 0;
+    const auto [end, error] = std::from_chars(item.data(), item.data() + item.size(), value);
+    if (error != std::errc{} || end != item.data() + item.size() || value <= 0) {
       std::fprintf(stderr, "casevac-bench: %s: '%s' is not a positive integer\n", name,
                    item.c_str());
       std::exit(2);

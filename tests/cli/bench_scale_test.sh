@@ -25,10 +25,12 @@ grep -Eq -- "^scale: casualties=4 mean decision ~ size\^-?$number \(least square
   fail "no growth line: $output"
 [ "$(grep -c '^scale: ' <<<"$output")" -eq 5 ] || fail "expected 5 scale lines: $output"
 
-output=$(CASEVAC_SCALE_GAMES=0 "$bench" scale 2>&1)
-status=$?
-[ "$status" -eq 2 ] && grep -Fq "CASEVAC_SCALE_GAMES: '0' is not a positive integer" <<<"$output" ||
-  fail "CASEVAC_SCALE_GAMES=0 -> exit $status: $output"
+for games in 0 2x; do
+  output=$(CASEVAC_SCALE_GAMES=$games "$bench" scale 2>&1)
+  status=$?
+  [ "$status" -eq 2 ] && grep -Fq "CASEVAC_SCALE_GAMES: '$games' is not a positive integer" <<<"$output" ||
+    fail "CASEVAC_SCALE_GAMES=$games -> exit $status: $output"
+done
 
 [ "$failures" -eq 0 ] && echo "bench scale tests passed"
 exit $((failures > 0))
