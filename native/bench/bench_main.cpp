@@ -23,7 +23,7 @@ std::string scenario_path(const std::string& name) {
 int main(int argc, char** argv) {
   using namespace casevac::bench;
   const std::vector<Section> sections = {exact_section(), tabular_section(), online_section(),
-                                           scale_section(), dqn_section()};
+                                         scale_section(), dqn_section()};
   std::vector<std::string> wanted(argv + 1, argv + argc);
   std::cout << casevac::cli::version_line() << "\n";
   for (const std::string& name : wanted) {

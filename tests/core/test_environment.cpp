@@ -25,7 +25,8 @@ TEST_CASE("an environment replays an episode from its seed, with the exact model
   REQUIRE(optimum.success_probability > 1 - 1e-9);
   while (!a.over()) {
     CHECK(model.index_of(a.state()) == a.state_index());
-    const Action action = optimum.policy.at(model.index_of(a.state()), a.state().t, model.state_count());
+    const Action action =
+        optimum.policy.at(model.index_of(a.state()), a.state().t, model.state_count());
     CHECK(a.step(action).value().reward == b.step(action).value().reward);
     CHECK(a.state() == b.state());
   }
