@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The main job: installs what is missing, builds native and WebAssembly, prints the exact optimum
-# of every scenario in assets/ and starts serving the web page on http://127.0.0.1:8080
-# (CASEVAC_PORT), then, while it serves, replicates every available table of the paper at reduced
+# The main job: installs what is missing, builds native and WebAssembly, starts serving the web
+# page on http://127.0.0.1:8080 (CASEVAC_PORT), then, while it serves, prints the exact optimum of
+# every scenario in assets/, replicates every available table of the paper at reduced
 # size (beside the published figures, with build/replication/report.html) and compares every
 # method against the exact optimum on every shipped scenario (build/comparison/), and serves on
 # until Ctrl-C. A second run rebuilds nothing that is up to date and resumes both run directories
@@ -60,19 +60,6 @@ for preset in native-release wasm-release; do
   stage "$preset" bash -c "cmake --preset $preset && cmake --build --preset $preset"
 done
 
-# The optimum of every scenario (evac-16's takes about 12 s); a second run prints the table the
-# last one saved when neither the binary nor a scenario file has changed since.
-optimum=build/logs/optimum.txt
-if [ -s "$optimum" ] &&
-   [ -z "$(find build/native-release/native/casevac assets/scenarios -newer "$optimum" -print -quit)" ]; then
-  cat "$optimum"
-  echo "(the table of $optimum: the binary and assets/scenarios/ are unchanged since)"
-else
-  build/native-release/native/casevac optimum --scenario assets/scenarios/*.json --adversary all \
-    2>&1 | tee "$optimum.partial"
-  mv "$optimum.partial" "$optimum"
-fi
-
 # The page is served from here on; the server stops with the script (Ctrl-C, or an error).
 port=${CASEVAC_PORT:-8080}
 python3 -u -m http.server "$port" --bind 127.0.0.1 --directory build/wasm-release/web \
@@ -94,6 +81,20 @@ if ! grep -qs '^Serving HTTP' build/logs/server.log; then
 fi
 echo
 echo "Serving the web page on http://127.0.0.1:$port/ (ready in $(elapsed "$started"); Ctrl-C stops)"
+
+# The optimum of every scenario (evac-16's takes about 12 s); a second run prints the table the
+# last one saved when neither the binary nor a scenario file has changed since.
+optimum=build/logs/optimum.txt
+if [ -s "$optimum" ] &&
+   [ -z "$(find build/native-release/native/casevac assets/scenarios -newer "$optimum" -print -quit)" ]; then
+  cat "$optimum"
+  echo "(the table of $optimum: the binary and assets/scenarios/ are unchanged since)"
+else
+  build/native-release/native/casevac optimum --scenario assets/scenarios/*.json --adversary all \
+    2>&1 | tee "$optimum.partial"
+  mv "$optimum.partial" "$optimum"
+fi
+
 
 # replicate DIR ARGS...: `casevac replicate ARGS --out DIR`, which resumes the run already in DIR.
 # A directory holding a run of other settings or of another casevac version is refused (exit 2,
