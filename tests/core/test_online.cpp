@@ -11,6 +11,7 @@
 
 #include "casevac/plan/online.h"
 #include "casevac/plan/online_walks.h"
+#include "planner_games.h"
 #include "support.h"
 
 using namespace casevac;
@@ -673,38 +674,29 @@ struct Tally {
 void certify(const Scenario& s, const OnlineConfig& config, int games, Tally& tally) {
   OnlineConfig unbounded = config;
   unbounded.prune_by_bound = false;
-  const Rules rules = online_rules(s, config);
-  for (uint64_t seed = 1; seed <= static_cast<uint64_t>(games); ++seed) {
-    auto estimate = observe_adversaries(s, config, seed);
-    REQUIRE(estimate.ok());
-    OnlinePlanner planner(s, config, *estimate);
-    Rng adversary = Rng::stream(seed, "adversary");
-    State state = initial_state(s);
-    while (state.status == Status::kOngoing) {
-      CAPTURE(seed);
-      CAPTURE(state.t);
-      const OnlineModel model = build_online_model(s, unbounded, planner.estimate(), state);
-      REQUIRE(model.incumbent_optimal == !model.incumbent.empty());  // the DP decided
-      const SolveResult glpk = solve_to_the_end(model.mip, config);
-      const Plan plan = planner.plan(state);
-      ++tally.steps;
-      if (model.incumbent.empty()) {
-        CHECK(glpk.status == SolveStatus::kInfeasible);
-        CHECK(plan.stats.status == SolveStatus::kInfeasible);
-        ++tally.infeasible;
-        break;
-      }
-      REQUIRE(glpk.status == SolveStatus::kOptimal);
-      CHECK(glpk.objective == doctest::Approx(model.incumbent_objective).epsilon(1e-9));
-      CHECK(plan.stats.objective == doctest::Approx(glpk.objective).epsilon(1e-9));
-      CHECK(plan.stats.dp_optimal);
-      REQUIRE(plan.action.has_value());
-      const StepResult result = step(s, rules, state, *plan.action, adversary);
-      planner.observe(state, *plan.action, result);
-      state = result.next;
+  const auto certified = [&](uint64_t seed, const State& state,
+                             OnlinePlanner& planner) -> std::optional<Action> {
+    CAPTURE(seed);
+    CAPTURE(state.t);
+    const OnlineModel model = build_online_model(s, unbounded, planner.estimate(), state);
+    REQUIRE(model.incumbent_optimal == !model.incumbent.empty());  // the DP decided
+    const SolveResult glpk = solve_to_the_end(model.mip, config);
+    const Plan plan = planner.plan(state);
+    ++tally.steps;
+    if (model.incumbent.empty()) {
+      CHECK(glpk.status == SolveStatus::kInfeasible);
+      CHECK(plan.stats.status == SolveStatus::kInfeasible);
+      ++tally.infeasible;
+      return std::nullopt;
     }
-    ++tally.games;
-  }
+    REQUIRE(glpk.status == SolveStatus::kOptimal);
+    CHECK(glpk.objective == doctest::Approx(model.incumbent_objective).epsilon(1e-9));
+    CHECK(plan.stats.objective == doctest::Approx(glpk.objective).epsilon(1e-9));
+    CHECK(plan.stats.dp_optimal);
+    REQUIRE(plan.action.has_value());
+    return plan.action;
+  };
+  tally.games += static_cast<int>(testing::play_planner_games(s, config, games, certified).size());
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include "casevac/plan/online.h"
 #include "casevac/plan/online_walks.h"
 #include "casevac/plan/ordered_walks.h"
+#include "planner_games.h"
 #include "support.h"
 
 using namespace casevac;
@@ -47,26 +48,18 @@ struct Played {
   std::vector<std::pair<State, TransitionEstimate>> steps;  // every state planned, and the estimate
 };
 
-// `games` games of the improved planner (seeds 1..games, k = 8), every step's state kept.
+// `games` games of the improved planner (seeds 1..games), every step's state kept.
 Played play(const Scenario& s, const OnlineConfig& config, int games) {
   Played played;
-  const Rules rules = online_rules(s, config);
-  for (uint64_t seed = 1; seed <= static_cast<uint64_t>(games); ++seed) {
-    auto estimate = observe_adversaries(s, config, seed);
-    REQUIRE(estimate.ok());
-    OnlinePlanner planner(s, config, *estimate);
-    Rng adversary = Rng::stream(seed, "adversary");
-    State state = initial_state(s);
-    while (state.status == Status::kOngoing) {
-      played.steps.emplace_back(state, planner.estimate());
-      const Plan plan = planner.plan(state);
-      REQUIRE(plan.action.has_value());
-      const StepResult result = step(s, rules, state, *plan.action, adversary);
-      planner.observe(state, *plan.action, result);
-      state = result.next;
-    }
-    played.wins += state.status == Status::kSuccess;
-    played.mean_return += state.score / static_cast<double>(games);
+  const auto planned = [&](uint64_t, const State& state, OnlinePlanner& planner) {
+    played.steps.emplace_back(state, planner.estimate());
+    const Plan plan = planner.plan(state);
+    REQUIRE(plan.action.has_value());
+    return plan.action;
+  };
+  for (const State& end : testing::play_planner_games(s, config, games, planned)) {
+    played.wins += end.status == Status::kSuccess;
+    played.mean_return += end.score / static_cast<double>(games);
   }
   return played;
 }
