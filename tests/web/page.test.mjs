@@ -420,6 +420,20 @@ test('a malformed or hostile link shows why inline and opens the default setting
   }
 });
 
+test('at 1280x800 the outcome line and a link\'s error are in view, above the board', async () => {
+  const page = await openPage(browser.context, `${server.url}#scenario=mars&method=tabular&seed=1`, { width: 1280, height: 800 });
+  await idle(page);
+  assert.match(await page.textContent('#error'), /unknown scenario 'mars'/);
+  const board = await page.locator('#board').boundingBox();
+  for (const id of ['#status', '#error']) {
+    const box = await page.locator(id).boundingBox();
+    assert.ok(box.y + box.height <= board.y && box.y >= 0, `${id} at y = ${box.y}, the board at ${board.y}`);
+  }
+  assert.match(await page.textContent('#status'), /t = 0/);
+  assert.deepEqual(page.errors, []);
+  await page.close();
+});
+
 test('a link to a custom scenario without adversaries plays every method', async () => {
   const noAdversary = { name: 'noadv', size: 4, start: [0, 0], exits: [[3, 3]], rewards: [{ cell: [1, 2], value: 200 }], adversaries: [] };
   const custom = Buffer.from(JSON.stringify(noAdversary)).toString('base64url');
