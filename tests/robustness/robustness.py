@@ -168,6 +168,17 @@ def finite_number(value):
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
+def finish(process, timeout):
+    """Wait for `process` at most `timeout` seconds, then kill it: (stdout, stderr, timed_out)."""
+    try:
+        stdout, stderr = process.communicate(timeout=timeout)
+        return stdout, stderr, False
+    except subprocess.TimeoutExpired:
+        process.kill()
+        stdout, stderr = process.communicate()
+        return stdout, stderr, True
+
+
 class Category:
     """One category's counts and failures. Commands run through command(); check() classifies an
     outcome against the expected exit codes (one failure kind per command, the first that applies:
@@ -196,13 +207,7 @@ class Category:
                                    stdin=subprocess.DEVNULL,
                                    stdout=None if stdout_closed else subprocess.PIPE,
                                    stderr=subprocess.PIPE)
-        timed_out = False
-        try:
-            stdout, stderr = process.communicate(timeout=timeout or self.suite.timeout)
-        except subprocess.TimeoutExpired:
-            timed_out = True
-            process.kill()
-            stdout, stderr = process.communicate()
+        stdout, stderr, timed_out = finish(process, timeout or self.suite.timeout)
         outcome = Outcome(args, shown, process.returncode, stdout or b"", stderr or b"", timed_out,
                           time.monotonic() - started)
         self.timed(outcome)
@@ -1281,13 +1286,7 @@ def run_to_full(category, args, suite):
     with open("/dev/full", "wb") as full:
         process = suite.start([suite.casevac] + args, cwd=suite.work, env=suite.env,
                                    stdin=subprocess.DEVNULL, stdout=full, stderr=subprocess.PIPE)
-        timed_out = False
-        try:
-            _, stderr = process.communicate(timeout=suite.timeout)
-        except subprocess.TimeoutExpired:
-            timed_out = True
-            process.kill()
-            _, stderr = process.communicate()
+        _, stderr, timed_out = finish(process, suite.timeout)
     outcome = Outcome(args, suite.show([suite.casevac] + args) + "   [stdout on /dev/full]",
                       process.returncode, b"", stderr, timed_out, time.monotonic() - started)
     category.timed(outcome)
@@ -1459,13 +1458,7 @@ def kill_at(category, args, cwd, delay, sig):
         process.send_signal(sig)
     except ProcessLookupError:
         pass
-    timed_out = False
-    try:
-        _, stderr = process.communicate(timeout=suite.timeout)
-    except subprocess.TimeoutExpired:
-        timed_out = True
-        process.kill()
-        _, stderr = process.communicate()
+    _, stderr, timed_out = finish(process, suite.timeout)
     shown = suite.show([suite.casevac] + args) + \
         f"   [{signal.Signals(sig).name} after {delay * 1000:.1f} ms]"
     outcome = Outcome(args, shown, process.returncode, b"", stderr, timed_out,
