@@ -279,10 +279,14 @@ EMSCRIPTEN_BINDINGS(casevac) {
           +[] { return reply(Result<std::vector<std::string>>(kShippedScenarios)); })
       .class_function(
           "inputLimits",
-          +[] {  // the longest uploads, checked before they are read
+          +[] {  // the longest uploads, checked before they are read; the scenario's limits
             val limits = val::object();
             limits.set("scenarioBytes", static_cast<double>(kMaxInputBytes));
             limits.set("networkBytes", static_cast<double>(kMaxNetworkBytes));
+            limits.set("minSize", kMinSize);
+            limits.set("maxSize", kMaxSize);
+            limits.set("maxRewards", kMaxRewards);
+            limits.set("maxAdversaries", kMaxAdversaries);
             return limits;
           })
       .class_function(

@@ -475,6 +475,13 @@ test('an invalid scenario upload shows the validator\'s message', async () => {
   await page.waitForFunction(() => window.casevacApp.scenario?.name === 'bad' && document.getElementById('ed-error').textContent === '');
   assert.equal(await page.inputValue('#scenario'), 'custom');
   await idle(page);
+  // An added adversary is a valid one (two cells of the bottom row), played at once; the editor's
+  // limits are the core's.
+  await page.click('#ed-add');
+  await page.waitForFunction(() => document.getElementById('ed-ok').textContent.startsWith('Valid'));
+  assert.equal(await page.textContent('#ed-error'), '');
+  assert.equal(await page.getAttribute('#ed-size', 'max'), '128');
+  await idle(page);
   await page.locator('.editor').screenshot({ path: `${process.env.CASEVAC_TEST_OUTPUT ?? '/tmp'}/editor.png` });
   assert.deepEqual(page.errors, []);
   await page.close();

@@ -121,6 +121,11 @@ export interface UnitSummary {
 export interface InputLimits {
   scenarioBytes: number;
   networkBytes: number;
+  /** A scenario's grid sizes (minSize..maxSize) and its most rewards and adversaries. */
+  minSize: number;
+  maxSize: number;
+  maxRewards: number;
+  maxAdversaries: number;
 }
 
 /** The core's interactive Session: one scenario, one method, its games and units. */

@@ -45,6 +45,8 @@ export class Editor {
       if (cap === '') delete this.draft.step_cap; else this.draft.step_cap = Number(cap);
       this.changed();
     });
+    $('ed-size').min = String(limits.minSize);
+    $('ed-size').max = String(limits.maxSize);
     this.syncForm();
     this.render();
   }
@@ -72,7 +74,7 @@ export class Editor {
     select.value = String(this.selected);
     $('ed-movement').value = this.draft.adversaries[this.selected]?.movement ?? 'random';
     $('ed-remove').disabled = this.draft.adversaries.length === 0;
-    $('ed-add').disabled = this.draft.adversaries.length >= 4;
+    $('ed-add').disabled = this.draft.adversaries.length >= this.limits.maxAdversaries;
   }
 
   click(event) {
@@ -104,9 +106,10 @@ export class Editor {
     this.changed();
   }
 
+  /// A new adversary patrolling two cells of the bottom row (a territory needs two at least).
   addAdversary() {
     const n = this.draft.size;
-    this.draft.adversaries.push({ start: [n - 1, 0], territory: { cells: [[n - 1, 0]] }, movement: 'random' });
+    this.draft.adversaries.push({ start: [n - 1, 0], territory: { cells: [[n - 1, 0], [n - 1, 1]] }, movement: 'random' });
     this.selected = this.draft.adversaries.length - 1;
     this.syncForm();
     this.changed();
@@ -119,7 +122,7 @@ export class Editor {
   }
 
   resize(size) {
-    if (!(size >= 2 && size <= 32)) return;
+    if (!(size >= this.limits.minSize && size <= this.limits.maxSize)) return;
     const inside = ([r, c]) => r < size && c < size;
     const d = this.draft;
     d.size = size;
